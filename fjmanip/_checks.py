@@ -1,0 +1,75 @@
+"""Input checks shared by the parameter dataclasses (private)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import DimensionError, NonFiniteInputError, ParameterError
+
+__all__ = ["as_finite", "as_matrix", "as_vector", "positive_vector", "readonly"]
+
+
+def readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return ``a`` marked read-only (so frozen dataclasses stay frozen)."""
+    a.setflags(write=False)
+    return a
+
+
+def as_finite(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """Convert ``value`` to a float array and reject NaN/inf."""
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(name, value, "numeric") from exc
+    bad = np.flatnonzero(~np.isfinite(a))
+    if bad.size:
+        raise NonFiniteInputError(name, bad.tolist())
+    return a
+
+
+def as_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArray[np.float64]:
+    """Convert ``value`` to a finite 1-D float array, optionally of a given size.
+
+    A scalar is broadcast to ``size`` when ``size`` is given.
+    """
+    a = as_finite(name, value)
+    if a.ndim == 0 and size is not None:
+        a = np.full(size, float(a))
+    if a.ndim != 1:
+        raise DimensionError(name, "(n,)" if size is None else (size,), a.shape)
+    if size is not None and a.shape[0] != size:
+        raise DimensionError(name, (size,), a.shape)
+    return a
+
+
+def as_matrix(name: str, value: ArrayLike, shape: tuple[int, int] | None = None) -> NDArray[Any]:
+    """Convert ``value`` to a finite 2-D float array, optionally of a given shape.
+
+    A scalar or a vector is promoted to a (square) diagonal matrix when ``shape``
+    is square and given.
+    """
+    a = as_finite(name, value)
+    if shape is not None and shape[0] == shape[1]:
+        if a.ndim == 0:
+            a = float(a) * np.eye(shape[0])
+        elif a.ndim == 1 and a.shape[0] == shape[0]:
+            a = np.diag(a)
+    if a.ndim != 2:
+        raise DimensionError(name, shape if shape is not None else "(r, c)", a.shape)
+    if shape is not None and a.shape != tuple(shape):
+        raise DimensionError(name, tuple(shape), a.shape)
+    return a
+
+
+def positive_vector(
+    name: str, value: ArrayLike, size: int | None = None, strict: bool = True
+) -> NDArray[np.float64]:
+    """A finite 1-D array whose entries are all > 0 (or >= 0 if not ``strict``)."""
+    a = as_vector(name, value, size)
+    ok = a > 0 if strict else a >= 0
+    if not np.all(ok):
+        raise ParameterError(name, a.tolist(), "> 0 in every entry" if strict else ">= 0")
+    return a

@@ -1,0 +1,112 @@
+"""Decentralised adaptive gains (eqs. (36)–(40), (52)) and their Tustin integration.
+
+"Decentralised" (Sec. V.C): each output axis a adapts only the gain entries that
+belong to it. With the stacked-identity matrices R = [I_m; I_m; ...] (n_m × m) and
+T (p_m × m) of eq. (40), R^T diag{R e_y x_mᵀ} Γ_x is the m × n_m matrix whose entry
+(a, i) is e_y,a x_m,i Γ_x,ii when i ≡ a (mod m) and zero otherwise: the ideal-model
+state entry i belongs to axis i mod m. The σ-terms of eq. (52) leak exactly those
+entries.
+
+Integral gains follow K̇_I = G(t) − σ K_I and are integrated with the Tustin
+(trapezoidal/bilinear) rule at the control period T, solved exactly for the σ-term:
+
+    K_I[k] = ((1 − σT/2) K_I[k−1] + (T/2)(G[k] + G[k−1])) / (1 + σT/2),
+
+with K_I[0] = 0 (all integral gains start at zero, Sec. VI).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["DecentralisedGain", "axis_mask", "proportional_gain"]
+
+
+def axis_mask(m: int, size: int) -> NDArray[np.float64]:
+    """Mask of the decentralised entries, R^T diag{R ·}: entry (a, i) is 1 iff i mod m == a.
+
+    Shape (m, size). For size == m it is the identity (K_e is diagonal, eq. (39)).
+    """
+    return (np.arange(size)[None, :] % m == np.arange(m)[:, None]).astype(float)
+
+
+def proportional_gain(
+    mask: NDArray[np.float64],
+    e_y: NDArray[np.float64],
+    r: NDArray[np.float64],
+    gamma: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The decentralised law R^T diag{R e_y rᵀ} Γ (eqs. (39a), (40a), (40c)).
+
+    Parameters
+    ----------
+    mask : numpy.ndarray
+        :func:`axis_mask` of shape (m, len(r)).
+    e_y : numpy.ndarray
+        Output error, shape (m,).
+    r : numpy.ndarray
+        The regressor the gain multiplies (e_y, x_m or u_m), shape (len(r),).
+    gamma : numpy.ndarray
+        diag Γ, shape (len(r),).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (m, len(r)).
+    """
+    return mask * np.outer(e_y, r * gamma)
+
+
+class DecentralisedGain:
+    """One adaptive gain K = K_P + K_I with decentralised laws and σ-leakage.
+
+    Parameters
+    ----------
+    m : int
+        Output dimension.
+    size : int
+        Length of the regressor (m for K_e, n_m for K_x, p_m for K_u).
+    gamma_p, gamma_i, sigma : numpy.ndarray
+        Diagonals of Γ_P, Γ_I and σ, each of shape (size,).
+    dt : float
+        Control period T, s.
+    """
+
+    def __init__(
+        self,
+        m: int,
+        size: int,
+        gamma_p: NDArray[np.float64],
+        gamma_i: NDArray[np.float64],
+        sigma: NDArray[np.float64],
+        dt: float,
+    ) -> None:
+        self.mask = axis_mask(m, size)
+        self.gamma_p = gamma_p
+        self.gamma_i = gamma_i
+        self.sigma = sigma
+        self.dt = dt
+        self._lead = 1.0 - 0.5 * dt * sigma  # per column
+        self._inv = 1.0 / (1.0 + 0.5 * dt * sigma)
+        self.K_I = np.zeros((m, size))
+        self._rate_prev: NDArray[np.float64] | None = None
+
+    def reset(self) -> None:
+        """K_I ← 0 and forget the previous rate."""
+        self.K_I[:] = 0.0
+        self._rate_prev = None
+
+    def update(self, e_y: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance one sample and return the total gain K = K_P + K_I, shape (m, size).
+
+        The first call keeps K_I = 0 (its initial value) and only stores the rate.
+        """
+        mr = np.outer(e_y, r) * self.mask
+        rate = mr * self.gamma_i  # G[k] = R^T diag{R e_y rᵀ} Γ_I
+        if self._rate_prev is not None:
+            self.K_I = (
+                self._lead * self.K_I + (0.5 * self.dt) * (rate + self._rate_prev)
+            ) * self._inv
+        self._rate_prev = rate
+        return mr * self.gamma_p + self.K_I

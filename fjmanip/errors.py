@@ -1,0 +1,264 @@
+"""Exception hierarchy of fjmanip.
+
+Every error raised on purpose by fjmanip derives from :class:`FjmanipError`. Each
+specific subclass also derives from the matching built-in exception, so callers can
+catch either ``fjmanip.FjmanipError`` or the standard ``ValueError``/``KeyError``/...,
+and each carries the data that caused it as attributes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = [
+    "DimensionError",
+    "FjmanipError",
+    "FrameNotFoundError",
+    "JointNotFoundError",
+    "NonFiniteInputError",
+    "OptionalDependencyError",
+    "ParameterError",
+    "ResultFileError",
+    "RobotLoadError",
+    "SimulationDiverged",
+    "UnsupportedJointError",
+    "WorkspaceError",
+]
+
+
+class FjmanipError(Exception):
+    """Root of all fjmanip errors."""
+
+
+class RobotLoadError(FjmanipError, OSError):
+    """A robot description could not be found or parsed.
+
+    Attributes
+    ----------
+    source : str
+        The path or robot name that was asked for.
+    reason : str
+        What went wrong.
+    """
+
+    def __init__(self, source: str, reason: str) -> None:
+        self.source = str(source)
+        self.reason = reason
+        super().__init__(f"cannot load robot {self.source!r}: {reason}")
+
+
+class ResultFileError(FjmanipError, OSError):
+    """A saved result is missing or unreadable.
+
+    Attributes
+    ----------
+    path : str
+        The file asked for.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = str(path)
+        super().__init__(f"cannot read result {self.path!r}: {reason}")
+
+
+class FrameNotFoundError(FjmanipError, KeyError):
+    """A named frame does not exist in the robot model.
+
+    Attributes
+    ----------
+    name : str
+        The frame that was asked for.
+    available : list of str
+        The frames the model has.
+    """
+
+    def __init__(self, name: str, available: list[str]) -> None:
+        self.name = name
+        self.available = list(available)
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return (
+            f"frame {self.name!r} not found in the robot model; available frames: "
+            f"{', '.join(self.available)}"
+        )
+
+
+class JointNotFoundError(FjmanipError, KeyError):
+    """A named joint does not exist in the robot model.
+
+    Attributes
+    ----------
+    name : str
+        The joint that was asked for.
+    available : list of str
+        The joints the model has.
+    """
+
+    def __init__(self, name: str, available: list[str]) -> None:
+        self.name = name
+        self.available = list(available)
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return (
+            f"joint {self.name!r} not found in the robot model; available joints: "
+            f"{', '.join(self.available)}"
+        )
+
+
+class UnsupportedJointError(FjmanipError, ValueError):
+    """A joint type that fjmanip cannot actuate through a flexible joint.
+
+    Attributes
+    ----------
+    joint : str
+        Name of the offending joint.
+    joint_type : str
+        Pinocchio's short name of its type.
+    supported : tuple of str
+        The joint types fjmanip supports.
+    """
+
+    def __init__(self, joint: str, joint_type: str, supported: tuple[str, ...]) -> None:
+        self.joint = joint
+        self.joint_type = joint_type
+        self.supported = supported
+        super().__init__(
+            f"joint {joint!r} has unsupported type {joint_type}; fjmanip supports single-axis "
+            f"joints with one configuration coordinate: {', '.join(supported)}. Lock it "
+            f"(pass actuated_joints=[...] without it) or change its type in the URDF "
+            f"(a 'continuous' joint can be written as 'revolute' with wide limits)."
+        )
+
+
+class ParameterError(FjmanipError, ValueError):
+    """A physical or control parameter is out of its valid range.
+
+    Attributes
+    ----------
+    name : str
+        The parameter's name.
+    value : Any
+        The offending value.
+    requirement : str
+        What the value must satisfy.
+    """
+
+    def __init__(self, name: str, value: Any, requirement: str) -> None:
+        self.name = name
+        self.value = value
+        self.requirement = requirement
+        super().__init__(f"parameter {name!r} = {value!r} is invalid: it must be {requirement}")
+
+
+class DimensionError(FjmanipError, ValueError):
+    """An array or a set of blocks has the wrong shape.
+
+    Attributes
+    ----------
+    name : str
+        What was being checked.
+    expected : Any
+        The expected shape or size.
+    actual : Any
+        The shape or size received.
+    """
+
+    def __init__(self, name: str, expected: Any, actual: Any, hint: str = "") -> None:
+        self.name = name
+        self.expected = expected
+        self.actual = actual
+        msg = f"{name} has shape {actual}, expected {expected}"
+        if hint:
+            msg += f"; {hint}"
+        super().__init__(msg)
+
+
+class NonFiniteInputError(FjmanipError, ValueError):
+    """An input array contains NaN or infinity.
+
+    Attributes
+    ----------
+    name : str
+        The input's name.
+    indices : list of int
+        Flat indices of the non-finite entries.
+    """
+
+    def __init__(self, name: str, indices: list[int]) -> None:
+        self.name = name
+        self.indices = list(indices)
+        super().__init__(
+            f"{name} contains NaN or infinite values at flat indices {self.indices[:10]}"
+        )
+
+
+class WorkspaceError(FjmanipError, ValueError):
+    """A commanded point lies outside the robot's reachable workspace.
+
+    Attributes
+    ----------
+    point : numpy.ndarray
+        The unreachable point, shape (m,).
+    time : float or None
+        The trajectory time of that point (s), if known.
+    reach : float or None
+        The robot's reach (m), if known.
+    """
+
+    def __init__(
+        self, point: Any, reason: str, time: float | None = None, reach: float | None = None
+    ) -> None:
+        self.point = point
+        self.time = time
+        self.reach = reach
+        where = f" at t = {time:.3f} s" if time is not None else ""
+        super().__init__(f"point {point}{where} is outside the workspace: {reason}")
+
+
+class SimulationDiverged(FjmanipError, RuntimeError):
+    """A simulation produced non-finite or unbounded values and was stopped.
+
+    Attributes
+    ----------
+    time : float
+        Simulation time (s) at which divergence was detected.
+    quantity : str
+        Which signal diverged (e.g. ``"q"``, ``"tau"``).
+    value : float
+        The offending value (largest magnitude or NaN).
+    result : Any
+        The partial result up to the last good sample (a ``SimulationResult``),
+        or ``None``.
+    """
+
+    def __init__(self, time: float, quantity: str, value: float, result: Any = None) -> None:
+        self.time = float(time)
+        self.quantity = quantity
+        self.value = float(value)
+        self.result = result
+        super().__init__(
+            f"simulation diverged at t = {self.time:.4f} s: {quantity} reached {self.value:.6g}; "
+            f"the partial result up to there is in the exception's .result attribute"
+        )
+
+
+class OptionalDependencyError(FjmanipError, ImportError):
+    """An optional dependency is missing.
+
+    Attributes
+    ----------
+    package : str
+        The missing package.
+    extra : str
+        The pip extra that installs it.
+    """
+
+    def __init__(self, package: str, extra: str) -> None:
+        self.package = package
+        self.extra = extra
+        super().__init__(
+            f"{package} is required for this feature; install it with "
+            f"pip install 'fjmanip[{extra}]'"
+        )

@@ -1,0 +1,123 @@
+"""Link-side joint friction models f(q̇) (the friction term of eq. (A1)).
+
+Each model maps the link velocity q̇ (rad/s, shape (n,)) to the friction torque
+(N·m, shape (n,)) that opposes the motion in eq. (A1).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._checks import positive_vector, readonly
+from .errors import DimensionError
+
+__all__ = ["FrictionModel", "NoFriction", "TanhFriction", "ViscousFriction"]
+
+
+class FrictionModel(ABC):
+    """Family interface of friction models."""
+
+    @property
+    @abstractmethod
+    def n(self) -> int | None:
+        """Number of joints, or ``None`` if the model fits any."""
+
+    @abstractmethod
+    def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Friction torque f(q̇), shape (n,), N·m."""
+
+    def check_size(self, n: int) -> None:
+        """Raise :class:`DimensionError` unless the model fits ``n`` joints."""
+        if self.n is not None and self.n != n:
+            raise DimensionError(
+                f"{type(self).__name__} parameters", (n,), (self.n,), "one entry per joint"
+            )
+
+
+@dataclass(frozen=True)
+class NoFriction(FrictionModel):
+    """Frictionless joints, f(q̇) = 0 (the reduced model (1)–(2))."""
+
+    @property
+    def n(self) -> None:
+        """Fits any number of joints."""
+        return None
+
+    def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Zero, shape (n,)."""
+        return np.zeros_like(dq)
+
+
+@dataclass(frozen=True)
+class ViscousFriction(FrictionModel):
+    """Viscous friction f = b q̇.
+
+    Parameters
+    ----------
+    b : array_like
+        Per-joint viscous coefficients, shape (n,), N·m·s/rad, > 0.
+    """
+
+    b: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "b", readonly(positive_vector("b", self.b)))
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.b.shape[0])
+
+    def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        """B q̇."""
+        return self.b * dq
+
+
+@dataclass(frozen=True)
+class TanhFriction(FrictionModel):
+    """Continuous, symmetric friction of eq. (A5).
+
+    f(q̇) = γ1 [tanh(γ2 q̇) − tanh(γ3 q̇)] + γ4 tanh(γ5 q̇) + γ6 q̇, element-wise.
+
+    Parameters
+    ----------
+    gamma : array_like
+        The six positive parameters γ1..γ6, shape (6,) (same for every joint) or
+        (6, n) (one column per joint). Units: γ1, γ4 in N·m; γ2, γ3, γ5 in s/rad;
+        γ6 in N·m·s/rad.
+
+    Notes
+    -----
+    The model is dissipative (f(q̇)·q̇ ≥ 0) when γ2 ≥ γ3, as in the paper's values;
+    :attr:`dissipative` tells.
+    """
+
+    gamma: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        g = np.asarray(self.gamma, dtype=float)
+        if g.ndim == 1 and g.shape[0] == 6:
+            g = g.reshape(6, 1)
+        if g.ndim != 2 or g.shape[0] != 6:
+            raise DimensionError("TanhFriction.gamma", "(6,) or (6, n)", g.shape)
+        g = positive_vector("gamma", g.ravel()).reshape(g.shape)
+        object.__setattr__(self, "gamma", readonly(g))
+
+    @property
+    def n(self) -> int | None:
+        """Number of joints, or ``None`` when one parameter set is shared."""
+        return None if self.gamma.shape[1] == 1 else int(self.gamma.shape[1])
+
+    @property
+    def dissipative(self) -> bool:
+        """Whether f(q̇)·q̇ ≥ 0 for all q̇ (γ2 ≥ γ3 on every joint)."""
+        return bool(np.all(self.gamma[1] >= self.gamma[2]))
+
+    def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Eq. (A5)."""
+        g1, g2, g3, g4, g5, g6 = (row if row.shape[0] > 1 else row[0] for row in self.gamma)
+        return g1 * (np.tanh(g2 * dq) - np.tanh(g3 * dq)) + g4 * np.tanh(g5 * dq) + g6 * dq

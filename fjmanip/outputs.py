@@ -1,0 +1,197 @@
+"""Outputs y = α x + ẋ (eq. (6)) of a flexible-joint arm, measured on the link side.
+
+An output maps the link state (q, q̇) to a "position" x ∈ R^m, its rate ẋ = J_y(q) q̇
+and the output Jacobian J_y (m × n) used by the slow control law τ_s = J_yᵀ u (20).
+The paper's output is the end-effector Cartesian position with α = 0.5
+(:class:`TaskSpaceOutput` with components ``("x", "y")``); a joint-space output x = q
+suits any arm. The controllers need a square system: m must equal the number of
+actuated joints n.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import DimensionError, ParameterError
+from .link_model import LinkModel
+
+__all__ = ["JointSpaceOutput", "Output", "OutputSample", "TaskSpaceOutput"]
+
+_COMPONENTS = {"x": 0, "y": 1, "z": 2}
+
+
+@dataclass(frozen=True)
+class OutputSample:
+    """An output evaluated at one state.
+
+    Attributes
+    ----------
+    x : numpy.ndarray
+        Position part, shape (m,).
+    xdot : numpy.ndarray
+        Its rate J_y q̇, shape (m,).
+    jacobian : numpy.ndarray
+        J_y(q), shape (m, n).
+    ee_position : numpy.ndarray
+        End-effector origin in the world, shape (3,), m (for paths and figures).
+    """
+
+    x: NDArray[np.float64]
+    xdot: NDArray[np.float64]
+    jacobian: NDArray[np.float64]
+    ee_position: NDArray[np.float64]
+
+
+class Output(ABC):
+    """Family interface of outputs y = α x + ẋ.
+
+    Parameters
+    ----------
+    alpha : float
+        The scaling gain α of eq. (6), 1/s, > 0.
+    """
+
+    def __init__(self, alpha: float) -> None:
+        if not (np.isfinite(alpha) and alpha > 0):
+            raise ParameterError("alpha", alpha, "finite and > 0 (eq. (6))")
+        self.alpha = float(alpha)
+
+    @property
+    @abstractmethod
+    def dim(self) -> int:
+        """Output dimension m."""
+
+    @property
+    @abstractmethod
+    def labels(self) -> list[str]:
+        """A label per component, with units, e.g. ``["x (m)", "y (m)"]``."""
+
+    @abstractmethod
+    def evaluate(
+        self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
+    ) -> OutputSample:
+        """Evaluate x, ẋ and J_y at (q, q̇)."""
+
+    def position(self, link: LinkModel, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The position part x(q), shape (m,)."""
+        return self.evaluate(link, q, np.zeros(link.n)).x
+
+    def y(self, sample: OutputSample) -> NDArray[np.float64]:
+        """Y = α x + ẋ of eq. (6)."""
+        return self.alpha * sample.x + sample.xdot
+
+    def check_square(self, link: LinkModel) -> None:
+        """Raise :class:`DimensionError` unless m equals the number of joints."""
+        if self.dim != link.n:
+            raise DimensionError(
+                f"output {self.describe()}",
+                f"m = {link.n} (the robot {link.name!r} has {link.n} actuated joints)",
+                f"m = {self.dim}",
+                "the composite controllers need a square system; choose as many output "
+                "components as actuated joints, lock joints with "
+                "load_robot(..., actuated_joints=[...]), or use JointSpaceOutput()",
+            )
+
+    def describe(self) -> dict[str, object]:
+        """A JSON-serialisable description."""
+        return {"type": type(self).__name__, "alpha": self.alpha}
+
+
+class TaskSpaceOutput(Output):
+    """Cartesian position components of a frame (eqs. (3)–(6)).
+
+    Parameters
+    ----------
+    components : sequence of {"x", "y", "z"}, optional
+        Which world-frame coordinates of the frame origin form x; ``("x", "y")`` (the
+        paper's planar output) by default.
+    frame : str, optional
+        The frame; the robot's end effector by default.
+    alpha : float, optional
+        Scaling gain α of eq. (6), 1/s.
+    """
+
+    def __init__(
+        self,
+        components: Sequence[str] = ("x", "y"),
+        frame: str | None = None,
+        alpha: float = 0.5,
+    ) -> None:
+        super().__init__(alpha)
+        comps = tuple(components)
+        bad = [c for c in comps if c not in _COMPONENTS]
+        if bad or not comps or len(set(comps)) != len(comps):
+            raise ParameterError("components", comps, "distinct names among 'x', 'y', 'z'")
+        self.components = comps
+        self.frame = frame
+        self._rows = np.array([_COMPONENTS[c] for c in comps])
+
+    @property
+    def dim(self) -> int:
+        """Number of components."""
+        return len(self.components)
+
+    @property
+    def labels(self) -> list[str]:
+        """Component labels in metres."""
+        return [f"{c} (m)" for c in self.components]
+
+    def evaluate(
+        self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
+    ) -> OutputSample:
+        """X = selected rows of Ω(q) (4), J_y = same rows of the frame Jacobian (3)."""
+        k = link.frame_kinematics(q, dq, self.frame)
+        J = k.jacobian[self._rows]
+        return OutputSample(k.position[self._rows], J @ dq, J, k.position)
+
+    def describe(self) -> dict[str, object]:
+        """Components, frame and α."""
+        return {**super().describe(), "components": list(self.components), "frame": self.frame}
+
+
+class JointSpaceOutput(Output):
+    """Joint-space output x = q, ẋ = q̇, J_y = I (square for every arm).
+
+    Parameters
+    ----------
+    alpha : float, optional
+        Scaling gain α of eq. (6), 1/s.
+    """
+
+    def __init__(self, alpha: float = 0.5, n: int | None = None) -> None:
+        super().__init__(alpha)
+        self._n = n
+
+    @property
+    def dim(self) -> int:
+        """Number of joints (set when first bound to a robot)."""
+        if self._n is None:
+            raise ParameterError("JointSpaceOutput.n", None, "known: call bind(link) first")
+        return self._n
+
+    def bind(self, link: LinkModel) -> JointSpaceOutput:
+        """Fix the dimension to the robot's joint count."""
+        self._n = link.n
+        return self
+
+    @property
+    def labels(self) -> list[str]:
+        """Joint labels in radians."""
+        return [f"q{i + 1} (rad)" for i in range(self.dim)]
+
+    def evaluate(
+        self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
+    ) -> OutputSample:
+        """X = q, ẋ = q̇, J_y = I."""
+        return OutputSample(np.array(q), np.array(dq), np.eye(link.n), link.frame_position(q))
+
+    def check_square(self, link: LinkModel) -> None:
+        """Always square once bound."""
+        if self._n is None:
+            self.bind(link)
+        super().check_square(link)

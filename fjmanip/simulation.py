@@ -1,0 +1,322 @@
+"""The closed loop: plant, output, ideal model, trajectory and controller.
+
+Per control sample k (period dt, t_k = k dt):
+
+1. measure the link side (q, q̇) and the motors (q_m, q̇_m);
+2. evaluate the output x, ẋ, J_y and y = α x + ẋ (6);
+3. command u_m = [x_rd(t_k); ẋ_rd(t_k)], ideal output y_m = C_m x_m (7b), e_y (8);
+4. call the controller (every ``sample_time / dt`` samples; τ held in between);
+5. integrate the plant over [t_k, t_k + dt] with τ held, by ``substeps`` RK4 steps;
+6. advance the ideal model by its exact zero-order-hold discretisation.
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ._checks import as_vector
+from .controllers.base import CallableController, Controller, LoopDimensions, Measurement
+from .errors import DimensionError, ParameterError, SimulationDiverged, WorkspaceError
+from .ideal_model import IdealModel
+from .integrators import rk4_steps
+from .kinematics import inverse_kinematics, reach
+from .link_model import LinkModel, RobotSource, as_link_model
+from .outputs import JointSpaceOutput, Output, TaskSpaceOutput
+from .plant import FlexibleJointPlant
+from .result import SimulationResult
+from .trajectories import PolylineTrajectory, Trajectory
+
+__all__ = ["simulate", "versions"]
+
+
+def versions() -> dict[str, str]:
+    """Versions of fjmanip and its main dependencies."""
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version(), "pinocchio": pin.__version__}
+    for pkg in ("fjmanip", "numpy", "scipy", "example-robot-data"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            out[pkg] = "unknown"
+    return out
+
+
+def _resolve_plant(plant: FlexibleJointPlant | str, link: LinkModel) -> FlexibleJointPlant:
+    if isinstance(plant, FlexibleJointPlant):
+        if plant.link is not link and plant.link.n != link.n:
+            raise DimensionError("plant", (link.n,), (plant.n,), "plant and robot disagree")
+        return plant
+    if isinstance(plant, str):
+        from .presets import PAPER_CASES, paper_plant
+
+        name, _, variant = plant.partition(":")
+        if name not in PAPER_CASES or variant not in ("", "consistent"):
+            raise ParameterError(
+                "plant",
+                plant,
+                f"a FlexibleJointPlant or one of {PAPER_CASES} (optionally suffixed "
+                "':consistent' for the nonlinear plant with rotor inertia on M)",
+            )
+        return paper_plant(name, link, consistent_inertia=variant == "consistent")
+    raise ParameterError("plant", plant, "a FlexibleJointPlant or a plant name")
+
+
+def _as_controller(controller: Controller | Callable[..., Any]) -> Controller:
+    if isinstance(controller, Controller):
+        return controller
+    if callable(controller):
+        return CallableController(controller)
+    raise ParameterError("controller", controller, "a Controller or callable(t, measurement)")
+
+
+def _check_workspace(
+    link: LinkModel, output: Output, trajectory: Trajectory, duration: float
+) -> None:
+    if not isinstance(output, TaskSpaceOutput):
+        return
+    base = link.frame_kinematics(link.neutral(), np.zeros(link.n)).position * 0.0
+    jp = link.model.jointPlacements[1].translation if link.model.njoints > 1 else base
+    r = reach(link)
+    times = np.linspace(0.0, duration, 1001)
+    if isinstance(trajectory, PolylineTrajectory):
+        times = np.concatenate(
+            [times, trajectory.vertex_times[trajectory.vertex_times <= duration]]
+        )
+    rows = output._rows
+    for t in times:
+        x = trajectory(float(t))[0]
+        d = float(np.linalg.norm(x - np.asarray(jp)[rows]))
+        if d > r:
+            raise WorkspaceError(
+                np.round(x, 6).tolist(),
+                f"its distance from the first joint, {d:.4f} m, exceeds the reach "
+                f"{r:.4f} m of {link.name!r}",
+                time=float(t),
+                reach=r,
+            )
+
+
+def simulate(
+    robot: RobotSource | LinkModel,
+    controller: Controller | Callable[[float, Measurement], ArrayLike],
+    *,
+    plant: FlexibleJointPlant | str = "nominal",
+    trajectory: Trajectory | None = None,
+    duration: float = 60.0,
+    dt: float = 1e-3,
+    q0: ArrayLike | None = None,
+    dq0: ArrayLike | None = None,
+    qm0: ArrayLike | None = None,
+    dqm0: ArrayLike | None = None,
+    output: Output | None = None,
+    ideal_model: IdealModel | None = None,
+    x_m0: ArrayLike | None = None,
+    substeps: int = 2,
+    divergence_limit: float = 1e6,
+    progress: Callable[[float, float], None] | None = None,
+) -> SimulationResult:
+    """Simulate a flexible-joint arm in closed loop.
+
+    Parameters
+    ----------
+    robot : str, pathlib.Path, pinocchio.Model or LinkModel
+        The arm: a URDF path, a bundled or ``example-robot-data`` name, a Pinocchio
+        model or a loaded :class:`~fjmanip.link_model.LinkModel`.
+    controller : Controller or callable
+        A :class:`~fjmanip.controllers.Controller`, or any
+        ``controller(t, measurement) -> tau`` returning shape (n,) N·m.
+    plant : FlexibleJointPlant or str, optional
+        A plant built on ``robot``, or one of the paper's ``"nominal"``, ``"soft"``,
+        ``"nonlinear"`` (``"nonlinear:consistent"`` adds the rotor inertia to M),
+        whose per-joint motor parameters are then applied to every joint.
+    trajectory : Trajectory, optional
+        Commanded output positions; the paper's square by default.
+    duration : float, optional
+        Simulated time, s.
+    dt : float, optional
+        Simulation sample period, s: control, logging and ideal-model rate (the
+        controller's own ``sample_time`` must be an integer multiple of it).
+    q0, dq0, qm0, dqm0 : array_like, optional
+        Initial state, shape (n,) each. ``q0`` defaults to the inverse kinematics of
+        the trajectory's start; ``qm0`` to ``q0`` (no spring deflection); rates to 0.
+    output : Output, optional
+        The output y = α x + ẋ; task-space (x, y) with α = 0.5 by default.
+    ideal_model : IdealModel, optional
+        Eq. (7); the paper's second-order model for m outputs with the output's α
+        by default.
+    x_m0 : array_like, optional
+        Ideal-model initial state; [x_rd(0); ẋ_rd(0)] by default.
+    substeps : int, optional
+        RK4 steps per sample (h = dt / substeps).
+    divergence_limit : float, optional
+        A state or torque entry beyond this magnitude counts as divergence.
+    progress : callable, optional
+        Called as ``progress(t, duration)`` about every simulated second.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    SimulationDiverged
+        With the time, the quantity and the partial result in ``.result``.
+    DimensionError, WorkspaceError, ParameterError
+        On inconsistent inputs, before anything is simulated.
+    """
+    wall0 = time.perf_counter()
+    link = as_link_model(robot)
+    fjp = _resolve_plant(plant, link)
+    link = fjp.link
+    n = link.n
+    if output is None:
+        output = TaskSpaceOutput(("x", "y"), alpha=0.5)
+    if isinstance(output, JointSpaceOutput):
+        output.check_square(link)
+    output.check_square(link)
+    m = output.dim
+    if ideal_model is None:
+        from .presets import PAPER
+
+        ideal_model = IdealModel.second_order(m, PAPER.omega_n, PAPER.zeta, output.alpha)
+    if ideal_model.m != m:
+        raise DimensionError(
+            "ideal model output C_m",
+            f"m = {m} rows",
+            f"{ideal_model.m} rows",
+            "the ideal model must have as many outputs as the plant",
+        )
+    if trajectory is None:
+        from .presets import paper_trajectory
+
+        trajectory = paper_trajectory()
+    if ideal_model.p_m != 2 * trajectory.dim or trajectory.dim != m:
+        raise DimensionError(
+            "trajectory",
+            f"dim = m = {m} (u_m = [x_rd; ẋ_rd] of size p_m = {ideal_model.p_m})",
+            f"dim = {trajectory.dim}",
+        )
+    for name, v in (("duration", duration), ("dt", dt)):
+        if not (np.isfinite(v) and v > 0):
+            raise ParameterError(name, v, "finite and > 0")
+    if int(substeps) != substeps or substeps < 1:
+        raise ParameterError("substeps", substeps, "a positive integer")
+    ctrl = _as_controller(controller)
+    hold = 1
+    if ctrl.sample_time is not None:
+        ratio = ctrl.sample_time / dt
+        hold = round(ratio)
+        if hold < 1 or abs(ratio - hold) > 1e-9 * max(1.0, ratio):
+            raise ParameterError(
+                "controller.sample_time", ctrl.sample_time, f"an integer multiple of dt = {dt}"
+            )
+    N = round(duration / dt)
+    _check_workspace(link, output, trajectory, duration)
+
+    xd0, vd0 = trajectory(0.0)
+    if q0 is None:
+        q0 = inverse_kinematics(link, output, xd0)
+    x = fjp.initial_state(q0, dq0, qm0, dqm0)
+    disc = ideal_model.discretize(dt)
+    xm = np.concatenate([xd0, vd0]) if x_m0 is None else as_vector("x_m0", x_m0, ideal_model.n_m)
+    if xm.shape[0] != ideal_model.n_m:
+        raise DimensionError(
+            "x_m0",
+            (ideal_model.n_m,),
+            xm.shape,
+            "give x_m0 explicitly for a non-default ideal model",
+        )
+    dims = LoopDimensions(n, m, ideal_model.n_m, ideal_model.p_m, dt * hold, -(-N // hold))
+    ctrl.reset(dims)
+
+    sig = {
+        "t": np.zeros(N),
+        "q": np.zeros((N, n)),
+        "dq": np.zeros((N, n)),
+        "qm": np.zeros((N, n)),
+        "dqm": np.zeros((N, n)),
+        "tau": np.zeros((N, n)),
+        "x": np.zeros((N, m)),
+        "xdot": np.zeros((N, m)),
+        "ee_position": np.zeros((N, 3)),
+        "y": np.zeros((N, m)),
+        "y_m": np.zeros((N, m)),
+        "e_y": np.zeros((N, m)),
+        "x_m": np.zeros((N, ideal_model.n_m)),
+        "u_m": np.zeros((N, ideal_model.p_m)),
+    }
+    meta: dict[str, Any] = {
+        "plant": fjp.describe(),
+        "controller": ctrl.describe(),
+        "output": output.describe(),
+        "ideal_model": {"A_m": ideal_model.A, "B_m": ideal_model.B, "C_m": ideal_model.C},
+        "trajectory": trajectory.describe(),
+        "duration": duration,
+        "dt": dt,
+        "substeps": substeps,
+        "controller_hold": hold,
+        "integrator": "classical RK4, fixed step dt/substeps, zero-order hold on tau",
+        "x0": x.copy(),
+        "x_m0": xm.copy(),
+        "versions": versions(),
+    }
+    Cm = ideal_model.C
+    alpha = output.alpha
+    rhs = fjp.rhs
+    tau = np.zeros(n)
+    next_report = 1.0
+
+    def partial(k: int, t_fail: float) -> SimulationResult:
+        meta["wall_time_s"] = time.perf_counter() - wall0
+        return SimulationResult(
+            {k_: v[:k] for k_, v in sig.items()}, ctrl.log(), meta, "diverged", t_fail
+        )
+
+    for k in range(N):
+        t = k * dt
+        q, dq, qm, dqm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        s = output.evaluate(link, q, dq)
+        y = alpha * s.x + s.xdot
+        xrd, vrd = trajectory(t)
+        um = np.concatenate([xrd, vrd])
+        ym = Cm @ xm
+        ey = ym - y
+        if k % hold == 0:
+            meas = Measurement(t, q, dq, qm, dqm, s.x, s.xdot, s.jacobian, y, xm, um, ym, ey)
+            tau = np.asarray(ctrl(t, meas), dtype=float)
+            if tau.shape != (n,):
+                raise DimensionError(
+                    f"torque returned by controller {ctrl.name!r} at t = {t:.4f} s",
+                    (n,),
+                    tau.shape,
+                )
+            if not np.all(np.isfinite(tau)):
+                raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
+        sig["t"][k] = t
+        sig["q"][k], sig["dq"][k], sig["qm"][k], sig["dqm"][k] = q, dq, qm, dqm
+        sig["tau"][k] = tau
+        sig["x"][k], sig["xdot"][k], sig["ee_position"][k] = s.x, s.xdot, s.ee_position
+        sig["y"][k], sig["y_m"][k], sig["e_y"][k] = y, ym, ey
+        sig["x_m"][k], sig["u_m"][k] = xm, um
+        if np.max(np.abs(tau)) > divergence_limit:
+            raise SimulationDiverged(t, "tau", float(np.max(np.abs(tau))), partial(k + 1, t))
+        x = rk4_steps(rhs, x, tau, dt, substeps)
+        bad = ~np.isfinite(x) | (np.abs(x) > divergence_limit)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            qname = ("q", "dq", "qm", "dqm")[i // n] + f"[{i % n}]"
+            raise SimulationDiverged(t + dt, qname, float(x[i]), partial(k + 1, t + dt))
+        xm = disc.step(xm, um)
+        if progress is not None and t + dt >= next_report:
+            progress(t + dt, duration)
+            next_report += 1.0
+    meta["wall_time_s"] = time.perf_counter() - wall0
+    return SimulationResult(sig, ctrl.log(), meta)

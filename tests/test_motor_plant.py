@@ -1,0 +1,96 @@
+"""Motor layer and plant: validation at the boundary, state layout, TOML."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fjmanip import (
+    FlexibleJointPlant,
+    LinearStiffness,
+    MotorLayer,
+    load_motor_layer,
+    motor_layer_from_dict,
+)
+from fjmanip.errors import DimensionError, NonFiniteInputError, ParameterError
+
+
+@pytest.mark.parametrize("jm", [[0.0, 1.0], [-1.0, 1.0]])
+def test_zero_or_negative_rotor_inertia(jm):
+    with pytest.raises(ParameterError, match="rotor_inertia"):
+        MotorLayer(jm, LinearStiffness([1.0, 1.0]))
+
+
+def test_nan_rotor_inertia():
+    with pytest.raises(NonFiniteInputError) as ei:
+        MotorLayer([np.nan, 1.0], LinearStiffness([1.0, 1.0]))
+    assert ei.value.indices == [0]
+
+
+def test_stiffness_size_mismatch():
+    with pytest.raises(DimensionError):
+        MotorLayer([1.0, 1.0], LinearStiffness([1.0, 1.0, 1.0]))
+
+
+def test_unknown_coupling():
+    with pytest.raises(ParameterError, match="coupling"):
+        MotorLayer([1.0], LinearStiffness([1.0]), coupling="magic")  # type: ignore[arg-type]
+
+
+def test_plant_robot_mismatch(paper_robot):
+    with pytest.raises(DimensionError, match="2 joints"):
+        FlexibleJointPlant(paper_robot, MotorLayer([1.0] * 3, LinearStiffness([1.0] * 3)))
+
+
+def test_state_shape_and_nan(paper_robot):
+    plant = FlexibleJointPlant(paper_robot, MotorLayer([1.0, 1.0], LinearStiffness([5.0, 5.0])))
+    with pytest.raises(DimensionError):
+        plant.initial_state([0.0, 0.0, 0.0])
+    with pytest.raises(NonFiniteInputError):
+        plant.initial_state([0.0, np.nan])
+    with pytest.raises(DimensionError):
+        plant.energy(np.zeros(5))
+    x = plant.initial_state([0.1, 0.2])
+    np.testing.assert_array_equal(x, [0.1, 0.2, 0, 0, 0.1, 0.2, 0, 0])
+
+
+def test_motor_equation_of_motion(paper_robot):
+    """J_m q̈_m + k(q_m − q) = τ (eq. (2)) exactly."""
+    plant = FlexibleJointPlant(paper_robot, MotorLayer([2.0, 0.5], LinearStiffness([100.0, 40.0])))
+    x = plant.initial_state([0.1, 0.2], [0.3, 0.1], [0.15, 0.1], [0.0, 1.0])
+    tau = np.array([4.0, -2.0])
+    ddqm = plant.rhs(x, tau)[6:]
+    np.testing.assert_allclose(np.array([2.0, 0.5]) * ddqm + [100 * 0.05, 40 * -0.1], tau)
+
+
+def test_toml_round_trip(tmp_path):
+    p = tmp_path / "motor.toml"
+    p.write_text(
+        """[motor]
+rotor_inertia = [1.0, 1.0]
+coupling = "constant"
+[stiffness]
+model = "cubic_soft_windup"
+a1 = 500.0
+a2 = 500.0
+k_sw = 10.0
+a_sw = 3000.0
+[friction]
+model = "tanh"
+gamma = [0.5, 150.0, 50.0, 2.0, 100.0, 0.5]
+"""
+    )
+    m = load_motor_layer(p)
+    assert m.coupling == "constant" and m.n == 2
+    np.testing.assert_array_equal(m.stiffness.a2, [500.0, 500.0])
+
+
+def test_toml_errors(tmp_path):
+    with pytest.raises(ParameterError, match="rotor_inertia"):
+        motor_layer_from_dict({"stiffness": {"k": 1.0}})
+    with pytest.raises(ParameterError, match=r"stiffness\.model"):
+        motor_layer_from_dict({"motor": {"rotor_inertia": [1.0]}, "stiffness": {"model": "x"}})
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[motor\n")
+    with pytest.raises(ParameterError, match="TOML"):
+        load_motor_layer(bad)

@@ -1,0 +1,1 @@
+"""Robot descriptions bundled with fjmanip (installed as ``fjmanip.urdf``)."""
