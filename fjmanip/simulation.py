@@ -120,6 +120,7 @@ def simulate(
     ideal_model: IdealModel | None = None,
     x_m0: ArrayLike | None = None,
     substeps: int = 2,
+    sensors: str = "link",
     divergence_limit: float = 1e6,
     progress: Callable[[float, float], None] | None = None,
 ) -> SimulationResult:
@@ -156,6 +157,10 @@ def simulate(
         Ideal-model initial state; [x_rd(0); ẋ_rd(0)] by default.
     substeps : int, optional
         RK4 steps per sample (h = dt / substeps).
+    sensors : {"link", "motor"}, optional
+        Where the output's angles are measured: ``"link"`` (default, Sec. II.B and
+        BENCHMARK.md: x_r, ẋ_r and J from q, q̇) or ``"motor"`` (collocated encoders:
+        the output evaluated at q_m, q̇_m). The fast term (19) always uses q̇ − q̇_m.
     divergence_limit : float, optional
         A state or torque entry beyond this magnitude counts as divergence.
     progress : callable, optional
@@ -207,6 +212,9 @@ def simulate(
     for name, v in (("duration", duration), ("dt", dt)):
         if not (np.isfinite(v) and v > 0):
             raise ParameterError(name, v, "finite and > 0")
+    if sensors not in ("link", "motor"):
+        raise ParameterError("sensors", sensors, "'link' or 'motor'")
+    motor_side = sensors == "motor"
     if int(substeps) != substeps or substeps < 1:
         raise ParameterError("substeps", substeps, "a positive integer")
     ctrl = _as_controller(controller)
@@ -283,7 +291,7 @@ def simulate(
     for k in range(N):
         t = k * dt
         q, dq, qm, dqm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        s = output.evaluate(link, q, dq)
+        s = output.evaluate(link, qm, dqm) if motor_side else output.evaluate(link, q, dq)
         y = alpha * s.x + s.xdot
         xrd, vrd = trajectory(t)
         um = np.concatenate([xrd, vrd])

@@ -1,0 +1,64 @@
+"""The command line: `fjmanip paper` writes results, figures and summary.json."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from fjmanip.cli import main
+from fjmanip.paper_benchmark import ALL_CASES, parse_cases
+
+
+def test_parse_cases():
+    assert parse_cases(None) == list(ALL_CASES) and len(ALL_CASES) == 6
+    assert parse_cases(["nominal-dsac"]) == [("nominal", "dsac")]
+    assert parse_cases(["soft"]) == [("soft", "dmsac"), ("soft", "dsac")]
+    assert parse_cases(["dsac"]) == [(p, "dsac") for p in ("nominal", "soft", "nonlinear")]
+    assert parse_cases(["nonlinear:consistent-dsac"]) == [("nonlinear:consistent", "dsac")]
+    with pytest.raises(ValueError):
+        parse_cases(["stiff-dsac"])
+
+
+def test_paper_command_writes_summary(tmp_path, capsys):
+    rc = main(
+        [
+            "paper",
+            "--out",
+            str(tmp_path),
+            "--cases",
+            "nominal-dmsac",
+            "soft-dsac",
+            "--duration",
+            "1.5",
+        ]
+    )
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "paper" in out and "nominal dmsac" in out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert {"cases", "versions"} <= set(summary)
+    case = summary["cases"][0]
+    assert case["plant"] == "nominal" and case["controller"] == "dmsac"
+    assert case["status"] == "ok" and case["diverged_at_s"] is None
+    assert len(case["peak_torque_Nm"]) == 2 and len(case["peak_torque_after_1s_Nm"]) == 2
+    assert len(case["overshoot_m"]) == 3 and isinstance(case["rms_error_m"], float)
+    assert case["paper"]["peak_torque_Nm"] == [56.0, 32.0]
+    assert (tmp_path / "nominal_dmsac.npz").is_file()
+    for fig in ("path", "torque", "K_e"):
+        assert (tmp_path / f"nominal_dmsac_{fig}.png").stat().st_size > 10_000
+    assert (tmp_path / "soft_dsac_K_x.png").is_file()
+
+
+def test_bad_case_is_a_clean_error(tmp_path, capsys):
+    assert main(["paper", "--out", str(tmp_path), "--cases", "wobbly"]) == 2
+    assert "fjmanip: error" in capsys.readouterr().err
+
+
+def test_console_script_entry_point():
+    r = subprocess.run(
+        [sys.executable, "-m", "fjmanip", "robots"], capture_output=True, text=True, check=True
+    )
+    assert "paper_two_link" in r.stdout and "ur5" in r.stdout

@@ -1,0 +1,149 @@
+"""simulate(): the paper's setup, integration accuracy, user controllers, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fjmanip
+from fjmanip import (
+    JointSpaceOutput,
+    SimulationDiverged,
+    SquareTrajectory,
+    TaskSpaceOutput,
+    simulate,
+)
+from fjmanip.errors import DimensionError, ParameterError, WorkspaceError
+from fjmanip.presets import (
+    PAPER_REPORTED,
+    paper_controller,
+    paper_ideal_model,
+    paper_initial_configuration,
+)
+
+
+def _paper_run(ctrl="dsac", plant="nominal", duration=2.0, substeps=2, **kw):
+    return simulate(
+        "paper_two_link",
+        paper_controller(ctrl),
+        plant=plant,
+        duration=duration,
+        q0=paper_initial_configuration(),
+        substeps=substeps,
+        **kw,
+    )
+
+
+@pytest.mark.parametrize("ctrl", ["dmsac", "dsac"])
+@pytest.mark.parametrize("plant", ["nominal", "soft", "nonlinear"])
+def test_initial_peak_torques_reproduce_the_paper(ctrl, plant):
+    r = _paper_run(ctrl, plant, duration=1.0)
+    peak = np.abs(r.tau).max(axis=0)
+    paper = np.array(PAPER_REPORTED[(plant, ctrl)]["peak_torque_Nm"])
+    print(f"{plant} {ctrl}: peak {peak.round(3)} N·m, paper {paper}")
+    np.testing.assert_allclose(peak, paper, rtol=0.01)
+    assert np.argmax(np.abs(r.tau[:, 0])) == 0  # the peak is the first control step
+
+
+def test_default_initial_configuration_is_the_paper_branch():
+    r = simulate("paper_two_link", paper_controller("dmsac"), duration=0.01)
+    np.testing.assert_allclose(r.q[0], paper_initial_configuration(), atol=1e-10)
+
+
+def test_results_converge_in_plant_substeps():
+    runs = {s: _paper_run("dsac", "nominal", duration=3.0, substeps=s) for s in (1, 2, 4, 8)}
+    diffs = {s: np.max(np.abs(runs[s].q - runs[8].q)) for s in (1, 2, 4)}
+    print("max |q(substeps) - q(8)| over 3 s:", diffs)
+    assert diffs[1] > diffs[2] > diffs[4]
+    assert diffs[2] < 1e-9  # the default (2) is converged far below control effects (~1e-2)
+
+
+def test_nonlinear_plant_converges_in_substeps():
+    a = _paper_run("dmsac", "nonlinear", duration=1.0, substeps=2)
+    b = _paper_run("dmsac", "nonlinear", duration=1.0, substeps=8)
+    assert np.max(np.abs(a.q - b.q)) < 1e-7
+
+
+def test_result_signals_and_metadata():
+    r = _paper_run("dsac", duration=0.5)
+    assert len(r) == 500
+    for name in ("t", "q", "dq", "qm", "dqm", "tau", "x", "y", "y_m", "e_y", "x_m", "u_m"):
+        assert getattr(r, name).shape[0] == 500
+    np.testing.assert_allclose(r.y, 0.5 * r.x + r.xdot)
+    np.testing.assert_allclose(r.e_y, r.y_m - r.y)
+    assert r.controller_log["K_x"].shape == (500, 2, 4)
+    assert r.metadata["versions"]["pinocchio"]
+    assert r.metadata["plant"]["stiffness"]["k"] == [500.0, 500.0]
+    assert r.metadata["controller"]["gains"]["kv"] == [120.0]
+
+
+def test_callable_controller_and_controller_rate():
+    calls = []
+
+    def pd(t, m):
+        calls.append(t)
+        return -20.0 * m.dq - 50.0 * (m.q - paper_initial_configuration())
+
+    r = simulate("paper_two_link", pd, duration=0.2)
+    assert len(calls) == 200 and np.all(np.isfinite(r.q))
+    slow = fjmanip.CallableController(pd, sample_time=5e-3)
+    calls.clear()
+    r = simulate("paper_two_link", slow, duration=0.2)
+    assert len(calls) == 40
+    assert np.all(r.tau[1:5] == r.tau[0])  # zero-order hold between controller samples
+
+
+def test_controller_wrong_shape_or_nan():
+    with pytest.raises(DimensionError, match="torque returned"):
+        simulate("paper_two_link", lambda t, m: np.zeros(3), duration=0.01)
+    with pytest.raises(SimulationDiverged, match="controller output") as ei:
+        simulate("paper_two_link", lambda t, m: np.full(2, np.nan), duration=0.01)
+    assert ei.value.time == 0.0
+
+
+def test_divergence_keeps_partial_result():
+    def unstable(t, m):
+        return 1e3 * m.dq + 100.0
+
+    with pytest.raises(SimulationDiverged) as ei:
+        simulate("paper_two_link", unstable, duration=10.0, divergence_limit=1e3)
+    err = ei.value
+    assert 0 < err.time < 10.0 and err.quantity
+    assert err.result.status == "diverged" and err.result.diverged_at == err.time
+    assert 0 < len(err.result) <= round(err.time / 1e-3) + 1
+    assert np.all(np.isfinite(err.result.q))
+
+
+def test_trajectory_outside_workspace_is_refused_before_simulating():
+    calls = []
+    big = SquareTrajectory(14.0, 0.84)
+    with pytest.raises(WorkspaceError, match="reach") as ei:
+        simulate("paper_two_link", lambda t, m: calls.append(1) or np.zeros(2), trajectory=big)
+    assert calls == [] and ei.value.time == 0.0 and ei.value.reach == pytest.approx(9.0)
+
+
+def test_mismatched_dimensions():
+    with pytest.raises(DimensionError, match="square"):
+        simulate(
+            "paper_two_link", paper_controller("dsac"), output=TaskSpaceOutput(("x", "y", "z"))
+        )
+    with pytest.raises(DimensionError, match="ideal model"):
+        simulate("paper_two_link", paper_controller("dsac"), ideal_model=paper_ideal_model(3))
+    with pytest.raises(DimensionError):
+        simulate("ur5", paper_controller("dsac"), plant="nominal")
+    with pytest.raises(ParameterError, match="plant"):
+        simulate("paper_two_link", paper_controller("dsac"), plant="stiff")
+    with pytest.raises(ParameterError, match="integer multiple"):
+        simulate("paper_two_link", fjmanip.CallableController(lambda t, m: np.zeros(2), 1.5e-3))
+
+
+def test_joint_space_output_on_paper_arm():
+    q0 = paper_initial_configuration()
+    traj = fjmanip.PolylineTrajectory([q0, q0 + [0.2, -0.1]], speed=0.05)
+    # the paper's gains are sized for Cartesian forces; joint space needs its own rates
+    ctrl = fjmanip.DMSAC(fjmanip.DMSACGains(2e4, 5e4, 0.1, 120.0))
+    r = simulate(
+        "paper_two_link", ctrl, output=JointSpaceOutput(), trajectory=traj, duration=8.0, q0=q0
+    )
+    err = np.abs(r.q - traj.sample(r.t))
+    assert np.max(err[r.t > 1.0]) < 0.05
