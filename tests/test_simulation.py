@@ -139,7 +139,7 @@ def test_mismatched_dimensions():
 
 def test_joint_space_output_on_paper_arm():
     q0 = paper_initial_configuration()
-    traj = fjmanip.PolylineTrajectory([q0, q0 + [0.2, -0.1]], speed=0.05)
+    traj = fjmanip.PolylineTrajectory([q0, q0 + np.array([0.2, -0.1])], speed=0.05)
     # the paper's gains are sized for Cartesian forces; joint space needs its own rates
     ctrl = fjmanip.DMSAC(fjmanip.DMSACGains(2e4, 5e4, 0.1, 120.0))
     r = simulate(
