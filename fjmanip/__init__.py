@@ -9,6 +9,8 @@ benchmark. Typical use::
     result = fjmanip.simulate("paper_two_link", fjmanip.paper_controller("dsac"))
 """
 
+from .arms import flexible_arm
+from .chain import planar_chain_urdf, write_planar_chain
 from .config import load_motor_layer, motor_layer_from_dict
 from .controllers import (
     DMSAC,
@@ -53,6 +55,7 @@ from .presets import (
 )
 from .result import SimulationResult
 from .simulation import simulate
+from .stability import asp_along_path, asp_check, boundary_layer
 from .stiffness import CubicSoftWindupStiffness, LinearStiffness, StiffnessModel
 from .trajectories import CallableTrajectory, PolylineTrajectory, SquareTrajectory, Trajectory
 
@@ -101,6 +104,10 @@ __all__ = [
     "ViscousFriction",
     "WorkspaceError",
     "__version__",
+    "asp_along_path",
+    "asp_check",
+    "boundary_layer",
+    "flexible_arm",
     "inverse_kinematics",
     "load_motor_layer",
     "load_robot",
@@ -111,6 +118,8 @@ __all__ = [
     "paper_plant",
     "paper_robot",
     "paper_trajectory",
+    "planar_chain_urdf",
     "polyline_metrics",
     "simulate",
+    "write_planar_chain",
 ]

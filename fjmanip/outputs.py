@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import NDArray
 
 from .errors import DimensionError, ParameterError
@@ -22,7 +23,7 @@ from .link_model import LinkModel
 
 __all__ = ["JointSpaceOutput", "Output", "OutputSample", "TaskSpaceOutput"]
 
-_COMPONENTS = {"x": 0, "y": 1, "z": 2}
+_COMPONENTS = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
 
 
 @dataclass(frozen=True)
@@ -103,17 +104,28 @@ class Output(ABC):
 
 
 class TaskSpaceOutput(Output):
-    """Cartesian position components of a frame (eqs. (3)–(6)).
+    """Cartesian components of a frame's pose (eqs. (3)–(6)), any subset of six.
+
+    Position components ``"x"``, ``"y"``, ``"z"`` are the world coordinates of the frame
+    origin (m). Orientation components ``"rx"``, ``"ry"``, ``"rz"`` are the entries of the
+    rotation vector φ = log(R_refᵀ R(q)) ∈ so(3) (rad), the SO(3) logarithm of the frame's
+    rotation relative to ``reference_rotation``, with the exact rate
+    φ̇ = Jlog(R_refᵀ R) Rᵀ ω (Pinocchio's ``Jlog3``), so orientation is handled on SO(3)
+    rather than with Euler angles. The chart is valid while the rotation from the reference
+    stays below π; for a planar arm, ``"rz"`` is the link-chain angle θ − θ_ref.
 
     Parameters
     ----------
-    components : sequence of {"x", "y", "z"}, optional
-        Which world-frame coordinates of the frame origin form x; ``("x", "y")`` (the
-        paper's planar output) by default.
+    components : sequence of str, optional
+        Components among ``x, y, z, rx, ry, rz``; ``("x", "y")`` (the paper's planar
+        output) by default. Planar (x, y, θ) is ``("x", "y", "rz")``; the full pose is
+        ``("x", "y", "z", "rx", "ry", "rz")``.
     frame : str, optional
         The frame; the robot's end effector by default.
     alpha : float, optional
         Scaling gain α of eq. (6), 1/s.
+    reference_rotation : array_like, optional
+        R_ref, shape (3, 3), a rotation matrix; identity by default.
     """
 
     def __init__(
@@ -121,15 +133,28 @@ class TaskSpaceOutput(Output):
         components: Sequence[str] = ("x", "y"),
         frame: str | None = None,
         alpha: float = 0.5,
+        reference_rotation: NDArray[np.float64] | None = None,
     ) -> None:
         super().__init__(alpha)
         comps = tuple(components)
         bad = [c for c in comps if c not in _COMPONENTS]
         if bad or not comps or len(set(comps)) != len(comps):
-            raise ParameterError("components", comps, "distinct names among 'x', 'y', 'z'")
+            raise ParameterError(
+                "components", comps, f"distinct names among {', '.join(_COMPONENTS)}"
+            )
         self.components = comps
         self.frame = frame
         self._rows = np.array([_COMPONENTS[c] for c in comps])
+        self._lin = np.array([r for r in self._rows if r < 3], dtype=int)
+        self._has_rot = bool(np.any(self._rows >= 3))
+        R = np.eye(3) if reference_rotation is None else np.asarray(reference_rotation, float)
+        if (
+            R.shape != (3, 3)
+            or not np.allclose(R.T @ R, np.eye(3), atol=1e-9)
+            or (np.linalg.det(R) < 0)
+        ):
+            raise ParameterError("reference_rotation", R.tolist(), "a 3 x 3 rotation matrix")
+        self.reference_rotation = R
 
     @property
     def dim(self) -> int:
@@ -138,20 +163,33 @@ class TaskSpaceOutput(Output):
 
     @property
     def labels(self) -> list[str]:
-        """Component labels in metres."""
-        return [f"{c} (m)" for c in self.components]
+        """Component labels with units."""
+        return [f"{c} ({'rad' if c.startswith('r') else 'm'})" for c in self.components]
 
     def evaluate(
         self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> OutputSample:
-        """X = selected rows of Ω(q) (4), J_y = same rows of the frame Jacobian (3)."""
+        """x, ẋ and J_y of the selected components at (q, q̇)."""
         k = link.frame_kinematics(q, dq, self.frame)
-        J = k.jacobian[self._rows]
-        return OutputSample(k.position[self._rows], J @ dq, J, k.position)
+        if not self._has_rot:
+            J = k.jacobian[self._rows]
+            return OutputSample(k.position[self._rows], J @ dq, J, k.position)
+        Re = self.reference_rotation.T @ k.rotation
+        phi = pin.log3(Re)
+        Jrot = pin.Jlog3(Re) @ k.rotation.T @ k.jacobian[3:]
+        full_x = np.concatenate([k.position, phi])
+        full_J = np.vstack([k.jacobian[:3], Jrot])
+        J = full_J[self._rows]
+        return OutputSample(full_x[self._rows], J @ dq, J, k.position)
 
     def describe(self) -> dict[str, object]:
-        """Components, frame and α."""
-        return {**super().describe(), "components": list(self.components), "frame": self.frame}
+        """Components, frame, α and the reference rotation."""
+        return {
+            **super().describe(),
+            "components": list(self.components),
+            "frame": self.frame,
+            "reference_rotation": self.reference_rotation.tolist(),
+        }
 
 
 class JointSpaceOutput(Output):

@@ -82,18 +82,20 @@ def _check_workspace(
 ) -> None:
     if not isinstance(output, TaskSpaceOutput):
         return
-    base = link.frame_kinematics(link.neutral(), np.zeros(link.n)).position * 0.0
-    jp = link.model.jointPlacements[1].translation if link.model.njoints > 1 else base
+    pos = [i for i, c in enumerate(output.components) if c in ("x", "y", "z")]
+    if not pos:
+        return
+    jp = np.asarray(link.model.jointPlacements[1].translation)  # first joint, in the world
     r = reach(link)
     times = np.linspace(0.0, duration, 1001)
     if isinstance(trajectory, PolylineTrajectory):
         times = np.concatenate(
             [times, trajectory.vertex_times[trajectory.vertex_times <= duration]]
         )
-    rows = output._rows
+    rows = [("x", "y", "z").index(output.components[i]) for i in pos]
     for t in times:
-        x = trajectory(float(t))[0]
-        d = float(np.linalg.norm(x - np.asarray(jp)[rows]))
+        x = trajectory(float(t))[0][pos]
+        d = float(np.linalg.norm(x - jp[rows]))
         if d > r:
             raise WorkspaceError(
                 np.round(x, 6).tolist(),

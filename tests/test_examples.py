@@ -1,0 +1,35 @@
+"""Every example runs headless from an unrelated working directory."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.py"))
+
+
+def test_there_are_examples():
+    assert len(EXAMPLES) >= 5
+
+
+@pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.stem)
+def test_example_runs(script, tmp_path):
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    r = subprocess.run(
+        [sys.executable, str(script), "--out", "figs"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert r.stdout.strip()
+    pngs = list((tmp_path / "figs").glob("*.png"))
+    assert pngs and all(p.stat().st_size > 5000 for p in pngs)
+    if "ASP" in r.stdout:
+        assert "ok," in r.stdout and "ASP holds" in r.stdout

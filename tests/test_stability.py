@@ -1,0 +1,79 @@
+"""ASP conditions (Sec. V) and the boundary-layer model (16) with (19)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fjmanip import FlexibleJointPlant, LinearStiffness, MotorLayer, TaskSpaceOutput, load_robot
+from fjmanip.chain import write_planar_chain
+from fjmanip.presets import paper_initial_configuration, paper_plant
+from fjmanip.stability import SingularityWarning, asp_along_path, asp_check, boundary_layer
+
+
+def test_asp_holds_on_the_paper_square_start():
+    plant = paper_plant("nominal")
+    out = TaskSpaceOutput()
+    r = asp_check(plant, out, paper_initial_configuration())
+    assert r.asp and r.cb_positive_definite and r.minimum_phase
+    np.testing.assert_allclose(r.zero_dynamics, -0.5 * np.eye(2))  # eq. (34)
+    # CB = Λ⁻¹ = J H⁻¹ Jᵀ with H = M + J_m (eqs. (31a), (32))
+    q = paper_initial_configuration()
+    k = plant.link.frame_kinematics(q, np.zeros(2))
+    J = k.jacobian[:2]
+    H = plant.link.mass_matrix(q) + np.eye(2)
+    np.testing.assert_allclose(r.cb, J @ np.linalg.inv(H) @ J.T, rtol=1e-12)
+
+
+def test_asp_fails_at_a_singularity_and_the_path_check_warns():
+    plant = paper_plant("nominal")
+    out = TaskSpaceOutput()
+    assert not asp_check(plant, out, [0.3, 0.0]).cb_positive_definite  # stretched arm
+    qs = np.array([[0.3, 0.5], [0.3, 0.1], [0.3, 1e-9]])
+    with pytest.warns(SingularityWarning, match="cond"):
+        rep = asp_along_path(plant, out, qs, kv=35.0)
+    assert not rep.asp and rep.jacobian_condition[-1] > 1e6
+
+
+def test_boundary_layer_one_link_closed_form(tmp_path):
+    """n = 1: λ² + (K_v/J_m) λ + k (1/J_m + 1/M) = 0."""
+    link = load_robot(write_planar_chain(tmp_path / "one.urdf", [2.0], [3.0]))
+    M = 3.0 * 4.0 / 3.0  # rod about its end
+    jm, k, kv = 0.5, 300.0, 4.0
+    plant = FlexibleJointPlant(link, MotorLayer([jm], LinearStiffness([k])))
+    lam = np.sort_complex(boundary_layer(plant, [0.0], kv).eigenvalues)
+    expected = np.sort_complex(np.roots([1.0, kv / jm, k * (1 / jm + 1 / M)]))
+    np.testing.assert_allclose(lam, expected, rtol=1e-12)
+
+
+def test_boundary_layer_matches_the_full_linearised_plant(tmp_path):
+    """The fast model is the linearisation of (1)–(2) with τ = K_v(q̇ − q̇_m) in δ."""
+    plant = paper_plant("nominal")
+    q = paper_initial_configuration()
+    kv = 35.0
+    n = 2
+    M = plant.link.mass_matrix(q)
+    A = np.zeros((4 * n, 4 * n))  # state [q, q̇, q_m, q̇_m] at rest
+    K = 500.0 * np.eye(n)
+    Mi = np.linalg.inv(M)
+    A[0:2, 2:4] = np.eye(2)
+    A[4:6, 6:8] = np.eye(2)
+    A[2:4, 0:2], A[2:4, 4:6] = -Mi @ K, Mi @ K
+    A[6:8, 0:2], A[6:8, 4:6] = K, -K
+    A[6:8, 2:4], A[6:8, 6:8] = kv * np.eye(2), -kv * np.eye(2)
+    full = np.linalg.eigvals(A)
+    fast = full[np.abs(full) > 1e-6]
+    bl = boundary_layer(plant, q, kv).eigenvalues
+
+    def order(z):
+        return z[np.lexsort((z.imag, np.round(z.real, 6)))]
+
+    np.testing.assert_allclose(order(fast), order(bl), rtol=1e-9)
+
+
+def test_paper_setting_has_weak_time_scale_separation():
+    q = paper_initial_configuration()
+    dmsac = boundary_layer(paper_plant("nominal"), q, 35.0)
+    dsac = boundary_layer(paper_plant("nominal"), q, 120.0)
+    assert dmsac.stable and dsac.stable
+    assert dmsac.epsilon > 0.3 and dsac.epsilon > 1.0  # far from ε ≪ 1
