@@ -9,11 +9,15 @@ sample and lose to fixed-step RK4 here.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["rk4_step", "rk4_steps"]
+if TYPE_CHECKING:
+    from .plant import FlexibleJointPlant
+
+__all__ = ["RK4Stepper", "rk4_step", "rk4_steps"]
 
 Rhs = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
 
@@ -37,3 +41,56 @@ def rk4_steps(
     for _ in range(substeps):
         x = rk4_step(f, x, u, h)
     return x
+
+
+class RK4Stepper:
+    """Classical RK4 for the plant's second-order form, without per-step allocation.
+
+    The same method as :func:`rk4_steps` on ẋ = f(x, τ) (identical stages and weights),
+    written on p = [q; q_m], v = [q̇; q̇_m] so that the position stages need no
+    derivative evaluation: k_p = v. Results agree with :func:`rk4_steps` to rounding.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The plant.
+    dt : float
+        Control period, s.
+    substeps : int
+        RK4 steps per period.
+    """
+
+    def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
+        self.n = plant.n
+        self.h = dt / substeps
+        self.substeps = int(substeps)
+        self._acc = plant.acceleration_function()
+        n = plant.n
+        r = np.arange(n)
+        self._perm = np.concatenate([r, r + 2 * n, r + n, r + 3 * n])
+        self._inv = np.argsort(self._perm)
+        self._K = np.empty((4, 4 * n))
+        self._w = np.array([1.0, 2.0, 2.0, 1.0])
+
+    def step(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance the state x = [q, q̇, q_m, q̇_m] by one period with τ held; new array."""
+        n2 = 2 * self.n
+        z = x[self._perm]  # [q, q_m, q̇, q̇_m]
+        K = self._K
+        h = self.h
+        hh = 0.5 * h
+        acc = self._acc
+        for _ in range(self.substeps):
+            K[0, :n2] = z[n2:]
+            K[0, n2:] = acc(z[:n2], z[n2:], tau)
+            zs = z + hh * K[0]
+            K[1, :n2] = zs[n2:]
+            K[1, n2:] = acc(zs[:n2], zs[n2:], tau)
+            zs = z + hh * K[1]
+            K[2, :n2] = zs[n2:]
+            K[2, n2:] = acc(zs[:n2], zs[n2:], tau)
+            zs = z + h * K[2]
+            K[3, :n2] = zs[n2:]
+            K[3, n2:] = acc(zs[:n2], zs[n2:], tau)
+            z = z + (h / 6.0) * (self._w @ K)
+        return z[self._inv]

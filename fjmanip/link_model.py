@@ -265,6 +265,20 @@ class LinkModel:
             bias_acceleration=np.array(a.vector),
         )
 
+    def frame_jacobian(
+        self, q: NDArray[np.float64], frame: str | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(position (3,), rotation (3, 3), Jacobian (6, n)) of a frame, world-aligned.
+
+        The cheap subset of :meth:`frame_kinematics` a controller needs each sample.
+        """
+        fid = self._fid if frame is None else self.frame_id(frame)
+        m, d = self._model, self._data
+        pin.computeJointJacobians(m, d, q)
+        oMf = pin.updateFramePlacement(m, d, fid)
+        J = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)
+        return np.array(oMf.translation), np.array(oMf.rotation), J
+
     def frame_position(
         self, q: NDArray[np.float64], frame: str | None = None
     ) -> NDArray[np.float64]:

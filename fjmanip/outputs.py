@@ -170,17 +170,17 @@ class TaskSpaceOutput(Output):
         self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> OutputSample:
         """x, ẋ and J_y of the selected components at (q, q̇)."""
-        k = link.frame_kinematics(q, dq, self.frame)
+        pos, rot, jac = link.frame_jacobian(q, self.frame)
         if not self._has_rot:
-            J = k.jacobian[self._rows]
-            return OutputSample(k.position[self._rows], J @ dq, J, k.position)
-        Re = self.reference_rotation.T @ k.rotation
+            J = jac[self._rows]
+            return OutputSample(pos[self._rows], J @ dq, J, pos)
+        Re = self.reference_rotation.T @ rot
         phi = pin.log3(Re)
-        Jrot = pin.Jlog3(Re) @ k.rotation.T @ k.jacobian[3:]
-        full_x = np.concatenate([k.position, phi])
-        full_J = np.vstack([k.jacobian[:3], Jrot])
+        Jrot = pin.Jlog3(Re) @ rot.T @ jac[3:]
+        full_x = np.concatenate([pos, phi])
+        full_J = np.vstack([jac[:3], Jrot])
         J = full_J[self._rows]
-        return OutputSample(full_x[self._rows], J @ dq, J, k.position)
+        return OutputSample(full_x[self._rows], J @ dq, J, pos)
 
     def describe(self) -> dict[str, object]:
         """Components, frame, α and the reference rotation."""

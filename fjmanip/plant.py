@@ -20,6 +20,7 @@ Dynamics, by the motor layer's coupling mode (:mod:`fjmanip.motor`):
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -158,6 +159,43 @@ class FlexibleJointPlant:
         qa[li], qa[ri], va[li], va[ri], ta[li], ta[ri] = q, qm, dq, dqm, tl, tau - L
         a = pin.aba(self._aug, self._aug_data, qa, va, ta)
         return a[li], a[ri]
+
+    def acceleration_function(
+        self,
+    ) -> Callable[
+        [NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]
+    ]:
+        """A fast acc(p, v, τ) -> [q̈; q̈_m] on p = [q; q_m], v = [q̇; q̇_m] (each (2n,)).
+
+        Specialised once per plant (the reduced model with a linear spring and no
+        friction is the common fast case: one ABA call and four small vector
+        operations). The returned array is a buffer reused by the next call.
+        """
+        n = self._n
+        out = np.empty(2 * n)
+        model, data, inv_jm = self._model, self._data, self._inv_jm
+        linear = type(self._stiff).__name__ == "LinearStiffness"
+        if self.motor.coupling == "none" and linear and not self._has_friction:
+            k = np.array(self._stiff.k)  # type: ignore[attr-defined]
+            aba = pin.aba
+
+            def acc_fast(
+                p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
+            ) -> NDArray[np.float64]:
+                L = k * (p[n:] - p[:n])
+                out[:n] = aba(model, data, p[:n], v[:n], L)
+                out[n:] = (tau - L) * inv_jm
+                return out
+
+            return acc_fast
+
+        def acc(
+            p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
+        ) -> NDArray[np.float64]:
+            out[:n], out[n:] = self.accelerations(p[:n], v[:n], p[n:], v[n:], tau)
+            return out
+
+        return acc
 
     def rhs(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Time derivative of the state, shape (4n,)."""

@@ -19,13 +19,13 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ._checks import as_vector
 from .controllers.base import CallableController, Controller, LoopDimensions, Measurement
 from .errors import DimensionError, ParameterError, SimulationDiverged, WorkspaceError
 from .ideal_model import IdealModel
-from .integrators import rk4_steps
+from .integrators import RK4Stepper
 from .kinematics import inverse_kinematics, reach
 from .link_model import LinkModel, RobotSource, as_link_model
 from .outputs import JointSpaceOutput, Output, TaskSpaceOutput
@@ -247,22 +247,22 @@ def simulate(
     dims = LoopDimensions(n, m, ideal_model.n_m, ideal_model.p_m, dt * hold, -(-N // hold))
     ctrl.reset(dims)
 
-    sig = {
-        "t": np.zeros(N),
-        "q": np.zeros((N, n)),
-        "dq": np.zeros((N, n)),
-        "qm": np.zeros((N, n)),
-        "dqm": np.zeros((N, n)),
-        "tau": np.zeros((N, n)),
-        "x": np.zeros((N, m)),
-        "xdot": np.zeros((N, m)),
-        "ee_position": np.zeros((N, 3)),
-        "y": np.zeros((N, m)),
-        "y_m": np.zeros((N, m)),
-        "e_y": np.zeros((N, m)),
-        "x_m": np.zeros((N, ideal_model.n_m)),
-        "u_m": np.zeros((N, ideal_model.p_m)),
-    }
+    # The reference does not depend on the plant: command, ideal model and y_m first.
+    t_all = np.arange(N) * dt
+    U = np.empty((N, ideal_model.p_m))
+    for k in range(N):
+        xrd, vrd = trajectory(float(t_all[k]))
+        U[k, :m], U[k, m:] = xrd, vrd
+    XM = np.empty((N, ideal_model.n_m))
+    for k in range(N):
+        XM[k] = xm
+        xm = disc.step(xm, U[k])
+    YM = XM @ ideal_model.C.T
+    X = np.zeros((N, 4 * n))  # logged state rows [q, dq, qm, dqm]
+    TAU = np.zeros((N, n))
+    XO = np.zeros((N, 2 * m))  # output position part and rate
+    EE = np.zeros((N, 3))
+
     meta: dict[str, Any] = {
         "plant": fjp.describe(),
         "controller": ctrl.describe(),
@@ -273,34 +273,54 @@ def simulate(
         "dt": dt,
         "substeps": substeps,
         "controller_hold": hold,
+        "sensors": sensors,
         "integrator": "classical RK4, fixed step dt/substeps, zero-order hold on tau",
         "x0": x.copy(),
-        "x_m0": xm.copy(),
+        "x_m0": XM[0].copy() if N else xm.copy(),
         "versions": versions(),
     }
-    Cm = ideal_model.C
     alpha = output.alpha
-    rhs = fjp.rhs
+    stepper = RK4Stepper(fjp, dt, substeps)
     tau = np.zeros(n)
     next_report = 1.0
 
+    def signals(k: int) -> dict[str, NDArray[np.float64]]:
+        xo = XO[:k]
+        y = alpha * xo[:, :m] + xo[:, m:]
+        return {
+            "t": t_all[:k],
+            "q": X[:k, :n],
+            "dq": X[:k, n : 2 * n],
+            "qm": X[:k, 2 * n : 3 * n],
+            "dqm": X[:k, 3 * n :],
+            "tau": TAU[:k],
+            "x": xo[:, :m],
+            "xdot": xo[:, m:],
+            "ee_position": EE[:k],
+            "y": y,
+            "y_m": YM[:k],
+            "e_y": YM[:k] - y,
+            "x_m": XM[:k],
+            "u_m": U[:k],
+        }
+
     def partial(k: int, t_fail: float) -> SimulationResult:
         meta["wall_time_s"] = time.perf_counter() - wall0
-        return SimulationResult(
-            {k_: v[:k] for k_, v in sig.items()}, ctrl.log(), meta, "diverged", t_fail
-        )
+        return SimulationResult(signals(k), ctrl.log(), meta, "diverged", t_fail)
 
     for k in range(N):
         t = k * dt
         q, dq, qm, dqm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
         s = output.evaluate(link, qm, dqm) if motor_side else output.evaluate(link, q, dq)
-        y = alpha * s.x + s.xdot
-        xrd, vrd = trajectory(t)
-        um = np.concatenate([xrd, vrd])
-        ym = Cm @ xm
-        ey = ym - y
+        X[k] = x
+        XO[k, :m], XO[k, m:] = s.x, s.xdot
+        EE[k] = s.ee_position
         if k % hold == 0:
-            meas = Measurement(t, q, dq, qm, dqm, s.x, s.xdot, s.jacobian, y, xm, um, ym, ey)
+            y = alpha * s.x + s.xdot
+            ym = YM[k]
+            meas = Measurement(
+                t, q, dq, qm, dqm, s.x, s.xdot, s.jacobian, y, XM[k], U[k], ym, ym - y
+            )
             tau = np.asarray(ctrl(t, meas), dtype=float)
             if tau.shape != (n,):
                 raise DimensionError(
@@ -308,25 +328,19 @@ def simulate(
                     (n,),
                     tau.shape,
                 )
-            if not np.all(np.isfinite(tau)):
+            if not np.isfinite(tau).all():
                 raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
-        sig["t"][k] = t
-        sig["q"][k], sig["dq"][k], sig["qm"][k], sig["dqm"][k] = q, dq, qm, dqm
-        sig["tau"][k] = tau
-        sig["x"][k], sig["xdot"][k], sig["ee_position"][k] = s.x, s.xdot, s.ee_position
-        sig["y"][k], sig["y_m"][k], sig["e_y"][k] = y, ym, ey
-        sig["x_m"][k], sig["u_m"][k] = xm, um
-        if np.max(np.abs(tau)) > divergence_limit:
+        TAU[k] = tau
+        if not np.abs(tau).max() <= divergence_limit:
             raise SimulationDiverged(t, "tau", float(np.max(np.abs(tau))), partial(k + 1, t))
-        x = rk4_steps(rhs, x, tau, dt, substeps)
-        bad = ~np.isfinite(x) | (np.abs(x) > divergence_limit)
-        if np.any(bad):
+        x = stepper.step(x, tau)
+        if not np.abs(x).max() < divergence_limit:  # also catches NaN
+            bad = ~np.isfinite(x) | (np.abs(x) > divergence_limit)
             i = int(np.flatnonzero(bad)[0])
             qname = ("q", "dq", "qm", "dqm")[i // n] + f"[{i % n}]"
             raise SimulationDiverged(t + dt, qname, float(x[i]), partial(k + 1, t + dt))
-        xm = disc.step(xm, um)
         if progress is not None and t + dt >= next_report:
             progress(t + dt, duration)
             next_report += 1.0
     meta["wall_time_s"] = time.perf_counter() - wall0
-    return SimulationResult(sig, ctrl.log(), meta)
+    return SimulationResult(signals(N), ctrl.log(), meta)

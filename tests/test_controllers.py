@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -64,13 +66,8 @@ def test_dsac_first_step_by_hand(closed_form):
 
 def test_fast_term_sign_and_value(closed_form):
     meas, _ = _paper_t0_measurement(closed_form)
-    zero_e = Measurement(
-        **{
-            **meas.__dict__,
-            "e_y": np.zeros(2),
-            "dq": np.array([1.0, 0.0]),
-            "dqm": np.array([0.0, 0.5]),
-        }
+    zero_e = dataclasses.replace(
+        meas, e_y=np.zeros(2), dq=np.array([1.0, 0.0]), dqm=np.array([0.0, 0.5])
     )
     c = paper_controller("dmsac")
     c.reset(_dims())

@@ -61,12 +61,16 @@ def proportional_gain(
 class DecentralisedGain:
     """One adaptive gain K = K_P + K_I with decentralised laws and σ-leakage.
 
+    Stored compactly: axis a owns the regressor entries a, a + m, a + 2m, ... (the only
+    non-zero entries of R^T diag{R e rᵀ}), so the gain is kept as an (m, size/m) array
+    ``K_c`` with K[a, a + j m] = K_c[a, j]; :meth:`full` expands it.
+
     Parameters
     ----------
     m : int
         Output dimension.
     size : int
-        Length of the regressor (m for K_e, n_m for K_x, p_m for K_u).
+        Length of the regressor (m for K_e, n_m for K_x, p_m for K_u); a multiple of m.
     gamma_p, gamma_i, sigma : numpy.ndarray
         Diagonals of Γ_P, Γ_I and σ, each of shape (size,).
     dt : float
@@ -82,31 +86,59 @@ class DecentralisedGain:
         sigma: NDArray[np.float64],
         dt: float,
     ) -> None:
-        self.mask = axis_mask(m, size)
-        self.gamma_p = gamma_p
-        self.gamma_i = gamma_i
-        self.sigma = sigma
+        if size % m:
+            raise ValueError(f"regressor size {size} is not a multiple of m = {m}")
+        self.m, self.size, self.blocks = m, size, size // m
+        c = self._compact
+        self.gamma_p = c(gamma_p)
+        self.gamma_i = c(gamma_i)
+        self.sigma = c(sigma)
         self.dt = dt
-        self._lead = 1.0 - 0.5 * dt * sigma  # per column
-        self._inv = 1.0 / (1.0 + 0.5 * dt * sigma)
-        self.K_I = np.zeros((m, size))
+        self._lead = 1.0 - 0.5 * dt * self.sigma
+        self._inv = 1.0 / (1.0 + 0.5 * dt * self.sigma)
+        self._half_dt = 0.5 * dt
+        self.K_I_c = np.zeros((m, self.blocks))
         self._rate_prev: NDArray[np.float64] | None = None
+
+    def _compact(self, v: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Regressor-indexed vector (size,) → (m, size/m) by axis."""
+        return np.asarray(v, float).reshape(self.blocks, self.m).T.copy()
+
+    def full(self, K_c: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Expand a compact (m, size/m) gain to the (m, size) matrix of eq. (40)."""
+        out = np.zeros((self.m, self.size))
+        for j in range(self.blocks):
+            out[np.arange(self.m), np.arange(self.m) + j * self.m] = K_c[:, j]
+        return out
+
+    @property
+    def K_I(self) -> NDArray[np.float64]:
+        """The integral gain as the full (m, size) matrix."""
+        return self.full(self.K_I_c)
 
     def reset(self) -> None:
         """K_I ← 0 and forget the previous rate."""
-        self.K_I[:] = 0.0
+        self.K_I_c[:] = 0.0
         self._rate_prev = None
 
-    def update(self, e_y: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance one sample and return the total gain K = K_P + K_I, shape (m, size).
+    def update_compact(
+        self, e_y: NDArray[np.float64], r: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Advance one sample; return (K_c, R_c): the compact gain and regressor.
 
-        The first call keeps K_I = 0 (its initial value) and only stores the rate.
+        K r = (K_c * R_c).sum(axis=1). The first call keeps K_I = 0 (its initial value).
         """
-        mr = np.outer(e_y, r) * self.mask
-        rate = mr * self.gamma_i  # G[k] = R^T diag{R e_y rᵀ} Γ_I
+        R = r.reshape(self.blocks, self.m).T
+        er = e_y[:, None] * R
+        rate = er * self.gamma_i  # G[k] = R^T diag{R e_y rᵀ} Γ_I, compact
         if self._rate_prev is not None:
-            self.K_I = (
-                self._lead * self.K_I + (0.5 * self.dt) * (rate + self._rate_prev)
+            self.K_I_c = (
+                self._lead * self.K_I_c + self._half_dt * (rate + self._rate_prev)
             ) * self._inv
         self._rate_prev = rate
-        return mr * self.gamma_p + self.K_I
+        return er * self.gamma_p + self.K_I_c, R
+
+    def update(self, e_y: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance one sample and return the total gain K = K_P + K_I, shape (m, size)."""
+        K_c, _ = self.update_compact(e_y, r)
+        return self.full(K_c)

@@ -43,7 +43,7 @@ class LoopDimensions:
     samples: int
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Measurement:
     """Everything measured or computed at one control sample.
 

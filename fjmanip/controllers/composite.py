@@ -29,7 +29,13 @@ __all__ = ["DMSAC", "DSAC", "CompositeAdaptiveController"]
 
 
 class CompositeAdaptiveController(Controller):
-    """Shared machinery of DSAC and DMSAC: fast term, K_e, logs.
+    """Shared machinery of DSAC and DMSAC: the stacked adaptive gain, fast term, logs.
+
+    The gains are adapted in the paper's concise form (41)–(44): one gain
+    K = [K_e K_x K_u] on the stacked regressor r = [e_y; x_m; u_m] (just K_e and e_y
+    for DMSAC), with the decentralised law K_P = Sᵀ diag{S e_y rᵀ} Γ_P (44a) and
+    K̇_I = Sᵀ(diag{S e_y rᵀ} Γ_I − diag{σ S K_I}) (53), S the stacked identity. This
+    is entry for entry the same as the separate laws (39), (40), (52).
 
     Parameters
     ----------
@@ -67,71 +73,67 @@ class CompositeAdaptiveController(Controller):
                 "the composite laws need a square system (as many outputs as joints)",
             )
         g = self.gains
-        m, dt = dims.m, dims.dt
+        m, nm, pm = dims.m, dims.n_m, dims.p_m
         self._kv = expand("kv", g.kv, dims.n)
-        self.K_e = DecentralisedGain(
+        parts_p = [expand("gamma_pe", g.gamma_pe, m)]
+        parts_i = [expand("gamma_ie", g.gamma_ie, m)]
+        parts_s = [expand("sigma_e", g.sigma_e, m)]
+        if self.feedforward:
+            assert isinstance(g, DSACGains)
+            parts_p += [expand("gamma_px", g.gamma_px, nm), expand("gamma_pu", g.gamma_pu, pm)]
+            parts_i += [expand("gamma_ix", g.gamma_ix, nm), expand("gamma_iu", g.gamma_iu, pm)]
+            parts_s += [expand("sigma_x", g.sigma_x, nm), expand("sigma_u", g.sigma_u, pm)]
+        size = sum(p.shape[0] for p in parts_p)
+        self.K = DecentralisedGain(
             m,
-            m,
-            expand("gamma_pe", g.gamma_pe, m),
-            expand("gamma_ie", g.gamma_ie, m),
-            expand("sigma_e", g.sigma_e, m),
-            dt,
+            size,
+            np.concatenate(parts_p),
+            np.concatenate(parts_i),
+            np.concatenate(parts_s),
+            dims.dt,
         )
+        self._blocks = (1, nm // m, pm // m) if self.feedforward else (1,)
         rows = (dims.samples + self.log_every - 1) // self.log_every
         self._logs = {
-            "K_e": np.zeros((rows, m)),
+            "K": np.zeros((rows, m, size // m)),
             "u": np.zeros((rows, m)),
             "tau_s": np.zeros((rows, dims.n)),
             "tau_f": np.zeros((rows, dims.n)),
         }
-        if self.feedforward:
-            assert isinstance(g, DSACGains)
-            self.K_x = DecentralisedGain(
-                m,
-                dims.n_m,
-                expand("gamma_px", g.gamma_px, dims.n_m),
-                expand("gamma_ix", g.gamma_ix, dims.n_m),
-                expand("sigma_x", g.sigma_x, dims.n_m),
-                dt,
-            )
-            self.K_u = DecentralisedGain(
-                m,
-                dims.p_m,
-                expand("gamma_pu", g.gamma_pu, dims.p_m),
-                expand("gamma_iu", g.gamma_iu, dims.p_m),
-                expand("sigma_u", g.sigma_u, dims.p_m),
-                dt,
-            )
-            self._logs["K_x"] = np.zeros((rows, m, dims.n_m))
-            self._logs["K_u"] = np.zeros((rows, m, dims.p_m))
         self._dims = dims
         self._k = 0
 
-    def integral_state(self) -> dict[str, NDArray[np.float64]]:
-        """The controller's internal state: the integral gains K_I (copies)."""
-        out = {"K_Ie": self.K_e.K_I.copy()}
+    def _split(self, K_c: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+        """Compact stacked gain (..., m, blocks) → K_e (..., m) and full K_x, K_u."""
+        m = K_c.shape[-2]
+        out = {"K_e": K_c[..., 0]}
         if self.feedforward:
-            out["K_Ix"] = self.K_x.K_I.copy()
-            out["K_Iu"] = self.K_u.K_I.copy()
+            nb, pb = self._blocks[1], self._blocks[2]
+            for name, lo, nblk in (("K_x", 1, nb), ("K_u", 1 + nb, pb)):
+                full = np.zeros((*K_c.shape[:-2], m, m * nblk))
+                for j in range(nblk):
+                    full[..., np.arange(m), np.arange(m) + j * m] = K_c[..., lo + j]
+                out[name] = full
+        return out
+
+    def integral_state(self) -> dict[str, NDArray[np.float64]]:
+        """The controller's internal state: the integral gains (K_Ie diagonal, K_Ix, K_Iu)."""
+        parts = self._split(self.K.K_I_c)
+        out = {"K_Ie": np.diag(parts["K_e"])}
+        if self.feedforward:
+            out["K_Ix"], out["K_Iu"] = parts["K_x"], parts["K_u"]
         return out
 
     # ---------------------------------------------------------------- law
     def slow_force(self, meas: Measurement) -> NDArray[np.float64]:
         """The slow-term control force u of eq. (21) or (22), shape (m,)."""
         e = meas.e_y
-        Ke = self.K_e.update(e, e)
-        u = Ke @ e
+        r = np.concatenate((e, meas.x_m, meas.u_m)) if self.feedforward else e
+        K_c, R_c = self.K.update_compact(e, r)
         k = self._k
         if k % self.log_every == 0:
-            self._logs["K_e"][k // self.log_every] = np.diag(Ke)
-        if self.feedforward:
-            Kx = self.K_x.update(e, meas.x_m)
-            Ku = self.K_u.update(e, meas.u_m)
-            u = u + Kx @ meas.x_m + Ku @ meas.u_m
-            if k % self.log_every == 0:
-                self._logs["K_x"][k // self.log_every] = Kx
-                self._logs["K_u"][k // self.log_every] = Ku
-        return u
+            self._logs["K"][k // self.log_every] = K_c
+        return (K_c * R_c).sum(axis=1)  # u = K r, eq. (41)
 
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """τ = J_yᵀ u + K_v(q̇ − q̇_m), eqs. (19)–(24)."""
@@ -152,7 +154,9 @@ class CompositeAdaptiveController(Controller):
     def log(self) -> dict[str, NDArray[np.float64]]:
         """Gain histories (diag K_e; K_x, K_u for DSAC), u, τ_s and τ_f per logged sample."""
         rows = (self._k + self.log_every - 1) // self.log_every
-        return {k: v[:rows].copy() for k, v in self._logs.items()}
+        out = {k: v[:rows].copy() for k, v in self._logs.items() if k != "K"}
+        out.update(self._split(self._logs["K"][:rows]))
+        return out
 
     def describe(self) -> dict[str, Any]:
         """Type, law and gains."""
