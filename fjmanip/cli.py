@@ -80,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
         "controller alone; PLANT may be nominal:consistent-style for the nonlinear "
         "variant 'nonlinear:consistent'. Default: all six",
     )
-    pp.add_argument("--substeps", type=int, default=2, help="RK4 steps per 1 ms sample")
+    pp.add_argument("--substeps", type=int, default=1, help="RK4 steps per 1 ms sample")
     pp.add_argument("--duration", type=float, default=None, help="override the 60 s run")
     pp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     pp.set_defaults(func=_cmd_paper)
@@ -90,7 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--plant", default="nominal", help="nominal, soft or nonlinear")
     ps.add_argument("--duration", type=float, default=60.0)
     ps.add_argument("--dt", type=float, default=1e-3)
-    ps.add_argument("--substeps", type=int, default=2)
+    ps.add_argument("--substeps", type=int, default=1)
     ps.add_argument("--output", default="result.npz")
     ps.set_defaults(func=_cmd_simulate)
     pr = sub.add_parser("robots", help="list the robots known by name")

@@ -106,6 +106,8 @@ class TanhFriction(FrictionModel):
             raise DimensionError("TanhFriction.gamma", "(6,) or (6, n)", g.shape)
         g = positive_vector("gamma", g.ravel()).reshape(g.shape)
         object.__setattr__(self, "gamma", readonly(g))
+        rows = tuple(float(r[0]) if r.shape[0] == 1 else readonly(r.copy()) for r in g)
+        object.__setattr__(self, "_rows", rows)
 
     @property
     def n(self) -> int | None:
@@ -119,5 +121,5 @@ class TanhFriction(FrictionModel):
 
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. (A5)."""
-        g1, g2, g3, g4, g5, g6 = (row if row.shape[0] > 1 else row[0] for row in self.gamma)
+        g1, g2, g3, g4, g5, g6 = self._rows  # type: ignore[attr-defined]
         return g1 * (np.tanh(g2 * dq) - np.tanh(g3 * dq)) + g4 * np.tanh(g5 * dq) + g6 * dq

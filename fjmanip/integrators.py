@@ -2,8 +2,8 @@
 
 The controller holds τ constant over each control period (zero-order hold), so the
 plant is integrated over one period with τ fixed by ``substeps`` classical RK4 steps
-(global error O(h⁴), h = dt / substeps). Adaptive integrators would restart at every
-sample and lose to fixed-step RK4 here.
+(global error O(h⁴), h = dt / substeps; one step per 1 ms sample by default).
+Adaptive integrators would restart at every sample and lose to fixed-step RK4 here.
 """
 
 from __future__ import annotations

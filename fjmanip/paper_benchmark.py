@@ -94,7 +94,7 @@ def parse_cases(specs: Sequence[str] | None) -> list[tuple[str, str]]:
 def run_case(
     plant: str,
     controller: str,
-    substeps: int = 2,
+    substeps: int = 1,
     progress: Callable[[float, float], None] | None = None,
     duration: float | None = None,
 ) -> CaseOutcome:
@@ -156,7 +156,7 @@ def format_table(outcomes: Sequence[CaseOutcome]) -> str:
 def run_paper(
     out_dir: str | Path,
     cases: Sequence[tuple[str, str]] | None = None,
-    substeps: int = 2,
+    substeps: int = 1,
     figures: bool = True,
     log: Callable[[str], None] = print,
     duration: float | None = None,

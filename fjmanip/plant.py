@@ -173,11 +173,19 @@ class FlexibleJointPlant:
         """
         n = self._n
         out = np.empty(2 * n)
-        model, data, inv_jm = self._model, self._data, self._inv_jm
-        linear = type(self._stiff).__name__ == "LinearStiffness"
-        if self.motor.coupling == "none" and linear and not self._has_friction:
-            k = np.array(self._stiff.k)  # type: ignore[attr-defined]
-            aba = pin.aba
+        inv_jm = self._inv_jm
+        aba = pin.aba
+        stiff, fric, has_fric = self._stiff, self._fric, self._has_friction
+        linear = type(stiff).__name__ == "LinearStiffness"
+        k = np.array(stiff.k) if linear else None  # type: ignore[attr-defined]
+        coupling = self.motor.coupling
+
+        def spring(p: NDArray[np.float64]) -> NDArray[np.float64]:
+            d = p[n:] - p[:n]
+            return k * d if k is not None else stiff.torque(d)
+
+        if coupling == "none" and linear and not has_fric:
+            model, data = self._model, self._data
 
             def acc_fast(
                 p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
@@ -189,13 +197,74 @@ class FlexibleJointPlant:
 
             return acc_fast
 
-        def acc(
+        if coupling in ("none", "constant"):
+            # (A1)-(A2) by block elimination: (M - S Jm^-1 S^T) q'' = b1 - S Jm^-1 b2. The
+            # Schur complement differs from M by a constant rotor-axial inertia on the
+            # carrying links, so one ABA call on a model carrying that change solves it.
+            model = self._schur_model()
+            data = model.createData()
+            S = self._S
+            SJ = S * inv_jm
+
+            def acc(
+                p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
+            ) -> NDArray[np.float64]:
+                L = spring(p)
+                tl = L - fric.torque(v[:n]) if has_fric else L
+                b2 = tau - L
+                ddq = aba(model, data, p[:n], v[:n], tl - SJ @ b2)
+                out[:n] = ddq
+                out[n:] = (b2 - S.T @ ddq) * inv_jm
+                return out
+
+            return acc
+
+        aug, aug_data, li, ri = self._aug, self._aug_data, self._li, self._ri
+        ta = np.empty(2 * n)
+        qa = np.empty(2 * n)
+        va = np.empty(2 * n)
+
+        def acc_rotors(
             p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
         ) -> NDArray[np.float64]:
-            out[:n], out[n:] = self.accelerations(p[:n], v[:n], p[n:], v[n:], tau)
+            L = spring(p)
+            tl = L - fric.torque(v[:n]) if has_fric else L
+            qa[li], qa[ri], va[li], va[ri] = p[:n], p[n:], v[:n], v[n:]
+            ta[li], ta[ri] = tl, tau - L
+            a = aba(aug, aug_data, qa, va, ta)
+            out[:n], out[n:] = a[li], a[ri]
             return out
 
-        return acc
+        return acc_rotors
+
+    def _schur_model(self) -> pin.Model:
+        """The link model with M replaced by M + M_r − S J_m⁻¹ Sᵀ (constant change).
+
+        Rotor j (axial inertia J_mj about joint j's axis a_j) contributes
+        J_mj a_j a_jᵀ to the body carrying it; the paper's variant (M alone) removes
+        that from the Schur complement, the consistent one (M + M_r) leaves M.
+        """
+        model = pin.Model(self._model)
+        if self.motor.coupling != "constant" or self.motor.rotor_on_link_inertia:
+            return model
+        src = self._model
+        for j in range(1, src.njoints):
+            parent = int(src.parents[j])
+            if parent == 0:
+                continue  # a rotor on the fixed base couples with no link
+            axis_local = self.link.joint_axes_world(np.zeros(self._n))[j - 1]
+            # express the axis in the parent body's frame at q = 0 (parallel axes: any q)
+            R_parent = self._parent_rotation(parent)
+            a = R_parent.T @ axis_local
+            Y = model.inertias[parent]
+            I_new = np.array(Y.inertia) - self._jm[j - 1] * np.outer(a, a)
+            model.inertias[parent] = pin.Inertia(Y.mass, np.array(Y.lever), I_new)
+        return model
+
+    def _parent_rotation(self, joint_id: int) -> NDArray[np.float64]:
+        d = self._model.createData()
+        pin.forwardKinematics(self._model, d, np.zeros(self._n))
+        return np.array(d.oMi[joint_id].rotation)
 
     def rhs(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Time derivative of the state, shape (4n,)."""

@@ -106,6 +106,10 @@ def _check_workspace(
             )
 
 
+def _no_clock() -> float:
+    return 0.0
+
+
 def simulate(
     robot: RobotSource | LinkModel,
     controller: Controller | Callable[[float, Measurement], ArrayLike],
@@ -121,8 +125,9 @@ def simulate(
     output: Output | None = None,
     ideal_model: IdealModel | None = None,
     x_m0: ArrayLike | None = None,
-    substeps: int = 2,
+    substeps: int = 1,
     sensors: str = "link",
+    profile: bool = False,
     divergence_limit: float = 1e6,
     progress: Callable[[float, float], None] | None = None,
 ) -> SimulationResult:
@@ -158,11 +163,17 @@ def simulate(
     x_m0 : array_like, optional
         Ideal-model initial state; [x_rd(0); ẋ_rd(0)] by default.
     substeps : int, optional
-        RK4 steps per sample (h = dt / substeps).
+        RK4 steps per sample (h = dt / substeps). One is the default: on the paper's
+        six cases at 1 kHz it stays within 2.2e-8 rad of four substeps over the whole
+        run, far below the control effects measured (of order 1e-2 m).
     sensors : {"link", "motor"}, optional
         Where the output's angles are measured: ``"link"`` (default, Sec. II.B and
         BENCHMARK.md: x_r, ẋ_r and J from q, q̇) or ``"motor"`` (collocated encoders:
         the output evaluated at q_m, q̇_m). The fast term (19) always uses q̇ − q̇_m.
+    profile : bool, optional
+        Record the wall time spent in each part of the loop (reference, output,
+        controller, plant integration, logging and checks) in
+        ``result.metadata["timing_s"]``. Adds about 1 µs per sample.
     divergence_limit : float, optional
         A state or torque entry beyond this magnitude counts as divergence.
     progress : callable, optional
@@ -248,6 +259,8 @@ def simulate(
     ctrl.reset(dims)
 
     # The reference does not depend on the plant: command, ideal model and y_m first.
+    clock = time.perf_counter if profile else _no_clock
+    t_ref0 = clock()
     t_all = np.arange(N) * dt
     U = np.empty((N, ideal_model.p_m))
     for k in range(N):
@@ -258,6 +271,13 @@ def simulate(
         XM[k] = xm
         xm = disc.step(xm, U[k])
     YM = XM @ ideal_model.C.T
+    timing = {
+        "reference": clock() - t_ref0,
+        "output": 0.0,
+        "controller": 0.0,
+        "plant": 0.0,
+        "logging_and_checks": 0.0,
+    }
     X = np.zeros((N, 4 * n))  # logged state rows [q, dq, qm, dqm]
     TAU = np.zeros((N, n))
     XO = np.zeros((N, 2 * m))  # output position part and rate
@@ -311,10 +331,13 @@ def simulate(
     for k in range(N):
         t = k * dt
         q, dq, qm, dqm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        c0 = clock()
         s = output.evaluate(link, qm, dqm) if motor_side else output.evaluate(link, q, dq)
+        c1 = clock()
         X[k] = x
         XO[k, :m], XO[k, m:] = s.x, s.xdot
         EE[k] = s.ee_position
+        c2 = clock()
         if k % hold == 0:
             y = alpha * s.x + s.xdot
             ym = YM[k]
@@ -330,17 +353,27 @@ def simulate(
                 )
             if not np.isfinite(tau).all():
                 raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
+        c3 = clock()
         TAU[k] = tau
         if not np.abs(tau).max() <= divergence_limit:
             raise SimulationDiverged(t, "tau", float(np.max(np.abs(tau))), partial(k + 1, t))
+        c4 = clock()
         x = stepper.step(x, tau)
+        c5 = clock()
         if not np.abs(x).max() < divergence_limit:  # also catches NaN
             bad = ~np.isfinite(x) | (np.abs(x) > divergence_limit)
             i = int(np.flatnonzero(bad)[0])
             qname = ("q", "dq", "qm", "dqm")[i // n] + f"[{i % n}]"
             raise SimulationDiverged(t + dt, qname, float(x[i]), partial(k + 1, t + dt))
+        c6 = clock()
+        timing["output"] += c1 - c0
+        timing["controller"] += c3 - c2
+        timing["plant"] += c5 - c4
+        timing["logging_and_checks"] += (c2 - c1) + (c4 - c3) + (c6 - c5)
         if progress is not None and t + dt >= next_report:
             progress(t + dt, duration)
             next_report += 1.0
+    if profile:
+        meta["timing_s"] = timing
     meta["wall_time_s"] = time.perf_counter() - wall0
     return SimulationResult(signals(N), ctrl.log(), meta)

@@ -136,7 +136,8 @@ class CubicSoftWindupStiffness(StiffnessModel):
     def torque(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. (A3) with K_sw from eq. (A4)."""
         d = deflection
-        return self.a1 * d**3 + self.a2 * d - self.k_sw * np.exp(-self.a_sw * d * d) * d
+        d2 = d * d
+        return (self.a1 * d2 + self.a2 - self.k_sw * np.exp(-self.a_sw * d2)) * d
 
     def potential(self, deflection: NDArray[np.float64]) -> float:
         """∫₀^δ L = a1 δ⁴/4 + a2 δ²/2 + k_sw/(2 a_sw) (exp(−a_sw δ²) − 1), summed."""

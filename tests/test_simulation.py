@@ -22,7 +22,7 @@ from fjmanip.presets import (
 )
 
 
-def _paper_run(ctrl="dsac", plant="nominal", duration=2.0, substeps=2, **kw):
+def _paper_run(ctrl="dsac", plant="nominal", duration=2.0, substeps=1, **kw):
     return simulate(
         "paper_two_link",
         paper_controller(ctrl),
@@ -55,11 +55,11 @@ def test_results_converge_in_plant_substeps():
     diffs = {s: np.max(np.abs(runs[s].q - runs[8].q)) for s in (1, 2, 4)}
     print("max |q(substeps) - q(8)| over 3 s:", diffs)
     assert diffs[1] > diffs[2] > diffs[4]
-    assert diffs[2] < 1e-9  # the default (2) is converged far below control effects (~1e-2)
+    assert diffs[1] < 1e-8  # the default (1) is converged far below control effects (~1e-2)
 
 
 def test_nonlinear_plant_converges_in_substeps():
-    a = _paper_run("dmsac", "nonlinear", duration=1.0, substeps=2)
+    a = _paper_run("dmsac", "nonlinear", duration=1.0, substeps=1)
     b = _paper_run("dmsac", "nonlinear", duration=1.0, substeps=8)
     assert np.max(np.abs(a.q - b.q)) < 1e-7
 

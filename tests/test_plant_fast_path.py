@@ -1,0 +1,43 @@
+"""The plant's fast acceleration paths agree with the reference block-elimination solve."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fjmanip.arms import flexible_arm
+from fjmanip.integrators import RK4Stepper, rk4_steps
+from fjmanip.presets import paper_plant
+
+
+def _plants():
+    return {
+        "nominal": paper_plant("nominal"),
+        "nonlinear": paper_plant("nonlinear"),
+        "nonlinear_consistent": paper_plant("nonlinear", consistent_inertia=True),
+        "ur5_rotor_bodies": flexible_arm("ur5"),
+    }
+
+
+@pytest.mark.parametrize("name", list(_plants()))
+def test_fast_acceleration_equals_reference(name, rng):
+    plant = _plants()[name]
+    n = plant.n
+    acc = plant.acceleration_function()
+    for _ in range(20):
+        x = rng.normal(size=4 * n) * 0.4
+        tau = rng.normal(size=n) * 5
+        q, dq, qm, dqm = plant.split(x)
+        ref = np.concatenate(plant.accelerations(q, dq, qm, dqm, tau))
+        fast = acc(np.concatenate([q, qm]), np.concatenate([dq, dqm]), tau)
+        np.testing.assert_allclose(fast, ref, rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize("name", list(_plants()))
+def test_stepper_equals_generic_rk4(name, rng):
+    plant = _plants()[name]
+    x = rng.normal(size=4 * plant.n) * 0.4
+    tau = rng.normal(size=plant.n)
+    a = RK4Stepper(plant, 1e-3, 2).step(x, tau)
+    b = rk4_steps(plant.rhs, x, tau, 1e-3, 2)
+    np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-12)
