@@ -1,0 +1,30 @@
+"""Entry point: ``python -m benchmarks [paper|baselines|scaling|all] [--repeat N] [--out DIR]``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from . import baselines, paper_cases, scaling
+from .common import write_json
+
+SUITES = {"paper": paper_cases.run, "baselines": baselines.run, "scaling": scaling.run}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
+    parser.add_argument("suite", nargs="?", default="all", choices=[*SUITES, "all"])
+    parser.add_argument("--repeat", type=int, default=3, help="repeats per figure")
+    parser.add_argument("--out", default=str(Path(__file__).parent / "results"))
+    args = parser.parse_args()
+    names = list(SUITES) if args.suite == "all" else [args.suite]
+    for name in names:
+        print(f"\n== {name} (repeat {args.repeat})", flush=True)
+        payload = SUITES[name](args.repeat)
+        path = Path(args.out) / f"{name}.json"
+        write_json(path, payload)
+        print(f"wrote {path}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

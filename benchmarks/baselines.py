@@ -1,0 +1,100 @@
+"""fjmanip against a naive NumPy implementation and MuJoCo, on the same work."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from fjmanip import simulate
+from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration, paper_robot
+from fjmanip.simulation import _resolve_plant
+
+from . import naive
+from .common import stats, table
+
+
+def _fjmanip(plant_name: str) -> tuple[float, np.ndarray]:
+    robot = paper_robot()
+    r = simulate(
+        robot,
+        paper_controller("dsac"),
+        plant=_resolve_plant(plant_name, robot),
+        duration=PAPER.duration,
+        q0=paper_initial_configuration(),
+    )
+    return r.metadata["wall_time_s"], r.q
+
+
+def run(repeat: int) -> dict[str, Any]:
+    """Nominal DSAC (and the coupled nonlinear plant in MuJoCo), interleaved repeats."""
+    try:
+        from .mujoco_plant import run_mujoco
+
+        have_mujoco = True
+    except ImportError:
+        have_mujoco = False
+    q0 = paper_initial_configuration()
+    times: dict[str, list[float]] = {}
+    agreement: dict[str, float] = {}
+    work = [("nominal", "fjmanip"), ("nominal", "naive")]
+    if have_mujoco:
+        work += [
+            ("nominal", "mujoco"),
+            ("nonlinear:consistent", "fjmanip"),
+            ("nonlinear:consistent", "mujoco"),
+        ]
+    ref: dict[str, np.ndarray] = {}
+    import time
+
+    for _ in range(repeat):
+        for plant, impl in work:
+            if impl == "fjmanip":
+                wall, q = _fjmanip(plant)
+                ref[plant] = q
+            elif impl == "naive":
+                t0 = time.perf_counter()
+                _, q, _ = naive.run_dsac(q0, PAPER.duration, PAPER.control_period)
+                wall = time.perf_counter() - t0
+            else:
+                fjp = _resolve_plant(plant, paper_robot())
+                out = run_mujoco(
+                    fjp,
+                    paper_controller("dsac"),
+                    q0,
+                    PAPER.duration,
+                    PAPER.control_period,
+                    1,
+                    rotors_on_links=plant != "nominal",
+                )
+                wall, q = out["wall_time_s"], out["q"]
+            times.setdefault(f"{plant} {impl}", []).append(wall)
+            if impl != "fjmanip":
+                agreement[f"{plant} {impl}"] = float(np.abs(q - ref[plant]).max())
+    results = {k: stats(v) for k, v in times.items()}
+    rows = []
+    for key, st in results.items():
+        plant = key.rsplit(" ", 1)[0]
+        base = results[f"{plant} fjmanip"]["median"]
+        rows.append(
+            [
+                key,
+                st["median"],
+                f"{st['min']:.2f}-{st['max']:.2f}",
+                st["median"] / base,
+                agreement.get(key, 0.0),
+            ]
+        )
+    print(
+        table(["60 s DSAC run", "wall s", "range", "time / fjmanip", "max |dq| vs fjmanip"], rows)
+    )
+    return {
+        "suite": "baselines",
+        "repeat": repeat,
+        "wall_time_s": results,
+        "max_abs_dq_rad": agreement,
+        "mujoco_available": have_mujoco,
+        "notes": "same controller class, ideal model and trajectory in every loop; "
+        "RK4 with h = 1 ms everywhere; MuJoCo's rotors hang on the world for "
+        "the reduced model and ride on the links for the coupled one",
+    }

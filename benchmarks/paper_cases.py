@@ -1,0 +1,130 @@
+"""The paper's six 60 s cases through fjmanip.simulate: wall time, memory, per-step split."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from typing import Any
+
+import numpy as np
+
+from fjmanip import SimulationDiverged, simulate
+from fjmanip.paper_benchmark import ALL_CASES
+from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration, paper_robot
+
+from .common import table, time_call
+
+_MEMORY_PROBE = """
+import json, resource, sys
+import numpy as np
+from fjmanip import SimulationDiverged, simulate
+from fjmanip.presets import paper_controller, paper_initial_configuration, paper_robot
+plant, ctrl, duration = sys.argv[1], sys.argv[2], float(sys.argv[3])
+robot = paper_robot()
+try:
+    r = simulate(robot, paper_controller(ctrl), plant=plant, duration=duration,
+                 q0=paper_initial_configuration())
+except SimulationDiverged as e:
+    r = e.result
+logged = sum(v.nbytes for v in r.signals.values()) + sum(
+    v.nbytes for v in r.controller_log.values())
+print(json.dumps({"maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                  "logged_bytes": logged, "samples": len(r)}))
+"""
+
+
+def _run(plant: str, ctrl: str, profile: bool = False) -> Any:
+    try:
+        return simulate(
+            paper_robot(),
+            paper_controller(ctrl),
+            plant=plant,
+            duration=PAPER.duration,
+            q0=paper_initial_configuration(),
+            profile=profile,
+        )
+    except SimulationDiverged as exc:
+        return exc.result
+
+
+def _memory(plant: str, ctrl: str, duration: float) -> dict[str, Any]:
+    out = subprocess.run(
+        [sys.executable, "-c", _MEMORY_PROBE, plant, ctrl, str(duration)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(out.stdout)
+
+
+def run(repeat: int) -> dict[str, Any]:
+    """Measure every case; return the JSON payload and print the table."""
+    rows, cases = [], []
+    for plant, ctrl in ALL_CASES:
+        wall, res = time_call(lambda p=plant, c=ctrl: _run(p, c), repeat)
+        prof = _run(plant, ctrl, profile=True).metadata["timing_s"]
+        steps = len(res)
+        split_us = {k: 1e6 * v / steps for k, v in prof.items()}
+        full = _memory(plant, ctrl, PAPER.duration)
+        base = _memory(plant, ctrl, 0.001)
+        peak_mb = (full["maxrss_kb"] - base["maxrss_kb"]) / 1024
+        per_sample = full["logged_bytes"] / max(1, full["samples"])
+        cases.append(
+            {
+                "plant": plant,
+                "controller": ctrl,
+                "status": res.status,
+                "samples": steps,
+                "wall_time_s": wall,
+                "per_step_us": split_us,
+                "peak_rss_above_baseline_MB": peak_mb,
+                "logged_bytes": full["logged_bytes"],
+                "logged_bytes_per_sample": per_sample,
+            }
+        )
+        rows.append(
+            [
+                f"{plant} {ctrl}",
+                res.status,
+                wall["median"],
+                f"{wall['min']:.2f}-{wall['max']:.2f}",
+                1e6 * wall["median"] / steps,
+                split_us["plant"],
+                split_us["controller"],
+                split_us["output"],
+                split_us["logging_and_checks"],
+                split_us["reference"],
+                peak_mb,
+                full["logged_bytes"] / 2**20,
+                per_sample,
+            ]
+        )
+    print(
+        table(
+            [
+                "case",
+                "status",
+                "wall s",
+                "range",
+                "us/step",
+                "plant",
+                "controller",
+                "output",
+                "log+checks",
+                "reference",
+                "peak MB",
+                "logged MB",
+                "B/sample",
+            ],
+            rows,
+        )
+    )
+    return {
+        "suite": "paper_cases",
+        "repeat": repeat,
+        "cases": cases,
+        "notes": "per-step split from one run with simulate(profile=True); peak memory is "
+        "the max RSS of a 60 s run minus that of a 1 ms run in a fresh process",
+        "samples_checked_finite": bool(all(np.isfinite(c["wall_time_s"]["median"]) for c in cases)),
+    }

@@ -1,0 +1,137 @@
+"""Cost growth with the number of joints: plant right-hand side and closed-loop step."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fjmanip import (
+    DMSAC,
+    DMSACGains,
+    FlexibleJointPlant,
+    JointSpaceOutput,
+    LinearStiffness,
+    MotorLayer,
+    PolylineTrajectory,
+    load_robot,
+    simulate,
+)
+from fjmanip.chain import write_planar_chain
+
+from .common import per_call, table
+
+CHAIN_SIZES = (2, 4, 8, 16, 32, 64)
+
+
+def _plant(link: Any, coupling: str) -> FlexibleJointPlant:
+    n = link.n
+    return FlexibleJointPlant(
+        link, MotorLayer(np.full(n, 0.5), LinearStiffness(np.full(n, 800.0)), coupling=coupling)
+    )
+
+
+def _costs(link: Any, repeat: int) -> dict[str, Any]:
+    n = link.n
+    out: dict[str, Any] = {"n": n}
+    rng = np.random.default_rng(0)
+    for coupling in ("none", "rotor_bodies"):
+        plant = _plant(link, coupling)
+        acc = plant.acceleration_function()
+        p, v, tau = rng.normal(size=2 * n) * 0.1, rng.normal(size=2 * n) * 0.1, np.zeros(n)
+
+        def one_rhs(a=acc, p=p, v=v, tau=tau) -> None:
+            a(p, v, tau)
+
+        out[f"rhs_{coupling}_us"] = {k: 1e6 * x for k, x in per_call(one_rhs, 2000, repeat).items()}
+        q0 = link.neutral() + 0.1
+        traj = PolylineTrajectory([q0, q0 + 0.05], durations=[1.0])
+        steps = 1000
+        samples = []
+        for _ in range(repeat):
+            r = simulate(
+                link,
+                DMSAC(DMSACGains(10.0, 10.0, 0.1, 1.0)),
+                plant=plant,
+                output=JointSpaceOutput(),
+                trajectory=traj,
+                duration=steps * 1e-3,
+                q0=q0,
+                profile=True,
+            )
+            loop = sum(v for k, v in r.metadata["timing_s"].items() if k != "reference")
+            samples.append(1e6 * loop / steps)
+        out[f"step_{coupling}_us"] = {
+            "median": float(np.median(samples)),
+            "min": float(np.min(samples)),
+            "max": float(np.max(samples)),
+        }
+    return out
+
+
+def _exponent(ns: list[int], us: list[float]) -> float:
+    """Slope of log(cost) against log(n) over the chains with n >= 8."""
+    sel = [i for i, n in enumerate(ns) if n >= 8]
+    return float(np.polyfit(np.log([ns[i] for i in sel]), np.log([us[i] for i in sel]), 1)[0])
+
+
+def run(repeat: int) -> dict[str, Any]:
+    """Planar chains of 2..64 joints and the example-robot-data arms."""
+    rows, points = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in CHAIN_SIZES:
+            # 1 m, 1 kg links: elastic modes stay near 60 rad/s at every n, so RK4 at
+            # 1 ms is stable and every chain runs the same closed loop
+            path = write_planar_chain(Path(tmp) / f"chain{n}.urdf", np.ones(n), np.ones(n))
+            c = _costs(load_robot(path), repeat)
+            c["robot"] = f"chain{n}"
+            points.append(c)
+    for name in ("ur5", "panda"):
+        c = _costs(load_robot(name), repeat)
+        c["robot"] = name
+        points.append(c)
+    chains = [p for p in points if p["robot"].startswith("chain")]
+    ns = [p["n"] for p in chains]
+    fits = {
+        key: _exponent(ns, [p[key]["median"] for p in chains])
+        for key in ("rhs_none_us", "rhs_rotor_bodies_us", "step_none_us", "step_rotor_bodies_us")
+    }
+    for p in points:
+        rows.append(
+            [
+                p["robot"],
+                p["n"],
+                p["rhs_none_us"]["median"],
+                p["rhs_rotor_bodies_us"]["median"],
+                p["step_none_us"]["median"],
+                p["step_rotor_bodies_us"]["median"],
+            ]
+        )
+    rows.append(
+        [
+            "growth exponent (n >= 8)",
+            "",
+            fits["rhs_none_us"],
+            fits["rhs_rotor_bodies_us"],
+            fits["step_none_us"],
+            fits["step_rotor_bodies_us"],
+        ]
+    )
+    print(
+        table(
+            ["robot", "n", "rhs reduced us", "rhs full us", "step reduced us", "step full us"], rows
+        )
+    )
+    return {
+        "suite": "scaling",
+        "repeat": repeat,
+        "points": points,
+        "exponents": fits,
+        "notes": "rhs: one acceleration evaluation (reduced (1)-(2): one ABA on n joints; "
+        "full coupled model: one ABA on the 2n-joint rotor-body tree); step: "
+        "one closed-loop control sample with DMSAC and a joint-space output "
+        "(output, controller, one RK4 step, logging and checks, from the loop's "
+        "timing profile), over a 1000-sample run",
+    }
