@@ -7,8 +7,13 @@ from typing import Any
 import numpy as np
 
 from fjmanip import simulate
-from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration, paper_robot
-from fjmanip.simulation import _resolve_plant
+from fjmanip.presets import (
+    PAPER,
+    paper_controller,
+    paper_initial_configuration,
+    paper_robot,
+    plant_from_name,
+)
 
 from . import naive
 from .common import stats, table
@@ -19,7 +24,7 @@ def _fjmanip(plant_name: str) -> tuple[float, np.ndarray]:
     r = simulate(
         robot,
         paper_controller("dsac"),
-        plant=_resolve_plant(plant_name, robot),
+        plant=plant_from_name(plant_name, robot),
         duration=PAPER.duration,
         q0=paper_initial_configuration(),
     )
@@ -57,7 +62,7 @@ def run(repeat: int) -> dict[str, Any]:
                 _, q, _ = naive.run_dsac(q0, PAPER.duration, PAPER.control_period)
                 wall = time.perf_counter() - t0
             else:
-                fjp = _resolve_plant(plant, paper_robot())
+                fjp = plant_from_name(plant, paper_robot())
                 out = run_mujoco(
                     fjp,
                     paper_controller("dsac"),

@@ -37,6 +37,7 @@ __all__ = [
     "paper_plant",
     "paper_robot",
     "paper_trajectory",
+    "plant_from_name",
 ]
 
 PlantCase = Literal["nominal", "soft", "nonlinear"]
@@ -145,6 +146,23 @@ def paper_plant(
     link = robot if robot is not None else paper_robot()
     name = case + ("_consistent" if consistent_inertia else "")
     return FlexibleJointPlant(link, paper_motor_layer(case, link.n, consistent_inertia), name)
+
+
+def plant_from_name(name: str, robot: LinkModel | None = None) -> FlexibleJointPlant:
+    """A paper plant by name.
+
+    ``"nominal"``, ``"soft"``, ``"nonlinear"`` or ``"nonlinear:consistent"`` (the
+    nonlinear plant with the rotor inertia added to M).
+    """
+    base, _, variant = name.partition(":")
+    if base not in PAPER_CASES or variant not in ("", "consistent"):
+        raise ParameterError(
+            "plant",
+            name,
+            f"a FlexibleJointPlant or one of {PAPER_CASES} (optionally suffixed "
+            "':consistent' for the nonlinear plant with rotor inertia on M)",
+        )
+    return paper_plant(base, robot, consistent_inertia=variant == "consistent")
 
 
 def paper_ideal_model(m: int = 2) -> IdealModel:

@@ -55,17 +55,9 @@ def _resolve_plant(plant: FlexibleJointPlant | str, link: LinkModel) -> Flexible
             raise DimensionError("plant", (link.n,), (plant.n,), "plant and robot disagree")
         return plant
     if isinstance(plant, str):
-        from .presets import PAPER_CASES, paper_plant
+        from .presets import plant_from_name
 
-        name, _, variant = plant.partition(":")
-        if name not in PAPER_CASES or variant not in ("", "consistent"):
-            raise ParameterError(
-                "plant",
-                plant,
-                f"a FlexibleJointPlant or one of {PAPER_CASES} (optionally suffixed "
-                "':consistent' for the nonlinear plant with rotor inertia on M)",
-            )
-        return paper_plant(name, link, consistent_inertia=variant == "consistent")
+        return plant_from_name(plant, link)
     raise ParameterError("plant", plant, "a FlexibleJointPlant or a plant name")
 
 
