@@ -7,18 +7,14 @@ model's state x_m = [x_rm; ẋ_rm] with fixed gains, for comparison with DSAC/DM
 Run: python examples/custom_controller.py [--out DIR]
 """
 
-import argparse
-
 import numpy as np
 
 import fjmanip
 from fjmanip.figures import save_case_figures
 from fjmanip.metrics import polyline_metrics
+from fjmanip.report import example_arguments
 
-parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-parser.add_argument("--out", default="example_output")
-parser.add_argument("--duration", type=float, default=60.0)
-args = parser.parse_args()
+args = example_arguments(__doc__, duration=60.0)
 
 KP, KD, KV = 20.0, 15.0, 35.0  # N/m, N·s/m, N·m·s/rad
 

@@ -7,46 +7,32 @@ by the effective inertia, which spans 2.1 to 0.07 kg·m² on this arm.
 Run: python examples/ur5_joint_space.py [--out DIR]
 """
 
-import argparse
-
 import numpy as np
 
-from fjmanip import DMSAC, DSAC, JointSpaceOutput, PolylineTrajectory, simulate
+from fjmanip import DMSAC, DSAC, JointSpaceOutput, PolylineTrajectory
 from fjmanip.arms import flexible_arm
-from fjmanip.figures import save_case_figures
-from fjmanip.report import format_summary, run_summary
+from fjmanip.report import example_arguments, simulate_and_report
 from fjmanip.tuning import scaled_dmsac_gains, scaled_dsac_gains
 
-parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-parser.add_argument("--out", default="example_output")
-parser.add_argument("--duration", type=float, default=8.0)
-args = parser.parse_args()
-
+args = example_arguments(__doc__, duration=8.0)
 plant = flexible_arm("ur5")
 output = JointSpaceOutput().bind(plant.link)
 q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])  # rad
 step = np.array([0.3, -0.2, 0.25, 0.3, -0.3, 0.4])  # rad, out and back in 3 s each
 trajectory = PolylineTrajectory([q0, q0 + step, q0], durations=[3.0, 3.0])
-
 controllers = {
     "dsac": DSAC(scaled_dsac_gains(plant, output, q0, 2000.0, 5000.0, 2.0, 5.0)),
     "dmsac": DMSAC(scaled_dmsac_gains(plant, output, q0, 2000.0, 5000.0)),
 }
 for name, controller in controllers.items():
-    result = simulate(
-        plant.link,
+    simulate_and_report(
+        f"UR5, {name.upper()}, joint space",
+        f"ur5_joint_{name}",
+        plant,
         controller,
-        plant=plant,
-        output=output,
+        output,
+        args.out,
         trajectory=trajectory,
         duration=args.duration,
         q0=q0,
     )
-    print(
-        format_summary(
-            f"UR5, {name.upper()}, joint space",
-            run_summary(result, plant, output, controller.gains.kv),
-        )
-    )
-    save_case_figures(result, None, args.out, f"ur5_joint_{name}", f"{name.upper()}, UR5")
-print("figures in", args.out)

@@ -61,7 +61,24 @@ class ResultFileError(FjmanipError, OSError):
         super().__init__(f"cannot read result {self.path!r}: {reason}")
 
 
-class FrameNotFoundError(FjmanipError, KeyError):
+class _NameNotFoundError(FjmanipError, KeyError):
+    """A named item is missing from the robot model (shared by frames and joints)."""
+
+    kind = "item"
+
+    def __init__(self, name: str, available: list[str]) -> None:
+        self.name = name
+        self.available = list(available)
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return (
+            f"{self.kind} {self.name!r} not found in the robot model; available "
+            f"{self.kind}s: {', '.join(self.available)}"
+        )
+
+
+class FrameNotFoundError(_NameNotFoundError):
     """A named frame does not exist in the robot model.
 
     Attributes
@@ -72,19 +89,10 @@ class FrameNotFoundError(FjmanipError, KeyError):
         The frames the model has.
     """
 
-    def __init__(self, name: str, available: list[str]) -> None:
-        self.name = name
-        self.available = list(available)
-        super().__init__(name)
-
-    def __str__(self) -> str:
-        return (
-            f"frame {self.name!r} not found in the robot model; available frames: "
-            f"{', '.join(self.available)}"
-        )
+    kind = "frame"
 
 
-class JointNotFoundError(FjmanipError, KeyError):
+class JointNotFoundError(_NameNotFoundError):
     """A named joint does not exist in the robot model.
 
     Attributes
@@ -95,16 +103,7 @@ class JointNotFoundError(FjmanipError, KeyError):
         The joints the model has.
     """
 
-    def __init__(self, name: str, available: list[str]) -> None:
-        self.name = name
-        self.available = list(available)
-        super().__init__(name)
-
-    def __str__(self) -> str:
-        return (
-            f"joint {self.name!r} not found in the robot model; available joints: "
-            f"{', '.join(self.available)}"
-        )
+    kind = "joint"
 
 
 class UnsupportedJointError(FjmanipError, ValueError):

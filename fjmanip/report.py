@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 import warnings
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -12,7 +14,7 @@ from .plant import FlexibleJointPlant
 from .result import SimulationResult
 from .stability import SingularityWarning, asp_along_path
 
-__all__ = ["format_summary", "run_summary"]
+__all__ = ["example_arguments", "format_summary", "run_summary", "simulate_and_report"]
 
 
 def run_summary(
@@ -89,3 +91,39 @@ def format_summary(title: str, s: dict[str, Any]) -> str:
             f"  {s['verdict']}",
         ]
     )
+
+
+def example_arguments(
+    doc: str, duration: float, argv: Sequence[str] | None = None
+) -> argparse.Namespace:
+    """The examples' command line: ``--out DIR`` (figures) and ``--duration S``."""
+    parser = argparse.ArgumentParser(description=doc.strip().splitlines()[0])
+    parser.add_argument("--out", default="example_output", help="folder for the figures")
+    parser.add_argument("--duration", type=float, default=duration, help="simulated time, s")
+    return parser.parse_args(argv)
+
+
+def simulate_and_report(
+    title: str,
+    prefix: str,
+    plant: FlexibleJointPlant,
+    controller: Any,
+    output: Output,
+    out_dir: str,
+    **simulate_kwargs: Any,
+) -> SimulationResult:
+    """Run :func:`fjmanip.simulate`, print :func:`format_summary` and write the figures.
+
+    ``controller`` must expose ``gains.kv`` (the composite controllers do) for the
+    boundary-layer check. Figures go to ``out_dir`` as ``{prefix}_*.png``.
+    """
+    from .figures import save_case_figures
+    from .simulation import simulate
+
+    result = simulate(plant.link, controller, plant=plant, output=output, **simulate_kwargs)
+    print(format_summary(title, run_summary(result, plant, output, controller.gains.kv)))
+    traj = simulate_kwargs.get("trajectory")
+    show = traj if getattr(output, "dim", 0) == 2 and hasattr(traj, "vertices") else None
+    for path in save_case_figures(result, show, out_dir, prefix, title):
+        print("wrote", path)
+    return result

@@ -291,6 +291,8 @@ def simulate(
         "x_m0": XM[0].copy() if N else xm.copy(),
         "versions": versions(),
     }
+    if profile:
+        meta["timing_s"] = timing  # filled in place, so partial results carry it too
     alpha = output.alpha
     stepper = RK4Stepper(fjp, dt, substeps)
     tau = np.zeros(n)
@@ -365,7 +367,5 @@ def simulate(
         if progress is not None and t + dt >= next_report:
             progress(t + dt, duration)
             next_report += 1.0
-    if profile:
-        meta["timing_s"] = timing
     meta["wall_time_s"] = time.perf_counter() - wall0
     return SimulationResult(signals(N), ctrl.log(), meta)

@@ -147,3 +147,14 @@ def test_joint_space_output_on_paper_arm():
     )
     err = np.abs(r.q - traj.sample(r.t))
     assert np.max(err[r.t > 1.0]) < 0.05
+
+
+def test_profile_splits_the_loop_and_survives_divergence():
+    r = _paper_run("dsac", duration=0.2, profile=True)
+    timing = r.metadata["timing_s"]
+    assert set(timing) == {"reference", "output", "controller", "plant", "logging_and_checks"}
+    assert all(v > 0 for v in timing.values())
+    assert sum(timing.values()) <= r.metadata["wall_time_s"]
+    with pytest.raises(SimulationDiverged) as ei:
+        _paper_run("dsac", duration=0.2, profile=True, divergence_limit=1e-3)
+    assert "plant" in ei.value.result.metadata["timing_s"]
