@@ -72,10 +72,21 @@ class RK4Stepper:
         self._K = np.empty((4, 4 * n))
         self._w = np.array([1.0, 2.0, 2.0, 1.0])
 
+    def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
+        return x[self._perm]
+
+    def from_z(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Stepper order z = [q, q_m, q̇, q̇_m] → plant state [q, q̇, q_m, q̇_m]."""
+        return z[self._inv]
+
     def step(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Advance the state x = [q, q̇, q_m, q̇_m] by one period with τ held; new array."""
+        return self.step_z(x[self._perm], tau)[self._inv]
+
+    def step_z(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array."""
         n2 = 2 * self.n
-        z = x[self._perm]  # [q, q_m, q̇, q̇_m]
         K = self._K
         h = self.h
         hh = 0.5 * h
@@ -93,4 +104,4 @@ class RK4Stepper:
             K[3, :n2] = zs[n2:]
             K[3, n2:] = acc(zs[:n2], zs[n2:], tau)
             z = z + (h / 6.0) * (self._w @ K)
-        return z[self._inv]
+        return z

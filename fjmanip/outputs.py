@@ -145,6 +145,11 @@ class TaskSpaceOutput(Output):
         self.components = comps
         self.frame = frame
         self._rows = np.array([_COMPONENTS[c] for c in comps])
+        r0 = int(self._rows[0])
+        contiguous = bool(np.all(self._rows == np.arange(r0, r0 + len(comps))))
+        self._sel: slice | NDArray[np.int_] = (
+            slice(r0, r0 + len(comps)) if contiguous else self._rows
+        )
         self._lin = np.array([r for r in self._rows if r < 3], dtype=int)
         self._has_rot = bool(np.any(self._rows >= 3))
         R = np.eye(3) if reference_rotation is None else np.asarray(reference_rotation, float)
@@ -172,8 +177,8 @@ class TaskSpaceOutput(Output):
         """x, ẋ and J_y of the selected components at (q, q̇)."""
         pos, rot, jac = link.frame_jacobian(q, self.frame)
         if not self._has_rot:
-            J = jac[self._rows]
-            return OutputSample(pos[self._rows], J @ dq, J, pos)
+            J = jac[self._sel]
+            return OutputSample(pos[self._sel], J @ dq, J, pos)
         Re = self.reference_rotation.T @ rot
         phi = pin.log3(Re)
         Jrot = pin.Jlog3(Re) @ rot.T @ jac[3:]

@@ -254,14 +254,13 @@ def simulate(
     clock = time.perf_counter if profile else _no_clock
     t_ref0 = clock()
     t_all = np.arange(N) * dt
-    U = np.empty((N, ideal_model.p_m))
-    for k in range(N):
-        xrd, vrd = trajectory(float(t_all[k]))
-        U[k, :m], U[k, m:] = xrd, vrd
+    U = np.hstack(trajectory.evaluate_many(t_all))
     XM = np.empty((N, ideal_model.n_m))
+    GU = U @ disc.Gamma.T  # the held input's contribution, all samples at once
+    PhiT = disc.Phi.T
     for k in range(N):
         XM[k] = xm
-        xm = disc.step(xm, U[k])
+        xm = xm @ PhiT + GU[k]
     YM = XM @ ideal_model.C.T
     timing = {
         "reference": clock() - t_ref0,
@@ -270,7 +269,7 @@ def simulate(
         "plant": 0.0,
         "logging_and_checks": 0.0,
     }
-    X = np.zeros((N, 4 * n))  # logged state rows [q, dq, qm, dqm]
+    Z = np.zeros((N, 4 * n))  # logged state rows in the stepper's order [q, qm, dq, dqm]
     TAU = np.zeros((N, n))
     XO = np.zeros((N, 2 * m))  # output position part and rate
     EE = np.zeros((N, 3))
@@ -303,10 +302,10 @@ def simulate(
         y = alpha * xo[:, :m] + xo[:, m:]
         return {
             "t": t_all[:k],
-            "q": X[:k, :n],
-            "dq": X[:k, n : 2 * n],
-            "qm": X[:k, 2 * n : 3 * n],
-            "dqm": X[:k, 3 * n :],
+            "q": Z[:k, :n],
+            "dq": Z[:k, 2 * n : 3 * n],
+            "qm": Z[:k, n : 2 * n],
+            "dqm": Z[:k, 3 * n :],
             "tau": TAU[:k],
             "x": xo[:, :m],
             "xdot": xo[:, m:],
@@ -322,13 +321,15 @@ def simulate(
         meta["wall_time_s"] = time.perf_counter() - wall0
         return SimulationResult(signals(k), ctrl.log(), meta, "diverged", t_fail)
 
+    z = stepper.to_z(x)
+    names = ("q", "qm", "dq", "dqm")
     for k in range(N):
         t = k * dt
-        q, dq, qm, dqm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
         c0 = clock()
         s = output.evaluate(link, qm, dqm) if motor_side else output.evaluate(link, q, dq)
         c1 = clock()
-        X[k] = x
+        Z[k] = z
         XO[k, :m], XO[k, m:] = s.x, s.xdot
         EE[k] = s.ee_position
         c2 = clock()
@@ -345,20 +346,21 @@ def simulate(
                     (n,),
                     tau.shape,
                 )
-            if not np.isfinite(tau).all():
-                raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
         c3 = clock()
         TAU[k] = tau
-        if not np.abs(tau).max() <= divergence_limit:
-            raise SimulationDiverged(t, "tau", float(np.max(np.abs(tau))), partial(k + 1, t))
+        peak = np.abs(tau).max()
+        if not peak <= divergence_limit:  # NaN fails this comparison too
+            if peak != peak:
+                raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
+            raise SimulationDiverged(t, "tau", float(peak), partial(k + 1, t))
         c4 = clock()
-        x = stepper.step(x, tau)
+        z = stepper.step_z(z, tau)
         c5 = clock()
-        if not np.abs(x).max() < divergence_limit:  # also catches NaN
-            bad = ~np.isfinite(x) | (np.abs(x) > divergence_limit)
+        if not np.abs(z).max() < divergence_limit:  # also catches NaN
+            bad = ~np.isfinite(z) | (np.abs(z) > divergence_limit)
             i = int(np.flatnonzero(bad)[0])
-            qname = ("q", "dq", "qm", "dqm")[i // n] + f"[{i % n}]"
-            raise SimulationDiverged(t + dt, qname, float(x[i]), partial(k + 1, t + dt))
+            qname = names[i // n] + f"[{i % n}]"
+            raise SimulationDiverged(t + dt, qname, float(z[i]), partial(k + 1, t + dt))
         c6 = clock()
         timing["output"] += c1 - c0
         timing["controller"] += c3 - c2

@@ -34,7 +34,16 @@ class Trajectory(ABC):
 
     def sample(self, times: ArrayLike) -> NDArray[np.float64]:
         """Commanded positions at ``times``, shape (len(times), m)."""
-        return np.array([self(float(t))[0] for t in np.asarray(times, float)])
+        return self.evaluate_many(times)[0]
+
+    def evaluate_many(self, times: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Positions and velocities at many times, each of shape (len(times), m)."""
+        ts = np.asarray(times, float)
+        X = np.empty((ts.shape[0], self.dim))
+        V = np.empty((ts.shape[0], self.dim))
+        for i, t in enumerate(ts):
+            X[i], V[i] = self(float(t))
+        return X, V
 
     def describe(self) -> dict[str, object]:
         """A JSON-serialisable description."""
@@ -127,6 +136,18 @@ class PolylineTrajectory(Trajectory):
         i = int(np.searchsorted(T, t, side="right") - 1)
         v = (w[i + 1] - w[i]) / (T[i + 1] - T[i])
         return w[i] + v * (t - T[i]), v
+
+    def evaluate_many(self, times: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Vectorised :meth:`__call__` over many times."""
+        ts = np.asarray(times, float)
+        T, w = self._times, self.waypoints
+        i = np.clip(np.searchsorted(T, ts, side="right") - 1, 0, len(T) - 2)
+        v = (w[i + 1] - w[i]) / (T[i + 1] - T[i])[:, None]
+        X = w[i] + v * (ts - T[i])[:, None]
+        before, after = ts < 0.0, ts >= T[-1]
+        X[before], X[after] = w[0], w[-1]
+        v[before | after] = 0.0
+        return X, v
 
     def describe(self) -> dict[str, object]:
         """Waypoints and timing."""

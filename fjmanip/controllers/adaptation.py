@@ -94,9 +94,9 @@ class DecentralisedGain:
         self.gamma_i = c(gamma_i)
         self.sigma = c(sigma)
         self.dt = dt
-        self._lead = 1.0 - 0.5 * dt * self.sigma
-        self._inv = 1.0 / (1.0 + 0.5 * dt * self.sigma)
-        self._half_dt = 0.5 * dt
+        inv = 1.0 / (1.0 + 0.5 * dt * self.sigma)
+        self._lead = (1.0 - 0.5 * dt * self.sigma) * inv  # Tustin, σ-term solved exactly
+        self._gain = 0.5 * dt * inv
         self.K_I_c = np.zeros((m, self.blocks))
         self._rate_prev: NDArray[np.float64] | None = None
 
@@ -132,9 +132,7 @@ class DecentralisedGain:
         er = e_y[:, None] * R
         rate = er * self.gamma_i  # G[k] = R^T diag{R e_y rᵀ} Γ_I, compact
         if self._rate_prev is not None:
-            self.K_I_c = (
-                self._lead * self.K_I_c + self._half_dt * (rate + self._rate_prev)
-            ) * self._inv
+            self.K_I_c = self._lead * self.K_I_c + self._gain * (rate + self._rate_prev)
         self._rate_prev = rate
         return er * self.gamma_p + self.K_I_c, R
 
