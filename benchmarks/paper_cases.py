@@ -7,8 +7,6 @@ import subprocess
 import sys
 from typing import Any
 
-import numpy as np
-
 from fjmanip import SimulationDiverged, simulate
 from fjmanip.paper_benchmark import ALL_CASES
 from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration, paper_robot
@@ -16,21 +14,23 @@ from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration
 from .common import table, time_call
 
 _MEMORY_PROBE = """
-import json, resource, sys
-import numpy as np
+import json, sys, tracemalloc
 from fjmanip import SimulationDiverged, simulate
 from fjmanip.presets import paper_controller, paper_initial_configuration, paper_robot
 plant, ctrl, duration = sys.argv[1], sys.argv[2], float(sys.argv[3])
 robot = paper_robot()
+controller = paper_controller(ctrl)
+q0 = paper_initial_configuration()
+tracemalloc.start()
 try:
-    r = simulate(robot, paper_controller(ctrl), plant=plant, duration=duration,
-                 q0=paper_initial_configuration())
+    r = simulate(robot, controller, plant=plant, duration=duration, q0=q0)
 except SimulationDiverged as e:
     r = e.result
+peak = tracemalloc.get_traced_memory()[1]
+tracemalloc.stop()
 logged = sum(v.nbytes for v in r.signals.values()) + sum(
     v.nbytes for v in r.controller_log.values())
-print(json.dumps({"maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
-                  "logged_bytes": logged, "samples": len(r)}))
+print(json.dumps({"peak_bytes": peak, "logged_bytes": logged, "samples": len(r)}))
 """
 
 
@@ -67,8 +67,7 @@ def run(repeat: int) -> dict[str, Any]:
         steps = len(res)
         split_us = {k: 1e6 * v / steps for k, v in prof.items()}
         full = _memory(plant, ctrl, PAPER.duration)
-        base = _memory(plant, ctrl, 0.001)
-        peak_mb = (full["maxrss_kb"] - base["maxrss_kb"]) / 1024
+        peak_mb = full["peak_bytes"] / 2**20
         per_sample = full["logged_bytes"] / max(1, full["samples"])
         cases.append(
             {
@@ -78,7 +77,7 @@ def run(repeat: int) -> dict[str, Any]:
                 "samples": steps,
                 "wall_time_s": wall,
                 "per_step_us": split_us,
-                "peak_rss_above_baseline_MB": peak_mb,
+                "peak_traced_MB": peak_mb,
                 "logged_bytes": full["logged_bytes"],
                 "logged_bytes_per_sample": per_sample,
             }
@@ -125,6 +124,7 @@ def run(repeat: int) -> dict[str, Any]:
         "repeat": repeat,
         "cases": cases,
         "notes": "per-step split from one run with simulate(profile=True); peak memory is "
-        "the max RSS of a 60 s run minus that of a 1 ms run in a fresh process",
-        "samples_checked_finite": bool(all(np.isfinite(c["wall_time_s"]["median"]) for c in cases)),
+        "the peak of Python/NumPy allocations traced by tracemalloc during simulate() "
+        "in a fresh process (a separate, slower run); logged bytes are the result's "
+        "arrays plus the controller's logs",
     }

@@ -120,6 +120,7 @@ def simulate(
     substeps: int = 1,
     sensors: str = "link",
     profile: bool = False,
+    log_every: int = 1,
     divergence_limit: float = 1e6,
     progress: Callable[[float, float], None] | None = None,
 ) -> SimulationResult:
@@ -166,6 +167,10 @@ def simulate(
         Record the wall time spent in each part of the loop (reference, output,
         controller, plant integration, logging and checks) in
         ``result.metadata["timing_s"]``. Adds about 1 µs per sample.
+    log_every : int, optional
+        Keep one sample in ``log_every`` in the result (decimated logging for long runs;
+        the loop itself still runs at ``dt``). A controller's own logs have their own
+        ``log_every``.
     divergence_limit : float, optional
         A state or torque entry beyond this magnitude counts as divergence.
     progress : callable, optional
@@ -220,6 +225,8 @@ def simulate(
     if sensors not in ("link", "motor"):
         raise ParameterError("sensors", sensors, "'link' or 'motor'")
     motor_side = sensors == "motor"
+    if int(log_every) != log_every or log_every < 1:
+        raise ParameterError("log_every", log_every, "a positive integer")
     if int(substeps) != substeps or substeps < 1:
         raise ParameterError("substeps", substeps, "a positive integer")
     ctrl = _as_controller(controller)
@@ -269,10 +276,11 @@ def simulate(
         "plant": 0.0,
         "logging_and_checks": 0.0,
     }
-    Z = np.zeros((N, 4 * n))  # logged state rows in the stepper's order [q, qm, dq, dqm]
-    TAU = np.zeros((N, n))
-    XO = np.zeros((N, 2 * m))  # output position part and rate
-    EE = np.zeros((N, 3))
+    NL = -(-N // log_every)  # logged rows
+    Z = np.zeros((NL, 4 * n))  # logged state rows in the stepper's order [q, qm, dq, dqm]
+    TAU = np.zeros((NL, n))
+    XO = np.zeros((NL, 2 * m))  # output position part and rate
+    EE = np.zeros((NL, 3))
 
     meta: dict[str, Any] = {
         "plant": fjp.describe(),
@@ -284,6 +292,7 @@ def simulate(
         "dt": dt,
         "substeps": substeps,
         "controller_hold": hold,
+        "log_every": log_every,
         "sensors": sensors,
         "integrator": "classical RK4, fixed step dt/substeps, zero-order hold on tau",
         "x0": x.copy(),
@@ -298,10 +307,13 @@ def simulate(
     next_report = 1.0
 
     def signals(k: int) -> dict[str, NDArray[np.float64]]:
+        """The logged rows of the first k samples."""
+        k = -(-k // log_every)
         xo = XO[:k]
         y = alpha * xo[:, :m] + xo[:, m:]
+        ref = slice(0, k * log_every, log_every)
         return {
-            "t": t_all[:k],
+            "t": t_all[ref],
             "q": Z[:k, :n],
             "dq": Z[:k, 2 * n : 3 * n],
             "qm": Z[:k, n : 2 * n],
@@ -311,10 +323,10 @@ def simulate(
             "xdot": xo[:, m:],
             "ee_position": EE[:k],
             "y": y,
-            "y_m": YM[:k],
-            "e_y": YM[:k] - y,
-            "x_m": XM[:k],
-            "u_m": U[:k],
+            "y_m": YM[ref],
+            "e_y": YM[ref] - y,
+            "x_m": XM[ref],
+            "u_m": U[ref],
         }
 
     def partial(k: int, t_fail: float) -> SimulationResult:
@@ -329,9 +341,12 @@ def simulate(
         c0 = clock()
         s = output.evaluate(link, qm, dqm) if motor_side else output.evaluate(link, q, dq)
         c1 = clock()
-        Z[k] = z
-        XO[k, :m], XO[k, m:] = s.x, s.xdot
-        EE[k] = s.ee_position
+        logged = k % log_every == 0
+        if logged:
+            j = k // log_every
+            Z[j] = z
+            XO[j, :m], XO[j, m:] = s.x, s.xdot
+            EE[j] = s.ee_position
         c2 = clock()
         if k % hold == 0:
             y = alpha * s.x + s.xdot
@@ -347,7 +362,8 @@ def simulate(
                     tau.shape,
                 )
         c3 = clock()
-        TAU[k] = tau
+        if logged:
+            TAU[j] = tau
         peak = np.abs(tau).max()
         if not peak <= divergence_limit:  # NaN fails this comparison too
             if peak != peak:

@@ -158,3 +158,13 @@ def test_profile_splits_the_loop_and_survives_divergence():
     with pytest.raises(SimulationDiverged) as ei:
         _paper_run("dsac", duration=0.2, profile=True, divergence_limit=1e-3)
     assert "plant" in ei.value.result.metadata["timing_s"]
+
+
+def test_decimated_logging_keeps_every_kth_sample():
+    full = _paper_run("dsac", duration=0.5)
+    dec = _paper_run("dsac", duration=0.5, log_every=10)
+    assert len(dec) == 50
+    for key in ("t", "q", "dqm", "tau", "x", "y", "e_y", "x_m", "u_m"):
+        np.testing.assert_array_equal(dec.signals[key], full.signals[key][::10])
+    with pytest.raises(ParameterError):
+        _paper_run("dsac", duration=0.1, log_every=0)
