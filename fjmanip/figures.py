@@ -26,6 +26,23 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
+def _mark_divergence(ax: object, result: SimulationResult, t: np.ndarray, y: np.ndarray) -> None:
+    """For a diverged run, scale the axes to the data before the last second and mark it."""
+    if result.status == "ok" or result.diverged_at is None:
+        return
+    before = y[t < result.diverged_at - 1.0]
+    if before.size:
+        lim = 1.5 * float(np.abs(before).max()) or 1.0
+        ax.set_ylim(-lim, lim)  # type: ignore[attr-defined]
+    ax.axvline(
+        result.diverged_at,
+        color="r",
+        ls=":",
+        lw=1.0,  # type: ignore[attr-defined]
+        label=f"diverged at {result.diverged_at:.2f} s",
+    )
+
+
 def plot_path(
     result: SimulationResult, trajectory: PolylineTrajectory | None, title: str = ""
 ) -> Figure:
@@ -69,6 +86,7 @@ def plot_torques(result: SimulationResult, title: str = "") -> Figure:
     ax = fig.subplots()
     for i in range(result.tau.shape[1]):
         ax.plot(result.t, result.tau[:, i], lw=0.9, label=f"$\\tau_{{{i + 1}}}$")
+    _mark_divergence(ax, result, result.t, result.tau)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("torque (N·m)")
     ax.set_title(title or "control input torque")
@@ -91,6 +109,7 @@ def plot_gains(result: SimulationResult, key: str, title: str = "") -> Figure:
         for a in range(m):
             for i in range(a, size, m):
                 ax.plot(t, log[:, a, i], lw=0.9, label=f"${key}$[{a + 1},{i + 1}]")
+    _mark_divergence(ax, result, t, log.reshape(log.shape[0], -1))
     ax.set_xlabel("time (s)")
     ax.set_ylabel("gain (SI)")
     ax.set_title(title or f"adaptation history of {key}")
