@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from .result import SimulationResult, atomic_write_bytes
@@ -26,19 +27,19 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def _mark_divergence(ax: object, result: SimulationResult, t: np.ndarray, y: np.ndarray) -> None:
+def _mark_divergence(ax: Axes, result: SimulationResult, t: np.ndarray, y: np.ndarray) -> None:
     """For a diverged run, scale the axes to the data before the last second and mark it."""
     if result.status == "ok" or result.diverged_at is None:
         return
     before = y[t < result.diverged_at - 1.0]
     if before.size:
         lim = 1.5 * float(np.abs(before).max()) or 1.0
-        ax.set_ylim(-lim, lim)  # type: ignore[attr-defined]
+        ax.set_ylim(-lim, lim)
     ax.axvline(
         result.diverged_at,
         color="r",
         ls=":",
-        lw=1.0,  # type: ignore[attr-defined]
+        lw=1.0,
         label=f"diverged at {result.diverged_at:.2f} s",
     )
 

@@ -10,7 +10,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ._checks import positive_vector, readonly
 from .errors import DimensionError
@@ -52,7 +52,7 @@ class NoFriction(FrictionModel):
         return np.zeros_like(dq)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class ViscousFriction(FrictionModel):
     """Viscous friction f = b q̇.
 
@@ -64,8 +64,8 @@ class ViscousFriction(FrictionModel):
 
     b: NDArray[np.float64]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "b", readonly(positive_vector("b", self.b)))
+    def __init__(self, b: ArrayLike) -> None:
+        object.__setattr__(self, "b", readonly(positive_vector("b", b)))
 
     @property
     def n(self) -> int:
@@ -77,7 +77,7 @@ class ViscousFriction(FrictionModel):
         return self.b * dq
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class TanhFriction(FrictionModel):
     """Continuous, symmetric friction of eq. (A5).
 
@@ -98,8 +98,8 @@ class TanhFriction(FrictionModel):
 
     gamma: NDArray[np.float64]
 
-    def __post_init__(self) -> None:
-        g = np.asarray(self.gamma, dtype=float)
+    def __init__(self, gamma: ArrayLike) -> None:
+        g = np.asarray(gamma, dtype=float)
         if g.ndim == 1 and g.shape[0] == 6:
             g = g.reshape(6, 1)
         if g.ndim != 2 or g.shape[0] != 6:

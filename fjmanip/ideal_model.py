@@ -21,7 +21,7 @@ from .errors import DimensionError, ParameterError
 __all__ = ["DiscreteIdealModel", "IdealModel"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class IdealModel:
     """A linear ideal model (A_m, B_m, C_m) of eq. (7).
 
@@ -46,15 +46,15 @@ class IdealModel:
     B: NDArray[np.float64]
     C: NDArray[np.float64]
 
-    def __post_init__(self) -> None:
-        A = as_matrix("A_m", self.A)
+    def __init__(self, A: ArrayLike, B: ArrayLike, C: ArrayLike) -> None:
+        A = as_matrix("A_m", A)
         nm = A.shape[0]
         if A.shape != (nm, nm):
             raise DimensionError("A_m", "(n_m, n_m)", A.shape)
-        B = as_matrix("B_m", self.B)
+        B = as_matrix("B_m", B)
         if B.shape[0] != nm:
             raise DimensionError("B_m", f"({nm}, p_m)", B.shape)
-        C = as_matrix("C_m", self.C)
+        C = as_matrix("C_m", C)
         if C.shape[1] != nm:
             raise DimensionError("C_m", f"(m, {nm})", C.shape)
         m = C.shape[0]
@@ -143,7 +143,7 @@ class IdealModel:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DiscreteIdealModel:
     """The ideal model sampled with zero-order hold at period ``dt``.
 

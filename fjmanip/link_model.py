@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 from xml.etree import ElementTree
 
 import numpy as np
@@ -68,7 +68,7 @@ SUPPORTED_JOINTS: tuple[str, ...] = REVOLUTE_JOINTS + PRISMATIC_JOINTS
 
 _GRAVITY = np.array([0.0, 0.0, -9.81])
 
-RobotSource = str | Path | pin.Model
+RobotSource: TypeAlias = "str | Path | pin.Model"
 
 
 @dataclass(frozen=True)

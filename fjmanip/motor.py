@@ -33,16 +33,16 @@ The paper's M(q) is "the link inertia matrix", so the default is ``False``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Literal
+from dataclasses import dataclass, fields
+from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ._checks import positive_vector, readonly
 from .errors import ParameterError
 from .friction import FrictionModel, NoFriction
-from .stiffness import LinearStiffness, StiffnessModel
+from .stiffness import StiffnessModel
 
 __all__ = ["COUPLING_MODES", "CouplingMode", "MotorLayer"]
 
@@ -50,7 +50,7 @@ CouplingMode = Literal["none", "constant", "rotor_bodies"]
 COUPLING_MODES: tuple[str, ...] = ("none", "constant", "rotor_bodies")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class MotorLayer:
     """Motor-side parameters of a flexible-joint arm.
 
@@ -69,14 +69,25 @@ class MotorLayer:
     """
 
     rotor_inertia: NDArray[np.float64]
-    stiffness: StiffnessModel = field(default_factory=lambda: LinearStiffness([1.0]))
-    friction: FrictionModel = field(default_factory=NoFriction)
-    coupling: CouplingMode = "none"
-    rotor_on_link_inertia: bool = False
+    stiffness: StiffnessModel
+    friction: FrictionModel
+    coupling: CouplingMode
+    rotor_on_link_inertia: bool
 
-    def __post_init__(self) -> None:
-        jm = readonly(positive_vector("rotor_inertia", self.rotor_inertia))
+    def __init__(
+        self,
+        rotor_inertia: ArrayLike,
+        stiffness: StiffnessModel,
+        friction: FrictionModel | None = None,
+        coupling: CouplingMode = "none",
+        rotor_on_link_inertia: bool = False,
+    ) -> None:
+        jm = readonly(positive_vector("rotor_inertia", rotor_inertia))
         object.__setattr__(self, "rotor_inertia", jm)
+        object.__setattr__(self, "stiffness", stiffness)
+        object.__setattr__(self, "friction", NoFriction() if friction is None else friction)
+        object.__setattr__(self, "coupling", coupling)
+        object.__setattr__(self, "rotor_on_link_inertia", bool(rotor_on_link_inertia))
         if not isinstance(self.stiffness, StiffnessModel):
             raise ParameterError("stiffness", self.stiffness, "a StiffnessModel")
         if not isinstance(self.friction, FrictionModel):
@@ -98,8 +109,7 @@ class MotorLayer:
         """Number of joints."""
         return int(self.rotor_inertia.shape[0])
 
-    def replace(self, **changes: object) -> MotorLayer:
+    def replace(self, **changes: Any) -> MotorLayer:
         """A copy with some fields changed (validated again)."""
-        from dataclasses import replace
-
-        return replace(self, **changes)  # type: ignore[arg-type]
+        current = {f.name: getattr(self, f.name) for f in fields(self)}
+        return MotorLayer(**{**current, **changes})

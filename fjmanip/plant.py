@@ -184,13 +184,14 @@ class FlexibleJointPlant:
             d = p[n:] - p[:n]
             return k * d if k is not None else stiff.torque(d)
 
-        if coupling == "none" and linear and not has_fric:
+        if coupling == "none" and k is not None and not has_fric:
             model, data = self._model, self._data
+            kk: NDArray[np.float64] = k
 
             def acc_fast(
                 p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
             ) -> NDArray[np.float64]:
-                L = k * (p[n:] - p[:n])
+                L = kk * (p[n:] - p[:n])
                 out[:n] = aba(model, data, p[:n], v[:n], L)
                 out[n:] = (tau - L) * inv_jm
                 return out
@@ -303,7 +304,7 @@ class FlexibleJointPlant:
         H(q)q̈ + C(q, q̇)q̇ + g(q) = τ with H = M + J_m (k → ∞ limit of eqs. (1)–(2)).
         """
         H = self.link.mass_matrix(q) + np.diag(self._jm)
-        return np.linalg.solve(H, tau - self.link.nonlinear_effects(q, dq))
+        return np.asarray(np.linalg.solve(H, tau - self.link.nonlinear_effects(q, dq)), float)
 
     # ---------------------------------------------------------------- energy
     def kinetic_energy(self, x: NDArray[np.float64]) -> float:

@@ -131,7 +131,7 @@ class SimulationResult:
             p = p.with_suffix(".npz")
         arrays = {f"signal/{k}": v for k, v in self.signals.items()}
         arrays.update({f"log/{k}": v for k, v in self.controller_log.items()})
-        atomic_write_bytes(p, lambda fh: np.savez_compressed(fh, **arrays))
+        atomic_write_bytes(p, lambda fh: np.savez_compressed(fh, **arrays))  # type: ignore[arg-type]
         meta = {
             "status": self.status,
             "diverged_at": self.diverged_at,

@@ -260,7 +260,7 @@ def simulate(
     # The reference does not depend on the plant: command, ideal model and y_m first.
     clock = time.perf_counter if profile else _no_clock
     t_ref0 = clock()
-    t_all = np.arange(N) * dt
+    t_all: NDArray[np.float64] = np.arange(N, dtype=float) * dt
     U = np.hstack(trajectory.evaluate_many(t_all))
     XM = np.empty((N, ideal_model.n_m))
     GU = U @ disc.Gamma.T  # the held input's contribution, all samples at once
@@ -310,7 +310,7 @@ def simulate(
         """The logged rows of the first k samples."""
         k = -(-k // log_every)
         xo = XO[:k]
-        y = alpha * xo[:, :m] + xo[:, m:]
+        y: NDArray[np.float64] = np.asarray(alpha * xo[:, :m] + xo[:, m:], float)
         ref = slice(0, k * log_every, log_every)
         return {
             "t": t_all[ref],

@@ -117,7 +117,7 @@ def asp_check(plant: FlexibleJointPlant, output: Output, q: ArrayLike) -> ASPRep
     H = link.mass_matrix(qv) + np.diag(plant.motor.rotor_inertia)
     CB = J @ np.linalg.solve(H, J.T)
     sym = bool(np.allclose(CB, CB.T, rtol=1e-10, atol=1e-14 * np.abs(CB).max()))
-    eig = np.linalg.eigvalsh(0.5 * (CB + CB.T))
+    eig = np.asarray(np.linalg.eigvalsh(0.5 * (CB + CB.T)), float)
     m = output.dim
     return ASPReport(CB, eig, sym, -output.alpha * np.eye(m), float(np.linalg.cond(J)))
 
@@ -156,7 +156,7 @@ def boundary_layer(
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -kt @ (jm_inv + M_inv)
     A[n:, n:] = -kt @ jm_inv @ np.diag(kvv) @ np.linalg.inv(kt)
-    lam = np.linalg.eigvals(A)
+    lam = np.asarray(np.linalg.eigvals(A), complex)
     return BoundaryLayerReport(lam, float(omega_slow / np.min(np.abs(lam))))
 
 

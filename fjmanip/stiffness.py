@@ -12,7 +12,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ._checks import as_vector, positive_vector, readonly
 from .errors import DimensionError, ParameterError
@@ -48,7 +48,7 @@ class StiffnessModel(ABC):
             )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class LinearStiffness(StiffnessModel):
     """Linear torsional springs L = k(q_m − q) of eqs. (1)–(2).
 
@@ -60,8 +60,8 @@ class LinearStiffness(StiffnessModel):
 
     k: NDArray[np.float64]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "k", readonly(positive_vector("k", self.k)))
+    def __init__(self, k: ArrayLike) -> None:
+        object.__setattr__(self, "k", readonly(positive_vector("k", k)))
 
     @property
     def n(self) -> int:
@@ -81,7 +81,7 @@ class LinearStiffness(StiffnessModel):
         return np.array(self.k)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class CubicSoftWindupStiffness(StiffnessModel):
     """Nonlinear cubic stiffness with soft windup, eqs. (A3)–(A4).
 
@@ -108,12 +108,12 @@ class CubicSoftWindupStiffness(StiffnessModel):
     k_sw: NDArray[np.float64]
     a_sw: float
 
-    def __post_init__(self) -> None:
-        a2 = positive_vector("a2", self.a2)
+    def __init__(self, a1: ArrayLike, a2: ArrayLike, k_sw: ArrayLike, a_sw: float) -> None:
+        a2 = positive_vector("a2", a2)
         n = a2.shape[0]
-        a1 = positive_vector("a1", self.a1, n, strict=False)
-        k_sw = positive_vector("k_sw", self.k_sw, n, strict=False)
-        a_sw = float(as_vector("a_sw", [self.a_sw])[0])
+        a1 = positive_vector("a1", a1, n, strict=False)
+        k_sw = positive_vector("k_sw", k_sw, n, strict=False)
+        a_sw = float(as_vector("a_sw", [a_sw])[0])
         if a_sw <= 0:
             raise ParameterError("a_sw", a_sw, "> 0")
         if np.any(a2 <= k_sw):
@@ -126,7 +126,7 @@ class CubicSoftWindupStiffness(StiffnessModel):
         object.__setattr__(self, "a1", readonly(a1))
         object.__setattr__(self, "a2", readonly(a2))
         object.__setattr__(self, "k_sw", readonly(k_sw))
-        object.__setattr__(self, "a_sw", a_sw)
+        object.__setattr__(self, "a_sw", a_sw)  # type: ignore[misc]
 
     @property
     def n(self) -> int:

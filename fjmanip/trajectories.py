@@ -50,7 +50,7 @@ class Trajectory(ABC):
         return {"type": type(self).__name__, "dim": self.dim}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class PolylineTrajectory(Trajectory):
     """Constant-speed motion through waypoints, at rest before the first one.
 
@@ -72,28 +72,37 @@ class PolylineTrajectory(Trajectory):
     """
 
     waypoints: NDArray[np.float64]
-    speed: float | None = None
-    durations: NDArray[np.float64] | None = None
-    closed: bool = False
-    _times: NDArray[np.float64] = field(init=False, repr=False)
+    speed: float | None
+    durations: NDArray[np.float64]
+    closed: bool
+    _times: NDArray[np.float64] = field(repr=False)
 
-    def __post_init__(self) -> None:
-        w = as_matrix("waypoints", self.waypoints)
+    def __init__(
+        self,
+        waypoints: ArrayLike,
+        speed: float | None = None,
+        durations: ArrayLike | None = None,
+        closed: bool = False,
+    ) -> None:
+        object.__setattr__(self, "speed", speed)
+        object.__setattr__(self, "closed", bool(closed))
+        w = as_matrix("waypoints", waypoints)
         if w.shape[0] < 2:
             raise DimensionError("waypoints", "(K >= 2, m)", w.shape)
         seg = np.linalg.norm(np.diff(w, axis=0), axis=1)
         if np.any(seg <= 0):
             raise ParameterError("waypoints", w.tolist(), "free of repeated consecutive points")
-        if (self.speed is None) == (self.durations is None):
+        if (speed is None) == (durations is None):
             raise ParameterError(
-                "speed/durations", (self.speed, self.durations), "given exactly one of the two"
+                "speed/durations", (speed, durations), "given exactly one of the two"
             )
-        if self.speed is not None:
-            if not (np.isfinite(self.speed) and self.speed > 0):
-                raise ParameterError("speed", self.speed, "finite and > 0")
-            d = seg / float(self.speed)
+        if speed is not None:
+            if not (np.isfinite(speed) and speed > 0):
+                raise ParameterError("speed", speed, "finite and > 0")
+            d = seg / float(speed)
         else:
-            d = as_vector("durations", self.durations, w.shape[0] - 1)
+            assert durations is not None
+            d = as_vector("durations", durations, w.shape[0] - 1)
             if np.any(d <= 0):
                 raise ParameterError("durations", d.tolist(), "> 0")
         object.__setattr__(self, "waypoints", readonly(w))

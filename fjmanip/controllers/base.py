@@ -144,7 +144,7 @@ class CallableController(Controller):
             raise ParameterError("controller", fn, "callable as controller(t, measurement)")
         self._fn = fn
         self.sample_time = sample_time
-        self.name = name or getattr(fn, "__name__", type(fn).__name__)
+        self.name = str(name or getattr(fn, "__name__", type(fn).__name__))
 
     def reset(self, dims: LoopDimensions) -> None:
         """Reset the wrapped object too if it has a ``reset(dims)`` method."""

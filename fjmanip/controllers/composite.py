@@ -92,7 +92,7 @@ class CompositeAdaptiveController(Controller):
             np.concatenate(parts_s),
             dims.dt,
         )
-        self._blocks = (1, nm // m, pm // m) if self.feedforward else (1,)
+        self._blocks: tuple[int, ...] = (1, nm // m, pm // m) if self.feedforward else (1,)
         rows = (dims.samples + self.log_every - 1) // self.log_every
         self._logs = {
             "K": np.zeros((rows, m, size // m)),

@@ -7,11 +7,11 @@ every entry) or a vector of the block's size. Sizes are checked against the loop
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_vector, readonly
 from ..errors import DimensionError, ParameterError
@@ -35,7 +35,7 @@ def expand(name: str, diag: NDArray[np.float64], size: int) -> NDArray[np.float6
     return np.array(diag)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class DMSACGains:
     """Gains of the DMSAC composite law (24) with adaptation (39), (52a).
 
@@ -56,16 +56,23 @@ class DMSACGains:
     sigma_e: NDArray[np.float64]
     kv: NDArray[np.float64]
 
-    def __post_init__(self) -> None:
-        for f in ("gamma_pe", "gamma_ie", "sigma_e", "kv"):
-            object.__setattr__(self, f, _diag(f, getattr(self, f)))
+    def __init__(
+        self, gamma_pe: ArrayLike, gamma_ie: ArrayLike, sigma_e: ArrayLike, kv: ArrayLike
+    ) -> None:
+        for f, v in (
+            ("gamma_pe", gamma_pe),
+            ("gamma_ie", gamma_ie),
+            ("sigma_e", sigma_e),
+            ("kv", kv),
+        ):
+            object.__setattr__(self, f, _diag(f, v))
 
     def to_dict(self) -> dict[str, list[float]]:
         """Diagonals as lists."""
-        return {k: np.asarray(v).tolist() for k, v in asdict(self).items()}
+        return {f.name: np.asarray(getattr(self, f.name)).tolist() for f in fields(self)}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, eq=False)
 class DSACGains:
     """Gains of the DSAC composite law (23) with adaptation (39), (40), (52).
 
@@ -94,7 +101,20 @@ class DSACGains:
     sigma_u: NDArray[np.float64]
     kv: NDArray[np.float64]
 
-    def __post_init__(self) -> None:
+    def __init__(
+        self,
+        gamma_pe: ArrayLike,
+        gamma_ie: ArrayLike,
+        gamma_px: ArrayLike,
+        gamma_ix: ArrayLike,
+        gamma_pu: ArrayLike,
+        gamma_iu: ArrayLike,
+        sigma_e: ArrayLike,
+        sigma_x: ArrayLike,
+        sigma_u: ArrayLike,
+        kv: ArrayLike,
+    ) -> None:
+        values = locals()
         for f in (
             "gamma_pe",
             "gamma_ie",
@@ -107,8 +127,8 @@ class DSACGains:
             "sigma_u",
             "kv",
         ):
-            object.__setattr__(self, f, _diag(f, getattr(self, f)))
+            object.__setattr__(self, f, _diag(f, values[f]))
 
     def to_dict(self) -> dict[str, list[float]]:
         """Diagonals as lists."""
-        return {k: np.asarray(v).tolist() for k, v in asdict(self).items()}
+        return {f.name: np.asarray(getattr(self, f.name)).tolist() for f in fields(self)}
