@@ -111,7 +111,17 @@ def planar_chain_urdf(
 def write_planar_chain(
     path: str | Path, lengths: Sequence[float], masses: Sequence[float], name: str | None = None
 ) -> Path:
-    """Write :func:`planar_chain_urdf` to ``path`` (atomically) and return the path."""
+    """Write :func:`planar_chain_urdf` to a file (atomically) and return its path.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Where to write the URDF.
+    lengths, masses : sequence of float
+        Link lengths (m) and masses (kg), as in :func:`planar_chain_urdf`.
+    name : str, optional
+        Robot name; the file's stem by default.
+    """
     p = Path(path)
     atomic_write_text(p, planar_chain_urdf(lengths, masses, name or p.stem))
     return p

@@ -21,6 +21,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -46,23 +47,36 @@ def _vec(d: Mapping[str, Any], key: str, n: int) -> np.ndarray:
 
 
 #: Stiffness model constructors by TOML name.
-STIFFNESS_MODELS: dict[str, Callable[[Mapping[str, Any], int], StiffnessModel]] = {
-    "linear": lambda d, n: LinearStiffness(_vec(d, "k", n)),
-    "cubic_soft_windup": lambda d, n: CubicSoftWindupStiffness(
-        _vec(d, "a1", n), _vec(d, "a2", n), _vec(d, "k_sw", n), float(d.get("a_sw", np.nan))
-    ),
-}
+STIFFNESS_MODELS: Mapping[str, Callable[[Mapping[str, Any], int], StiffnessModel]] = (
+    MappingProxyType(
+        {
+            "linear": lambda d, n: LinearStiffness(_vec(d, "k", n)),
+            "cubic_soft_windup": lambda d, n: CubicSoftWindupStiffness(
+                _vec(d, "a1", n), _vec(d, "a2", n), _vec(d, "k_sw", n), float(d.get("a_sw", np.nan))
+            ),
+        }
+    )
+)
 
 #: Friction model constructors by TOML name.
-FRICTION_MODELS: dict[str, Callable[[Mapping[str, Any], int], FrictionModel]] = {
-    "none": lambda d, n: NoFriction(),
-    "tanh": lambda d, n: TanhFriction(np.asarray(d.get("gamma", []), float)),
-    "viscous": lambda d, n: ViscousFriction(_vec(d, "b", n)),
-}
+FRICTION_MODELS: Mapping[str, Callable[[Mapping[str, Any], int], FrictionModel]] = MappingProxyType(
+    {
+        "none": lambda d, n: NoFriction(),
+        "tanh": lambda d, n: TanhFriction(np.asarray(d.get("gamma", []), float)),
+        "viscous": lambda d, n: ViscousFriction(_vec(d, "b", n)),
+    }
+)
 
 
 def motor_layer_from_dict(cfg: Mapping[str, Any]) -> MotorLayer:
-    """Build a :class:`MotorLayer` from a parsed TOML document."""
+    """Build a :class:`MotorLayer` from a parsed TOML document.
+
+    Parameters
+    ----------
+    cfg : mapping
+        The document: ``[motor]``, ``[stiffness]``, ``[friction]`` tables (module
+        docstring).
+    """
     motor = cfg.get("motor")
     if not isinstance(motor, Mapping) or "rotor_inertia" not in motor:
         raise ParameterError("motor.rotor_inertia", None, "given in a [motor] table")
@@ -86,7 +100,13 @@ def motor_layer_from_dict(cfg: Mapping[str, Any]) -> MotorLayer:
 
 
 def load_motor_layer(path: str | Path) -> MotorLayer:
-    """Read a :class:`MotorLayer` from a TOML file (format in the module docstring)."""
+    """Read a :class:`MotorLayer` from a TOML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file (format in the module docstring).
+    """
     p = Path(path)
     if not p.is_file():
         raise RobotLoadError(str(p), "no such motor-parameter file")

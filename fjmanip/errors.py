@@ -54,6 +54,8 @@ class ResultFileError(FjmanipError, OSError):
     ----------
     path : str
         The file asked for.
+    reason : str
+        What is wrong with it.
     """
 
     def __init__(self, path: str, reason: str) -> None:
@@ -162,6 +164,8 @@ class DimensionError(FjmanipError, ValueError):
         The expected shape or size.
     actual : Any
         The shape or size received.
+    hint : str, optional
+        How to fix it, appended to the message.
     """
 
     def __init__(self, name: str, expected: Any, actual: Any, hint: str = "") -> None:
@@ -200,6 +204,8 @@ class WorkspaceError(FjmanipError, ValueError):
     ----------
     point : numpy.ndarray
         The unreachable point, shape (m,).
+    reason : str
+        Why it is unreachable.
     time : float or None
         The trajectory time of that point (s), if known.
     reach : float or None

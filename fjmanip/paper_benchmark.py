@@ -61,7 +61,10 @@ class CaseOutcome:
             "ideal_model_error_rms_m": m["ideal_model_error_rms_m"],
             "gain_peaks": m["gain_peaks"],
             "wall_time_s": self.wall_time_s,
-            "paper": PAPER_REPORTED.get((base, self.controller), {}),
+            "paper": {
+                k: list(v) if isinstance(v, tuple) else v
+                for k, v in PAPER_REPORTED.get((base, self.controller), {}).items()
+            },
         }
 
 

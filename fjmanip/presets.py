@@ -6,7 +6,9 @@ constant appears anywhere else in fjmanip.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Literal
 
 import numpy as np
@@ -80,22 +82,36 @@ class PaperParameters:
 PAPER = PaperParameters()
 
 #: The paper's reported figures (Sec. VI), for side-by-side tables.
-PAPER_REPORTED: dict[tuple[str, str], dict[str, object]] = {
-    ("nominal", "dmsac"): {"overshoot_m": [0.117, 0.112, 0.104], "peak_torque_Nm": [56.0, 32.0]},
-    ("nominal", "dsac"): {"overshoot_m": [0.082, 0.079, 0.079], "peak_torque_Nm": [98.8, 56.4]},
-    ("soft", "dmsac"): {"overshoot_m": [0.124, 0.126, 0.121], "peak_torque_Nm": [56.0, 32.0]},
-    ("soft", "dsac"): {"overshoot_m": [0.127, 0.129, 0.123], "peak_torque_Nm": [98.8, 56.4]},
-    ("nonlinear", "dmsac"): {
-        "overshoot_m": None,
-        "peak_torque_Nm": [56.0, 32.0],
-        "peak_torque_after_1s_Nm": [30.5, 27.4],
-    },
-    ("nonlinear", "dsac"): {
-        "overshoot_m": None,
-        "peak_torque_Nm": [98.8, 56.4],
-        "peak_torque_after_1s_Nm": [39.8, 26.9],
-    },
-}
+PAPER_REPORTED: Mapping[tuple[str, str], Mapping[str, object]] = MappingProxyType(
+    {
+        ("nominal", "dmsac"): MappingProxyType(
+            {"overshoot_m": (0.117, 0.112, 0.104), "peak_torque_Nm": (56.0, 32.0)}
+        ),
+        ("nominal", "dsac"): MappingProxyType(
+            {"overshoot_m": (0.082, 0.079, 0.079), "peak_torque_Nm": (98.8, 56.4)}
+        ),
+        ("soft", "dmsac"): MappingProxyType(
+            {"overshoot_m": (0.124, 0.126, 0.121), "peak_torque_Nm": (56.0, 32.0)}
+        ),
+        ("soft", "dsac"): MappingProxyType(
+            {"overshoot_m": (0.127, 0.129, 0.123), "peak_torque_Nm": (98.8, 56.4)}
+        ),
+        ("nonlinear", "dmsac"): MappingProxyType(
+            {
+                "overshoot_m": None,
+                "peak_torque_Nm": (56.0, 32.0),
+                "peak_torque_after_1s_Nm": (30.5, 27.4),
+            }
+        ),
+        ("nonlinear", "dsac"): MappingProxyType(
+            {
+                "overshoot_m": None,
+                "peak_torque_Nm": (98.8, 56.4),
+                "peak_torque_after_1s_Nm": (39.8, 26.9),
+            }
+        ),
+    }
+)
 
 
 def paper_robot(gravity: bool = False) -> LinkModel:
@@ -142,7 +158,17 @@ def paper_plant(
     robot: LinkModel | None = None,
     consistent_inertia: bool = False,
 ) -> FlexibleJointPlant:
-    """One of the paper's three plants on ``robot`` (the paper's arm by default)."""
+    """One of the paper's three plants.
+
+    Parameters
+    ----------
+    case : {"nominal", "soft", "nonlinear"}
+        The plant (see :func:`paper_motor_layer`).
+    robot : LinkModel, optional
+        The link model; the paper's arm by default.
+    consistent_inertia : bool, optional
+        For ``nonlinear``, add the rotors' inertia to M(q).
+    """
     link = robot if robot is not None else paper_robot()
     name = case + ("_consistent" if consistent_inertia else "")
     return FlexibleJointPlant(link, paper_motor_layer(case, link.n, consistent_inertia), name)
@@ -209,7 +235,15 @@ def paper_dmsac_gains() -> DMSACGains:
 
 
 def paper_controller(name: str, log_every: int = 1) -> DSAC | DMSAC:
-    """A fresh DSAC or DMSAC controller with the paper's gains at 1 kHz."""
+    """A fresh DSAC or DMSAC controller with the paper's gains at 1 kHz.
+
+    Parameters
+    ----------
+    name : {"dsac", "dmsac"}
+        Which composite law, eq. (23) or (24).
+    log_every : int, optional
+        Gain-log decimation.
+    """
     if name == "dsac":
         return DSAC(paper_dsac_gains(), PAPER.control_period, log_every)
     if name == "dmsac":

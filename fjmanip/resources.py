@@ -10,8 +10,10 @@ from __future__ import annotations
 import importlib.metadata
 import importlib.resources
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
 from .errors import RobotLoadError
 
@@ -45,21 +47,25 @@ class BundledRobot:
 
 
 #: Robots of ``example-robot-data`` that fjmanip knows by name.
-ERD_ROBOTS: dict[str, BundledRobot] = {
-    "ur3": BundledRobot("ur_description/urdf/ur3_robot.urdf", "tool0"),
-    "ur5": BundledRobot("ur_description/urdf/ur5_robot.urdf", "tool0"),
-    "ur10": BundledRobot("ur_description/urdf/ur10_robot.urdf", "tool0"),
-    "panda": BundledRobot(
-        "panda_description/urdf/panda.urdf",
-        "panda_hand",
-        ("panda_finger_joint1", "panda_finger_joint2"),
-    ),
-    "double_pendulum": BundledRobot(
-        "double_pendulum_description/urdf/double_pendulum.urdf", "link2"
-    ),
-}
+ERD_ROBOTS: Mapping[str, BundledRobot] = MappingProxyType(
+    {
+        "ur3": BundledRobot("ur_description/urdf/ur3_robot.urdf", "tool0"),
+        "ur5": BundledRobot("ur_description/urdf/ur5_robot.urdf", "tool0"),
+        "ur10": BundledRobot("ur_description/urdf/ur10_robot.urdf", "tool0"),
+        "panda": BundledRobot(
+            "panda_description/urdf/panda.urdf",
+            "panda_hand",
+            ("panda_finger_joint1", "panda_finger_joint2"),
+        ),
+        "double_pendulum": BundledRobot(
+            "double_pendulum_description/urdf/double_pendulum.urdf", "link2"
+        ),
+    }
+)
 
-_BUNDLED_EE = {"paper_two_link": "end_effector", "planar_three_link": "end_effector"}
+_BUNDLED_EE: Mapping[str, str] = MappingProxyType(
+    {"paper_two_link": "end_effector", "planar_three_link": "end_effector"}
+)
 
 
 def bundled_robot_names() -> list[str]:

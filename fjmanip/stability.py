@@ -110,7 +110,17 @@ class BoundaryLayerReport:
 
 
 def asp_check(plant: FlexibleJointPlant, output: Output, q: ArrayLike) -> ASPReport:
-    """ASP conditions of the quasi-steady-state model at configuration ``q``."""
+    """ASP conditions of the quasi-steady-state model at one configuration.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The arm (H = M + J_m uses its rotor inertias).
+    output : Output
+        The output y = α x + ẋ; its Jacobian gives C B = J_y H⁻¹ J_yᵀ.
+    q : array_like
+        Link configuration, shape (n,), rad.
+    """
     link = plant.link
     qv = as_vector("q", q, link.n)
     J = output.evaluate(link, qv, np.zeros(link.n)).jacobian
@@ -205,10 +215,22 @@ def asp_along_path(
     omega_slow: float = 10.0,
     condition_warning: float = 1e3,
 ) -> PathReport:
-    """Run :func:`asp_check` and :func:`boundary_layer` at each row of ``qs`` (K, n).
+    """Run :func:`asp_check` and :func:`boundary_layer` at each row of ``qs``.
 
-    Warns with :class:`SingularityWarning` (and carries on) where cond(J_y) exceeds
-    ``condition_warning``.
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The arm.
+    output : Output
+        The output whose Jacobian enters CB.
+    qs : array_like
+        Configurations, shape (K, n), rad.
+    kv : array_like
+        diag K_v of the fast term (19), N·m·s/rad.
+    omega_slow : float, optional
+        The slow model's natural frequency for ε, rad/s.
+    condition_warning : float, optional
+        Warn with :class:`SingularityWarning` (and carry on) where cond(J_y) exceeds it.
     """
     Q = np.atleast_2d(np.asarray(qs, float))
     cb, cond, decay, eps, ok_asp = [], [], [], [], True

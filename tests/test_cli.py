@@ -62,3 +62,26 @@ def test_console_script_entry_point():
         [sys.executable, "-m", "fjmanip", "robots"], capture_output=True, text=True, check=True
     )
     assert "paper_two_link" in r.stdout and "ur5" in r.stdout
+
+
+def test_simulate_command_writes_a_result(tmp_path, capsys):
+    out = tmp_path / "run.npz"
+    assert (
+        main(
+            [
+                "simulate",
+                "paper_two_link",
+                "--controller",
+                "dmsac",
+                "--duration",
+                "0.2",
+                "--output",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert "max |tau|" in capsys.readouterr().out
+    from fjmanip import SimulationResult
+
+    assert len(SimulationResult.load(out)) == 200

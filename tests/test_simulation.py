@@ -168,3 +168,18 @@ def test_decimated_logging_keeps_every_kth_sample():
         np.testing.assert_array_equal(dec.signals[key], full.signals[key][::10])
     with pytest.raises(ParameterError):
         _paper_run("dsac", duration=0.1, log_every=0)
+
+
+def test_motor_side_sensing_evaluates_the_output_at_the_motor_angles():
+    link_side = _paper_run("dmsac", duration=0.3)
+    motor_side = _paper_run("dmsac", duration=0.3, sensors="motor")
+    np.testing.assert_allclose(motor_side.tau[0], link_side.tau[0])  # q = q_m at rest, t = 0
+    from fjmanip.outputs import TaskSpaceOutput
+
+    out = TaskSpaceOutput()
+    robot = fjmanip.presets.paper_robot()
+    k = 200
+    np.testing.assert_allclose(motor_side.x[k], out.position(robot, motor_side.qm[k]), atol=1e-12)
+    assert np.abs(motor_side.x[k] - out.position(robot, motor_side.q[k])).max() > 1e-6
+    with pytest.raises(ParameterError, match="sensors"):
+        _paper_run("dmsac", duration=0.1, sensors="camera")
