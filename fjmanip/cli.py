@@ -26,6 +26,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         figures=not args.no_figures,
         log=log,
         duration=args.duration,
+        variant=args.gains,
     )
     print(
         f"wrote {args.out}/summary.json ({len(summary['cases'])} cases, "
@@ -83,6 +84,13 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--substeps", type=int, default=1, help="RK4 steps per 1 ms sample")
     pp.add_argument("--duration", type=float, default=None, help="override the 60 s run")
     pp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    pp.add_argument(
+        "--gains",
+        choices=("paper", "leaky"),
+        default="paper",
+        help="'paper': Sec. VI exactly (default); 'leaky': the retuned variant with "
+        "sigma_e = 0.3 (fjmanip.presets.leaky_gains)",
+    )
     pp.set_defaults(func=_cmd_paper)
     ps = sub.add_parser("simulate", help="one closed-loop run on any robot")
     ps.add_argument("robot", help="URDF path, bundled or example-robot-data name")

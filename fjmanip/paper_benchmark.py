@@ -18,9 +18,9 @@ from .presets import (
     PAPER_REPORTED,
     paper_controller,
     paper_initial_configuration,
-    paper_plant,
     paper_robot,
     paper_trajectory,
+    plant_from_name,
 )
 from .result import SimulationResult, atomic_write_text
 from .simulation import simulate, versions
@@ -39,6 +39,7 @@ class CaseOutcome:
 
     plant: str
     controller: str
+    variant: str
     result: SimulationResult
     metrics: dict[str, Any]
     wall_time_s: float
@@ -50,6 +51,7 @@ class CaseOutcome:
         return {
             "plant": self.plant,
             "controller": self.controller,
+            "gains": self.variant,
             "status": self.result.status,
             "diverged_at_s": self.result.diverged_at,
             "overshoot_m": m["overshoot_m"],
@@ -100,17 +102,17 @@ def run_case(
     substeps: int = 1,
     progress: Callable[[float, float], None] | None = None,
     duration: float | None = None,
+    variant: str = "paper",
 ) -> CaseOutcome:
-    """Run one case of the paper's benchmark with the ``paper`` preset."""
-    base, _, variant = plant.partition(":")
+    """Run one case of the paper's benchmark (gains ``"paper"`` or ``"leaky"``)."""
     robot = paper_robot()
-    fjp = paper_plant(base, robot, consistent_inertia=variant == "consistent")
+    fjp = plant_from_name(plant, robot)
     traj = paper_trajectory()
     t0 = time.perf_counter()
     try:
         res = simulate(
             robot,
-            paper_controller(controller),
+            paper_controller(controller, variant=variant),
             plant=fjp,
             trajectory=traj,
             duration=PAPER.duration if duration is None else duration,
@@ -122,7 +124,7 @@ def run_case(
     except SimulationDiverged as exc:
         res = exc.result
     wall = time.perf_counter() - t0
-    return CaseOutcome(plant, controller, res, polyline_metrics(res, traj), wall)
+    return CaseOutcome(plant, controller, variant, res, polyline_metrics(res, traj), wall)
 
 
 def _fmt(v: Any, nd: int = 3) -> str:
@@ -163,6 +165,7 @@ def run_paper(
     figures: bool = True,
     log: Callable[[str], None] = print,
     duration: float | None = None,
+    variant: str = "paper",
 ) -> dict[str, Any]:
     """Run the cases, write results, figures and ``summary.json``; return the summary."""
     out = Path(out_dir)
@@ -177,7 +180,7 @@ def run_paper(
             if round(t) % 10 == 0:
                 log(f"{tag}: t = {t:5.1f} / {T:.0f} s")
 
-        o = run_case(plant, ctrl, substeps, progress, duration)
+        o = run_case(plant, ctrl, substeps, progress, duration, variant)
         name = f"{plant.replace(':', '_')}_{ctrl}"
         o.result.save(out / f"{name}.npz")
         if figures:
@@ -189,7 +192,11 @@ def run_paper(
         "cases": [o.summary() for o in outcomes],
         "versions": versions(),
         "wall_time_s": time.perf_counter() - t_all,
-        "settings": {"substeps": substeps, "control_period_s": PAPER.control_period},
+        "settings": {
+            "substeps": substeps,
+            "control_period_s": PAPER.control_period,
+            "gains": variant,
+        },
     }
     atomic_write_text(
         out / "summary.json", json.dumps(_nan_to_none(summary), indent=2, allow_nan=False)

@@ -25,11 +25,14 @@ from .stiffness import CubicSoftWindupStiffness, LinearStiffness
 from .trajectories import PolylineTrajectory, SquareTrajectory
 
 __all__ = [
+    "GAIN_VARIANTS",
+    "LEAKY_SIGMA_E",
     "PAPER",
     "PAPER_CASES",
     "PAPER_REPORTED",
     "PaperParameters",
     "PlantCase",
+    "leaky_gains",
     "paper_controller",
     "paper_dmsac_gains",
     "paper_dsac_gains",
@@ -234,8 +237,36 @@ def paper_dmsac_gains() -> DMSACGains:
     return DMSACGains(gamma_pe=15.0, gamma_ie=35.0, sigma_e=0.03, kv=35.0)
 
 
-def paper_controller(name: str, log_every: int = 1) -> DSAC | DMSAC:
-    """A fresh DSAC or DMSAC controller with the paper's gains at 1 kHz.
+#: Gain variants: ``"paper"`` is literal; ``"leaky"`` is a retuned variant (below).
+GAIN_VARIANTS: tuple[str, ...] = ("paper", "leaky")
+
+#: σ_e of the ``leaky`` variant, 1/s (the paper's: 0.1 for DSAC, 0.03 for DMSAC).
+LEAKY_SIGMA_E = 0.3
+
+
+def leaky_gains(name: str) -> DSACGains | DMSACGains:
+    """The ``leaky`` variant: the paper's gains with σ_e = 0.3 1/s. Not the paper's.
+
+    Rationale: with the literal gains both controllers lose stability on the soft plant
+    late in the run, through a growing elastic oscillation that the integral gain K_Ie
+    feeds (see README). The σ-term exists to bound K_Ie (Remark after eq. (51)); a
+    stronger leakage stops that feedback. Measured on the six 60 s cases, both laws then
+    stay stable on all three plants, at a tracking cost on some (e.g. DMSAC on the
+    nonlinear plant: RMS path error 0.23 m instead of 0.14 m).
+
+    Parameters
+    ----------
+    name : {"dsac", "dmsac"}
+        Which law.
+    """
+    g = paper_dsac_gains() if name == "dsac" else paper_dmsac_gains()
+    values = {f: getattr(g, f) for f in g.to_dict()}
+    values["sigma_e"] = LEAKY_SIGMA_E
+    return type(g)(**values)
+
+
+def paper_controller(name: str, log_every: int = 1, variant: str = "paper") -> DSAC | DMSAC:
+    """A fresh DSAC or DMSAC controller at 1 kHz.
 
     Parameters
     ----------
@@ -243,9 +274,18 @@ def paper_controller(name: str, log_every: int = 1) -> DSAC | DMSAC:
         Which composite law, eq. (23) or (24).
     log_every : int, optional
         Gain-log decimation.
+    variant : {"paper", "leaky"}, optional
+        ``"paper"``: the gains exactly as printed in Sec. VI; ``"leaky"``: the retuned
+        variant of :func:`leaky_gains`.
     """
-    if name == "dsac":
-        return DSAC(paper_dsac_gains(), PAPER.control_period, log_every)
-    if name == "dmsac":
-        return DMSAC(paper_dmsac_gains(), PAPER.control_period, log_every)
-    raise ParameterError("controller", name, "'dsac' or 'dmsac'")
+    if name not in ("dsac", "dmsac"):
+        raise ParameterError("controller", name, "'dsac' or 'dmsac'")
+    if variant not in GAIN_VARIANTS:
+        raise ParameterError("variant", variant, f"one of {GAIN_VARIANTS}")
+    if variant == "leaky":
+        gains = leaky_gains(name)
+    else:
+        gains = paper_dsac_gains() if name == "dsac" else paper_dmsac_gains()
+    if isinstance(gains, DSACGains):
+        return DSAC(gains, PAPER.control_period, log_every)
+    return DMSAC(gains, PAPER.control_period, log_every)

@@ -46,6 +46,7 @@ def test_paper_command_writes_summary(tmp_path, capsys):
     assert len(case["peak_torque_Nm"]) == 2 and len(case["peak_torque_after_1s_Nm"]) == 2
     assert len(case["overshoot_m"]) == 3 and isinstance(case["rms_error_m"], float)
     assert case["paper"]["peak_torque_Nm"] == [56.0, 32.0]
+    assert case["gains"] == "paper" and summary["settings"]["gains"] == "paper"
     assert (tmp_path / "nominal_dmsac.npz").is_file()
     for fig in ("path", "torque", "K_e"):
         assert (tmp_path / f"nominal_dmsac_{fig}.png").stat().st_size > 10_000
@@ -85,3 +86,13 @@ def test_simulate_command_writes_a_result(tmp_path, capsys):
     from fjmanip import SimulationResult
 
     assert len(SimulationResult.load(out)) == 200
+
+
+def test_leaky_variant_is_named_and_differs_only_in_sigma_e():
+    from fjmanip.presets import leaky_gains, paper_dmsac_gains, paper_dsac_gains
+
+    for name, paper in (("dsac", paper_dsac_gains()), ("dmsac", paper_dmsac_gains())):
+        leaky = leaky_gains(name).to_dict()
+        ref = paper.to_dict()
+        assert leaky.pop("sigma_e") == [0.3] and ref.pop("sigma_e") != [0.3]
+        assert leaky == ref
