@@ -112,7 +112,14 @@ def run_mujoco(
         from fjmanip.controllers import LoopDimensions
 
         controller.reset(LoopDimensions(2, 2, 4, 4, dt, N))
+        # log what fjmanip's result holds: state, torque, end-effector path and rate
         qs, taus = np.zeros((N, 2)), np.zeros((N, 2))
+        states, xs, xdots, ees = (
+            np.zeros((N, 8)),
+            np.zeros((N, 2)),
+            np.zeros((N, 2)),
+            np.zeros((N, 3)),
+        )
         jacp = np.zeros((3, model.nv))
         alpha = PAPER.alpha
         t0 = time.perf_counter()
@@ -133,6 +140,8 @@ def run_mujoco(
             meas = Measurement(t, q, dq, qm, dqm, x, xdot, J, y, xm, um, ym, ym - y)
             tau = controller(t, meas)
             qs[kk], taus[kk] = q, tau
+            states[kk, :2], states[kk, 2:4], states[kk, 4:6], states[kk, 6:] = q, dq, qm, dqm
+            xs[kk], xdots[kk], ees[kk] = x, xdot, data.site_xpos[site]
             data.ctrl[:] = tau
             for _ in range(substeps):
                 mujoco.mj_step(model, data)

@@ -79,13 +79,17 @@ def run_dsac(q0, duration=60.0, dt=1e-3, substeps=1):
     xd0, vd0 = square(0.0)
     xm = np.concatenate([xd0, vd0])
     N = round(duration / dt)
+    # log what fjmanip's result holds: state, torque, end-effector path and rate
     ts, qs, taus = np.zeros(N), np.zeros((N, 2)), np.zeros((N, 2))
+    states, xs, xdots = np.zeros((N, 8)), np.zeros((N, 2)), np.zeros((N, 2))
     h = dt / substeps
     for k in range(N):
         t = k * dt
         q, dq, dqm = x[0:2], x[2:4], x[6:8]
         J = jac(q)
-        y = ALPHA * fk(q) + J @ dq
+        xr = fk(q)
+        xrdot = J @ dq
+        y = ALPHA * xr + xrdot
         xd, vd = square(t)
         um = np.concatenate([xd, vd])
         e = Cm @ xm - y
@@ -105,6 +109,7 @@ def run_dsac(q0, duration=60.0, dt=1e-3, substeps=1):
         Ku = R.T @ np.diag(np.diag(np.outer(R @ e, um))) @ G_pu + KIu
         tau = J.T @ (Ke @ e + Kx @ xm + Ku @ um) + Kv @ (dq - dqm)  # eq. (23)
         ts[k], qs[k], taus[k] = t, q, tau
+        states[k], xs[k], xdots[k] = x, xr, xrdot
         for _ in range(substeps):
             k1 = rhs(x, tau)
             k2 = rhs(x + 0.5 * h * k1, tau)

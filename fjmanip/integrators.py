@@ -93,15 +93,15 @@ class RK4Stepper:
         acc = self._acc
         for _ in range(self.substeps):
             K[0, :n2] = z[n2:]
-            K[0, n2:] = acc(z[:n2], z[n2:], tau)
+            acc(z[:n2], z[n2:], tau, K[0, n2:])
             zs = z + hh * K[0]
             K[1, :n2] = zs[n2:]
-            K[1, n2:] = acc(zs[:n2], zs[n2:], tau)
+            acc(zs[:n2], zs[n2:], tau, K[1, n2:])
             zs = z + hh * K[1]
             K[2, :n2] = zs[n2:]
-            K[2, n2:] = acc(zs[:n2], zs[n2:], tau)
+            acc(zs[:n2], zs[n2:], tau, K[2, n2:])
             zs = z + h * K[2]
             K[3, :n2] = zs[n2:]
-            K[3, n2:] = acc(zs[:n2], zs[n2:], tau)
+            acc(zs[:n2], zs[n2:], tau, K[3, n2:])
             z = z + (h / 6.0) * (self._w @ K)
         return z

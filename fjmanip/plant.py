@@ -162,17 +162,16 @@ class FlexibleJointPlant:
 
     def acceleration_function(
         self,
-    ) -> Callable[
-        [NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]
-    ]:
+    ) -> Callable[..., NDArray[np.float64]]:
         """A fast acc(p, v, τ) -> [q̈; q̈_m] on p = [q; q_m], v = [q̇; q̇_m] (each (2n,)).
 
         Specialised once per plant (the reduced model with a linear spring and no
         friction is the common fast case: one ABA call and four small vector
-        operations). The returned array is a buffer reused by the next call.
+        operations). The result is written into ``out`` (shape (2n,)) when given, else
+        into a buffer reused by the next call, and returned.
         """
         n = self._n
-        out = np.empty(2 * n)
+        buf = np.empty(2 * n)
         inv_jm = self._inv_jm
         aba = pin.aba
         stiff, fric, has_fric = self._stiff, self._fric, self._has_friction
@@ -189,7 +188,10 @@ class FlexibleJointPlant:
             kk: NDArray[np.float64] = k
 
             def acc_fast(
-                p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
+                p: NDArray[np.float64],
+                v: NDArray[np.float64],
+                tau: NDArray[np.float64],
+                out: NDArray[np.float64] = buf,
             ) -> NDArray[np.float64]:
                 L = kk * (p[n:] - p[:n])
                 out[:n] = aba(model, data, p[:n], v[:n], L)
@@ -208,7 +210,10 @@ class FlexibleJointPlant:
             SJ = S * inv_jm
 
             def acc(
-                p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
+                p: NDArray[np.float64],
+                v: NDArray[np.float64],
+                tau: NDArray[np.float64],
+                out: NDArray[np.float64] = buf,
             ) -> NDArray[np.float64]:
                 L = spring(p)
                 tl = L - fric.torque(v[:n]) if has_fric else L
@@ -226,7 +231,10 @@ class FlexibleJointPlant:
         va = np.empty(2 * n)
 
         def acc_rotors(
-            p: NDArray[np.float64], v: NDArray[np.float64], tau: NDArray[np.float64]
+            p: NDArray[np.float64],
+            v: NDArray[np.float64],
+            tau: NDArray[np.float64],
+            out: NDArray[np.float64] = buf,
         ) -> NDArray[np.float64]:
             L = spring(p)
             tl = L - fric.torque(v[:n]) if has_fric else L
