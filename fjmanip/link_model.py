@@ -277,7 +277,7 @@ class LinkModel:
         pin.computeJointJacobians(m, d, q)
         oMf = pin.updateFramePlacement(m, d, fid)
         J = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)
-        return np.array(oMf.translation), np.array(oMf.rotation), J
+        return oMf.translation, oMf.rotation, J  # copies made by the bindings
 
     def frame_position(
         self, q: NDArray[np.float64], frame: str | None = None

@@ -26,7 +26,7 @@ __all__ = ["JointSpaceOutput", "Output", "OutputSample", "TaskSpaceOutput"]
 _COMPONENTS = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class OutputSample:
     """An output evaluated at one state.
 

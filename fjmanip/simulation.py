@@ -335,6 +335,7 @@ def simulate(
 
     z = stepper.to_z(x)
     names = ("q", "qm", "dq", "dqm")
+    limit2 = divergence_limit * divergence_limit
     for k in range(N):
         t = k * dt
         q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
@@ -364,24 +365,28 @@ def simulate(
         c3 = clock()
         if logged:
             TAU[j] = tau
-        peak = np.abs(tau).max()
-        if not peak <= divergence_limit:  # NaN fails this comparison too
+        # ‖τ‖² ≤ L² implies every |τ_i| ≤ L; only otherwise (or NaN) look closer
+        if not tau @ tau <= limit2:
+            peak = np.abs(tau).max()
             if peak != peak:
                 raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
-            raise SimulationDiverged(t, "tau", float(peak), partial(k + 1, t))
+            if peak > divergence_limit:
+                raise SimulationDiverged(t, "tau", float(peak), partial(k + 1, t))
         c4 = clock()
         z = stepper.step_z(z, tau)
         c5 = clock()
-        if not np.abs(z).max() < divergence_limit:  # also catches NaN
-            bad = ~np.isfinite(z) | (np.abs(z) > divergence_limit)
-            i = int(np.flatnonzero(bad)[0])
-            qname = names[i // n] + f"[{i % n}]"
-            raise SimulationDiverged(t + dt, qname, float(z[i]), partial(k + 1, t + dt))
-        c6 = clock()
-        timing["output"] += c1 - c0
-        timing["controller"] += c3 - c2
-        timing["plant"] += c5 - c4
-        timing["logging_and_checks"] += (c2 - c1) + (c4 - c3) + (c6 - c5)
+        if not z @ z < limit2:  # sufficient test first; NaN falls through to the exact one
+            bad = ~np.isfinite(z) | (np.abs(z) >= divergence_limit)
+            if np.any(bad):
+                i = int(np.flatnonzero(bad)[0])
+                qname = names[i // n] + f"[{i % n}]"
+                raise SimulationDiverged(t + dt, qname, float(z[i]), partial(k + 1, t + dt))
+        if profile:
+            c6 = clock()
+            timing["output"] += c1 - c0
+            timing["controller"] += c3 - c2
+            timing["plant"] += c5 - c4
+            timing["logging_and_checks"] += (c2 - c1) + (c4 - c3) + (c6 - c5)
         if progress is not None and t + dt >= next_report:
             progress(t + dt, duration)
             next_report += 1.0

@@ -97,8 +97,6 @@ class CompositeAdaptiveController(Controller):
         self._logs = {
             "K": np.zeros((rows, m, size // m)),
             "u": np.zeros((rows, m)),
-            "tau_s": np.zeros((rows, dims.n)),
-            "tau_f": np.zeros((rows, dims.n)),
         }
         self._dims = dims
         self._k = 0
@@ -146,13 +144,15 @@ class CompositeAdaptiveController(Controller):
         if k % self.log_every == 0:
             i = k // self.log_every
             self._logs["u"][i] = u
-            self._logs["tau_s"][i] = tau_s
-            self._logs["tau_f"][i] = tau_f
         self._k = k + 1
         return tau_s + tau_f
 
     def log(self) -> dict[str, NDArray[np.float64]]:
-        """Gain histories (diag K_e; K_x, K_u for DSAC), u, τ_s and τ_f per logged sample."""
+        """Gain histories (diag K_e; K_x, K_u for DSAC) and u per logged sample.
+
+        The two torque terms follow from a result's signals: τ_f = K_v(q̇ − q̇_m) (19)
+        and τ_s = τ − τ_f.
+        """
         rows = (self._k + self.log_every - 1) // self.log_every
         out = {k: v[:rows].copy() for k, v in self._logs.items() if k != "K"}
         out.update(self._split(self._logs["K"][:rows]))
