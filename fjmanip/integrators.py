@@ -70,7 +70,7 @@ class RK4Stepper:
         self._perm = np.concatenate([r, r + 2 * n, r + n, r + 3 * n])
         self._inv = np.argsort(self._perm)
         self._K = np.empty((4, 4 * n))
-        self._w = np.array([1.0, 2.0, 2.0, 1.0])
+        self._w6 = np.array([1.0, 2.0, 2.0, 1.0]) * (self.h / 6.0)
 
     def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
@@ -103,5 +103,5 @@ class RK4Stepper:
             zs = z + h * K[2]
             K[3, :n2] = zs[n2:]
             acc(zs[:n2], zs[n2:], tau, K[3, n2:])
-            z = z + (h / 6.0) * (self._w @ K)
+            z = z + self._w6 @ K
         return z

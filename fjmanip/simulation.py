@@ -339,16 +339,16 @@ def simulate(
     for k in range(N):
         t = k * dt
         q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
-        c0 = clock()
+        c0 = clock() if profile else 0.0
         s = output.evaluate(link, qm, dqm) if motor_side else output.evaluate(link, q, dq)
-        c1 = clock()
+        c1 = clock() if profile else 0.0
         logged = k % log_every == 0
         if logged:
             j = k // log_every
             Z[j] = z
             XO[j, :m], XO[j, m:] = s.x, s.xdot
             EE[j] = s.ee_position
-        c2 = clock()
+        c2 = clock() if profile else 0.0
         if k % hold == 0:
             y = alpha * s.x + s.xdot
             ym = YM[k]
@@ -362,7 +362,7 @@ def simulate(
                     (n,),
                     tau.shape,
                 )
-        c3 = clock()
+        c3 = clock() if profile else 0.0
         if logged:
             TAU[j] = tau
         # ‖τ‖² ≤ L² implies every |τ_i| ≤ L; only otherwise (or NaN) look closer
@@ -372,9 +372,9 @@ def simulate(
                 raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
             if peak > divergence_limit:
                 raise SimulationDiverged(t, "tau", float(peak), partial(k + 1, t))
-        c4 = clock()
+        c4 = clock() if profile else 0.0
         z = stepper.step_z(z, tau)
-        c5 = clock()
+        c5 = clock() if profile else 0.0
         if not z @ z < limit2:  # sufficient test first; NaN falls through to the exact one
             bad = ~np.isfinite(z) | (np.abs(z) >= divergence_limit)
             if np.any(bad):

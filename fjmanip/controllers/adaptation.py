@@ -96,9 +96,9 @@ class DecentralisedGain:
         self.dt = dt
         inv = 1.0 / (1.0 + 0.5 * dt * self.sigma)
         self._lead = (1.0 - 0.5 * dt * self.sigma) * inv  # Tustin, σ-term solved exactly
-        self._gain = 0.5 * dt * inv
+        self._gain = 0.5 * dt * inv * self.gamma_i  # applied to e r_i, so G = e r Γ_I
         self.K_I_c = np.zeros((m, self.blocks))
-        self._rate_prev: NDArray[np.float64] | None = None
+        self._er_prev: NDArray[np.float64] | None = None
 
     def _compact(self, v: NDArray[np.float64]) -> NDArray[np.float64]:
         """Regressor-indexed vector (size,) → (m, size/m) by axis."""
@@ -117,9 +117,9 @@ class DecentralisedGain:
         return self.full(self.K_I_c)
 
     def reset(self) -> None:
-        """K_I ← 0 and forget the previous rate."""
+        """K_I ← 0 and forget the previous regressor product."""
         self.K_I_c[:] = 0.0
-        self._rate_prev = None
+        self._er_prev = None
 
     def update_compact(
         self, e_y: NDArray[np.float64], r: NDArray[np.float64]
@@ -129,11 +129,10 @@ class DecentralisedGain:
         K r = (K_c * R_c).sum(axis=1). The first call keeps K_I = 0 (its initial value).
         """
         R = r.reshape(self.blocks, self.m).T
-        er = e_y[:, None] * R
-        rate = er * self.gamma_i  # G[k] = R^T diag{R e_y rᵀ} Γ_I, compact
-        if self._rate_prev is not None:
-            self.K_I_c = self._lead * self.K_I_c + self._gain * (rate + self._rate_prev)
-        self._rate_prev = rate
+        er = e_y[:, None] * R  # R^T diag{R e_y rᵀ} in compact form; G[k] = er Γ_I
+        if self._er_prev is not None:
+            self.K_I_c = self._lead * self.K_I_c + self._gain * (er + self._er_prev)
+        self._er_prev = er
         return er * self.gamma_p + self.K_I_c, R
 
     def update(self, e_y: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
