@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["DecentralisedGain", "axis_mask", "proportional_gain"]
+__all__ = ["DecentralisedGain", "axis_mask", "expand_compact", "proportional_gain"]
 
 
 def axis_mask(m: int, size: int) -> NDArray[np.float64]:
@@ -29,6 +29,20 @@ def axis_mask(m: int, size: int) -> NDArray[np.float64]:
     Shape (m, size). For size == m it is the identity (K_e is diagonal, eq. (39)).
     """
     return (np.arange(size)[None, :] % m == np.arange(m)[:, None]).astype(float)
+
+
+def expand_compact(K_c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Expand compact gains (..., m, b) to the (..., m, m b) matrices of eq. (40).
+
+    Entry (a, j) of the compact form is entry (a, a + j m) of the full one; all other
+    entries are zero (the decentralised structure).
+    """
+    m, b = K_c.shape[-2:]
+    out = np.zeros((*K_c.shape[:-2], m, m * b))
+    rows = np.arange(m)
+    for j in range(b):
+        out[..., rows, rows + j * m] = K_c[..., j]
+    return out
 
 
 def proportional_gain(
@@ -106,10 +120,7 @@ class DecentralisedGain:
 
     def full(self, K_c: NDArray[np.float64]) -> NDArray[np.float64]:
         """Expand a compact (m, size/m) gain to the (m, size) matrix of eq. (40)."""
-        out = np.zeros((self.m, self.size))
-        for j in range(self.blocks):
-            out[np.arange(self.m), np.arange(self.m) + j * self.m] = K_c[:, j]
-        return out
+        return expand_compact(K_c)
 
     @property
     def K_I(self) -> NDArray[np.float64]:

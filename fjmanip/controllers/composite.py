@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import DimensionError, ParameterError
-from .adaptation import DecentralisedGain
+from .adaptation import DecentralisedGain, expand_compact
 from .base import Controller, LoopDimensions, Measurement
 from .gains import DMSACGains, DSACGains, expand
 
@@ -103,15 +103,11 @@ class CompositeAdaptiveController(Controller):
 
     def _split(self, K_c: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
         """Compact stacked gain (..., m, blocks) → K_e (..., m) and full K_x, K_u."""
-        m = K_c.shape[-2]
         out = {"K_e": K_c[..., 0]}
         if self.feedforward:
-            nb, pb = self._blocks[1], self._blocks[2]
-            for name, lo, nblk in (("K_x", 1, nb), ("K_u", 1 + nb, pb)):
-                full = np.zeros((*K_c.shape[:-2], m, m * nblk))
-                for j in range(nblk):
-                    full[..., np.arange(m), np.arange(m) + j * m] = K_c[..., lo + j]
-                out[name] = full
+            nb = self._blocks[1]
+            out["K_x"] = expand_compact(K_c[..., 1 : 1 + nb])
+            out["K_u"] = expand_compact(K_c[..., 1 + nb :])
         return out
 
     def integral_state(self) -> dict[str, NDArray[np.float64]]:
