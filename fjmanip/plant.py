@@ -30,8 +30,10 @@ from numpy.typing import ArrayLike, NDArray
 from ._checks import as_vector
 from .coupling import constant_coupling_matrix, rotor_body_model
 from .errors import DimensionError
+from .friction import NoFriction
 from .link_model import LinkModel
 from .motor import MotorLayer
+from .stiffness import LinearStiffness
 
 __all__ = ["FlexibleJointPlant"]
 
@@ -83,7 +85,7 @@ class FlexibleJointPlant:
         self._zero = np.zeros(n)
         self._stiff = motor.stiffness
         self._fric = motor.friction
-        self._has_friction = type(motor.friction).__name__ != "NoFriction"
+        self._has_friction = not isinstance(motor.friction, NoFriction)
 
     # ---------------------------------------------------------------- structure
     @property
@@ -138,8 +140,7 @@ class FlexibleJointPlant:
         tau: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Link and motor accelerations (q̈, q̈_m), each shape (n,), rad/s²."""
-        L = self._stiff.torque(qm - q)
-        tl = L - self._fric.torque(dq) if self._has_friction else L
+        L, tl = self._spring_torques(q, dq, qm)
         coupling = self.motor.coupling
         if coupling == "none":
             ddq = np.array(pin.aba(self._model, self._data, q, dq, tl))
@@ -160,6 +161,13 @@ class FlexibleJointPlant:
         a = pin.aba(self._aug, self._aug_data, qa, va, ta)
         return a[li], a[ri]
 
+    def _spring_torques(
+        self, q: NDArray[np.float64], dq: NDArray[np.float64], qm: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(L, L − f(q̇)): the spring torque and the net elastic torque on the links."""
+        L = self._stiff.torque(qm - q)
+        return L, (L - self._fric.torque(dq) if self._has_friction else L)
+
     def acceleration_function(
         self,
     ) -> Callable[..., NDArray[np.float64]]:
@@ -174,18 +182,16 @@ class FlexibleJointPlant:
         buf = np.empty(2 * n)
         inv_jm = self._inv_jm
         aba = pin.aba
-        stiff, fric, has_fric = self._stiff, self._fric, self._has_friction
-        linear = type(stiff).__name__ == "LinearStiffness"
-        k = np.array(stiff.k) if linear else None  # type: ignore[attr-defined]
+        spring_torques = self._spring_torques
         coupling = self.motor.coupling
 
-        def spring(p: NDArray[np.float64]) -> NDArray[np.float64]:
-            d = p[n:] - p[:n]
-            return k * d if k is not None else stiff.torque(d)
-
-        if coupling == "none" and k is not None and not has_fric:
+        if (
+            coupling == "none"
+            and isinstance(self._stiff, LinearStiffness)
+            and not self._has_friction
+        ):
             model, data = self._model, self._data
-            kk: NDArray[np.float64] = k
+            kk = np.array(self._stiff.k)
 
             def acc_fast(
                 p: NDArray[np.float64],
@@ -215,8 +221,7 @@ class FlexibleJointPlant:
                 tau: NDArray[np.float64],
                 out: NDArray[np.float64] = buf,
             ) -> NDArray[np.float64]:
-                L = spring(p)
-                tl = L - fric.torque(v[:n]) if has_fric else L
+                L, tl = spring_torques(p[:n], v[:n], p[n:])
                 b2 = tau - L
                 ddq = aba(model, data, p[:n], v[:n], tl - SJ @ b2)
                 out[:n] = ddq
@@ -236,8 +241,7 @@ class FlexibleJointPlant:
             tau: NDArray[np.float64],
             out: NDArray[np.float64] = buf,
         ) -> NDArray[np.float64]:
-            L = spring(p)
-            tl = L - fric.torque(v[:n]) if has_fric else L
+            L, tl = spring_torques(p[:n], v[:n], p[n:])
             qa[li], qa[ri], va[li], va[ri] = p[:n], p[n:], v[:n], v[n:]
             ta[li], ta[ri] = tl, tau - L
             a = aba(aug, aug_data, qa, va, ta)
@@ -257,23 +261,20 @@ class FlexibleJointPlant:
         if self.motor.coupling != "constant" or self.motor.rotor_on_link_inertia:
             return model
         src = self._model
+        q0 = np.zeros(self._n)
+        axes_world = self.link.joint_axes_world(q0)
+        data = src.createData()
+        pin.forwardKinematics(src, data, q0)
         for j in range(1, src.njoints):
             parent = int(src.parents[j])
             if parent == 0:
                 continue  # a rotor on the fixed base couples with no link
-            axis_local = self.link.joint_axes_world(np.zeros(self._n))[j - 1]
-            # express the axis in the parent body's frame at q = 0 (parallel axes: any q)
-            R_parent = self._parent_rotation(parent)
-            a = R_parent.T @ axis_local
+            # the axis in the parent body's frame at q = 0 (parallel axes: any q)
+            a = np.array(data.oMi[parent].rotation).T @ axes_world[j - 1]
             Y = model.inertias[parent]
             I_new = np.array(Y.inertia) - self._jm[j - 1] * np.outer(a, a)
             model.inertias[parent] = pin.Inertia(Y.mass, np.array(Y.lever), I_new)
         return model
-
-    def _parent_rotation(self, joint_id: int) -> NDArray[np.float64]:
-        d = self._model.createData()
-        pin.forwardKinematics(self._model, d, np.zeros(self._n))
-        return np.array(d.oMi[joint_id].rotation)
 
     def rhs(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Time derivative of the state, shape (4n,)."""
