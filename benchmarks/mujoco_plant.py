@@ -18,7 +18,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from fjmanip import FlexibleJointPlant, Measurement
+from fjmanip import FlexibleJointPlant, LinearStiffness, Measurement, NoFriction
 from fjmanip.presets import PAPER, paper_ideal_model, paper_trajectory
 
 
@@ -80,10 +80,9 @@ def run_mujoco(
     becomes the tendon stiffness; anything else goes through the passive callback.
     """
     motor = plant.motor
-    native = type(motor.stiffness).__name__ == "LinearStiffness" and (
-        type(motor.friction).__name__ == "NoFriction"
-    )
-    k = float(motor.stiffness.k[0]) if native else None
+    stiffness = motor.stiffness
+    native = isinstance(stiffness, LinearStiffness) and isinstance(motor.friction, NoFriction)
+    k = float(stiffness.k[0]) if native else None  # type: ignore[attr-defined]
     model = mujoco.MjModel.from_xml_string(paper_mjcf(dt / substeps, k, rotors_on_links))
     data = mujoco.MjData(model)
     jq = [model.joint(nm).qposadr[0] for nm in ("q1", "q2")]

@@ -150,7 +150,6 @@ class TaskSpaceOutput(Output):
         self._sel: slice | NDArray[np.int_] = (
             slice(r0, r0 + len(comps)) if contiguous else self._rows
         )
-        self._lin = np.array([r for r in self._rows if r < 3], dtype=int)
         self._has_rot = bool(np.any(self._rows >= 3))
         R = np.eye(3) if reference_rotation is None else np.asarray(reference_rotation, float)
         if (

@@ -28,7 +28,7 @@ from .ideal_model import IdealModel
 from .integrators import RK4Stepper
 from .kinematics import inverse_kinematics, reach
 from .link_model import LinkModel, RobotSource, as_link_model
-from .outputs import JointSpaceOutput, Output, TaskSpaceOutput
+from .outputs import Output, TaskSpaceOutput
 from .plant import FlexibleJointPlant
 from .result import SimulationResult
 from .trajectories import PolylineTrajectory, Trajectory
@@ -96,10 +96,6 @@ def _check_workspace(
                 time=float(t),
                 reach=r,
             )
-
-
-def _no_clock() -> float:
-    return 0.0
 
 
 def simulate(
@@ -194,9 +190,7 @@ def simulate(
     n = link.n
     if output is None:
         output = TaskSpaceOutput(("x", "y"), alpha=0.5)
-    if isinstance(output, JointSpaceOutput):
-        output.check_square(link)
-    output.check_square(link)
+    output.check_square(link)  # binds a JointSpaceOutput to the robot, too
     m = output.dim
     if ideal_model is None:
         from .presets import PAPER
@@ -258,7 +252,7 @@ def simulate(
     ctrl.reset(dims)
 
     # The reference does not depend on the plant: command, ideal model and y_m first.
-    clock = time.perf_counter if profile else _no_clock
+    clock = time.perf_counter
     t_ref0 = clock()
     t_all: NDArray[np.float64] = np.arange(N, dtype=float) * dt
     U = np.hstack(trajectory.evaluate_many(t_all))
