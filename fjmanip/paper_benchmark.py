@@ -22,7 +22,7 @@ from .presets import (
     paper_trajectory,
     plant_from_name,
 )
-from .result import SimulationResult, atomic_write_text
+from .result import SimulationResult, atomic_write_text, to_jsonable
 from .simulation import simulate, versions
 
 __all__ = ["ALL_CASES", "CaseOutcome", "format_table", "parse_cases", "run_case", "run_paper"]
@@ -199,17 +199,7 @@ def run_paper(
         },
     }
     atomic_write_text(
-        out / "summary.json", json.dumps(_nan_to_none(summary), indent=2, allow_nan=False)
+        out / "summary.json", json.dumps(to_jsonable(summary), indent=2, allow_nan=False)
     )
     log(format_table(outcomes))
     return summary
-
-
-def _nan_to_none(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {k: _nan_to_none(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_nan_to_none(v) for v in obj]
-    if isinstance(obj, float) and obj != obj:
-        return None
-    return obj

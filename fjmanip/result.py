@@ -14,7 +14,13 @@ from numpy.typing import NDArray
 
 from .errors import ResultFileError
 
-__all__ = ["SIGNALS", "SimulationResult", "atomic_write_bytes", "atomic_write_text"]
+__all__ = [
+    "SIGNALS",
+    "SimulationResult",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "to_jsonable",
+]
 
 #: Names of the array signals of a :class:`SimulationResult`, with their shapes.
 SIGNALS: dict[str, str] = {
@@ -61,11 +67,12 @@ def atomic_write_text(path: Path, text: str) -> None:
     _atomic_write(path, lambda fh: fh.write(text), "w")
 
 
-def _jsonable(obj: Any) -> Any:
+def to_jsonable(obj: Any) -> Any:
+    """Turn arrays, NumPy scalars and tuples into JSON types; non-finite floats → None."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
+        return [to_jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if isinstance(obj, np.generic):
@@ -135,7 +142,7 @@ class SimulationResult:
         meta = {
             "status": self.status,
             "diverged_at": self.diverged_at,
-            "metadata": _jsonable(self.metadata),
+            "metadata": to_jsonable(self.metadata),
         }
         atomic_write_text(p.with_suffix(".json"), json.dumps(meta, indent=2))
         return p

@@ -77,10 +77,7 @@ def scaled_dsac_gains(
     feedforward_p Λ_aa and feedforward_i Λ_aa; their leakage is ``sigma_feedforward``.
     """
     lam = effective_inertia(plant, output, q)
-    m = lam.shape[0]
     ff = np.tile(lam, 2)  # n_m = p_m = 2m for the second-order ideal model
-    if output.dim != m:
-        raise ParameterError("output", output.dim, f"of dimension {m}")
     return DSACGains(
         rate_p * lam,
         rate_i * lam,
