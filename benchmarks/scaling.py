@@ -39,11 +39,12 @@ def _costs(link: Any, repeat: int) -> dict[str, Any]:
     rng = np.random.default_rng(0)
     for coupling in ("none", "rotor_bodies"):
         plant = _plant(link, coupling)
-        acc = plant.acceleration_function()
-        p, v, tau = rng.normal(size=2 * n) * 0.1, rng.normal(size=2 * n) * 0.1, np.zeros(n)
+        z = rng.normal(size=4 * n) * 0.1
+        acc = plant.acceleration_kernel(z)
+        out, tau = np.empty(2 * n), np.zeros(n)
 
-        def one_rhs(a=acc, p=p, v=v, tau=tau) -> None:
-            a(p, v, tau)
+        def one_rhs(a=acc, tau=tau, out=out) -> None:
+            a(tau, out)
 
         out[f"rhs_{coupling}_us"] = {k: 1e6 * x for k, x in per_call(one_rhs, 2000, repeat).items()}
         q0 = link.neutral() + 0.1

@@ -167,3 +167,57 @@ class DiscreteIdealModel:
     def step(self, x_m: NDArray[np.float64], u_m: NDArray[np.float64]) -> NDArray[np.float64]:
         """x_m[k+1] from x_m[k] and the held input u_m[k]."""
         return self.Phi @ x_m + self.Gamma @ u_m
+
+    def states(self, x0: ArrayLike, U: ArrayLike, block: int | None = None) -> NDArray[np.float64]:
+        """The state sequence x_m[0..N−1] under held inputs u_m[0..N−1], shape (N, n_m).
+
+        The same recursion as repeated :meth:`step` (x_m[0] = ``x0``), evaluated in
+        blocks of B samples: inside a block x[b+i] = Φ^i x[b] + Σ_{j<i} Φ^{i−1−j} Γ u[b+j],
+        the input sums of all blocks come from one matrix product, and only the block
+        start states are chained in Python. Agrees with the step-by-step loop to
+        rounding (about 1e-15 relative for a stable model).
+
+        Parameters
+        ----------
+        x0 : array_like
+            Initial state, shape (n_m,).
+        U : array_like
+            Held inputs, shape (N, p_m).
+        block : int, optional
+            Block length B; by default about 256 / n_m samples.
+        """
+        Phi, Gamma = self.Phi, self.Gamma
+        nm = Phi.shape[0]
+        x0 = np.asarray(x0, float)
+        U = np.asarray(U, float)
+        if x0.shape != (nm,) or U.ndim != 2 or U.shape[1] != Gamma.shape[1]:
+            raise DimensionError(
+                "ideal-model initial state and inputs",
+                f"x0 ({nm},), U (N, {Gamma.shape[1]})",
+                f"x0 {x0.shape}, U {U.shape}",
+            )
+        N = U.shape[0]
+        if N == 0:
+            return np.empty((0, nm))
+        B = max(1, min(N, block if block is not None else max(8, 256 // nm)))
+        P = np.empty((B + 1, nm, nm))  # Φ^0 .. Φ^B
+        P[0] = np.eye(nm)
+        for i in range(B):
+            P[i + 1] = Phi @ P[i]
+        nb = -(-N // B)
+        G = np.zeros((nb * B, nm))
+        G[:N] = U @ Gamma.T
+        # T[i, :, j, :] = Φ^{i-1-j} for j < i: the input sum at offset i = 0..B
+        T = np.zeros((B + 1, nm, B, nm))
+        for i in range(1, B + 1):
+            for j in range(i):
+                T[i, :, j, :] = P[i - 1 - j]
+        conv = (G.reshape(nb, B * nm) @ T.reshape((B + 1) * nm, B * nm).T).reshape(nb, B + 1, nm)
+        starts = np.empty((nb, nm))
+        s = x0
+        PB = P[B]
+        for b in range(nb):
+            starts[b] = s
+            s = PB @ s + conv[b, B]
+        X = np.einsum("ikl,bl->bik", P[:B], starts) + conv[:, :B]
+        return np.asarray(X.reshape(nb * B, nm)[:N])

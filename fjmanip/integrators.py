@@ -61,15 +61,16 @@ class RK4Stepper:
     """
 
     def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
-        self.n = plant.n
+        n = plant.n
+        self.n = n
         self.h = dt / substeps
         self.substeps = int(substeps)
-        self._acc = plant.acceleration_function()
-        n = plant.n
+        self._zs = np.empty(4 * n)  # the stage state the kernel reads
+        self._acc = plant.acceleration_kernel(self._zs)
         r = np.arange(n)
         self._perm = np.concatenate([r, r + 2 * n, r + n, r + 3 * n])
         self._inv = np.argsort(self._perm)
-        self._K = np.empty((4, 4 * n))
+        self._K = np.empty((4, 4 * n))  # stage derivatives [v; a], one row per stage
         self._w6 = np.array([1.0, 2.0, 2.0, 1.0]) * (self.h / 6.0)
 
     def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -85,23 +86,34 @@ class RK4Stepper:
         return self.step_z(x[self._perm], tau)[self._inv]
 
     def step_z(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array."""
+        """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array.
+
+        Each stage state is written in place into the buffer the plant's kernel reads;
+        stage i's derivative is K[i] = [v_i; a_i] and the step is z + h/6 (K0 + 2 K1 +
+        2 K2 + K3), as in :func:`rk4_step`.
+        """
         n2 = 2 * self.n
-        K = self._K
+        K, zs, acc = self._K, self._zs, self._acc
         h = self.h
         hh = 0.5 * h
-        acc = self._acc
+        mul, add = np.multiply, np.add
+        v = zs[n2:]
+        k0, k1, k2, k3 = K
         for _ in range(self.substeps):
-            K[0, :n2] = z[n2:]
-            acc(z[:n2], z[n2:], tau, K[0, n2:])
-            zs = z + hh * K[0]
-            K[1, :n2] = zs[n2:]
-            acc(zs[:n2], zs[n2:], tau, K[1, n2:])
-            zs = z + hh * K[1]
-            K[2, :n2] = zs[n2:]
-            acc(zs[:n2], zs[n2:], tau, K[2, n2:])
-            zs = z + h * K[2]
-            K[3, :n2] = zs[n2:]
-            acc(zs[:n2], zs[n2:], tau, K[3, n2:])
+            zs[:] = z
+            k0[:n2] = v
+            acc(tau, k0[n2:])
+            mul(k0, hh, out=zs)
+            add(zs, z, out=zs)
+            k1[:n2] = v
+            acc(tau, k1[n2:])
+            mul(k1, hh, out=zs)
+            add(zs, z, out=zs)
+            k2[:n2] = v
+            acc(tau, k2[n2:])
+            mul(k2, h, out=zs)
+            add(zs, z, out=zs)
+            k3[:n2] = v
+            acc(tau, k3[n2:])
             z = z + self._w6 @ K
         return z

@@ -168,21 +168,48 @@ class FlexibleJointPlant:
         L = self._stiff.torque(qm - q)
         return L, (L - self._fric.torque(dq) if self._has_friction else L)
 
-    def acceleration_function(
-        self,
-    ) -> Callable[..., NDArray[np.float64]]:
-        """A fast acc(p, v, τ) -> [q̈; q̈_m] on p = [q; q_m], v = [q̇; q̇_m] (each (2n,)).
+    def acceleration_kernel(
+        self, z: NDArray[np.float64]
+    ) -> Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]:
+        """A fast ``acc(τ, out) -> [q̈; q̈_m]`` at the state held in the buffer ``z``.
 
-        Specialised once per plant (the reduced model with a linear spring and no
-        friction is the common fast case: one ABA call and four small vector
-        operations). The result is written into ``out`` (shape (2n,)) when given, else
-        into a buffer reused by the next call, and returned.
+        Parameters
+        ----------
+        z : numpy.ndarray
+            A state buffer in the integrator's order [q, q_m, q̇, q̇_m], shape (4n,),
+            float64 and contiguous. The kernel keeps views into it and reads the state
+            afresh at every call: the caller writes each new state into ``z`` in place.
+
+        Returns
+        -------
+        callable
+            ``acc(tau, out)``: τ of shape (n,) N·m; writes [q̈; q̈_m] (rad/s², shape
+            (2n,)) into ``out`` and returns it.
+
+        Notes
+        -----
+        Specialised once per plant, with preallocated intermediates and no per-call
+        slicing of the state. The reduced model with a linear spring and no friction is
+        the common fast case (one ABA call and four small in-place vector operations);
+        the results equal :meth:`accelerations` to rounding.
         """
         n = self._n
-        buf = np.empty(2 * n)
+        if (
+            not isinstance(z, np.ndarray)
+            or z.shape != (4 * n,)
+            or z.dtype != np.float64
+            or not z.flags.c_contiguous
+        ):
+            raise DimensionError(
+                "state buffer z",
+                (4 * n,),
+                getattr(z, "shape", None),
+                "give a contiguous float64 array in the order [q, q_m, dq, dq_m]",
+            )
+        q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
         inv_jm = self._inv_jm
         aba = pin.aba
-        spring_torques = self._spring_torques
+        sub, mul = np.subtract, np.multiply
         coupling = self.motor.coupling
 
         if (
@@ -192,20 +219,21 @@ class FlexibleJointPlant:
         ):
             model, data = self._model, self._data
             kk = np.array(self._stiff.k)
+            d = np.empty(n)
+            L = np.empty(n)
 
-            def acc_fast(
-                p: NDArray[np.float64],
-                v: NDArray[np.float64],
-                tau: NDArray[np.float64],
-                out: NDArray[np.float64] = buf,
-            ) -> NDArray[np.float64]:
-                L = kk * (p[n:] - p[:n])
-                out[:n] = aba(model, data, p[:n], v[:n], L)
-                out[n:] = (tau - L) * inv_jm
+            def acc_fast(tau: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
+                sub(qm, q, out=d)
+                mul(d, kk, out=L)
+                out[:n] = aba(model, data, q, dq, L)
+                am = out[n:]
+                sub(tau, L, out=am)
+                mul(am, inv_jm, out=am)
                 return out
 
             return acc_fast
 
+        spring_torques = self._spring_torques
         if coupling in ("none", "constant"):
             # (A1)-(A2) by block elimination: (M - S Jm^-1 S^T) q'' = b1 - S Jm^-1 b2. The
             # Schur complement differs from M by a constant rotor-axial inertia on the
@@ -214,18 +242,18 @@ class FlexibleJointPlant:
             data = model.createData()
             S = self._S
             SJ = S * inv_jm
+            coupled = coupling == "constant"
 
-            def acc(
-                p: NDArray[np.float64],
-                v: NDArray[np.float64],
-                tau: NDArray[np.float64],
-                out: NDArray[np.float64] = buf,
-            ) -> NDArray[np.float64]:
-                L, tl = spring_torques(p[:n], v[:n], p[n:])
+            def acc(tau: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
+                L, tl = spring_torques(q, dq, qm)
                 b2 = tau - L
-                ddq = aba(model, data, p[:n], v[:n], tl - SJ @ b2)
-                out[:n] = ddq
-                out[n:] = (b2 - S.T @ ddq) * inv_jm
+                if coupled:
+                    ddq = aba(model, data, q, dq, tl - SJ @ b2)
+                    out[:n] = ddq
+                    out[n:] = (b2 - S.T @ ddq) * inv_jm
+                else:
+                    out[:n] = aba(model, data, q, dq, tl)
+                    out[n:] = b2 * inv_jm
                 return out
 
             return acc
@@ -235,14 +263,9 @@ class FlexibleJointPlant:
         qa = np.empty(2 * n)
         va = np.empty(2 * n)
 
-        def acc_rotors(
-            p: NDArray[np.float64],
-            v: NDArray[np.float64],
-            tau: NDArray[np.float64],
-            out: NDArray[np.float64] = buf,
-        ) -> NDArray[np.float64]:
-            L, tl = spring_torques(p[:n], v[:n], p[n:])
-            qa[li], qa[ri], va[li], va[ri] = p[:n], p[n:], v[:n], v[n:]
+        def acc_rotors(tau: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
+            L, tl = spring_torques(q, dq, qm)
+            qa[li], qa[ri], va[li], va[ri] = q, qm, dq, dqm
             ta[li], ta[ri] = tl, tau - L
             a = aba(aug, aug_data, qa, va, ta)
             out[:n], out[n:] = a[li], a[ri]

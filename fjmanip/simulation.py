@@ -256,12 +256,7 @@ def simulate(
     t_ref0 = clock()
     t_all: NDArray[np.float64] = np.arange(N, dtype=float) * dt
     U = np.hstack(trajectory.evaluate_many(t_all))
-    XM = np.empty((N, ideal_model.n_m))
-    GU = U @ disc.Gamma.T  # the held input's contribution, all samples at once
-    PhiT = disc.Phi.T
-    for k in range(N):
-        XM[k] = xm
-        xm = xm @ PhiT + GU[k]
+    XM = disc.states(xm, U)
     YM = XM @ ideal_model.C.T
     timing = {
         "reference": clock() - t_ref0,

@@ -69,3 +69,28 @@ def test_validation():
         IdealModel(np.eye(2), np.eye(2), np.eye(2))
     with pytest.raises(ParameterError):
         IdealModel.second_order(2, -1.0, 0.9, 0.5)
+
+
+@pytest.mark.parametrize("N", [1, 2, 7, 63, 64, 65, 1000])
+@pytest.mark.parametrize("m", [1, 2, 6])
+def test_block_states_equal_the_step_recursion(N, m, rng):
+    d = IdealModel.second_order(m, 10.0, 0.7, 0.5).discretize(1e-3)
+    U = rng.normal(size=(N, 2 * m))
+    x0 = rng.normal(size=2 * m)
+    X = d.states(x0, U)
+    x, ref = x0, []
+    for k in range(N):
+        ref.append(x)
+        x = d.step(x, U[k])
+    assert X.shape == (N, 2 * m)
+    np.testing.assert_allclose(X, np.array(ref), rtol=0, atol=1e-12)
+    # another block length gives the same sequence
+    np.testing.assert_allclose(d.states(x0, U, block=5), X, rtol=0, atol=1e-12)
+
+
+def test_block_states_refuse_mismatched_shapes():
+    d = IdealModel.second_order(2, 10.0, 0.7, 0.5).discretize(1e-3)
+    with pytest.raises(DimensionError, match="ideal-model initial state"):
+        d.states(np.zeros(3), np.zeros((5, 4)))
+    with pytest.raises(DimensionError):
+        d.states(np.zeros(4), np.zeros((5, 3)))

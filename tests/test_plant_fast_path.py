@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from fjmanip.arms import flexible_arm
+from fjmanip.errors import DimensionError
 from fjmanip.integrators import RK4Stepper, rk4_steps
 from fjmanip.presets import paper_plant
 
@@ -23,14 +24,23 @@ def _plants():
 def test_fast_acceleration_equals_reference(name, rng):
     plant = _plants()[name]
     n = plant.n
-    acc = plant.acceleration_function()
+    z = np.empty(4 * n)
+    acc = plant.acceleration_kernel(z)
+    out = np.empty(2 * n)
     for _ in range(20):
         x = rng.normal(size=4 * n) * 0.4
         tau = rng.normal(size=n) * 5
         q, dq, qm, dqm = plant.split(x)
         ref = np.concatenate(plant.accelerations(q, dq, qm, dqm, tau))
-        fast = acc(np.concatenate([q, qm]), np.concatenate([dq, dqm]), tau)
-        np.testing.assert_allclose(fast, ref, rtol=1e-10, atol=1e-10)
+        z[:] = np.concatenate([q, qm, dq, dqm])  # the kernel reads the buffer in place
+        assert acc(tau, out) is out
+        np.testing.assert_allclose(out, ref, rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize("bad", [np.empty(7), np.empty(8, dtype=np.float32), np.empty(16)[::2]])
+def test_acceleration_kernel_refuses_a_bad_buffer(bad):
+    with pytest.raises(DimensionError, match="state buffer"):
+        paper_plant("nominal").acceleration_kernel(bad)
 
 
 @pytest.mark.parametrize("name", list(_plants()))
