@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -26,9 +26,8 @@ __all__ = ["JointSpaceOutput", "Output", "OutputSample", "TaskSpaceOutput"]
 _COMPONENTS = {"x": 0, "y": 1, "z": 2, "rx": 3, "ry": 4, "rz": 5}
 
 
-@dataclass(frozen=True, slots=True)
-class OutputSample:
-    """An output evaluated at one state.
+class OutputSample(NamedTuple):
+    """An output evaluated at one state (an immutable named tuple).
 
     Attributes
     ----------

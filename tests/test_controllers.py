@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -66,9 +64,7 @@ def test_dsac_first_step_by_hand(closed_form):
 
 def test_fast_term_sign_and_value(closed_form):
     meas, _ = _paper_t0_measurement(closed_form)
-    zero_e = dataclasses.replace(
-        meas, e_y=np.zeros(2), dq=np.array([1.0, 0.0]), dqm=np.array([0.0, 0.5])
-    )
+    zero_e = meas._replace(e_y=np.zeros(2), dq=np.array([1.0, 0.0]), dqm=np.array([0.0, 0.5]))
     c = paper_controller("dmsac")
     c.reset(_dims())
     np.testing.assert_allclose(c(0.0, zero_e), 35.0 * np.array([1.0, -0.5]))  # K_v(q̇ − q̇_m)
