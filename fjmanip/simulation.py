@@ -85,17 +85,18 @@ def _check_workspace(
             [times, trajectory.vertex_times[trajectory.vertex_times <= duration]]
         )
     rows = [("x", "y", "z").index(output.components[i]) for i in pos]
-    for t in times:
-        x = trajectory(float(t))[0][pos]
-        d = float(np.linalg.norm(x - jp[rows]))
-        if d > r:
-            raise WorkspaceError(
-                np.round(x, 6).tolist(),
-                f"its distance from the first joint, {d:.4f} m, exceeds the reach "
-                f"{r:.4f} m of {link.name!r}",
-                time=float(t),
-                reach=r,
-            )
+    X = trajectory.evaluate_many(times)[0][:, pos]
+    dist = np.linalg.norm(X - jp[rows], axis=1)
+    outside = np.flatnonzero(dist > r)
+    if outside.size:
+        i = int(outside[np.argmin(times[outside])])  # the earliest offending time
+        raise WorkspaceError(
+            np.round(X[i], 6).tolist(),
+            f"its distance from the first joint, {dist[i]:.4f} m, exceeds the reach "
+            f"{r:.4f} m of {link.name!r}",
+            time=float(times[i]),
+            reach=r,
+        )
 
 
 def simulate(
