@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from fjmanip import simulate
+from fjmanip.integrators import RK4Stepper
 from fjmanip.presets import (
     PAPER,
     paper_controller,
@@ -16,7 +17,9 @@ from fjmanip.presets import (
 )
 
 from . import naive
-from .common import stats, table
+from .common import per_call, stats, table
+
+STEP_CALLS = 5000  # calls per timed block of the physics-step comparison
 
 
 def _fjmanip(plant_name: str) -> tuple[float, np.ndarray]:
@@ -29,6 +32,43 @@ def _fjmanip(plant_name: str) -> tuple[float, np.ndarray]:
         q0=paper_initial_configuration(),
     )
     return r.metadata["wall_time_s"], r.q
+
+
+def _physics_steps(repeat: int, have_mujoco: bool) -> dict[str, dict[str, float]]:
+    """One RK4 step of the plant alone (h = 1 ms, τ held), µs per call, side by side."""
+    rng = np.random.default_rng(0)
+    q0 = paper_initial_configuration()
+    x = np.concatenate([q0, rng.normal(size=2) * 0.1, q0 + 0.01, rng.normal(size=2) * 0.1])
+    tau = np.array([3.0, -1.0])
+    h = PAPER.control_period
+    calls: dict[str, Any] = {}
+    for plant in ("nominal", "nonlinear:consistent"):
+        fjp = plant_from_name(plant, paper_robot())
+        stepper = RK4Stepper(fjp, h, 1)
+        z = stepper.to_z(x)
+        calls[f"{plant} fjmanip"] = lambda s=stepper, z=z: s.step_z(z, tau)
+        if plant == "nominal":
+            calls[f"{plant} naive"] = lambda: naive.rk4_step(x, tau, h)
+        if have_mujoco:
+            import mujoco
+
+            from .mujoco_plant import build
+
+            mp = build(fjp, h, rotors_on_links=plant != "nominal")
+            mp.data.qpos[mp.jq], mp.data.qpos[mp.jm] = x[:2], x[4:6]
+            mp.data.ctrl[:] = tau
+            calls[f"{plant} mujoco"] = (mp, lambda mp=mp: mujoco.mj_step(mp.model, mp.data))
+    samples: dict[str, list[float]] = {k: [] for k in calls}
+    for _ in range(repeat):  # interleaved, like the whole runs
+        for key, c in calls.items():
+            if isinstance(c, tuple):
+                mp, fn = c
+                with mp.callbacks():
+                    st = per_call(fn, STEP_CALLS, 1)
+            else:
+                st = per_call(c, STEP_CALLS, 1)
+            samples[key].append(1e6 * st["median"])
+    return {k: stats(v) for k, v in samples.items()}
 
 
 def run(repeat: int) -> dict[str, Any]:
@@ -93,10 +133,20 @@ def run(repeat: int) -> dict[str, Any]:
     print(
         table(["60 s DSAC run", "wall s", "range", "time / fjmanip", "max |dq| vs fjmanip"], rows)
     )
+    steps = _physics_steps(repeat, have_mujoco)
+    step_rows = []
+    for key, st in steps.items():
+        base = steps[f"{key.rsplit(' ', 1)[0]} fjmanip"]["median"]
+        step_rows.append(
+            [key, st["median"], f"{st['min']:.2f}-{st['max']:.2f}", st["median"] / base]
+        )
+    print()
+    print(table(["one RK4 plant step (h = 1 ms)", "us", "range", "time / fjmanip"], step_rows))
     return {
         "suite": "baselines",
         "repeat": repeat,
         "wall_time_s": results,
+        "physics_step_us": steps,
         "max_abs_dq_rad": agreement,
         "mujoco_available": have_mujoco,
         "notes": "same controller class, ideal model and trajectory in every loop; "

@@ -13,6 +13,9 @@ own RK4 at the same step h = dt / substeps.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -65,6 +68,58 @@ def paper_mjcf(h: float, stiffness: float | None, rotors_on_links: bool) -> str:
 </mujoco>"""
 
 
+@dataclass(frozen=True)
+class MujocoPlant:
+    """A compiled MuJoCo model of the arm, with the qpos/qvel indices of each joint."""
+
+    model: Any
+    data: Any
+    jq: list[int]
+    jm: list[int]
+    dq: list[int]
+    dm: list[int]
+    passive: Callable[[Any, Any], None] | None  # set with mujoco.set_mjcb_passive
+
+    @contextmanager
+    def callbacks(self) -> Iterator[None]:
+        """Install the passive-force callback (if any) for the duration of a run."""
+        if self.passive is not None:
+            mujoco.set_mjcb_passive(self.passive)
+        try:
+            yield
+        finally:
+            if self.passive is not None:
+                mujoco.set_mjcb_passive(None)
+
+
+def build(plant: FlexibleJointPlant, h: float, rotors_on_links: bool) -> MujocoPlant:
+    """The paper's arm in MuJoCo with ``plant``'s springs and friction, RK4 step ``h``.
+
+    A linear spring without friction becomes the tendon stiffness; anything else goes
+    through the passive-force callback, which acts at every RK4 stage.
+    """
+    motor = plant.motor
+    stiffness = motor.stiffness
+    native = isinstance(stiffness, LinearStiffness) and isinstance(motor.friction, NoFriction)
+    k = float(stiffness.k[0]) if native else None  # type: ignore[attr-defined]
+    model = mujoco.MjModel.from_xml_string(paper_mjcf(h, k, rotors_on_links))
+    data = mujoco.MjData(model)
+    jq = [model.joint(nm).qposadr[0] for nm in ("q1", "q2")]
+    jm = [model.joint(nm).qposadr[0] for nm in ("qm1", "qm2")]
+    dq_i = [model.joint(nm).dofadr[0] for nm in ("q1", "q2")]
+    dm_i = [model.joint(nm).dofadr[0] for nm in ("qm1", "qm2")]
+    passive = None
+    if not native:
+        stiff, fric = motor.stiffness, motor.friction
+
+        def passive(m: Any, d: Any) -> None:
+            L = stiff.torque(d.qpos[jm] - d.qpos[jq])
+            d.qfrc_passive[dq_i] += L - fric.torque(d.qvel[dq_i])
+            d.qfrc_passive[dm_i] -= L
+
+    return MujocoPlant(model, data, jq, jm, dq_i, dm_i, passive)
+
+
 def run_mujoco(
     plant: FlexibleJointPlant,
     controller: Any,
@@ -74,32 +129,11 @@ def run_mujoco(
     substeps: int = 1,
     rotors_on_links: bool = False,
 ) -> dict[str, Any]:
-    """Closed loop in MuJoCo with fjmanip's controller, ideal model and trajectory.
-
-    ``plant`` supplies the spring and friction models: a linear spring without friction
-    becomes the tendon stiffness; anything else goes through the passive callback.
-    """
-    motor = plant.motor
-    stiffness = motor.stiffness
-    native = isinstance(stiffness, LinearStiffness) and isinstance(motor.friction, NoFriction)
-    k = float(stiffness.k[0]) if native else None  # type: ignore[attr-defined]
-    model = mujoco.MjModel.from_xml_string(paper_mjcf(dt / substeps, k, rotors_on_links))
-    data = mujoco.MjData(model)
-    jq = [model.joint(nm).qposadr[0] for nm in ("q1", "q2")]
-    jm = [model.joint(nm).qposadr[0] for nm in ("qm1", "qm2")]
-    dq_i = [model.joint(nm).dofadr[0] for nm in ("q1", "q2")]
-    dm_i = [model.joint(nm).dofadr[0] for nm in ("qm1", "qm2")]
+    """Closed loop in MuJoCo with fjmanip's controller, ideal model and trajectory."""
+    mp = build(plant, dt / substeps, rotors_on_links)
+    model, data, jq, jm, dq_i, dm_i = mp.model, mp.data, mp.jq, mp.jm, mp.dq, mp.dm
     site = model.site("ee").id
-    if not native:
-        stiff, fric = motor.stiffness, motor.friction
-
-        def passive(m: Any, d: Any) -> None:
-            L = stiff.torque(d.qpos[jm] - d.qpos[jq])
-            d.qfrc_passive[dq_i] += L - fric.torque(d.qvel[dq_i])
-            d.qfrc_passive[dm_i] -= L
-
-        mujoco.set_mjcb_passive(passive)
-    try:
+    with mp.callbacks():
         data.qpos[jq] = q0
         data.qpos[jm] = q0
         ideal = paper_ideal_model()
@@ -146,7 +180,4 @@ def run_mujoco(
                 mujoco.mj_step(model, data)
             xm = disc.step(xm, um)
         wall = time.perf_counter() - t0
-    finally:
-        if not native:
-            mujoco.set_mjcb_passive(None)
     return {"q": qs, "tau": taus, "wall_time_s": wall}

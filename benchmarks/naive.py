@@ -52,6 +52,15 @@ def rhs(x, tau):
     return np.concatenate([dq, ddq, dqm, ddqm])
 
 
+def rk4_step(x, tau, h):
+    """One classical RK4 step of the plant with tau held."""
+    k1 = rhs(x, tau)
+    k2 = rhs(x + 0.5 * h * k1, tau)
+    k3 = rhs(x + 0.5 * h * k2, tau)
+    k4 = rhs(x + h * k3, tau)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def square(t):
     corners = np.array([[6.3, -6.3], [6.3, 6.3], [-6.3, 6.3], [-6.3, -6.3], [6.3, -6.3]])
     side = min(int(t // 15.0), 3)
@@ -111,10 +120,6 @@ def run_dsac(q0, duration=60.0, dt=1e-3, substeps=1):
         ts[k], qs[k], taus[k] = t, q, tau
         states[k], xs[k], xdots[k] = x, xr, xrdot
         for _ in range(substeps):
-            k1 = rhs(x, tau)
-            k2 = rhs(x + 0.5 * h * k1, tau)
-            k3 = rhs(x + 0.5 * h * k2, tau)
-            k4 = rhs(x + h * k3, tau)
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = rk4_step(x, tau, h)
         xm = Phi @ xm + Gam @ um
     return ts, qs, taus

@@ -183,3 +183,76 @@ def test_motor_side_sensing_evaluates_the_output_at_the_motor_angles():
     assert np.abs(motor_side.x[k] - out.position(robot, motor_side.q[k])).max() > 1e-6
     with pytest.raises(ParameterError, match="sensors"):
         _paper_run("dmsac", duration=0.1, sensors="camera")
+
+
+def _reference_loop(plant, ctrl, output, traj, ideal, duration, dt, q0):
+    """The closed loop written plainly from the reference pieces (no fast paths)."""
+    from fjmanip.controllers import LoopDimensions, Measurement
+    from fjmanip.integrators import rk4_steps
+
+    link, n, m = plant.link, plant.n, output.dim
+    disc = ideal.discretize(dt)
+    N = round(duration / dt)
+    ctrl.reset(LoopDimensions(n, m, ideal.n_m, ideal.p_m, dt, N))
+    x = plant.initial_state(q0)
+    xd, vd = traj(0.0)
+    xm = np.concatenate([xd, vd])
+    qs = []
+    for k in range(N):
+        t = k * dt
+        q, dq, qm, dqm = plant.split(x)
+        s = output.evaluate(link, q, dq)
+        y = output.alpha * s.x + s.xdot
+        xd, vd = traj(t)
+        um = np.concatenate([xd, vd])
+        ym = ideal.C @ xm
+        tau = ctrl(
+            t, Measurement(t, q, dq, qm, dqm, s.x, s.xdot, s.jacobian, y, xm, um, ym, ym - y)
+        )
+        qs.append(q.copy())
+        x = rk4_steps(plant.rhs, x, tau, dt, 1)
+        xm = disc.step(xm, um)
+    return np.array(qs)
+
+
+def _loop_case(case):
+    """(plant, controller factory, output, trajectory, ideal model, q0) of a test loop."""
+    from fjmanip.arms import flexible_arm
+    from fjmanip.presets import PAPER, paper_trajectory, plant_from_name
+
+    if case == "ur5":
+        plant = flexible_arm("ur5")
+        q0 = plant.link.neutral() + 0.3
+        output = JointSpaceOutput().bind(plant.link)
+        gains = fjmanip.DSACGains(
+            gamma_pe=5, gamma_ie=5, gamma_px=0.1, gamma_ix=0.1, gamma_pu=0.2, gamma_iu=0.2,
+            sigma_e=0.1, sigma_x=0.1, sigma_u=0.1, kv=3,
+        )  # fmt: skip
+        ideal = fjmanip.IdealModel.second_order(6, PAPER.omega_n, PAPER.zeta, output.alpha)
+        traj = fjmanip.PolylineTrajectory([q0, q0 + 0.2], durations=[1.0])
+        return plant, lambda: fjmanip.DSAC(gains), output, traj, ideal, q0
+    plant = plant_from_name(case, fjmanip.load_robot("paper_two_link"))
+    output = TaskSpaceOutput(("x", "y"))
+    return (
+        plant,
+        lambda: paper_controller("dsac"),
+        output,
+        paper_trajectory(),
+        paper_ideal_model(),
+        paper_initial_configuration(),
+    )
+
+
+@pytest.mark.parametrize("case", ["nominal", "nonlinear", "nonlinear:consistent", "ur5"])
+def test_fast_loop_equals_the_plain_reference_loop(case):
+    """The optimisations (kernel, in-place stages, blocked reference) keep the trajectory."""
+    plant, make, output, traj, ideal, q0 = _loop_case(case)
+    duration, dt = 1.0, 1e-3
+    r = simulate(
+        plant.link, make(), plant=plant, output=output, trajectory=traj,
+        ideal_model=ideal, duration=duration, q0=q0,
+    )  # fmt: skip
+    ref = _reference_loop(plant, make(), output, traj, ideal, duration, dt, q0)
+    err = np.abs(r.q - ref).max()
+    print(f"{case}: max |q_fast - q_reference| = {err:.2e} rad")
+    assert err < 1e-12
