@@ -41,9 +41,9 @@ def _costs(link: Any, repeat: int) -> dict[str, Any]:
         plant = _plant(link, coupling)
         z = rng.normal(size=4 * n) * 0.1
         acc = plant.acceleration_kernel(z)
-        out, tau = np.empty(2 * n), np.zeros(n)
+        acc_out, tau = np.empty(2 * n), np.zeros(n)
 
-        def one_rhs(a=acc, tau=tau, out=out) -> None:
+        def one_rhs(a=acc, tau=tau, out=acc_out) -> None:
             a(tau, out)
 
         out[f"rhs_{coupling}_us"] = {k: 1e6 * x for k, x in per_call(one_rhs, 2000, repeat).items()}

@@ -106,8 +106,11 @@ class TanhFriction(FrictionModel):
             raise DimensionError("TanhFriction.gamma", "(6,) or (6, n)", g.shape)
         g = positive_vector("gamma", g.ravel()).reshape(g.shape)
         object.__setattr__(self, "gamma", readonly(g))
-        rows = tuple(float(r[0]) if r.shape[0] == 1 else readonly(r.copy()) for r in g)
-        object.__setattr__(self, "_rows", rows)
+        # f = Σ_r c_r tanh(s_r q̇) + γ6 q̇ with (c, s) = (γ1, γ2), (−γ1, γ3), (γ4, γ5): one
+        # tanh call on a (3, n) array
+        object.__setattr__(self, "_scales", readonly(g[[1, 2, 4]].copy()))
+        object.__setattr__(self, "_coefs", readonly(np.stack([g[0], -g[0], g[3]])))
+        object.__setattr__(self, "_viscous", float(g[5, 0]) if g.shape[1] == 1 else g[5])
 
     @property
     def n(self) -> int | None:
@@ -121,5 +124,5 @@ class TanhFriction(FrictionModel):
 
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. (A5)."""
-        g1, g2, g3, g4, g5, g6 = self._rows  # type: ignore[attr-defined]
-        return g1 * (np.tanh(g2 * dq) - np.tanh(g3 * dq)) + g4 * np.tanh(g5 * dq) + g6 * dq
+        th = np.tanh(self._scales * dq)  # type: ignore[attr-defined]
+        return (self._coefs * th).sum(axis=0) + self._viscous * dq  # type: ignore[attr-defined]

@@ -72,6 +72,11 @@ class RK4Stepper:
         self._inv = np.argsort(self._perm)
         self._K = np.empty((4, 4 * n))  # stage derivatives [v; a], one row per stage
         self._w6 = np.array([1.0, 2.0, 2.0, 1.0]) * (self.h / 6.0)
+        k0, k1, k2, k3 = self._K
+        h, hh, n2 = self.h, 0.5 * self.h, 2 * n
+        # (row, its acceleration part, coefficient of the next stage state)
+        self._stages = ((k0, k0[n2:], hh), (k1, k1[n2:], hh), (k2, k2[n2:], h))
+        self._k3, self._a3 = k3, k3[n2:]
 
     def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
@@ -93,27 +98,17 @@ class RK4Stepper:
         2 K2 + K3), as in :func:`rk4_step`.
         """
         n2 = 2 * self.n
-        K, zs, acc = self._K, self._zs, self._acc
-        h = self.h
-        hh = 0.5 * h
+        zs, acc, w6 = self._zs, self._acc, self._w6
+        v = zs[n2:]  # the stage's velocities: the position part of its derivative
         mul, add = np.multiply, np.add
-        v = zs[n2:]
-        k0, k1, k2, k3 = K
         for _ in range(self.substeps):
             zs[:] = z
-            k0[:n2] = v
-            acc(tau, k0[n2:])
-            mul(k0, hh, out=zs)
-            add(zs, z, out=zs)
-            k1[:n2] = v
-            acc(tau, k1[n2:])
-            mul(k1, hh, out=zs)
-            add(zs, z, out=zs)
-            k2[:n2] = v
-            acc(tau, k2[n2:])
-            mul(k2, h, out=zs)
-            add(zs, z, out=zs)
-            k3[:n2] = v
-            acc(tau, k3[n2:])
-            z = z + self._w6 @ K
+            for k_i, a_i, c_i in self._stages:  # next stage state z + c_i K[i]
+                k_i[:n2] = v
+                acc(tau, a_i)
+                mul(k_i, c_i, out=zs)
+                add(zs, z, out=zs)
+            self._k3[:n2] = v
+            acc(tau, self._a3)
+            z = z + w6 @ self._K
         return z

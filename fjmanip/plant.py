@@ -240,8 +240,8 @@ class FlexibleJointPlant:
             # carrying links, so one ABA call on a model carrying that change solves it.
             model = self._schur_model()
             data = model.createData()
-            S = self._S
-            SJ = S * inv_jm
+            ST = np.ascontiguousarray(self._S.T)
+            SJ = self._S * inv_jm
             coupled = coupling == "constant"
 
             def acc(tau: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -250,7 +250,7 @@ class FlexibleJointPlant:
                 if coupled:
                     ddq = aba(model, data, q, dq, tl - SJ @ b2)
                     out[:n] = ddq
-                    out[n:] = (b2 - S.T @ ddq) * inv_jm
+                    out[n:] = (b2 - ST @ ddq) * inv_jm
                 else:
                     out[:n] = aba(model, data, q, dq, tl)
                     out[n:] = b2 * inv_jm

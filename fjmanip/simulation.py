@@ -269,7 +269,8 @@ def simulate(
     NL = -(-N // log_every)  # logged rows
     Z = np.zeros((NL, 4 * n))  # logged state rows in the stepper's order [q, qm, dq, dqm]
     TAU = np.zeros((NL, n))
-    XO = np.zeros((NL, 2 * m))  # output position part and rate
+    XP = np.zeros((NL, m))  # output position part
+    XD = np.zeros((NL, m))  # and its rate
     EE = np.zeros((NL, 3))
 
     meta: dict[str, Any] = {
@@ -299,8 +300,8 @@ def simulate(
     def signals(k: int) -> dict[str, NDArray[np.float64]]:
         """The logged rows of the first k samples."""
         k = -(-k // log_every)
-        xo = XO[:k]
-        y: NDArray[np.float64] = np.asarray(alpha * xo[:, :m] + xo[:, m:], float)
+        xp, xd = XP[:k], XD[:k]
+        y: NDArray[np.float64] = np.asarray(alpha * xp + xd, float)
         ref = slice(0, k * log_every, log_every)
         return {
             "t": t_all[ref],
@@ -309,8 +310,8 @@ def simulate(
             "qm": Z[:k, n : 2 * n],
             "dqm": Z[:k, 3 * n :],
             "tau": TAU[:k],
-            "x": xo[:, :m],
-            "xdot": xo[:, m:],
+            "x": xp,
+            "xdot": xd,
             "ee_position": EE[:k],
             "y": y,
             "y_m": YM[ref],
@@ -336,7 +337,7 @@ def simulate(
         if logged:
             j = k // log_every
             Z[j] = z
-            XO[j, :m], XO[j, m:] = s.x, s.xdot
+            XP[j], XD[j] = s.x, s.xdot
             EE[j] = s.ee_position
         c2 = clock() if profile else 0.0
         if k % hold == 0:
@@ -355,22 +356,23 @@ def simulate(
         c3 = clock() if profile else 0.0
         if logged:
             TAU[j] = tau
-        # ‖τ‖² ≤ L² implies every |τ_i| ≤ L; only otherwise (or NaN) look closer
-        if not tau @ tau <= limit2:
+        c4 = clock() if profile else 0.0
+        z_next = stepper.step_z(z, tau)
+        c5 = clock() if profile else 0.0
+        # ‖τ‖² + ‖z‖² < L² implies every |entry| < L: one sufficient test per sample; only
+        # when it fails (or on NaN) look closer, τ first (a bad τ is what made z bad)
+        if not tau @ tau + z_next @ z_next < limit2:
             peak = np.abs(tau).max()
             if peak != peak:
                 raise SimulationDiverged(t, "tau (controller output)", float(np.nan), partial(k, t))
             if peak > divergence_limit:
                 raise SimulationDiverged(t, "tau", float(peak), partial(k + 1, t))
-        c4 = clock() if profile else 0.0
-        z = stepper.step_z(z, tau)
-        c5 = clock() if profile else 0.0
-        if not z @ z < limit2:  # sufficient test first; NaN falls through to the exact one
-            bad = ~np.isfinite(z) | (np.abs(z) >= divergence_limit)
+            bad = ~np.isfinite(z_next) | (np.abs(z_next) >= divergence_limit)
             if np.any(bad):
                 i = int(np.flatnonzero(bad)[0])
                 qname = names[i // n] + f"[{i % n}]"
-                raise SimulationDiverged(t + dt, qname, float(z[i]), partial(k + 1, t + dt))
+                raise SimulationDiverged(t + dt, qname, float(z_next[i]), partial(k + 1, t + dt))
+        z = z_next
         if profile:
             c6 = clock()
             timing["output"] += c1 - c0
