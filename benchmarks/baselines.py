@@ -7,7 +7,8 @@ from typing import Any
 import numpy as np
 
 from fjmanip import simulate
-from fjmanip.integrators import RK4Stepper
+from fjmanip.integrators import RK4Stepper, make_stepper
+from fjmanip.native import native_available
 from fjmanip.presets import (
     PAPER,
     paper_controller,
@@ -22,7 +23,7 @@ from .common import per_call, stats, table
 STEP_CALLS = 5000  # calls per timed block of the physics-step comparison
 
 
-def _fjmanip(plant_name: str) -> tuple[float, np.ndarray]:
+def _fjmanip(plant_name: str, backend: str) -> tuple[float, np.ndarray]:
     robot = paper_robot()
     r = simulate(
         robot,
@@ -30,6 +31,7 @@ def _fjmanip(plant_name: str) -> tuple[float, np.ndarray]:
         plant=plant_from_name(plant_name, robot),
         duration=PAPER.duration,
         q0=paper_initial_configuration(),
+        backend=backend,
     )
     return r.metadata["wall_time_s"], r.q
 
@@ -44,9 +46,12 @@ def _physics_steps(repeat: int, have_mujoco: bool) -> dict[str, dict[str, float]
     calls: dict[str, Any] = {}
     for plant in ("nominal", "nonlinear:consistent"):
         fjp = plant_from_name(plant, paper_robot())
-        stepper = RK4Stepper(fjp, h, 1)
+        stepper = make_stepper(fjp, h, 1)  # the default: compiled when built
         z = stepper.to_z(x)
         calls[f"{plant} fjmanip"] = lambda s=stepper, z=z: s.step_z(z, tau)
+        if native_available():
+            py = RK4Stepper(fjp, h, 1)
+            calls[f"{plant} fjmanip-numpy"] = lambda s=py, z=z: s.step_z(z, tau)
         if plant == "nominal":
             calls[f"{plant} naive"] = lambda: naive.rk4_step(x, tau, h)
         if have_mujoco:
@@ -82,21 +87,21 @@ def run(repeat: int) -> dict[str, Any]:
     q0 = paper_initial_configuration()
     times: dict[str, list[float]] = {}
     agreement: dict[str, float] = {}
-    work = [("nominal", "fjmanip"), ("nominal", "naive")]
+    numpy_row = ["fjmanip-numpy"] if native_available() else []
+    work = [("nominal", impl) for impl in ["fjmanip", *numpy_row, "naive"]]
     if have_mujoco:
-        work += [
-            ("nominal", "mujoco"),
-            ("nonlinear:consistent", "fjmanip"),
-            ("nonlinear:consistent", "mujoco"),
-        ]
+        work += [("nominal", "mujoco")]
+        work += [("nonlinear:consistent", impl) for impl in ["fjmanip", *numpy_row, "mujoco"]]
     ref: dict[str, np.ndarray] = {}
     import time
 
     for _ in range(repeat):
         for plant, impl in work:
             if impl == "fjmanip":
-                wall, q = _fjmanip(plant)
+                wall, q = _fjmanip(plant, "auto")
                 ref[plant] = q
+            elif impl == "fjmanip-numpy":
+                wall, q = _fjmanip(plant, "numpy")
             elif impl == "naive":
                 t0 = time.perf_counter()
                 _, q, _ = naive.run_dsac(q0, PAPER.duration, PAPER.control_period)
@@ -149,7 +154,9 @@ def run(repeat: int) -> dict[str, Any]:
         "physics_step_us": steps,
         "max_abs_dq_rad": agreement,
         "mujoco_available": have_mujoco,
-        "notes": "same controller class, ideal model and trajectory in every loop; "
+        "fjmanip_backend": "native" if native_available() else "numpy",
+        "notes": "'fjmanip' is the default (compiled stepper when built), 'fjmanip-numpy' "
+        "the NumPy stepper; same controller class, ideal model and trajectory in every loop; "
         "RK4 with h = 1 ms everywhere; MuJoCo's rotors hang on the world for "
         "the reduced model and ride on the links for the coupled one",
     }

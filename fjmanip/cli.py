@@ -27,6 +27,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         log=log,
         duration=args.duration,
         variant=args.gains,
+        backend=args.backend,
     )
     print(
         f"wrote {args.out}/summary.json ({len(summary['cases'])} cases, "
@@ -50,6 +51,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         duration=args.duration,
         dt=args.dt,
         substeps=args.substeps,
+        backend=args.backend,
     )
     path = res.save(args.output)
     print(
@@ -65,6 +67,17 @@ def _cmd_robots(_: argparse.Namespace) -> int:
     print("bundled:", ", ".join(bundled_robot_names()))
     print("example-robot-data:", ", ".join(sorted(ERD_ROBOTS)))
     return 0
+
+
+def _add_backend(parser: argparse.ArgumentParser) -> None:
+    from .integrators import BACKENDS
+
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="auto",
+        help="plant stepper: compiled when built ('auto', default), 'native' or 'numpy'",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -83,6 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     pp.add_argument("--substeps", type=int, default=1, help="RK4 steps per 1 ms sample")
     pp.add_argument("--duration", type=float, default=None, help="override the 60 s run")
+    _add_backend(pp)
     pp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     pp.add_argument(
         "--gains",
@@ -99,6 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--duration", type=float, default=60.0)
     ps.add_argument("--dt", type=float, default=1e-3)
     ps.add_argument("--substeps", type=int, default=1)
+    _add_backend(ps)
     ps.add_argument("--output", default="result.npz")
     ps.set_defaults(func=_cmd_simulate)
     pr = sub.add_parser("robots", help="list the robots known by name")

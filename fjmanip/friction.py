@@ -110,7 +110,8 @@ class TanhFriction(FrictionModel):
         # tanh call on a (3, n) array
         object.__setattr__(self, "_scales", readonly(g[[1, 2, 4]].copy()))
         object.__setattr__(self, "_coefs", readonly(np.stack([g[0], -g[0], g[3]])))
-        object.__setattr__(self, "_viscous", float(g[5, 0]) if g.shape[1] == 1 else g[5])
+        visc = g[5]
+        object.__setattr__(self, "_viscous", float(visc[0]) if visc.shape[0] == 1 else visc)
 
     @property
     def n(self) -> int | None:

@@ -9,7 +9,7 @@ Adaptive integrators would restart at every sample and lose to fixed-step RK4 he
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,7 +17,10 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from .plant import FlexibleJointPlant
 
-__all__ = ["RK4Stepper", "rk4_step", "rk4_steps"]
+__all__ = ["BACKENDS", "RK4Stepper", "Stepper", "make_stepper", "rk4_step", "rk4_steps"]
+
+#: Stepper implementations :func:`make_stepper` chooses from.
+BACKENDS: tuple[str, ...] = ("auto", "native", "numpy")
 
 Rhs = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
 
@@ -41,6 +44,61 @@ def rk4_steps(
     for _ in range(substeps):
         x = rk4_step(f, x, u, h)
     return x
+
+
+class Stepper(Protocol):
+    """Family interface of the plant steppers: one control period with τ held."""
+
+    n: int
+    h: float
+    substeps: int
+
+    def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
+        ...
+
+    def from_z(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Stepper order z → plant state [q, q̇, q_m, q̇_m]."""
+        ...
+
+    def step(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance the plant state x by one period with τ held; new array."""
+        ...
+
+    def step_z(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array."""
+        ...
+
+
+def make_stepper(
+    plant: FlexibleJointPlant, dt: float, substeps: int, backend: str = "auto"
+) -> Stepper:
+    """The plant's RK4 stepper: compiled or NumPy (the same method and trajectory).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The plant.
+    dt : float
+        Control period, s.
+    substeps : int
+        RK4 steps per period.
+    backend : {"auto", "native", "numpy"}, optional
+        ``"native"``: :class:`fjmanip.native.NativeStepper` (an error if it was not built
+        or the plant uses a stiffness or friction model it does not implement);
+        ``"numpy"``: :class:`RK4Stepper`; ``"auto"`` (default): native when it can run
+        the plant, else NumPy.
+    """
+    from .errors import ParameterError
+    from .native import NativeStepper, native_available, native_unsupported_reason
+
+    if backend not in BACKENDS:
+        raise ParameterError("backend", backend, f"one of {', '.join(BACKENDS)}")
+    if backend == "native" or (
+        backend == "auto" and native_available() and native_unsupported_reason(plant) is None
+    ):
+        return NativeStepper(plant, dt, substeps)
+    return RK4Stepper(plant, dt, substeps)
 
 
 class RK4Stepper:

@@ -103,6 +103,7 @@ def run_case(
     progress: Callable[[float, float], None] | None = None,
     duration: float | None = None,
     variant: str = "paper",
+    backend: str = "auto",
 ) -> CaseOutcome:
     """Run one case of the paper's benchmark (gains ``"paper"`` or ``"leaky"``)."""
     robot = paper_robot()
@@ -119,6 +120,7 @@ def run_case(
             dt=PAPER.control_period,
             q0=paper_initial_configuration(),
             substeps=substeps,
+            backend=backend,
             progress=progress,
         )
     except SimulationDiverged as exc:
@@ -166,6 +168,7 @@ def run_paper(
     log: Callable[[str], None] = print,
     duration: float | None = None,
     variant: str = "paper",
+    backend: str = "auto",
 ) -> dict[str, Any]:
     """Run the cases, write results, figures and ``summary.json``; return the summary."""
     out = Path(out_dir)
@@ -180,7 +183,7 @@ def run_paper(
             if round(t) % 10 == 0:
                 log(f"{tag}: t = {t:5.1f} / {T:.0f} s")
 
-        o = run_case(plant, ctrl, substeps, progress, duration, variant)
+        o = run_case(plant, ctrl, substeps, progress, duration, variant, backend)
         name = f"{plant.replace(':', '_')}_{ctrl}"
         o.result.save(out / f"{name}.npz")
         if figures:
@@ -194,6 +197,7 @@ def run_paper(
         "wall_time_s": time.perf_counter() - t_all,
         "settings": {
             "substeps": substeps,
+            "backend": sorted({str(o.result.metadata.get("backend")) for o in outcomes}),
             "control_period_s": PAPER.control_period,
             "gains": variant,
         },

@@ -273,6 +273,28 @@ class FlexibleJointPlant:
 
         return acc_rotors
 
+    def solver_model(self) -> pin.Model:
+        """The Pinocchio model whose ABA gives the accelerations (a copy).
+
+        The link model (coupling ``"none"``), the link model carrying the constant
+        Schur-complement change (``"constant"``, see :meth:`acceleration_kernel`), or the
+        2n-joint rotor-body tree (``"rotor_bodies"``, with coordinates placed by
+        :meth:`rotor_indices`).
+        """
+        if self.motor.coupling == "rotor_bodies":
+            assert self._aug is not None
+            return pin.Model(self._aug)
+        return self._schur_model()
+
+    def rotor_indices(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """Positions of q_j and q_mj in the rotor-body tree's vectors, each (n,).
+
+        Empty arrays unless the coupling is ``"rotor_bodies"``.
+        """
+        if self.motor.coupling != "rotor_bodies":
+            return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+        return self._li.copy(), self._ri.copy()
+
     def _schur_model(self) -> pin.Model:
         """The link model with M replaced by M + M_r − S J_m⁻¹ Sᵀ (constant change).
 

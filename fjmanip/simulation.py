@@ -25,7 +25,7 @@ from ._checks import as_vector
 from .controllers.base import CallableController, Controller, LoopDimensions, Measurement
 from .errors import DimensionError, ParameterError, SimulationDiverged, WorkspaceError
 from .ideal_model import IdealModel
-from .integrators import RK4Stepper
+from .integrators import RK4Stepper, make_stepper
 from .kinematics import inverse_kinematics, reach
 from .link_model import LinkModel, RobotSource, as_link_model
 from .outputs import Output, TaskSpaceOutput
@@ -115,6 +115,7 @@ def simulate(
     ideal_model: IdealModel | None = None,
     x_m0: ArrayLike | None = None,
     substeps: int = 1,
+    backend: str = "auto",
     sensors: str = "link",
     profile: bool = False,
     log_every: int = 1,
@@ -156,6 +157,11 @@ def simulate(
         RK4 steps per sample (h = dt / substeps). One is the default: on the paper's
         six cases at 1 kHz it stays within 2.2e-8 rad of four substeps over the whole
         run, far below the control effects measured (of order 1e-2 m).
+    backend : {"auto", "native", "numpy"}, optional
+        The plant stepper (:func:`fjmanip.integrators.make_stepper`): the compiled one
+        when it was built and the plant's models are built in (``"auto"``), or either
+        explicitly. Both integrate the same RK4 and agree to rounding; the one used is
+        in ``result.metadata["backend"]``.
     sensors : {"link", "motor"}, optional
         Where the output's angles are measured: ``"link"`` (default, Sec. II.B and
         BENCHMARK.md: x_r, ẋ_r and J from q, q̇) or ``"motor"`` (collocated encoders:
@@ -293,7 +299,8 @@ def simulate(
     if profile:
         meta["timing_s"] = timing  # filled in place, so partial results carry it too
     alpha = output.alpha
-    stepper = RK4Stepper(fjp, dt, substeps)
+    stepper = make_stepper(fjp, dt, substeps, backend)
+    meta["backend"] = "numpy" if isinstance(stepper, RK4Stepper) else "native"
     tau = np.zeros(n)
     next_report = 1.0
 

@@ -1,0 +1,246 @@
+"""The optional compiled RK4 stepper: the plant's step in C++ against Pinocchio's ABA.
+
+The extension ``fjmanip._native_stepper`` is built at install time from
+``fjmanip/_native/stepper.cpp`` when a C++ compiler is present (the build is optional:
+without one, fjmanip installs and runs on the NumPy stepper alone). It compiles
+Pinocchio's header-only ABA against a copy of the arm's Pinocchio model rebuilt from
+arrays, so it shares no binary interface with the ``pinocchio`` Python bindings, and is
+called through :mod:`ctypes` with plain arrays.
+
+:class:`NativeStepper` has the interface of :class:`~fjmanip.integrators.RK4Stepper` and
+computes the same method (identical stages and weights): the two agree to rounding. It
+covers the built-in stiffness (:class:`~fjmanip.stiffness.LinearStiffness`,
+:class:`~fjmanip.stiffness.CubicSoftWindupStiffness`) and friction models
+(:class:`~fjmanip.friction.NoFriction`, :class:`~fjmanip.friction.ViscousFriction`,
+:class:`~fjmanip.friction.TanhFriction`) with all three couplings; a plant with any other
+model runs on the NumPy stepper, which calls the model's own ``torque``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import importlib.machinery
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from .errors import OptionalDependencyError, ParameterError
+from .friction import NoFriction, TanhFriction, ViscousFriction
+from .stiffness import CubicSoftWindupStiffness, LinearStiffness
+
+if TYPE_CHECKING:
+    from .plant import FlexibleJointPlant
+
+__all__ = ["NativeStepper", "native_available", "native_unsupported_reason"]
+
+_LIBRARY = "_native_stepper"
+_ABI = 1
+_JOINT_CODES = {
+    "JointModelRX": 0,
+    "JointModelRY": 1,
+    "JointModelRZ": 2,
+    "JointModelRevoluteUnaligned": 3,
+    "JointModelPX": 4,
+    "JointModelPY": 5,
+    "JointModelPZ": 6,
+    "JointModelPrismaticUnaligned": 7,
+}
+_COUPLING_CODES = {"none": 0, "constant": 1, "rotor_bodies": 2}
+
+
+@functools.lru_cache(maxsize=1)
+def _library() -> ctypes.CDLL | None:
+    """The compiled library next to this module, or ``None`` when it was not built."""
+    here = Path(__file__).parent
+    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+        path = here / f"{_LIBRARY}{suffix}"
+        if path.is_file():
+            lib = ctypes.CDLL(str(path))
+            lib.fjm_abi_version.restype = ctypes.c_int
+            if lib.fjm_abi_version() != _ABI:
+                return None  # a stale build of another interface version
+            p, i = ctypes.c_void_p, ctypes.c_int
+            lib.fjm_create.restype = p
+            lib.fjm_create.argtypes = [i, p, p, p, p, p, p, i, i, p, p, p, p, i, p, i, p]
+            lib.fjm_create.argtypes += [ctypes.c_double, i]
+            lib.fjm_last_error.restype = ctypes.c_char_p
+            lib.fjm_free.argtypes = [p]
+            lib.fjm_step.argtypes = [p, p, p, p]
+            lib.fjm_acc.argtypes = [p, p, p, p]
+            return lib
+    return None
+
+
+def native_available() -> bool:
+    """Whether the compiled stepper was built with this installation."""
+    return _library() is not None
+
+
+def native_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
+    """Why the compiled stepper cannot run ``plant`` (``None`` when it can)."""
+    stiff, fric = plant.motor.stiffness, plant.motor.friction
+    if type(stiff) not in (LinearStiffness, CubicSoftWindupStiffness):
+        return f"stiffness model {type(stiff).__name__} is not built in"
+    if type(fric) not in (NoFriction, ViscousFriction, TanhFriction):
+        return f"friction model {type(fric).__name__} is not built in"
+    return None
+
+
+def _model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:
+    """Parents, joint codes, axes, placements, inertias and gravity of a Pinocchio model."""
+    nj = model.njoints - 1
+    parents = np.array([model.parents[j] for j in range(1, nj + 1)], dtype=np.int32)
+    codes = np.empty(nj, dtype=np.int32)
+    axes = np.zeros((nj, 3))
+    placements = np.empty((nj, 12))
+    inertias = np.empty((nj, 13))
+    for j in range(1, nj + 1):
+        jm = model.joints[j]
+        name = jm.shortname()
+        if name not in _JOINT_CODES:
+            raise ParameterError("joint type", name, f"one of {', '.join(_JOINT_CODES)}")
+        codes[j - 1] = _JOINT_CODES[name]
+        if name.endswith("Unaligned"):
+            axes[j - 1] = np.asarray(jm.axis)
+        M = model.jointPlacements[j]
+        placements[j - 1, :9] = np.asarray(M.rotation).ravel()
+        placements[j - 1, 9:] = np.asarray(M.translation)
+        Y = model.inertias[j]
+        inertias[j - 1, 0] = Y.mass
+        inertias[j - 1, 1:4] = np.asarray(Y.lever)
+        inertias[j - 1, 4:] = np.asarray(Y.inertia).ravel()
+    gravity = np.array(model.gravity.linear, dtype=float)
+    return [parents, codes, axes, placements, inertias, gravity]
+
+
+def _motor_arrays(
+    plant: FlexibleJointPlant,
+) -> tuple[int, NDArray[np.float64], int, NDArray[np.float64]]:
+    """(stiffness code, parameters, friction code, parameters) as contiguous arrays."""
+    n = plant.n
+    stiff, fric = plant.motor.stiffness, plant.motor.friction
+    if isinstance(stiff, LinearStiffness):
+        sk, sp = 0, np.array(stiff.k, dtype=float)
+    else:
+        assert isinstance(stiff, CubicSoftWindupStiffness)
+        sk = 1
+        sp = np.concatenate(
+            [
+                np.broadcast_to(np.asarray(v, float), (n,))
+                for v in (stiff.a1, stiff.a2, stiff.k_sw, stiff.a_sw)
+            ]
+        )
+    if isinstance(fric, NoFriction):
+        fk, fp = 0, np.zeros(1)
+    elif isinstance(fric, ViscousFriction):
+        fk, fp = 1, np.array(np.broadcast_to(fric.b, (n,)), dtype=float)
+    else:
+        assert isinstance(fric, TanhFriction)
+        fk, fp = 2, np.ascontiguousarray(np.broadcast_to(fric.gamma, (6, n)), dtype=float)
+    return sk, np.ascontiguousarray(sp), fk, fp
+
+
+class NativeStepper:
+    """Classical RK4 for the plant in compiled code; the interface of ``RK4Stepper``.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The plant; its stiffness and friction must be built-in models
+        (:func:`native_unsupported_reason`).
+    dt : float
+        Control period, s.
+    substeps : int
+        RK4 steps per period.
+
+    Raises
+    ------
+    OptionalDependencyError
+        If the extension was not built with this installation.
+    ParameterError
+        If the plant uses a model the compiled code does not implement.
+    """
+
+    def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
+        lib = _library()
+        if lib is None:
+            raise OptionalDependencyError(
+                "the compiled stepper (fjmanip._native_stepper)",
+                "test",  # any reinstall with a C++ compiler present builds it
+            )
+        reason = native_unsupported_reason(plant)
+        if reason is not None:
+            raise ParameterError("backend", "native", f"a plant of built-in models ({reason})")
+        n = plant.n
+        self.n = n
+        self.h = dt / substeps
+        self.substeps = int(substeps)
+        coupling = plant.motor.coupling
+        model = plant.solver_model()
+        li, ri = plant.rotor_indices()
+        keep = [
+            *_model_arrays(model),
+            np.ascontiguousarray(li, dtype=np.int32),
+            np.ascontiguousarray(ri, dtype=np.int32),
+            np.ascontiguousarray(plant.coupling_matrix, dtype=float),
+            np.ascontiguousarray(1.0 / np.asarray(plant.motor.rotor_inertia, float)),
+        ]
+        sk, sp, fk, fp = _motor_arrays(plant)
+        keep += [sp, fp]
+        ptr = [a.ctypes.data for a in keep]
+        handle = lib.fjm_create(
+            model.njoints - 1, *ptr[:6], n, _COUPLING_CODES[coupling], *ptr[6:10],
+            sk, ptr[10], fk, ptr[11], self.h, self.substeps,
+        )  # fmt: skip
+        if not handle:
+            raise ParameterError("plant", plant.name, lib.fjm_last_error().decode())
+        self._lib = lib
+        self._handle = ctypes.c_void_p(handle)
+        self._step = lib.fjm_step
+        self._acc = lib.fjm_acc
+        self._zin = np.empty(4 * n)
+        self._tau = np.empty(n)
+        self._zout = np.empty(4 * n)
+        self._ptr = (self._handle, self._zin.ctypes.data, self._tau.ctypes.data)
+        self._pout = self._zout.ctypes.data
+        r = np.arange(n)
+        self._perm = np.concatenate([r, r + 2 * n, r + n, r + 3 * n])
+        self._inv = np.argsort(self._perm)
+
+    def __del__(self) -> None:
+        handle = getattr(self, "_handle", None)
+        if handle is not None and handle.value:
+            self._lib.fjm_free(handle)
+
+    def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
+        return x[self._perm]
+
+    def from_z(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Stepper order z = [q, q_m, q̇, q̇_m] → plant state [q, q̇, q_m, q̇_m]."""
+        return z[self._inv]
+
+    def step(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance the state x = [q, q̇, q_m, q̇_m] by one period with τ held; new array."""
+        return self.step_z(x[self._perm], tau)[self._inv]
+
+    def step_z(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array."""
+        self._zin[:] = z
+        self._tau[:] = tau
+        self._step(*self._ptr, self._pout)
+        return self._zout.copy()
+
+    def accelerations_z(
+        self, z: NDArray[np.float64], tau: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """[q̈; q̈_m] (shape (2n,), rad/s²) at z = [q, q_m, q̇, q̇_m], from the compiled code."""
+        self._zin[:] = z
+        self._tau[:] = tau
+        out = np.empty(2 * self.n)
+        self._acc(*self._ptr, out.ctypes.data)
+        return out

@@ -1,0 +1,113 @@
+"""The compiled stepper against the NumPy stepper and the reference accelerations."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+
+from fjmanip import CubicSoftWindupStiffness, FlexibleJointPlant, MotorLayer, simulate
+from fjmanip.arms import flexible_arm
+from fjmanip.errors import ParameterError
+from fjmanip.friction import FrictionModel, ViscousFriction
+from fjmanip.integrators import RK4Stepper, make_stepper
+from fjmanip.native import NativeStepper, native_available, native_unsupported_reason
+from fjmanip.presets import paper_controller, paper_initial_configuration, paper_plant
+
+needs_native = pytest.mark.skipif(not native_available(), reason="compiled stepper not built")
+
+
+def test_the_extension_is_built_wherever_a_compiler_is():
+    # the build is optional, but an install with a C++ compiler must not silently lack it
+    if shutil.which("c++") is None and shutil.which("g++") is None:
+        pytest.skip("no C++ compiler on this machine")
+    assert native_available()
+
+
+def _plants():
+    link = paper_plant("nominal").link
+    return {
+        "nominal": paper_plant("nominal"),
+        "nonlinear": paper_plant("nonlinear"),
+        "nonlinear_consistent": paper_plant("nonlinear", consistent_inertia=True),
+        "viscous_rotor_bodies": FlexibleJointPlant(
+            link,
+            MotorLayer(
+                [0.5, 0.2],
+                CubicSoftWindupStiffness([30.0, 20.0], [600.0, 400.0], [100.0, 50.0], 2.0),
+                ViscousFriction([0.3, 0.1]),
+                coupling="rotor_bodies",
+            ),
+        ),
+        "ur5_rotor_bodies": flexible_arm("ur5"),
+        "panda_rotor_bodies": flexible_arm("panda"),
+    }
+
+
+@needs_native
+@pytest.mark.parametrize("name", list(_plants()))
+def test_native_accelerations_and_steps_equal_numpy(name, rng):
+    plant = _plants()[name]
+    n = plant.n
+    native, numpy_ = NativeStepper(plant, 1e-3, 2), RK4Stepper(plant, 1e-3, 2)
+    buf = np.empty(4 * n)
+    acc = plant.acceleration_kernel(buf)
+    out = np.empty(2 * n)
+    for _ in range(10):
+        z = rng.normal(size=4 * n) * 0.4
+        tau = rng.normal(size=n) * 3
+        buf[:] = z
+        acc(tau, out)
+        np.testing.assert_allclose(native.accelerations_z(z, tau), out, rtol=1e-11, atol=1e-11)
+        np.testing.assert_allclose(native.step_z(z, tau), numpy_.step_z(z, tau), rtol=0, atol=1e-12)
+    x = rng.normal(size=4 * n) * 0.4
+    np.testing.assert_allclose(native.step(x, tau), numpy_.step(x, tau), rtol=0, atol=1e-12)
+
+
+@needs_native
+@pytest.mark.parametrize("plant", ["nominal", "nonlinear"])
+def test_closed_loop_is_the_same_on_both_backends(plant):
+    runs = {
+        b: simulate(
+            "paper_two_link",
+            paper_controller("dsac"),
+            plant=plant,
+            duration=2.0,
+            q0=paper_initial_configuration(),
+            backend=b,
+        )
+        for b in ("native", "numpy")
+    }
+    assert runs["native"].metadata["backend"] == "native"
+    assert runs["numpy"].metadata["backend"] == "numpy"
+    err = np.abs(runs["native"].q - runs["numpy"].q).max()
+    print(f"{plant}: max |q_native - q_numpy| over 2 s = {err:.2e} rad")
+    assert err < 1e-12
+
+
+class _CoulombFriction(FrictionModel):
+    """A user-defined friction model the compiled code does not know."""
+
+    @property
+    def n(self) -> None:
+        return None
+
+    def torque(self, dq):
+        return 0.2 * np.sign(dq)
+
+
+def test_user_models_fall_back_to_numpy():
+    base = paper_plant("nominal")
+    motor = MotorLayer(base.motor.rotor_inertia, base.motor.stiffness, _CoulombFriction())
+    plant = FlexibleJointPlant(base.link, motor)
+    assert "_CoulombFriction" in native_unsupported_reason(plant)
+    assert isinstance(make_stepper(plant, 1e-3, 1, "auto"), RK4Stepper)
+    if native_available():
+        with pytest.raises(ParameterError, match="built-in models"):
+            make_stepper(plant, 1e-3, 1, "native")
+
+
+def test_unknown_backend_is_refused():
+    with pytest.raises(ParameterError, match="backend"):
+        make_stepper(paper_plant("nominal"), 1e-3, 1, "cuda")
