@@ -8,6 +8,7 @@ import sys
 from typing import Any
 
 from fjmanip import SimulationDiverged, simulate
+from fjmanip.native import native_available
 from fjmanip.paper_benchmark import ALL_CASES
 from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration, paper_robot
 
@@ -123,7 +124,9 @@ def run(repeat: int) -> dict[str, Any]:
         "suite": "paper_cases",
         "repeat": repeat,
         "cases": cases,
-        "notes": "per-step split from one run with simulate(profile=True); peak memory is "
+        "backend": "native" if native_available() else "numpy",
+        "notes": "default plant stepper (compiled when built); per-step split from one run "
+        "with simulate(profile=True); peak memory is "
         "the peak of Python/NumPy allocations traced by tracemalloc during simulate() "
         "in a fresh process (a separate, slower run); logged bytes are the result's "
         "arrays plus the controller's logs",

@@ -20,10 +20,14 @@ from fjmanip import (
     simulate,
 )
 from fjmanip.chain import write_planar_chain
+from fjmanip.integrators import make_stepper
+from fjmanip.native import native_available
 
 from .common import per_call, table
 
 CHAIN_SIZES = (2, 4, 8, 16, 32, 64)
+#: the plant steppers timed side by side (the compiled one only when it was built)
+BACKENDS_MEASURED = ("numpy", "native") if native_available() else ("numpy",)
 
 
 def _plant(link: Any, coupling: str) -> FlexibleJointPlant:
@@ -47,6 +51,15 @@ def _costs(link: Any, repeat: int) -> dict[str, Any]:
             a(tau, out)
 
         out[f"rhs_{coupling}_us"] = {k: 1e6 * x for k, x in per_call(one_rhs, 2000, repeat).items()}
+        for backend in BACKENDS_MEASURED:
+            stepper = make_stepper(plant, 1e-3, 1, backend)
+
+            def one_step(s=stepper, z=z, tau=tau) -> None:
+                s.step_z(z, tau)
+
+            out[f"rk4_{coupling}_{backend}_us"] = {
+                k: 1e6 * x for k, x in per_call(one_step, 500, repeat).items()
+            }
         q0 = link.neutral() + 0.1
         traj = PolylineTrajectory([q0, q0 + 0.05], durations=[1.0])
         steps = 1000
@@ -95,43 +108,29 @@ def run(repeat: int) -> dict[str, Any]:
         points.append(c)
     chains = [p for p in points if p["robot"].startswith("chain")]
     ns = [p["n"] for p in chains]
-    fits = {
-        key: _exponent(ns, [p[key]["median"] for p in chains])
-        for key in ("rhs_none_us", "rhs_rotor_bodies_us", "step_none_us", "step_rotor_bodies_us")
-    }
+    keys = ["rhs_none_us", "rhs_rotor_bodies_us"]
+    heads = ["rhs reduced", "rhs full"]
+    for coupling, label in (("none", "reduced"), ("rotor_bodies", "full")):
+        for backend in BACKENDS_MEASURED:
+            keys.append(f"rk4_{coupling}_{backend}_us")
+            heads.append(f"RK4 {label} {backend}")
+    keys += ["step_none_us", "step_rotor_bodies_us"]
+    heads += ["step reduced", "step full"]
+    fits = {key: _exponent(ns, [p[key]["median"] for p in chains]) for key in keys}
     for p in points:
-        rows.append(
-            [
-                p["robot"],
-                p["n"],
-                p["rhs_none_us"]["median"],
-                p["rhs_rotor_bodies_us"]["median"],
-                p["step_none_us"]["median"],
-                p["step_rotor_bodies_us"]["median"],
-            ]
-        )
-    rows.append(
-        [
-            "growth exponent (n >= 8)",
-            "",
-            fits["rhs_none_us"],
-            fits["rhs_rotor_bodies_us"],
-            fits["step_none_us"],
-            fits["step_rotor_bodies_us"],
-        ]
-    )
-    print(
-        table(
-            ["robot", "n", "rhs reduced us", "rhs full us", "step reduced us", "step full us"], rows
-        )
-    )
+        rows.append([p["robot"], p["n"], *(p[k]["median"] for k in keys)])
+    rows.append(["growth exponent (n >= 8)", "", *(fits[k] for k in keys)])
+    print("µs per call; 'step' is one closed-loop control sample with the default stepper")
+    print(table(["robot", "n", *heads], rows))
     return {
         "suite": "scaling",
         "repeat": repeat,
         "points": points,
         "exponents": fits,
-        "notes": "rhs: one acceleration evaluation (reduced (1)-(2): one ABA on n joints; "
-        "full coupled model: one ABA on the 2n-joint rotor-body tree); step: "
+        "step_backend": "native" if native_available() else "numpy",
+        "notes": "rhs: one acceleration evaluation of the NumPy kernel (reduced (1)-(2): "
+        "one ABA on n joints; full coupled model: one ABA on the 2n-joint rotor-body tree); "
+        "rk4: one RK4 plant step per backend; step: "
         "one closed-loop control sample with DMSAC and a joint-space output "
         "(output, controller, one RK4 step, logging and checks, from the loop's "
         "timing profile), over a 1000-sample run",
