@@ -42,6 +42,7 @@ from .kinematics import inverse_kinematics
 from .link_model import LinkModel, load_robot
 from .metrics import polyline_metrics
 from .motor import MotorLayer
+from .native import native_available
 from .outputs import JointSpaceOutput, Output, TaskSpaceOutput
 from .plant import FlexibleJointPlant
 from .presets import (
@@ -112,6 +113,7 @@ __all__ = [
     "load_motor_layer",
     "load_robot",
     "motor_layer_from_dict",
+    "native_available",
     "paper_controller",
     "paper_ideal_model",
     "paper_initial_configuration",

@@ -115,7 +115,7 @@ def rotor_body_model(
         jm = src.joints[j]
         jtype = jm.shortname()
         if jtype == "JointModelRevoluteUnaligned":
-            axis = np.array(jm.axis)
+            axis = np.array(jm.extract().axis)  # the generic wrapper has no axis
             make = lambda axis=axis: pin.JointModelRevoluteUnaligned(axis)  # noqa: E731
         else:
             axis = np.eye(3)[{"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}[jtype]]

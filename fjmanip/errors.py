@@ -256,14 +256,12 @@ class OptionalDependencyError(FjmanipError, ImportError):
     ----------
     package : str
         The missing package.
-    extra : str
-        The pip extra that installs it.
+    extra : str or None
+        The pip extra that installs it, if one does.
     """
 
-    def __init__(self, package: str, extra: str) -> None:
+    def __init__(self, package: str, extra: str | None, how: str | None = None) -> None:
         self.package = package
         self.extra = extra
-        super().__init__(
-            f"{package} is required for this feature; install it with "
-            f"pip install 'fjmanip[{extra}]'"
-        )
+        how = how or f"install it with pip install 'fjmanip[{extra}]'"
+        super().__init__(f"{package} is required for this feature; {how}")

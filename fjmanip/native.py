@@ -105,7 +105,7 @@ def _model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:
             raise ParameterError("joint type", name, f"one of {', '.join(_JOINT_CODES)}")
         codes[j - 1] = _JOINT_CODES[name]
         if name.endswith("Unaligned"):
-            axes[j - 1] = np.asarray(jm.axis)
+            axes[j - 1] = np.asarray(jm.extract().axis)
         M = model.jointPlacements[j]
         placements[j - 1, :9] = np.asarray(M.rotation).ravel()
         placements[j - 1, 9:] = np.asarray(M.translation)
@@ -170,7 +170,9 @@ class NativeStepper:
         if lib is None:
             raise OptionalDependencyError(
                 "the compiled stepper (fjmanip._native_stepper)",
-                "test",  # any reinstall with a C++ compiler present builds it
+                None,
+                "it is built when fjmanip is installed with a C++ compiler on the PATH "
+                "(reinstall, e.g. pip install -e .), or use backend='numpy'",
             )
         reason = native_unsupported_reason(plant)
         if reason is not None:

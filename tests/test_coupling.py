@@ -43,3 +43,27 @@ def test_rotor_body_model_ordering_is_depth_first(ur5):
     assert sorted(np.concatenate([li, ri]).tolist()) == list(range(12))
     # each rotor sits directly before its joint in the depth-first order
     np.testing.assert_array_equal(li - ri, 1)
+
+
+def test_rotor_body_model_keeps_unaligned_axes(tmp_path):
+    from fjmanip import load_robot
+
+    axes = [(0.0, 0.6, 0.8), (0.8, 0.0, -0.6)]
+    body = ['<robot name="u"><link name="l0"/>']
+    for i, a in enumerate(axes, 1):
+        body.append(
+            f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child link="l{i}"/>'
+            f'<origin xyz="0 0 0.3"/><axis xyz="{a[0]} {a[1]} {a[2]}"/>'
+            '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+            f'<link name="l{i}"><inertial><mass value="1"/>'
+            '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>'
+        )
+    path = tmp_path / "unaligned.urdf"
+    path.write_text("".join(body) + "</robot>")
+    link = load_robot(path)
+    model, li, ri = rotor_body_model(link, np.array([0.2, 0.3]))
+    for j in range(2):
+        rotor, joint = model.joints[int(ri[j]) + 1], model.joints[int(li[j]) + 1]
+        assert rotor.shortname() == joint.shortname() == "JointModelRevoluteUnaligned"
+        np.testing.assert_allclose(rotor.extract().axis, axes[j], atol=1e-12)
+        np.testing.assert_allclose(joint.extract().axis, axes[j], atol=1e-12)

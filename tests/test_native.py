@@ -9,7 +9,7 @@ import pytest
 
 from fjmanip import CubicSoftWindupStiffness, FlexibleJointPlant, MotorLayer, simulate
 from fjmanip.arms import flexible_arm
-from fjmanip.errors import ParameterError
+from fjmanip.errors import OptionalDependencyError, ParameterError
 from fjmanip.friction import FrictionModel, ViscousFriction
 from fjmanip.integrators import RK4Stepper, make_stepper
 from fjmanip.native import NativeStepper, native_available, native_unsupported_reason
@@ -111,3 +111,63 @@ def test_user_models_fall_back_to_numpy():
 def test_unknown_backend_is_refused():
     with pytest.raises(ParameterError, match="backend"):
         make_stepper(paper_plant("nominal"), 1e-3, 1, "cuda")
+
+
+MIXED = [("revolute", "0 0.6 0.8"), ("prismatic", "1 0 0"), ("revolute", "0 1 0")]
+MIXED += [("prismatic", "0.6 0 0.8")]  # unaligned revolute, PX, RY, unaligned prismatic
+REVOLUTE = [("revolute", "0 0.6 0.8"), ("revolute", "1 0 0"), ("revolute", "0.8 0 -0.6")]
+
+
+def _joint_urdf(tmp_path, joints):
+    """A serial arm with the given (type, axis) joints, offsets and full inertias."""
+    body = ['<robot name="mixed"><link name="l0"/>']
+    for i, (jtype, axis) in enumerate(joints, 1):
+        body.append(
+            f'<joint name="j{i}" type="{jtype}"><parent link="l{i - 1}"/><child link="l{i}"/>'
+            f'<origin xyz="0.1 0.2 0.3" rpy="0.1 -0.2 0.3"/><axis xyz="{axis}"/>'
+            '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+            f'<link name="l{i}"><inertial><origin xyz="0.05 0.1 -0.02" rpy="0.2 0 0.1"/>'
+            f'<mass value="{1.0 + i}"/><inertia ixx="0.3" ixy="0.01" ixz="0.02" iyy="0.4" '
+            'iyz="0.03" izz="0.5"/></inertial></link>'
+        )
+    body.append("</robot>")
+    path = tmp_path / f"arm{len(joints)}.urdf"
+    path.write_text("".join(body))
+    return path
+
+
+@needs_native
+@pytest.mark.parametrize(("joints", "coupling"), [(MIXED, "none"), (REVOLUTE, "rotor_bodies")])
+def test_every_supported_joint_type_and_gravity(tmp_path, rng, joints, coupling):
+    from fjmanip import TanhFriction, load_robot
+
+    link = load_robot(_joint_urdf(tmp_path, joints), gravity=True)
+    kinds = {link.model.joints[j].shortname() for j in range(1, link.model.njoints)}
+    assert "JointModelRevoluteUnaligned" in kinds
+    if coupling == "none":
+        assert {"JointModelPX", "JointModelRY", "JointModelPrismaticUnaligned"} <= kinds
+    n = link.n
+    motor = MotorLayer(
+        np.linspace(0.1, 0.3, n),
+        CubicSoftWindupStiffness([20.0] * n, [500.0] * n, [80.0] * n, 3.0),
+        TanhFriction([0.5, 150.0, 50.0, 2.0, 100.0, 0.5]),
+        coupling=coupling,
+    )
+    plant = FlexibleJointPlant(link, motor)
+    native, numpy_ = NativeStepper(plant, 1e-3, 1), RK4Stepper(plant, 1e-3, 1)
+    for _ in range(5):
+        z = rng.normal(size=4 * n) * 0.3
+        tau = rng.normal(size=n)
+        np.testing.assert_allclose(native.step_z(z, tau), numpy_.step_z(z, tau), rtol=0, atol=1e-12)
+
+
+def test_missing_extension_gives_a_clear_error(monkeypatch):
+    import fjmanip.native as native
+
+    monkeypatch.setattr(native, "_library", lambda: None)
+    assert not native.native_available()
+    plant = paper_plant("nominal")
+    assert isinstance(make_stepper(plant, 1e-3, 1, "auto"), RK4Stepper)  # falls back
+    with pytest.raises(OptionalDependencyError, match="C\\+\\+ compiler") as ei:
+        make_stepper(plant, 1e-3, 1, "native")
+    assert isinstance(ei.value, ImportError)
