@@ -258,6 +258,8 @@ class OptionalDependencyError(FjmanipError, ImportError):
         The missing package.
     extra : str or None
         The pip extra that installs it, if one does.
+    how : str, optional
+        How to get it, when not by an extra (replaces the pip hint in the message).
     """
 
     def __init__(self, package: str, extra: str | None, how: str | None = None) -> None:
