@@ -46,7 +46,7 @@ def _extensions() -> list[Extension]:
                 ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None),
                 ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
             ],
-            extra_compile_args=["-std=c++17", "-O2", "-g0"],
+            extra_compile_args=["-std=c++17", "-O3", "-g0"],
             language="c++",
             optional=True,
         )

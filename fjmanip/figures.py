@@ -77,8 +77,17 @@ def plot_path(
     else:
         ax.set_title(title or "trajectory tracking")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     return fig
+
+
+def _legend(ax: Axes) -> None:
+    """Put the legend beside the axes, never over the data.
+
+    Also fast: matplotlib's ``loc="best"`` searches the 60 000-point lines and took over
+    half of a figure's drawing time.
+    """
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8)
 
 
 def plot_torques(result: SimulationResult, title: str = "") -> Figure:
@@ -92,7 +101,7 @@ def plot_torques(result: SimulationResult, title: str = "") -> Figure:
     ax.set_ylabel("torque (N·m)")
     ax.set_title(title or "control input torque")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     return fig
 
 
@@ -115,7 +124,7 @@ def plot_gains(result: SimulationResult, key: str, title: str = "") -> Figure:
     ax.set_ylabel("gain (SI)")
     ax.set_title(title or f"adaptation history of {key}")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8, ncol=2)
+    _legend(ax)
     return fig
 
 
