@@ -50,3 +50,16 @@ def test_unknown_signal():
     r = SimulationResult({"t": np.zeros(1)})
     with pytest.raises(AttributeError, match="no signal"):
         r.nope  # noqa: B018
+
+
+def test_atomic_writes_get_an_ordinary_file_mode(tmp_path):
+    import os
+
+    from fjmanip.result import atomic_write_text
+
+    p = tmp_path / "a.txt"
+    atomic_write_text(p, "one")
+    assert p.stat().st_mode & 0o777 == 0o644  # not mkstemp's private 0600
+    os.chmod(p, 0o640)
+    atomic_write_text(p, "two")  # a rewrite keeps the file's own mode
+    assert p.stat().st_mode & 0o777 == 0o640 and p.read_text() == "two"
