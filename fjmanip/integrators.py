@@ -8,11 +8,14 @@ Adaptive integrators would restart at every sample and lose to fixed-step RK4 he
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+from .errors import ParameterError
 
 if TYPE_CHECKING:
     from .plant import FlexibleJointPlant
@@ -46,28 +49,46 @@ def rk4_steps(
     return x
 
 
-class Stepper(Protocol):
-    """Family interface of the plant steppers: one control period with τ held."""
+class Stepper(ABC):
+    """Family base of the plant steppers: one control period with τ held.
 
-    n: int
-    h: float
-    substeps: int
+    Steppers work on the state in the order z = [q, q_m, q̇, q̇_m] (positions, then
+    velocities); :meth:`to_z` and :meth:`from_z` convert from and to the plant's
+    [q, q̇, q_m, q̇_m].
+
+    Parameters
+    ----------
+    n : int
+        Number of joints.
+    dt : float
+        Control period, s.
+    substeps : int
+        RK4 steps per period (step h = dt / substeps).
+    """
+
+    def __init__(self, n: int, dt: float, substeps: int) -> None:
+        self.n = n
+        self.h = dt / substeps
+        self.substeps = int(substeps)
+        r = np.arange(n)
+        self._perm = np.concatenate([r, r + 2 * n, r + n, r + 3 * n])
+        self._inv = np.argsort(self._perm)
 
     def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
-        ...
+        return x[self._perm]
 
     def from_z(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Stepper order z → plant state [q, q̇, q_m, q̇_m]."""
-        ...
+        """Stepper order z = [q, q_m, q̇, q̇_m] → plant state [q, q̇, q_m, q̇_m]."""
+        return z[self._inv]
 
     def step(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance the plant state x by one period with τ held; new array."""
-        ...
+        """Advance the state x = [q, q̇, q_m, q̇_m] by one period with τ held; new array."""
+        return self.from_z(self.step_z(self.to_z(x), tau))
 
+    @abstractmethod
     def step_z(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array."""
-        ...
 
 
 def make_stepper(
@@ -89,7 +110,7 @@ def make_stepper(
         ``"numpy"``: :class:`RK4Stepper`; ``"auto"`` (default): native when it can run
         the plant, else NumPy.
     """
-    from .errors import ParameterError
+    # fjmanip.native imports this module, so it is imported at call time
     from .native import NativeStepper, native_available, native_unsupported_reason
 
     if backend not in BACKENDS:
@@ -101,7 +122,7 @@ def make_stepper(
     return RK4Stepper(plant, dt, substeps)
 
 
-class RK4Stepper:
+class RK4Stepper(Stepper):
     """Classical RK4 for the plant's second-order form, without per-step allocation.
 
     The same method as :func:`rk4_steps` on ẋ = f(x, τ) (identical stages and weights),
@@ -119,15 +140,10 @@ class RK4Stepper:
     """
 
     def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
+        super().__init__(plant.n, dt, substeps)
         n = plant.n
-        self.n = n
-        self.h = dt / substeps
-        self.substeps = int(substeps)
         self._zs = np.empty(4 * n)  # the stage state the kernel reads
         self._acc = plant.acceleration_kernel(self._zs)
-        r = np.arange(n)
-        self._perm = np.concatenate([r, r + 2 * n, r + n, r + 3 * n])
-        self._inv = np.argsort(self._perm)
         self._K = np.empty((4, 4 * n))  # stage derivatives [v; a], one row per stage
         self._w6 = np.array([1.0, 2.0, 2.0, 1.0]) * (self.h / 6.0)
         k0, k1, k2, k3 = self._K
@@ -135,18 +151,6 @@ class RK4Stepper:
         # (row, its acceleration part, coefficient of the next stage state)
         self._stages = ((k0, k0[n2:], hh), (k1, k1[n2:], hh), (k2, k2[n2:], h))
         self._k3, self._a3 = k3, k3[n2:]
-
-    def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
-        return x[self._perm]
-
-    def from_z(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Stepper order z = [q, q_m, q̇, q̇_m] → plant state [q, q̇, q_m, q̇_m]."""
-        return z[self._inv]
-
-    def step(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance the state x = [q, q̇, q_m, q̇_m] by one period with τ held; new array."""
-        return self.step_z(x[self._perm], tau)[self._inv]
 
     def step_z(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array.

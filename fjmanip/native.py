@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from .errors import OptionalDependencyError, ParameterError
 from .friction import NoFriction, TanhFriction, ViscousFriction
+from .integrators import Stepper
 from .stiffness import CubicSoftWindupStiffness, LinearStiffness
 
 if TYPE_CHECKING:
@@ -144,7 +145,7 @@ def _motor_arrays(
     return sk, np.ascontiguousarray(sp), fk, fp
 
 
-class NativeStepper:
+class NativeStepper(Stepper):
     """Classical RK4 for the plant in compiled code; the interface of ``RK4Stepper``.
 
     Parameters
@@ -177,10 +178,8 @@ class NativeStepper:
         reason = native_unsupported_reason(plant)
         if reason is not None:
             raise ParameterError("backend", "native", f"a plant of built-in models ({reason})")
+        super().__init__(plant.n, dt, substeps)
         n = plant.n
-        self.n = n
-        self.h = dt / substeps
-        self.substeps = int(substeps)
         coupling = plant.motor.coupling
         model = plant.solver_model()
         li, ri = plant.rotor_indices()
@@ -209,26 +208,11 @@ class NativeStepper:
         self._zout = np.empty(4 * n)
         self._ptr = (self._handle, self._zin.ctypes.data, self._tau.ctypes.data)
         self._pout = self._zout.ctypes.data
-        r = np.arange(n)
-        self._perm = np.concatenate([r, r + 2 * n, r + n, r + 3 * n])
-        self._inv = np.argsort(self._perm)
 
     def __del__(self) -> None:
         handle = getattr(self, "_handle", None)
         if handle is not None and handle.value:
             self._lib.fjm_free(handle)
-
-    def to_z(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Plant state [q, q̇, q_m, q̇_m] → stepper order z = [q, q_m, q̇, q̇_m]."""
-        return x[self._perm]
-
-    def from_z(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Stepper order z = [q, q_m, q̇, q̇_m] → plant state [q, q̇, q_m, q̇_m]."""
-        return z[self._inv]
-
-    def step(self, x: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance the state x = [q, q̇, q_m, q̇_m] by one period with τ held; new array."""
-        return self.step_z(x[self._perm], tau)[self._inv]
 
     def step_z(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array."""
