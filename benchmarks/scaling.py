@@ -62,7 +62,7 @@ def _costs(link: Any, repeat: int) -> dict[str, Any]:
             }
         q0 = link.neutral() + 0.1
         traj = PolylineTrajectory([q0, q0 + 0.05], durations=[1.0])
-        steps = 1000
+        steps = 3000  # shorter runs spread widely (first-touch and start-up effects)
         samples = []
         for _ in range(repeat):
             r = simulate(
@@ -133,5 +133,5 @@ def run(repeat: int) -> dict[str, Any]:
         "rk4: one RK4 plant step per backend; step: "
         "one closed-loop control sample with DMSAC and a joint-space output "
         "(output, controller, one RK4 step, logging and checks, from the loop's "
-        "timing profile), over a 1000-sample run",
+        "timing profile), over a 3000-sample run",
     }
