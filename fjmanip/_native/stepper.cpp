@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,7 @@ struct Plant {
   double h = 1e-3;
   int substeps = 1;
   // work buffers
-  Vec L, tl, b2, rhs, qa, va, ta, zs;
+  Vec L, tl, b2, rhs, qa, va, ta, z, zs;
   Eigen::MatrixXd K;  // 4n x 4, one column per stage
 
   double spring(int i, double d) const {
@@ -98,7 +99,7 @@ struct Plant {
   // One period: `substeps` classical RK4 steps of size h, tau held.
   void step(const double* z_in, const double* tau, double* z_out) {
     const int N = 4 * n, n2 = 2 * n;
-    Vec z = Eigen::Map<const Vec>(z_in, N);
+    z = Eigen::Map<const Vec>(z_in, N);  // the buffers keep their size: no allocation
     const double hh = 0.5 * h;
     const double c[3] = {hh, hh, h};
     const double w[4] = {h / 6.0, 2.0 * h / 6.0, 2.0 * h / 6.0, h / 6.0};
@@ -203,6 +204,7 @@ void* fjm_create(int nj, const int* parents, const int* types, const double* axe
     p->qa.setZero(nv);
     p->va.setZero(nv);
     p->ta.setZero(nv);
+    p->z.setZero(4 * n);
     p->zs.setZero(4 * n);
     p->K.setZero(4 * n, 4);
     return p;
