@@ -22,7 +22,10 @@ def test_the_extension_is_built_wherever_a_compiler_is():
     # the build is optional, but an install with a C++ compiler must not silently lack it
     if shutil.which("c++") is None and shutil.which("g++") is None:
         pytest.skip("no C++ compiler on this machine")
-    assert native_available()
+    assert native_available(), (
+        "a C++ compiler is present but fjmanip._native_stepper was not built: reinstall "
+        "(pip install -e .) and read the build output (pip install -v shows it)"
+    )
 
 
 def _plants():
