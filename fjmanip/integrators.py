@@ -66,6 +66,9 @@ class Stepper(ABC):
         RK4 steps per period (step h = dt / substeps).
     """
 
+    #: The ``backend`` name :func:`make_stepper` knows this stepper by.
+    backend: str = ""
+
     def __init__(self, n: int, dt: float, substeps: int) -> None:
         self.n = n
         self.h = dt / substeps
@@ -138,6 +141,8 @@ class RK4Stepper(Stepper):
     substeps : int
         RK4 steps per period.
     """
+
+    backend = "numpy"
 
     def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
         super().__init__(plant.n, dt, substeps)

@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from .errors import OptionalDependencyError, ParameterError
 from .friction import NoFriction, TanhFriction, ViscousFriction
 from .integrators import Stepper
+from .link_model import SUPPORTED_JOINTS
 from .stiffness import CubicSoftWindupStiffness, LinearStiffness
 
 if TYPE_CHECKING:
@@ -40,16 +41,9 @@ __all__ = ["NativeStepper", "native_available", "native_unsupported_reason"]
 
 _LIBRARY = "_native_stepper"
 _ABI = 1
-_JOINT_CODES = {
-    "JointModelRX": 0,
-    "JointModelRY": 1,
-    "JointModelRZ": 2,
-    "JointModelRevoluteUnaligned": 3,
-    "JointModelPX": 4,
-    "JointModelPY": 5,
-    "JointModelPZ": 6,
-    "JointModelPrismaticUnaligned": 7,
-}
+# the joint-type codes of make_joint() in stepper.cpp: RX, RY, RZ, revolute unaligned,
+# PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
+_JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
 _COUPLING_CODES = {"none": 0, "constant": 1, "rotor_bodies": 2}
 
 
@@ -165,6 +159,8 @@ class NativeStepper(Stepper):
     ParameterError
         If the plant uses a model the compiled code does not implement.
     """
+
+    backend = "native"
 
     def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
         lib = _library()

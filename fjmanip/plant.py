@@ -238,7 +238,7 @@ class FlexibleJointPlant:
             # (A1)-(A2) by block elimination: (M - S Jm^-1 S^T) q'' = b1 - S Jm^-1 b2. The
             # Schur complement differs from M by a constant rotor-axial inertia on the
             # carrying links, so one ABA call on a model carrying that change solves it.
-            model = self._schur_model()
+            model = self.solver_model()
             data = model.createData()
             ST = np.ascontiguousarray(self._S.T)
             SJ = self._S * inv_jm

@@ -25,7 +25,7 @@ from ._checks import as_vector
 from .controllers.base import CallableController, Controller, LoopDimensions, Measurement
 from .errors import DimensionError, ParameterError, SimulationDiverged, WorkspaceError
 from .ideal_model import IdealModel
-from .integrators import RK4Stepper, make_stepper
+from .integrators import make_stepper
 from .kinematics import inverse_kinematics, reach
 from .link_model import LinkModel, RobotSource, as_link_model
 from .outputs import Output, TaskSpaceOutput
@@ -300,7 +300,7 @@ def simulate(
         meta["timing_s"] = timing  # filled in place, so partial results carry it too
     alpha = output.alpha
     stepper = make_stepper(fjp, dt, substeps, backend)
-    meta["backend"] = "numpy" if isinstance(stepper, RK4Stepper) else "native"
+    meta["backend"] = stepper.backend
     tau = np.zeros(n)
     next_report = 1.0
 
