@@ -2,7 +2,7 @@
 
 The extension compiles Pinocchio's header-only ABA (headers from the ``libpinocchio``,
 ``cmeel-boost`` and ``cmeel-eigen`` wheels of the build environment) into a small C
-library that ``fjmanip.native`` loads with ctypes. Its build is optional: without a C++
+library that ``fjmanip.steppers.native`` loads with ctypes. Its build is optional: without a C++
 compiler, or without the headers, fjmanip installs and runs on the NumPy stepper.
 """
 
@@ -35,8 +35,8 @@ def _extensions() -> list[Extension]:
         return []
     return [
         Extension(
-            "fjmanip._native_stepper",
-            sources=["fjmanip/_native/stepper.cpp"],
+            "fjmanip.steppers._native_stepper",
+            sources=["fjmanip/steppers/_native/stepper.cpp"],
             include_dirs=dirs,
             define_macros=[
                 ("NDEBUG", None),

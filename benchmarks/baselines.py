@@ -7,15 +7,15 @@ from typing import Any
 import numpy as np
 
 from fjmanip import simulate
-from fjmanip.integrators import RK4Stepper, make_stepper
-from fjmanip.native import native_available
-from fjmanip.presets import (
+from fjmanip.paper import (
     PAPER,
     paper_controller,
     paper_initial_configuration,
     paper_robot,
     plant_from_name,
 )
+from fjmanip.steppers import RK4Stepper, make_stepper
+from fjmanip.steppers.native import native_available
 
 from . import naive
 from .common import per_call, stats, table
@@ -47,11 +47,11 @@ def _physics_steps(repeat: int, have_mujoco: bool) -> dict[str, dict[str, float]
     for plant in ("nominal", "nonlinear:consistent"):
         fjp = plant_from_name(plant, paper_robot())
         stepper = make_stepper(fjp, h, 1)  # the default: compiled when built
-        z = stepper.to_z(x)
-        calls[f"{plant} fjmanip"] = lambda s=stepper, z=z: s.step_z(z, tau)
+        z = np.concatenate([x[0:2], x[4:6], x[2:4], x[6:8]])  # fjmanip order [q, qm, dq, dqm]
+        calls[f"{plant} fjmanip"] = lambda s=stepper, z=z: s.step(z, tau)
         if native_available():
             py = RK4Stepper(fjp, h, 1)
-            calls[f"{plant} fjmanip-numpy"] = lambda s=py, z=z: s.step_z(z, tau)
+            calls[f"{plant} fjmanip-numpy"] = lambda s=py, z=z: s.step(z, tau)
         if plant == "nominal":
             calls[f"{plant} naive"] = lambda: naive.rk4_step(x, tau, h)
         if have_mujoco:

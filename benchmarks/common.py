@@ -11,8 +11,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from fjmanip.result import atomic_write_text
-from fjmanip.simulation import versions
+from fjmanip.io import atomic_write_text
+from fjmanip.versions import versions
 
 
 def machine() -> dict[str, Any]:

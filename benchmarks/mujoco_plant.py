@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 
 from fjmanip import FlexibleJointPlant, LinearStiffness, Measurement, NoFriction
-from fjmanip.presets import PAPER, paper_ideal_model, paper_trajectory
+from fjmanip.paper import PAPER, paper_ideal_model, paper_trajectory
 
 
 def paper_mjcf(h: float, stiffness: float | None, rotors_on_links: bool) -> str:

@@ -8,16 +8,16 @@ import sys
 from typing import Any
 
 from fjmanip import SimulationDiverged, simulate
-from fjmanip.native import native_available
-from fjmanip.paper_benchmark import ALL_CASES
-from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration, paper_robot
+from fjmanip.paper import PAPER, paper_controller, paper_initial_configuration, paper_robot
+from fjmanip.paper.benchmark import ALL_CASES
+from fjmanip.steppers.native import native_available
 
 from .common import table, time_call
 
 _MEMORY_PROBE = """
 import json, sys, tracemalloc
 from fjmanip import SimulationDiverged, simulate
-from fjmanip.presets import paper_controller, paper_initial_configuration, paper_robot
+from fjmanip.paper import paper_controller, paper_initial_configuration, paper_robot
 plant, ctrl, duration = sys.argv[1], sys.argv[2], float(sys.argv[3])
 robot = paper_robot()
 controller = paper_controller(ctrl)

@@ -12,6 +12,7 @@ from fjmanip import (
     DMSAC,
     DMSACGains,
     FlexibleJointPlant,
+    IdealModel,
     JointSpaceOutput,
     LinearStiffness,
     MotorLayer,
@@ -19,9 +20,9 @@ from fjmanip import (
     load_robot,
     simulate,
 )
-from fjmanip.chain import write_planar_chain
-from fjmanip.integrators import make_stepper
-from fjmanip.native import native_available
+from fjmanip.robot.chain import write_planar_chain
+from fjmanip.steppers import make_stepper
+from fjmanip.steppers.native import native_available
 
 from .common import per_call, table
 
@@ -55,7 +56,7 @@ def _costs(link: Any, repeat: int) -> dict[str, Any]:
             stepper = make_stepper(plant, 1e-3, 1, backend)
 
             def one_step(s=stepper, z=z, tau=tau) -> None:
-                s.step_z(z, tau)
+                s.step(z, tau)
 
             out[f"rk4_{coupling}_{backend}_us"] = {
                 k: 1e6 * x for k, x in per_call(one_step, 500, repeat).items()
@@ -69,7 +70,8 @@ def _costs(link: Any, repeat: int) -> dict[str, Any]:
                 link,
                 DMSAC(DMSACGains(10.0, 10.0, 0.1, 1.0)),
                 plant=plant,
-                output=JointSpaceOutput(),
+                output=JointSpaceOutput(alpha=0.5),
+                ideal_model=IdealModel.second_order(link.n, 10.0, 0.9, 0.5),
                 trajectory=traj,
                 duration=steps * 1e-3,
                 q0=q0,

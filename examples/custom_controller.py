@@ -8,11 +8,11 @@ Run: python examples/custom_controller.py [--out DIR]
 """
 
 import numpy as np
+from _common import example_arguments
 
 import fjmanip
-from fjmanip.figures import save_case_figures
-from fjmanip.metrics import polyline_metrics
-from fjmanip.report import example_arguments
+from fjmanip.analysis.figures import save_case_figures
+from fjmanip.analysis.metrics import polyline_metrics
 
 args = example_arguments(__doc__, duration=60.0)
 

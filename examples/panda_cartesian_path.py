@@ -8,17 +8,19 @@ Run: python examples/panda_cartesian_path.py [--out DIR]
 """
 
 import numpy as np
+from _common import ALPHA, example_arguments, simulate_and_report
 
 from fjmanip import DSAC, PolylineTrajectory, TaskSpaceOutput
-from fjmanip.arms import flexible_arm
-from fjmanip.report import example_arguments, simulate_and_report
-from fjmanip.tuning import scaled_dsac_gains
+from fjmanip.controllers.tuning import scaled_dsac_gains
+from fjmanip.plant import flexible_arm
 
 args = example_arguments(__doc__, duration=8.0)
 plant = flexible_arm("panda", actuated_joints=[f"panda_joint{i}" for i in range(1, 7)])
 q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8])
 start = plant.link.frame_kinematics(q0, np.zeros(6))
-output = TaskSpaceOutput(("x", "y", "z", "rx", "ry", "rz"), reference_rotation=start.rotation)
+output = TaskSpaceOutput(
+    ("x", "y", "z", "rx", "ry", "rz"), reference_rotation=start.rotation, alpha=ALPHA
+)
 s = 0.1  # m
 corners = start.position + np.array([[0, 0, 0], [0, s, 0], [0, s, s], [0, 0, s], [0, 0, 0]])
 trajectory = PolylineTrajectory(

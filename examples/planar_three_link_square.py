@@ -8,14 +8,15 @@ Gains: the paper's structure with rates scaled per axis by the effective inertia
 Run: python examples/planar_three_link_square.py [--out DIR]
 """
 
+from _common import ALPHA, example_arguments, simulate_and_report
+
 from fjmanip import DSAC, PolylineTrajectory, TaskSpaceOutput, inverse_kinematics
-from fjmanip.arms import flexible_arm
-from fjmanip.report import example_arguments, simulate_and_report
-from fjmanip.tuning import scaled_dsac_gains
+from fjmanip.controllers.tuning import scaled_dsac_gains
+from fjmanip.plant import flexible_arm
 
 args = example_arguments(__doc__, duration=20.0)
 plant = flexible_arm("planar_three_link")  # urdf/planar_three_link{.urdf,.motor.toml}
-output = TaskSpaceOutput(("x", "y", "rz"))
+output = TaskSpaceOutput(("x", "y", "rz"), alpha=ALPHA)
 corners = [[7, -1, 0], [7, 1, 0], [5, 1, 0], [5, -1, 0], [7, -1, 0]]  # x (m), y (m), θ (rad)
 trajectory = PolylineTrajectory(corners, speed=0.4, closed=True)
 q0 = inverse_kinematics(plant.link, output, trajectory(0.0)[0], q_seed=[-0.5, 1.0, -0.5])

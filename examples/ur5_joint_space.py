@@ -8,15 +8,15 @@ Run: python examples/ur5_joint_space.py [--out DIR]
 """
 
 import numpy as np
+from _common import ALPHA, example_arguments, simulate_and_report
 
 from fjmanip import DMSAC, DSAC, JointSpaceOutput, PolylineTrajectory
-from fjmanip.arms import flexible_arm
-from fjmanip.report import example_arguments, simulate_and_report
-from fjmanip.tuning import scaled_dmsac_gains, scaled_dsac_gains
+from fjmanip.controllers.tuning import scaled_dmsac_gains, scaled_dsac_gains
+from fjmanip.plant import flexible_arm
 
 args = example_arguments(__doc__, duration=8.0)
 plant = flexible_arm("ur5")
-output = JointSpaceOutput().bind(plant.link)
+output = JointSpaceOutput(alpha=ALPHA).bind(plant.link)
 q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])  # rad
 step = np.array([0.3, -0.2, 0.25, 0.3, -0.3, 0.4])  # rad, out and back in 3 s each
 trajectory = PolylineTrajectory([q0, q0 + step, q0], durations=[3.0, 3.0])

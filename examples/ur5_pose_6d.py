@@ -8,17 +8,19 @@ Run: python examples/ur5_pose_6d.py [--out DIR]
 """
 
 import numpy as np
+from _common import ALPHA, example_arguments, simulate_and_report
 
 from fjmanip import DMSAC, DSAC, PolylineTrajectory, TaskSpaceOutput
-from fjmanip.arms import flexible_arm
-from fjmanip.report import example_arguments, simulate_and_report
-from fjmanip.tuning import scaled_dmsac_gains, scaled_dsac_gains
+from fjmanip.controllers.tuning import scaled_dmsac_gains, scaled_dsac_gains
+from fjmanip.plant import flexible_arm
 
 args = example_arguments(__doc__, duration=8.0)
 plant = flexible_arm("ur5")
 q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
 start = plant.link.frame_kinematics(q0, np.zeros(6))
-output = TaskSpaceOutput(("x", "y", "z", "rx", "ry", "rz"), reference_rotation=start.rotation)
+output = TaskSpaceOutput(
+    ("x", "y", "z", "rx", "ry", "rz"), reference_rotation=start.rotation, alpha=ALPHA
+)
 s = 0.1  # m
 offsets = np.array([[0, 0, 0], [0, s, 0], [0, s, s], [0, 0, s], [0, 0, 0]])
 poses = [np.concatenate([start.position + d, np.zeros(3)]) for d in offsets]

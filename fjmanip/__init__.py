@@ -1,5 +1,9 @@
 """fjmanip: simulation and adaptive output-feedback control of flexible-joint arms.
 
+The package is laid out by stage, each importing only from the stages before it:
+robot → motor → plant → steppers → outputs → controllers → result → loop → analysis →
+paper, with :mod:`fjmanip.api` (:func:`simulate`) and :mod:`fjmanip.cli` on top.
+
 Link dynamics from Pinocchio on any URDF, a separate motor layer (rotors, joint
 springs, friction, rotor–link coupling), the composite DSAC and DMSAC controllers of
 Ulrich & Sasiadek's flexible-joint space manipulator paper, and its square-trajectory
@@ -9,9 +13,8 @@ benchmark. Typical use::
     result = fjmanip.simulate("paper_two_link", fjmanip.paper_controller("dsac"))
 """
 
-from .arms import flexible_arm
-from .chain import planar_chain_urdf, write_planar_chain
-from .config import load_motor_layer, motor_layer_from_dict
+from .analysis import asp_along_path, asp_check, boundary_layer, polyline_metrics
+from .api import simulate
 from .controllers import (
     DMSAC,
     DSAC,
@@ -33,19 +36,34 @@ from .errors import (
     ResultFileError,
     RobotLoadError,
     SimulationDiverged,
+    UnknownNameError,
     UnsupportedJointError,
     WorkspaceError,
 )
-from .friction import FrictionModel, NoFriction, TanhFriction, ViscousFriction
-from .ideal_model import DiscreteIdealModel, IdealModel
-from .kinematics import inverse_kinematics
-from .link_model import LinkModel, load_robot
-from .metrics import polyline_metrics
-from .motor import MotorLayer
-from .native import native_available
-from .outputs import JointSpaceOutput, Output, TaskSpaceOutput
-from .plant import FlexibleJointPlant
-from .presets import (
+from .loop import (
+    CallableTrajectory,
+    ClosedLoop,
+    IdealModel,
+    PolylineTrajectory,
+    SquareTrajectory,
+    Trajectory,
+    build_loop,
+)
+from .loop.ideal_model import DiscreteIdealModel
+from .motor import (
+    CubicSoftWindupStiffness,
+    FrictionModel,
+    LinearStiffness,
+    MotorLayer,
+    NoFriction,
+    StiffnessModel,
+    TanhFriction,
+    ViscousFriction,
+    load_motor_layer,
+    motor_layer_from_dict,
+)
+from .outputs import JointSpaceOutput, Output, TaskSpaceOutput, inverse_kinematics
+from .paper import (
     PAPER,
     paper_controller,
     paper_ideal_model,
@@ -54,13 +72,12 @@ from .presets import (
     paper_robot,
     paper_trajectory,
 )
+from .plant import FlexibleJointPlant, flexible_arm
 from .result import SimulationResult
-from .simulation import simulate
-from .stability import asp_along_path, asp_check, boundary_layer
-from .stiffness import CubicSoftWindupStiffness, LinearStiffness, StiffnessModel
-from .trajectories import CallableTrajectory, PolylineTrajectory, SquareTrajectory, Trajectory
+from .robot import LinkModel, load_robot, planar_chain_urdf, write_planar_chain
+from .steppers import native_available
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "DMSAC",
@@ -68,6 +85,7 @@ __all__ = [
     "PAPER",
     "CallableController",
     "CallableTrajectory",
+    "ClosedLoop",
     "Controller",
     "CubicSoftWindupStiffness",
     "DMSACGains",
@@ -101,6 +119,7 @@ __all__ = [
     "TanhFriction",
     "TaskSpaceOutput",
     "Trajectory",
+    "UnknownNameError",
     "UnsupportedJointError",
     "ViscousFriction",
     "WorkspaceError",
@@ -108,6 +127,7 @@ __all__ = [
     "asp_along_path",
     "asp_check",
     "boundary_layer",
+    "build_loop",
     "flexible_arm",
     "inverse_kinematics",
     "load_motor_layer",

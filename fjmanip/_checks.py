@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -9,7 +10,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from .errors import DimensionError, NonFiniteInputError, ParameterError
 
-__all__ = ["as_finite", "as_matrix", "as_vector", "positive_vector", "readonly"]
+__all__ = [
+    "as_finite",
+    "as_matrix",
+    "as_vector",
+    "positive_vector",
+    "readonly",
+    "table_vector",
+]
 
 
 def readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -73,3 +81,14 @@ def positive_vector(
     if not np.all(ok):
         raise ParameterError(name, a.tolist(), "> 0 in every entry" if strict else ">= 0")
     return a
+
+
+def table_vector(table: Mapping[str, Any], key: str, n: int) -> NDArray[np.float64]:
+    """``table[key]`` as a float vector of ``n`` entries (a scalar is repeated).
+
+    For the TOML readers: a missing key is a :class:`ParameterError` naming it.
+    """
+    if key not in table:
+        raise ParameterError(key, None, "given in the TOML table")
+    v = np.asarray(table[key], dtype=float)
+    return np.full(n, float(v)) if v.ndim == 0 else v

@@ -12,7 +12,7 @@ __all__ = ["main"]
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from .paper_benchmark import parse_cases, run_paper
+    from .paper.benchmark import parse_cases, run_paper
 
     cases = parse_cases(args.cases)
 
@@ -39,10 +39,11 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .api import simulate
     from .controllers import DMSAC, DSAC
-    from .presets import paper_dmsac_gains, paper_dsac_gains
-    from .simulation import simulate
+    from .paper.preset import paper_dmsac_gains, paper_dsac_gains
 
+    # the paper's gains: the only gain set this command offers so far
     ctrl = DSAC(paper_dsac_gains()) if args.controller == "dsac" else DMSAC(paper_dmsac_gains())
     res = simulate(
         args.robot,
@@ -55,14 +56,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     path = res.save(args.output)
     print(
-        f"{args.robot} {args.plant} {args.controller}: {len(res)} samples, "
+        f"{args.robot} {args.plant or 'default plant'} {args.controller}: {len(res)} samples, "
         f"max |tau| = {np.abs(res.tau).max(0).round(2).tolist()} N·m -> {path}"
     )
     return 0
 
 
 def _cmd_robots(_: argparse.Namespace) -> int:
-    from .resources import ERD_ROBOTS, bundled_robot_names
+    from .robot.resources import ERD_ROBOTS, bundled_robot_names
 
     print("bundled:", ", ".join(bundled_robot_names()))
     print("example-robot-data:", ", ".join(sorted(ERD_ROBOTS)))
@@ -70,7 +71,7 @@ def _cmd_robots(_: argparse.Namespace) -> int:
 
 
 def _add_backend(parser: argparse.ArgumentParser) -> None:
-    from .integrators import BACKENDS
+    from .steppers.registry import BACKENDS
 
     parser.add_argument(
         "--backend",
@@ -103,15 +104,22 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("paper", "leaky"),
         default="paper",
         help="'paper': Sec. VI exactly (default); 'leaky': the retuned variant with "
-        "sigma_e = 0.3 (fjmanip.presets.leaky_gains)",
+        "sigma_e = 0.3 (fjmanip.paper.leaky_gains)",
     )
     pp.set_defaults(func=_cmd_paper)
     ps = sub.add_parser("simulate", help="one closed-loop run on any robot")
     ps.add_argument("robot", help="URDF path, bundled or example-robot-data name")
     ps.add_argument("--controller", choices=("dsac", "dmsac"), default="dsac")
-    ps.add_argument("--plant", default="nominal", help="nominal, soft or nonlinear")
-    ps.add_argument("--duration", type=float, default=60.0)
-    ps.add_argument("--dt", type=float, default=1e-3)
+    ps.add_argument(
+        "--plant",
+        default=None,
+        help="the paper's nominal, soft or nonlinear plant on every joint; default: the "
+        "arm's own (the paper's nominal plant on its arm, else a bundled motor layer)",
+    )
+    ps.add_argument(
+        "--duration", type=float, default=None, help="simulated time, s (default: the arm's)"
+    )
+    ps.add_argument("--dt", type=float, default=1e-3, help="sample period, s")
     ps.add_argument("--substeps", type=int, default=1)
     _add_backend(ps)
     ps.add_argument("--output", default="result.npz")

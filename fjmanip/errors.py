@@ -21,6 +21,7 @@ __all__ = [
     "ResultFileError",
     "RobotLoadError",
     "SimulationDiverged",
+    "UnknownNameError",
     "UnsupportedJointError",
     "WorkspaceError",
 ]
@@ -60,6 +61,7 @@ class ResultFileError(FjmanipError, OSError):
 
     def __init__(self, path: str, reason: str) -> None:
         self.path = str(path)
+        self.reason = reason
         super().__init__(f"cannot read result {self.path!r}: {reason}")
 
 
@@ -153,6 +155,28 @@ class ParameterError(FjmanipError, ValueError):
         super().__init__(f"parameter {name!r} = {value!r} is invalid: it must be {requirement}")
 
 
+class UnknownNameError(ParameterError, KeyError):
+    """A name that a family's registry does not know (a model, mode, stepper, engine).
+
+    Attributes
+    ----------
+    kind : str
+        The family (e.g. ``"stiffness model"``); also in ``name``.
+    value : str
+        The name asked for.
+    known : tuple of str
+        The names the registry has.
+    """
+
+    def __init__(self, kind: str, name: str, known: tuple[str, ...]) -> None:
+        self.kind = kind
+        self.known = tuple(known)
+        super().__init__(kind, name, f"one of {', '.join(map(repr, self.known))}")
+
+    def __str__(self) -> str:
+        return f"unknown {self.kind} {self.value!r}; known: {', '.join(self.known)}"
+
+
 class DimensionError(FjmanipError, ValueError):
     """An array or a set of blocks has the wrong shape.
 
@@ -216,6 +240,7 @@ class WorkspaceError(FjmanipError, ValueError):
         self, point: Any, reason: str, time: float | None = None, reach: float | None = None
     ) -> None:
         self.point = point
+        self.reason = reason
         self.time = time
         self.reach = reach
         where = f" at t = {time:.3f} s" if time is not None else ""

@@ -13,17 +13,17 @@ sys.path.insert(0, str(Path(__file__).parent.parent))  # the benchmarks/ package
 
 from closed_form import TwoLink
 
-from fjmanip import load_robot, presets
+from fjmanip import load_robot, paper
 
 
 @pytest.fixture(scope="session")
 def paper_robot():
-    return presets.paper_robot()
+    return paper.paper_robot()
 
 
 @pytest.fixture(scope="session")
 def closed_form():
-    p = presets.PAPER
+    p = paper.PAPER
     return TwoLink(p.link_length, p.link_length, p.link_mass, p.link_mass)
 
 

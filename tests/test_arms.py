@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from fjmanip import JointSpaceOutput, TaskSpaceOutput, inverse_kinematics
-from fjmanip.arms import arm_names, flexible_arm
+from fjmanip.controllers.tuning import effective_inertia, fast_damping, scaled_dsac_gains
 from fjmanip.errors import JointNotFoundError, RobotLoadError, WorkspaceError
-from fjmanip.presets import paper_initial_configuration, paper_plant
-from fjmanip.tuning import effective_inertia, fast_damping, scaled_dsac_gains
+from fjmanip.paper import paper_initial_configuration, paper_plant
+from fjmanip.plant import arm_names, flexible_arm
 
 
 @pytest.mark.parametrize("name", ["planar_three_link", "ur5", "panda"])
@@ -32,7 +32,7 @@ def test_locked_joints_keep_the_right_motor_entries():
 def test_effective_inertia_and_damping():
     plant = paper_plant("nominal")
     q = paper_initial_configuration()
-    out = TaskSpaceOutput()
+    out = TaskSpaceOutput(alpha=0.5)
     J = plant.link.frame_kinematics(q, np.zeros(2)).jacobian[:2]
     H = plant.link.mass_matrix(q) + np.eye(2)
     lam = np.linalg.inv(J @ np.linalg.solve(H, J.T))
@@ -45,7 +45,7 @@ def test_effective_inertia_and_damping():
 
 def test_inverse_kinematics_and_unreachable_start():
     plant = paper_plant("nominal")
-    out = TaskSpaceOutput()
+    out = TaskSpaceOutput(alpha=0.5)
     q = inverse_kinematics(plant.link, out, [6.3, -6.3], q_seed=[-1.0, 0.5])
     np.testing.assert_allclose(q, paper_initial_configuration(), atol=1e-9)
     with pytest.raises(WorkspaceError, match="out of reach"):

@@ -7,10 +7,17 @@ import pinocchio as pin
 import pytest
 
 from fjmanip import load_robot, simulate
-from fjmanip.chain import planar_chain_urdf, write_planar_chain
 from fjmanip.errors import DimensionError, ParameterError
-from fjmanip.presets import PAPER, paper_controller, paper_initial_configuration
-from fjmanip.resources import bundled_urdf_path
+from fjmanip.paper import (
+    PAPER,
+    paper_controller,
+    paper_ideal_model,
+    paper_initial_configuration,
+    paper_output,
+    paper_trajectory,
+)
+from fjmanip.robot.chain import planar_chain_urdf, write_planar_chain
+from fjmanip.robot.resources import bundled_urdf_path
 
 
 @pytest.mark.parametrize("n", [1, 3, 8])
@@ -42,6 +49,9 @@ def test_generic_code_reproduces_the_paper_arm_from_a_generated_urdf(tmp_path):
             src,
             paper_controller("dsac"),
             plant="nominal",
+            output=paper_output(),
+            ideal_model=paper_ideal_model(),
+            trajectory=paper_trajectory(),
             duration=2.0,
             q0=paper_initial_configuration(),
         )

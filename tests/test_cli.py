@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from fjmanip.cli import main
-from fjmanip.paper_benchmark import ALL_CASES, parse_cases
+from fjmanip.paper.benchmark import ALL_CASES, parse_cases
 
 
 def test_parse_cases():
@@ -89,7 +89,7 @@ def test_simulate_command_writes_a_result(tmp_path, capsys):
 
 
 def test_leaky_variant_is_named_and_differs_only_in_sigma_e():
-    from fjmanip.presets import leaky_gains, paper_dmsac_gains, paper_dsac_gains
+    from fjmanip.paper import leaky_gains, paper_dmsac_gains, paper_dsac_gains
 
     for name, paper in (("dsac", paper_dsac_gains()), ("dmsac", paper_dmsac_gains())):
         leaky = leaky_gains(name).to_dict()

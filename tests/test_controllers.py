@@ -7,7 +7,7 @@ import pytest
 
 from fjmanip import DMSAC, DSAC, DMSACGains, DSACGains, LoopDimensions, Measurement
 from fjmanip.errors import DimensionError, ParameterError
-from fjmanip.presets import (
+from fjmanip.paper import (
     PAPER,
     paper_controller,
     paper_initial_configuration,

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from fjmanip import FlexibleJointPlant, LinearStiffness, MotorLayer
-from fjmanip.coupling import constant_coupling_matrix, rotor_body_model
 from fjmanip.errors import ParameterError
-from fjmanip.presets import paper_motor_layer
+from fjmanip.motor.coupling import constant_coupling_matrix, rotor_body_model
+from fjmanip.paper import paper_motor_layer
 
 
 def test_paper_S_matrix(paper_robot):

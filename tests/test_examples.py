@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.py"))
+HERE = Path(__file__).parent.parent / "examples"
+EXAMPLES = sorted(p for p in HERE.glob("*.py") if not p.stem.startswith("_"))  # _common: helpers
 
 
 def test_there_are_examples():

@@ -7,7 +7,7 @@ import pytest
 
 from fjmanip import NoFriction, TanhFriction, ViscousFriction
 from fjmanip.errors import DimensionError, ParameterError
-from fjmanip.presets import PAPER
+from fjmanip.paper import PAPER
 
 
 def test_tanh_friction_equals_eq_A5():

@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 
 from fjmanip import IdealModel
 from fjmanip.errors import DimensionError, ParameterError
-from fjmanip.presets import paper_ideal_model
+from fjmanip.paper import paper_ideal_model
 
 
 def test_paper_matrices_as_printed():

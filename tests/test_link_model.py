@@ -15,8 +15,8 @@ from fjmanip.errors import (
     RobotLoadError,
     UnsupportedJointError,
 )
-from fjmanip.link_model import LinkModel
-from fjmanip.resources import bundled_urdf_path
+from fjmanip.robot.link_model import LinkModel
+from fjmanip.robot.resources import bundled_urdf_path
 
 N_STATES = 100
 RTOL = 1e-10

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fjmanip.metrics import (
+from fjmanip.analysis.metrics import (
     corner_overshoots,
     distance_to_polyline,
     gain_peaks,
@@ -13,8 +13,8 @@ from fjmanip.metrics import (
     polyline_metrics,
     segment_errors,
 )
+from fjmanip.loop.trajectories import SquareTrajectory
 from fjmanip.result import SimulationResult
-from fjmanip.trajectories import SquareTrajectory
 
 SQUARE = np.array([[1.0, -1.0], [1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0]])
 

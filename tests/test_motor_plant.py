@@ -51,7 +51,7 @@ def test_state_shape_and_nan(paper_robot):
     with pytest.raises(DimensionError):
         plant.energy(np.zeros(5))
     x = plant.initial_state([0.1, 0.2])
-    np.testing.assert_array_equal(x, [0.1, 0.2, 0, 0, 0.1, 0.2, 0, 0])
+    np.testing.assert_array_equal(x, [0.1, 0.2, 0.1, 0.2, 0, 0, 0, 0])  # [q, q_m, q̇, q̇_m]
 
 
 def test_motor_equation_of_motion(paper_robot):

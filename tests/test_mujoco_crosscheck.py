@@ -9,7 +9,7 @@ pytest.importorskip("mujoco")
 
 from benchmarks.mujoco_plant import run_mujoco
 from fjmanip import simulate
-from fjmanip.presets import (
+from fjmanip.paper import (
     paper_controller,
     paper_initial_configuration,
     paper_robot,

@@ -11,7 +11,7 @@ import numpy as np
 
 from benchmarks.naive import run_dsac
 from fjmanip import simulate
-from fjmanip.presets import paper_controller, paper_initial_configuration
+from fjmanip.paper import paper_controller, paper_initial_configuration
 
 
 def test_same_trajectory_as_the_naive_implementation():

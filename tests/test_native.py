@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from fjmanip import CubicSoftWindupStiffness, FlexibleJointPlant, MotorLayer, simulate
-from fjmanip.arms import flexible_arm
 from fjmanip.errors import OptionalDependencyError, ParameterError
-from fjmanip.friction import FrictionModel, ViscousFriction
-from fjmanip.integrators import RK4Stepper, make_stepper
-from fjmanip.native import NativeStepper, native_available, native_unsupported_reason
-from fjmanip.presets import paper_controller, paper_initial_configuration, paper_plant
+from fjmanip.motor.friction import FrictionModel, ViscousFriction
+from fjmanip.paper import paper_controller, paper_initial_configuration, paper_plant
+from fjmanip.plant import flexible_arm
+from fjmanip.steppers import RK4Stepper, make_stepper
+from fjmanip.steppers.native import NativeStepper, native_available, native_unsupported_reason
 
 needs_native = pytest.mark.skipif(not native_available(), reason="compiled stepper not built")
 
@@ -23,7 +23,7 @@ def test_the_extension_is_built_wherever_a_compiler_is():
     if shutil.which("c++") is None and shutil.which("g++") is None:
         pytest.skip("no C++ compiler on this machine")
     assert native_available(), (
-        "a C++ compiler is present but fjmanip._native_stepper was not built: reinstall "
+        "a C++ compiler is present but fjmanip.steppers._native_stepper was not built: reinstall "
         "(pip install -e .) and read the build output (pip install -v shows it)"
     )
 
@@ -62,8 +62,8 @@ def test_native_accelerations_and_steps_equal_numpy(name, rng):
         tau = rng.normal(size=n) * 3
         buf[:] = z
         acc(tau, out)
-        np.testing.assert_allclose(native.accelerations_z(z, tau), out, rtol=1e-11, atol=1e-11)
-        np.testing.assert_allclose(native.step_z(z, tau), numpy_.step_z(z, tau), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(native.accelerations(z, tau), out, rtol=1e-11, atol=1e-11)
+        np.testing.assert_allclose(native.step(z, tau), numpy_.step(z, tau), rtol=0, atol=1e-12)
     x = rng.normal(size=4 * n) * 0.4
     np.testing.assert_allclose(native.step(x, tau), numpy_.step(x, tau), rtol=0, atol=1e-12)
 
@@ -161,11 +161,11 @@ def test_every_supported_joint_type_and_gravity(tmp_path, rng, joints, coupling)
     for _ in range(5):
         z = rng.normal(size=4 * n) * 0.3
         tau = rng.normal(size=n)
-        np.testing.assert_allclose(native.step_z(z, tau), numpy_.step_z(z, tau), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(native.step(z, tau), numpy_.step(z, tau), rtol=0, atol=1e-12)
 
 
 def test_missing_extension_gives_a_clear_error(monkeypatch):
-    import fjmanip.native as native
+    import fjmanip.steppers.native as native
 
     monkeypatch.setattr(native, "_library", lambda: None)
     assert not native.native_available()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fjmanip.paper_benchmark import run_case
+from fjmanip.paper.benchmark import run_case
 
 pytestmark = pytest.mark.slow
 

@@ -12,8 +12,8 @@ from fjmanip import (
     NoFriction,
     TanhFriction,
 )
-from fjmanip.integrators import rk4_steps
-from fjmanip.presets import paper_motor_layer
+from fjmanip.paper import paper_motor_layer
+from fjmanip.steppers import rk4_steps
 
 
 def _mdot_fd(link, q, dq, h=1e-6):

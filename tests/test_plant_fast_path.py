@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fjmanip.arms import flexible_arm
 from fjmanip.errors import DimensionError
-from fjmanip.integrators import RK4Stepper, rk4_steps
-from fjmanip.presets import paper_plant
+from fjmanip.paper import paper_plant
+from fjmanip.plant import flexible_arm
+from fjmanip.steppers import RK4Stepper, rk4_steps
 
 
 def _plants():
@@ -30,7 +30,7 @@ def test_fast_acceleration_equals_reference(name, rng):
     for _ in range(20):
         x = rng.normal(size=4 * n) * 0.4
         tau = rng.normal(size=n) * 5
-        q, dq, qm, dqm = plant.split(x)
+        q, qm, dq, dqm = plant.split(x)
         ref = np.concatenate(plant.accelerations(q, dq, qm, dqm, tau))
         z[:] = np.concatenate([q, qm, dq, dqm])  # the kernel reads the buffer in place
         assert acc(tau, out) is out

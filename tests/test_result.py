@@ -9,8 +9,8 @@ import pytest
 
 from fjmanip import SimulationResult, simulate
 from fjmanip.errors import ResultFileError
-from fjmanip.presets import paper_controller
-from fjmanip.result import atomic_write_bytes
+from fjmanip.io import atomic_write_bytes
+from fjmanip.paper import paper_controller
 
 
 def test_round_trip(tmp_path):
@@ -55,7 +55,7 @@ def test_unknown_signal():
 def test_atomic_writes_get_an_ordinary_file_mode(tmp_path):
     import os
 
-    from fjmanip.result import atomic_write_text
+    from fjmanip.io import atomic_write_text
 
     p = tmp_path / "a.txt"
     atomic_write_text(p, "one")

@@ -14,7 +14,7 @@ from fjmanip import (
     simulate,
 )
 from fjmanip.errors import DimensionError, ParameterError, WorkspaceError
-from fjmanip.presets import (
+from fjmanip.paper import (
     PAPER_REPORTED,
     paper_controller,
     paper_ideal_model,
@@ -129,7 +129,16 @@ def test_mismatched_dimensions():
         )
     with pytest.raises(DimensionError, match="ideal model"):
         simulate("paper_two_link", paper_controller("dsac"), ideal_model=paper_ideal_model(3))
-    with pytest.raises(DimensionError):
+    with pytest.raises(DimensionError, match="square"):
+        simulate(
+            "ur5",
+            paper_controller("dsac"),
+            plant="nominal",
+            output=TaskSpaceOutput(("x", "y")),
+            trajectory=fjmanip.PolylineTrajectory([[0.3, 0.1], [0.3, 0.2]], speed=0.1),
+            ideal_model=paper_ideal_model(),
+        )
+    with pytest.raises(ParameterError, match="output, trajectory, ideal_model, duration"):
         simulate("ur5", paper_controller("dsac"), plant="nominal")
     with pytest.raises(ParameterError, match="plant"):
         simulate("paper_two_link", paper_controller("dsac"), plant="stiff")
@@ -143,7 +152,12 @@ def test_joint_space_output_on_paper_arm():
     # the paper's gains are sized for Cartesian forces; joint space needs its own rates
     ctrl = fjmanip.DMSAC(fjmanip.DMSACGains(2e4, 5e4, 0.1, 120.0))
     r = simulate(
-        "paper_two_link", ctrl, output=JointSpaceOutput(), trajectory=traj, duration=8.0, q0=q0
+        "paper_two_link",
+        ctrl,
+        output=JointSpaceOutput(alpha=0.5),
+        trajectory=traj,
+        duration=8.0,
+        q0=q0,
     )
     err = np.abs(r.q - traj.sample(r.t))
     assert np.max(err[r.t > 1.0]) < 0.05
@@ -176,8 +190,8 @@ def test_motor_side_sensing_evaluates_the_output_at_the_motor_angles():
     np.testing.assert_allclose(motor_side.tau[0], link_side.tau[0])  # q = q_m at rest, t = 0
     from fjmanip.outputs import TaskSpaceOutput
 
-    out = TaskSpaceOutput()
-    robot = fjmanip.presets.paper_robot()
+    out = TaskSpaceOutput(alpha=0.5)
+    robot = fjmanip.paper.paper_robot()
     k = 200
     np.testing.assert_allclose(motor_side.x[k], out.position(robot, motor_side.qm[k]), atol=1e-12)
     assert np.abs(motor_side.x[k] - out.position(robot, motor_side.q[k])).max() > 1e-6
@@ -188,7 +202,7 @@ def test_motor_side_sensing_evaluates_the_output_at_the_motor_angles():
 def _reference_loop(plant, ctrl, output, traj, ideal, duration, dt, q0):
     """The closed loop written plainly from the reference pieces (no fast paths)."""
     from fjmanip.controllers import LoopDimensions, Measurement
-    from fjmanip.integrators import rk4_steps
+    from fjmanip.steppers import rk4_steps
 
     link, n, m = plant.link, plant.n, output.dim
     disc = ideal.discretize(dt)
@@ -200,7 +214,7 @@ def _reference_loop(plant, ctrl, output, traj, ideal, duration, dt, q0):
     qs = []
     for k in range(N):
         t = k * dt
-        q, dq, qm, dqm = plant.split(x)
+        q, qm, dq, dqm = plant.split(x)
         s = output.evaluate(link, q, dq)
         y = output.alpha * s.x + s.xdot
         xd, vd = traj(t)
@@ -217,13 +231,13 @@ def _reference_loop(plant, ctrl, output, traj, ideal, duration, dt, q0):
 
 def _loop_case(case):
     """(plant, controller factory, output, trajectory, ideal model, q0) of a test loop."""
-    from fjmanip.arms import flexible_arm
-    from fjmanip.presets import PAPER, paper_trajectory, plant_from_name
+    from fjmanip.paper import PAPER, paper_trajectory, plant_from_name
+    from fjmanip.plant import flexible_arm
 
     if case == "ur5":
         plant = flexible_arm("ur5")
         q0 = plant.link.neutral() + 0.3
-        output = JointSpaceOutput().bind(plant.link)
+        output = JointSpaceOutput(alpha=0.5).bind(plant.link)
         gains = fjmanip.DSACGains(
             gamma_pe=5, gamma_ie=5, gamma_px=0.1, gamma_ix=0.1, gamma_pu=0.2, gamma_iu=0.2,
             sigma_e=0.1, sigma_x=0.1, sigma_u=0.1, kv=3,
@@ -232,7 +246,7 @@ def _loop_case(case):
         traj = fjmanip.PolylineTrajectory([q0, q0 + 0.2], durations=[1.0])
         return plant, lambda: fjmanip.DSAC(gains), output, traj, ideal, q0
     plant = plant_from_name(case, fjmanip.load_robot("paper_two_link"))
-    output = TaskSpaceOutput(("x", "y"))
+    output = TaskSpaceOutput(("x", "y"), alpha=0.5)
     return (
         plant,
         lambda: paper_controller("dsac"),

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from fjmanip import FlexibleJointPlant, LinearStiffness, MotorLayer, TaskSpaceOutput, load_robot
-from fjmanip.chain import write_planar_chain
-from fjmanip.presets import paper_initial_configuration, paper_plant
-from fjmanip.stability import SingularityWarning, asp_along_path, asp_check, boundary_layer
+from fjmanip.analysis.stability import SingularityWarning, asp_along_path, asp_check, boundary_layer
+from fjmanip.paper import PAPER, paper_initial_configuration, paper_plant
+from fjmanip.robot.chain import write_planar_chain
 
 
 def test_asp_holds_on_the_paper_square_start():
     plant = paper_plant("nominal")
-    out = TaskSpaceOutput()
+    out = TaskSpaceOutput(alpha=0.5)
     r = asp_check(plant, out, paper_initial_configuration())
     assert r.asp and r.cb_positive_definite and r.minimum_phase
     np.testing.assert_allclose(r.zero_dynamics, -0.5 * np.eye(2))  # eq. (34)
@@ -27,11 +27,11 @@ def test_asp_holds_on_the_paper_square_start():
 
 def test_asp_fails_at_a_singularity_and_the_path_check_warns():
     plant = paper_plant("nominal")
-    out = TaskSpaceOutput()
+    out = TaskSpaceOutput(alpha=0.5)
     assert not asp_check(plant, out, [0.3, 0.0]).cb_positive_definite  # stretched arm
     qs = np.array([[0.3, 0.5], [0.3, 0.1], [0.3, 1e-9]])
     with pytest.warns(SingularityWarning, match="cond"):
-        rep = asp_along_path(plant, out, qs, kv=35.0)
+        rep = asp_along_path(plant, out, qs, kv=35.0, omega_slow=10.0)
     assert not rep.asp and rep.jacobian_condition[-1] > 1e6
 
 
@@ -41,7 +41,7 @@ def test_boundary_layer_one_link_closed_form(tmp_path):
     M = 3.0 * 4.0 / 3.0  # rod about its end
     jm, k, kv = 0.5, 300.0, 4.0
     plant = FlexibleJointPlant(link, MotorLayer([jm], LinearStiffness([k])))
-    lam = np.sort_complex(boundary_layer(plant, [0.0], kv).eigenvalues)
+    lam = np.sort_complex(boundary_layer(plant, [0.0], kv, omega_slow=10.0).eigenvalues)
     expected = np.sort_complex(np.roots([1.0, kv / jm, k * (1 / jm + 1 / M)]))
     np.testing.assert_allclose(lam, expected, rtol=1e-12)
 
@@ -63,7 +63,7 @@ def test_boundary_layer_matches_the_full_linearised_plant(tmp_path):
     A[6:8, 2:4], A[6:8, 6:8] = kv * np.eye(2), -kv * np.eye(2)
     full = np.linalg.eigvals(A)
     fast = full[np.abs(full) > 1e-6]
-    bl = boundary_layer(plant, q, kv).eigenvalues
+    bl = boundary_layer(plant, q, kv, omega_slow=10.0).eigenvalues
 
     def order(z):
         return z[np.lexsort((z.imag, np.round(z.real, 6)))]
@@ -73,7 +73,7 @@ def test_boundary_layer_matches_the_full_linearised_plant(tmp_path):
 
 def test_paper_setting_has_weak_time_scale_separation():
     q = paper_initial_configuration()
-    dmsac = boundary_layer(paper_plant("nominal"), q, 35.0)
-    dsac = boundary_layer(paper_plant("nominal"), q, 120.0)
+    dmsac = boundary_layer(paper_plant("nominal"), q, 35.0, omega_slow=PAPER.omega_n)
+    dsac = boundary_layer(paper_plant("nominal"), q, 120.0, omega_slow=PAPER.omega_n)
     assert dmsac.stable and dsac.stable
     assert dmsac.epsilon > 0.3 and dsac.epsilon > 1.0  # far from ε ≪ 1

@@ -7,7 +7,7 @@ import pytest
 
 from fjmanip import CubicSoftWindupStiffness, LinearStiffness
 from fjmanip.errors import DimensionError, NonFiniteInputError, ParameterError
-from fjmanip.presets import PAPER
+from fjmanip.paper import PAPER
 
 
 @pytest.fixture

@@ -7,7 +7,7 @@ import pytest
 
 from fjmanip import CallableTrajectory, PolylineTrajectory, SquareTrajectory
 from fjmanip.errors import DimensionError, NonFiniteInputError, ParameterError
-from fjmanip.presets import paper_trajectory
+from fjmanip.paper import paper_trajectory
 
 
 def test_paper_square():

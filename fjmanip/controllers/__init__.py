@@ -1,9 +1,15 @@
-"""Controllers: the family interface, the composite adaptive laws and their gains."""
+"""Stage 6, the controllers: the family interface, the composite adaptive laws, their gains.
+
+:class:`Controller` (what a controller receives and returns), DSAC (23) and DMSAC (24)
+with the decentralised adaptation (36)–(40), (52), and :mod:`~fjmanip.controllers.tuning`
+(inertia-scaled gain sets for any arm).
+"""
 
 from .adaptation import DecentralisedGain, axis_mask, proportional_gain
 from .base import CallableController, Controller, LoopDimensions, Measurement
 from .composite import DMSAC, DSAC, CompositeAdaptiveController
 from .gains import DMSACGains, DSACGains
+from .tuning import effective_inertia, fast_damping, scaled_dmsac_gains, scaled_dsac_gains
 
 __all__ = [
     "DMSAC",
@@ -17,5 +23,9 @@ __all__ = [
     "LoopDimensions",
     "Measurement",
     "axis_mask",
+    "effective_inertia",
+    "fast_damping",
     "proportional_gain",
+    "scaled_dmsac_gains",
+    "scaled_dsac_gains",
 ]

@@ -173,7 +173,7 @@ class DSAC(CompositeAdaptiveController):
     Parameters
     ----------
     gains : DSACGains
-        See :func:`fjmanip.presets.paper_dsac_gains` for the paper's set.
+        See :func:`fjmanip.paper.paper_dsac_gains` for the paper's set.
     sample_time : float, optional
         Control period, s.
     log_every : int, optional
@@ -201,7 +201,7 @@ class DMSAC(CompositeAdaptiveController):
     Parameters
     ----------
     gains : DMSACGains
-        See :func:`fjmanip.presets.paper_dmsac_gains` for the paper's set.
+        See :func:`fjmanip.paper.paper_dmsac_gains` for the paper's set.
     sample_time : float, optional
         Control period, s.
     log_every : int, optional

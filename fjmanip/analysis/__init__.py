@@ -1,0 +1,31 @@
+"""Stage 9, analysis: what a run means — metrics, design checks, figures, summaries.
+
+:mod:`~fjmanip.analysis.metrics` (overshoots, path errors, peak torques, gain peaks),
+:mod:`~fjmanip.analysis.stability` (the ASP and boundary-layer checks of Secs. IV–V),
+:mod:`~fjmanip.analysis.figures` (PNG figures) and :mod:`~fjmanip.analysis.report`.
+"""
+
+from .metrics import polyline_metrics
+from .report import format_summary, run_summary
+from .stability import (
+    ASPReport,
+    BoundaryLayerReport,
+    PathReport,
+    SingularityWarning,
+    asp_along_path,
+    asp_check,
+    boundary_layer,
+)
+
+__all__ = [
+    "ASPReport",
+    "BoundaryLayerReport",
+    "PathReport",
+    "SingularityWarning",
+    "asp_along_path",
+    "asp_check",
+    "boundary_layer",
+    "format_summary",
+    "polyline_metrics",
+    "run_summary",
+]

@@ -1,0 +1,175 @@
+"""Performance metrics of the paper's benchmark (BENCHMARK.md, "Metrics").
+
+All functions are plain array functions; :func:`polyline_metrics` gathers them for a
+result tracked along a :class:`~fjmanip.trajectories.PolylineTrajectory`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import DimensionError
+from ..loop.trajectories import PolylineTrajectory
+from ..result.result import SimulationResult
+
+__all__ = [
+    "corner_overshoots",
+    "distance_to_polyline",
+    "gain_peaks",
+    "peak_torques",
+    "polyline_metrics",
+    "segment_errors",
+]
+
+
+def distance_to_polyline(
+    points: ArrayLike, vertices: ArrayLike, closed: bool = False
+) -> NDArray[np.float64]:
+    """Euclidean distance from each point to a polyline.
+
+    Parameters
+    ----------
+    points : array_like
+        Shape (N, d).
+    vertices : array_like
+        Shape (K, d); consecutive vertices are joined by segments.
+    closed : bool, optional
+        Also join the last vertex to the first.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (N,).
+    """
+    P = np.atleast_2d(np.asarray(points, float))
+    V = np.asarray(vertices, float)
+    if V.ndim != 2 or V.shape[1] != P.shape[1]:
+        raise DimensionError("vertices", f"(K, {P.shape[1]})", V.shape)
+    if closed and not np.allclose(V[0], V[-1]):
+        V = np.vstack([V, V[:1]])
+    A, B = V[:-1], V[1:]
+    AB = B - A  # (S, d)
+    L2 = np.einsum("sd,sd->s", AB, AB)
+    L2 = np.where(L2 > 0, L2, 1.0)
+    AP = P[:, None, :] - A[None, :, :]  # (N, S, d)
+    s = np.clip(np.einsum("nsd,sd->ns", AP, AB) / L2, 0.0, 1.0)
+    closest = A[None] + s[..., None] * AB[None]
+    d = np.linalg.norm(P[:, None, :] - closest, axis=2)
+    return d.min(axis=1)
+
+
+def corner_overshoots(
+    t: ArrayLike,
+    path: ArrayLike,
+    vertices: ArrayLike,
+    change_times: ArrayLike,
+    window: float | None = None,
+    closed: bool = True,
+) -> list[float]:
+    """Positioning overshoot at each direction change.
+
+    The largest distance from the achieved path to the desired polyline over
+    t ∈ [t_c, t_c + window) (BENCHMARK.md). ``window`` defaults to the time to the
+    next change (or to the end of the run for the last one).
+
+    Returns
+    -------
+    list of float
+        One value per change time, m (NaN where the window holds no sample).
+    """
+    tt = np.asarray(t, float)
+    d = distance_to_polyline(path, vertices, closed)
+    tc = np.asarray(change_times, float)
+    out = []
+    for i, c in enumerate(tc):
+        if window is not None:
+            end = c + window
+        else:
+            end = tc[i + 1] if i + 1 < tc.size else np.inf
+        sel = (tt >= c) & (tt < end)
+        out.append(float(d[sel].max()) if np.any(sel) else float("nan"))
+    return out
+
+
+def peak_torques(t: ArrayLike, tau: ArrayLike, after: float | None = None) -> list[float]:
+    """Max |τ_i| per joint, over the whole run or over t > ``after`` (s); N·m."""
+    tt = np.asarray(t, float)
+    T = np.asarray(tau, float)
+    sel = np.ones(tt.shape, bool) if after is None else tt > after
+    if not np.any(sel):
+        return [float("nan")] * T.shape[1]
+    return np.abs(T[sel]).max(axis=0).tolist()
+
+
+def segment_errors(
+    t: ArrayLike, path: ArrayLike, trajectory: PolylineTrajectory
+) -> list[dict[str, float]]:
+    """RMS and maximum distance to each side of a polyline, over that side's time window.
+
+    Returns
+    -------
+    list of dict
+        Per segment: ``{"t0", "t1", "rms_m", "max_m"}``.
+    """
+    tt = np.asarray(t, float)
+    P = np.asarray(path, float)
+    V, T = trajectory.vertices, trajectory.vertex_times
+    out = []
+    for i in range(V.shape[0] - 1):
+        sel = (tt >= T[i]) & (tt < T[i + 1])
+        if not np.any(sel):
+            continue
+        d = distance_to_polyline(P[sel], V[i : i + 2])
+        out.append(
+            {
+                "t0": float(T[i]),
+                "t1": float(T[i + 1]),
+                "rms_m": float(np.sqrt(np.mean(d**2))),
+                "max_m": float(d.max()),
+            }
+        )
+    return out
+
+
+def gain_peaks(log: dict[str, NDArray[np.float64]]) -> dict[str, float]:
+    """Largest magnitude reached by each logged adaptive gain (K_e, K_x, K_u)."""
+    return {k: float(np.abs(v).max()) for k, v in log.items() if k.startswith("K_") and v.size}
+
+
+def polyline_metrics(
+    result: SimulationResult, trajectory: PolylineTrajectory, torque_after: float = 1.0
+) -> dict[str, Any]:
+    """The benchmark's metrics for a result that tracked ``trajectory``.
+
+    Returns
+    -------
+    dict
+        ``overshoot_m`` (per direction change), ``peak_torque_Nm``,
+        ``peak_torque_after_1s_Nm``, ``rms_error_m`` and ``max_error_m`` (distance of
+        the path to the desired polyline over the whole run), ``segments`` (per side),
+        ``ideal_model_error_rms_m`` and ``..._max_m`` (path against the ideal model's
+        path x_rm), ``time_error_rms_m`` (against x_rd(t)), ``gain_peaks``.
+    """
+    t, path = result.t, result.x
+    m = trajectory.dim
+    d = distance_to_polyline(path, trajectory.vertices, trajectory.closed)
+    ideal = result.x_m[:, :m]
+    e_ideal = np.linalg.norm(path - ideal, axis=1)
+    e_time = np.linalg.norm(path - result.u_m[:, :m], axis=1)
+    return {
+        "overshoot_m": corner_overshoots(
+            t, path, trajectory.vertices, trajectory.change_times, closed=trajectory.closed
+        ),
+        "peak_torque_Nm": peak_torques(t, result.tau),
+        "peak_torque_after_1s_Nm": peak_torques(t, result.tau, after=torque_after),
+        "rms_error_m": float(np.sqrt(np.mean(d**2))) if d.size else float("nan"),
+        "max_error_m": float(d.max()) if d.size else float("nan"),
+        "segments": segment_errors(t, path, trajectory),
+        "ideal_model_error_rms_m": float(np.sqrt(np.mean(e_ideal**2))) if d.size else None,
+        "ideal_model_error_max_m": float(e_ideal.max()) if d.size else None,
+        "time_error_rms_m": float(np.sqrt(np.mean(e_time**2))) if d.size else None,
+        "gain_peaks": gain_peaks(result.controller_log),
+    }

@@ -1,0 +1,261 @@
+"""Checks of the composite design's assumptions (Secs. IV–V) for a given arm.
+
+* **Almost strict passivity (ASP)** of the quasi-steady-state model (13)–(14) with the
+  output y = α x + ẋ (Theorem 5.2): with H = M + J_m, the state-space form of eq. (30)
+  gives CB = J_y H⁻¹ J_yᵀ (eq. (32), Λ⁻¹ in task space), which must be symmetric positive
+  definite, and the zero dynamics' matrix A_z = N A M = −α I (eqs. (33)–(34)), whose
+  eigenvalues must have negative real parts. CB loses definiteness where J_y does rank
+  (kinematic singularities): :func:`asp_along_path` reports the Jacobian's condition
+  number and warns, rather than failing, near them.
+* **Boundary layer** (16) closed by the fast term (19): with the spring force
+  L = k(δ)δ linearised at the current deflection (tangent stiffness k_t) and
+  τ_f = K_v(q̇ − q̇_m) = −K_v k_t⁻¹ η̇, the fast model is
+  η̈ = −k_t J_m⁻¹ K_v k_t⁻¹ η̇ − k_t (J_m⁻¹ + M⁻¹(q)) η, whose eigenvalues must have
+  negative real parts. The time-scale separation is reported as
+  ε = ω_slow / min |λ_bl| with ω_slow the ideal model's fastest natural frequency.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector
+from ..outputs.base import Output
+from ..plant.base import FlexibleJointPlant
+
+__all__ = [
+    "ASPReport",
+    "BoundaryLayerReport",
+    "PathReport",
+    "SingularityWarning",
+    "asp_along_path",
+    "asp_check",
+    "boundary_layer",
+]
+
+
+class SingularityWarning(UserWarning):
+    """The output Jacobian is near a singularity along the path."""
+
+
+@dataclass(frozen=True)
+class ASPReport:
+    """ASP conditions at one configuration.
+
+    Attributes
+    ----------
+    cb : numpy.ndarray
+        CB = J_y H⁻¹ J_yᵀ, shape (m, m).
+    cb_eigenvalues : numpy.ndarray
+        Eigenvalues of the symmetric part of CB, ascending, shape (m,).
+    cb_symmetric : bool
+        Whether CB is symmetric (to 1e-10 relative).
+    zero_dynamics : numpy.ndarray
+        A_z = −α I (eq. (34)), shape (m, m).
+    jacobian_condition : float
+        Condition number of J_y.
+    """
+
+    cb: NDArray[np.float64]
+    cb_eigenvalues: NDArray[np.float64]
+    cb_symmetric: bool
+    zero_dynamics: NDArray[np.float64]
+    jacobian_condition: float
+
+    @property
+    def cb_positive_definite(self) -> bool:
+        """CB symmetric positive definite (smallest eigenvalue > 1e-10 × the largest)."""
+        lam = self.cb_eigenvalues
+        return bool(self.cb_symmetric and lam[0] > 1e-10 * abs(lam[-1]))
+
+    @property
+    def minimum_phase(self) -> bool:
+        """Zero dynamics asymptotically stable."""
+        return bool(np.all(np.linalg.eigvals(self.zero_dynamics).real < 0))
+
+    @property
+    def asp(self) -> bool:
+        """Both ASP conditions hold (Theorem 5.1)."""
+        return self.cb_positive_definite and self.minimum_phase
+
+
+@dataclass(frozen=True)
+class BoundaryLayerReport:
+    """The fast model (16) closed by (19) at one state.
+
+    Attributes
+    ----------
+    eigenvalues : numpy.ndarray
+        Eigenvalues of the closed boundary-layer model, shape (2n,), 1/s.
+    epsilon : float
+        Time-scale separation ω_slow / min |λ|.
+    """
+
+    eigenvalues: NDArray[np.complex128]
+    epsilon: float
+
+    @property
+    def stable(self) -> bool:
+        """All eigenvalues in the open left half plane."""
+        return bool(np.all(self.eigenvalues.real < 0))
+
+    @property
+    def slowest_decay(self) -> float:
+        """Max Re λ (1/s): the slowest decay rate, negative when stable."""
+        return float(np.max(self.eigenvalues.real))
+
+
+def asp_check(plant: FlexibleJointPlant, output: Output, q: ArrayLike) -> ASPReport:
+    """ASP conditions of the quasi-steady-state model at one configuration.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The arm (H = M + J_m uses its rotor inertias).
+    output : Output
+        The output y = α x + ẋ; its Jacobian gives C B = J_y H⁻¹ J_yᵀ.
+    q : array_like
+        Link configuration, shape (n,), rad.
+    """
+    link = plant.link
+    qv = as_vector("q", q, link.n)
+    J = output.evaluate(link, qv, np.zeros(link.n)).jacobian
+    H = link.mass_matrix(qv) + np.diag(plant.motor.rotor_inertia)
+    CB = J @ np.linalg.solve(H, J.T)
+    sym = bool(np.allclose(CB, CB.T, rtol=1e-10, atol=1e-14 * np.abs(CB).max()))
+    eig = np.asarray(np.linalg.eigvalsh(0.5 * (CB + CB.T)), float)
+    m = output.dim
+    return ASPReport(CB, eig, sym, -output.alpha * np.eye(m), float(np.linalg.cond(J)))
+
+
+def boundary_layer(
+    plant: FlexibleJointPlant,
+    q: ArrayLike,
+    kv: ArrayLike,
+    deflection: ArrayLike | None = None,
+    *,
+    omega_slow: float,
+) -> BoundaryLayerReport:
+    """Eigenvalues of the boundary-layer model (16) with the fast term (19).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The arm.
+    q : array_like
+        Link configuration, shape (n,), rad.
+    kv : array_like
+        diag K_v, shape (n,) or scalar, N·m·s/rad.
+    deflection : array_like, optional
+        Spring deflection δ at which the stiffness is linearised; zero by default.
+    omega_slow : float
+        The slow model's fastest natural frequency, rad/s, e.g. the ideal model's
+        :attr:`~fjmanip.loop.IdealModel.bandwidth`.
+    """
+    link = plant.link
+    n = link.n
+    qv = as_vector("q", q, n)
+    kvv = as_vector("kv", kv, n)
+    d = np.zeros(n) if deflection is None else as_vector("deflection", deflection, n)
+    kt = np.diag(plant.motor.stiffness.tangent_stiffness(d))
+    jm_inv = np.diag(1.0 / plant.motor.rotor_inertia)
+    M_inv = np.linalg.inv(link.mass_matrix(qv))
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -kt @ (jm_inv + M_inv)
+    A[n:, n:] = -kt @ jm_inv @ np.diag(kvv) @ np.linalg.inv(kt)
+    lam = np.asarray(np.linalg.eigvals(A), complex)
+    return BoundaryLayerReport(lam, float(omega_slow / np.min(np.abs(lam))))
+
+
+@dataclass(frozen=True)
+class PathReport:
+    """ASP and boundary-layer checks along a path of configurations.
+
+    Attributes
+    ----------
+    cb_min_eigenvalue : numpy.ndarray
+        Smallest eigenvalue of CB per configuration, shape (K,).
+    jacobian_condition : numpy.ndarray
+        cond(J_y) per configuration, shape (K,).
+    boundary_layer_decay : numpy.ndarray
+        max Re λ of the boundary layer per configuration, shape (K,), 1/s.
+    epsilon : numpy.ndarray
+        Time-scale separation per configuration, shape (K,).
+    asp : bool
+        ASP holds at every configuration.
+    boundary_layer_stable : bool
+        The closed boundary layer is stable at every configuration.
+    """
+
+    cb_min_eigenvalue: NDArray[np.float64]
+    jacobian_condition: NDArray[np.float64]
+    boundary_layer_decay: NDArray[np.float64]
+    epsilon: NDArray[np.float64]
+    asp: bool
+    boundary_layer_stable: bool
+
+    def verdict(self) -> str:
+        """One line for tables."""
+        return (
+            f"ASP {'holds' if self.asp else 'FAILS'} (min eig CB "
+            f"{self.cb_min_eigenvalue.min():.3g}, max cond J {self.jacobian_condition.max():.3g})"
+            f"; boundary layer {'stable' if self.boundary_layer_stable else 'UNSTABLE'} "
+            f"(eps up to {self.epsilon.max():.2f})"
+        )
+
+
+def asp_along_path(
+    plant: FlexibleJointPlant,
+    output: Output,
+    qs: ArrayLike,
+    kv: ArrayLike,
+    *,
+    omega_slow: float,
+    condition_warning: float = 1e3,
+) -> PathReport:
+    """Run :func:`asp_check` and :func:`boundary_layer` at each row of ``qs``.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The arm.
+    output : Output
+        The output whose Jacobian enters CB.
+    qs : array_like
+        Configurations, shape (K, n), rad.
+    kv : array_like
+        diag K_v of the fast term (19), N·m·s/rad.
+    omega_slow : float
+        The slow model's fastest natural frequency for ε, rad/s (the ideal model's
+        :attr:`~fjmanip.loop.IdealModel.bandwidth`).
+    condition_warning : float, optional
+        Warn with :class:`SingularityWarning` (and carry on) where cond(J_y) exceeds it.
+    """
+    Q = np.atleast_2d(np.asarray(qs, float))
+    cb, cond, decay, eps, ok_asp = [], [], [], [], True
+    for q in Q:
+        a = asp_check(plant, output, q)
+        b = boundary_layer(plant, q, kv, omega_slow=omega_slow)
+        cb.append(a.cb_eigenvalues[0])
+        cond.append(a.jacobian_condition)
+        decay.append(b.slowest_decay)
+        eps.append(b.epsilon)
+        ok_asp = ok_asp and a.asp
+    cond_a = np.array(cond)
+    if np.any(cond_a > condition_warning):
+        k = int(np.argmax(cond_a))
+        warnings.warn(
+            f"the output Jacobian is near a singularity along the path: cond(J) = "
+            f"{cond_a[k]:.3g} at sample {k} (q = {np.round(Q[k], 4).tolist()})",
+            SingularityWarning,
+            stacklevel=2,
+        )
+    decay_a = np.array(decay)
+    return PathReport(
+        np.array(cb), cond_a, decay_a, np.array(eps), ok_asp, bool(np.all(decay_a < 0))
+    )

@@ -1,0 +1,92 @@
+"""Gain sets sized to an arm (not the paper's): inertia-scaled adaptation rates.
+
+The paper's gains are for its two-link arm and its Cartesian output. On another arm the
+axes can differ in effective inertia by orders of magnitude (a UR5's base vs its last
+wrist joint: about 4 vs 0.07 kg·m² with rotors), and one rate for all axes either leaves
+the heavy axes sluggish or drives the light ones past their elastic modes. These helpers
+scale each axis' rates by its effective quasi-steady-state inertia
+
+    Λ_ii with Λ = (J_y H⁻¹ J_yᵀ)⁻¹, H = M + J_m  (eqs. (14), (31a)),
+
+so every axis gets about the same adaptive bandwidth per unit squared error, and choose
+K_v from a damping ratio of each rotor–spring oscillator, K_v,i = 2 ζ_f √(k_i J_m,i).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector
+from ..errors import ParameterError
+from ..outputs.base import Output
+from ..plant.base import FlexibleJointPlant
+from .gains import DMSACGains, DSACGains
+
+__all__ = ["effective_inertia", "fast_damping", "scaled_dmsac_gains", "scaled_dsac_gains"]
+
+
+def effective_inertia(
+    plant: FlexibleJointPlant, output: Output, q: ArrayLike
+) -> NDArray[np.float64]:
+    """Diag Λ at q, shape (m,) (kg for Cartesian positions, kg·m² for angles)."""
+    link = plant.link
+    qv = as_vector("q", q, link.n)
+    J = output.evaluate(link, qv, np.zeros(link.n)).jacobian
+    H = link.mass_matrix(qv) + np.diag(plant.motor.rotor_inertia)
+    return np.diag(np.linalg.inv(J @ np.linalg.solve(H, J.T))).copy()
+
+
+def fast_damping(plant: FlexibleJointPlant, zeta: float = 0.7) -> NDArray[np.float64]:
+    """K_v,i = 2 ζ √(k_i J_m,i) from the stiffness at zero deflection, N·m·s/rad."""
+    if not (np.isfinite(zeta) and zeta > 0):
+        raise ParameterError("zeta", zeta, "finite and > 0")
+    k = plant.motor.stiffness.tangent_stiffness(np.zeros(plant.n))
+    return 2.0 * zeta * np.sqrt(k * plant.motor.rotor_inertia)
+
+
+def scaled_dmsac_gains(
+    plant: FlexibleJointPlant,
+    output: Output,
+    q: ArrayLike,
+    rate_p: float,
+    rate_i: float,
+    sigma: float = 0.1,
+    zeta_fast: float = 0.7,
+) -> DMSACGains:
+    """DMSAC gains with Γ_Pe,i = rate_p Λ_ii, Γ_Ie,i = rate_i Λ_ii, σ_e = sigma."""
+    lam = effective_inertia(plant, output, q)
+    return DMSACGains(rate_p * lam, rate_i * lam, sigma, fast_damping(plant, zeta_fast))
+
+
+def scaled_dsac_gains(
+    plant: FlexibleJointPlant,
+    output: Output,
+    q: ArrayLike,
+    rate_p: float,
+    rate_i: float,
+    feedforward_p: float,
+    feedforward_i: float,
+    sigma: float = 0.1,
+    sigma_feedforward: float = 0.5,
+    zeta_fast: float = 0.7,
+) -> DSACGains:
+    """DSAC gains: K_e as in :func:`scaled_dmsac_gains`, K_x and K_u rates scaled the same.
+
+    The feedforward entries of axis a (ideal-model entries a, a + m, ...) get
+    feedforward_p Λ_aa and feedforward_i Λ_aa; their leakage is ``sigma_feedforward``.
+    """
+    lam = effective_inertia(plant, output, q)
+    ff = np.tile(lam, 2)  # n_m = p_m = 2m for the second-order ideal model
+    return DSACGains(
+        rate_p * lam,
+        rate_i * lam,
+        feedforward_p * ff,
+        feedforward_i * ff,
+        feedforward_p * ff,
+        feedforward_i * ff,
+        sigma,
+        sigma_feedforward,
+        sigma_feedforward,
+        fast_damping(plant, zeta_fast),
+    )

@@ -1,0 +1,35 @@
+"""Stage 8, the loop: reference, closed loop, recorder, divergence check and engines.
+
+The ideal model (7) and the trajectories make the reference; :func:`build_loop` resolves
+and checks every piece of a run into a :class:`ClosedLoop` value, which an engine of
+:data:`ENGINES` runs (:func:`run_loop`, or :meth:`ClosedLoop.run`) into a
+:class:`~fjmanip.result.SimulationResult`.
+"""
+
+from .closed_loop import SENSORS, ClosedLoop, build_loop
+from .divergence import Divergence, DivergenceCheck
+from .engine import ENGINES, Engine, PythonEngine, run_loop
+from .ideal_model import DiscreteIdealModel, IdealModel
+from .recorder import Recorder
+from .trajectories import CallableTrajectory, PolylineTrajectory, SquareTrajectory, Trajectory
+from .workspace import check_workspace
+
+__all__ = [
+    "ENGINES",
+    "SENSORS",
+    "CallableTrajectory",
+    "ClosedLoop",
+    "DiscreteIdealModel",
+    "Divergence",
+    "DivergenceCheck",
+    "Engine",
+    "IdealModel",
+    "PolylineTrajectory",
+    "PythonEngine",
+    "Recorder",
+    "SquareTrajectory",
+    "Trajectory",
+    "build_loop",
+    "check_workspace",
+    "run_loop",
+]

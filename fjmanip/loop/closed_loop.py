@@ -1,0 +1,339 @@
+"""The closed loop as a value: every resolved, validated piece of one run.
+
+A :class:`ClosedLoop` holds the plant, output, ideal model (with its discretisation),
+trajectory, controller, sample times and initial state. It can be inspected, copied
+(:meth:`ClosedLoop.copy`) and pickled (when its controller can), and runs on any engine
+(:mod:`fjmanip.loop.engine`): one loop description, several engines. Build one with
+:func:`build_loop`, which checks everything before anything is simulated.
+
+Per control sample k (period dt, t_k = k dt) an engine:
+
+1. measures the link side (q, q̇) and the motors (q_m, q̇_m);
+2. evaluates the output x, ẋ, J_y and y = α x + ẋ (6);
+3. commands u_m = [x_rd(t_k); ẋ_rd(t_k)], ideal output y_m = C_m x_m (7b), e_y (8);
+4. calls the controller (every ``controller_hold`` samples; τ held in between);
+5. integrates the plant over [t_k, t_k + dt] with τ held, by ``substeps`` steps;
+6. advances the ideal model by its exact zero-order-hold discretisation.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector
+from ..controllers.base import CallableController, Controller, LoopDimensions, Measurement
+from ..errors import DimensionError, ParameterError
+from ..outputs.base import Output
+from ..outputs.kinematics import inverse_kinematics
+from ..plant.base import FlexibleJointPlant
+from ..result.result import SimulationResult
+from ..versions import versions
+from .engine import run_loop
+from .ideal_model import DiscreteIdealModel, IdealModel
+from .trajectories import Trajectory
+from .workspace import check_workspace
+
+__all__ = ["SENSORS", "ClosedLoop", "build_loop"]
+
+#: Where the output's angles can be measured.
+SENSORS: tuple[str, ...] = ("link", "motor")
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoop:
+    """One closed-loop run, fully specified (build it with :func:`build_loop`).
+
+    Attributes
+    ----------
+    plant : FlexibleJointPlant
+        The arm.
+    controller : Controller
+        The control law (reset by the engine at the start of every run).
+    output : Output
+        y = α x + ẋ, square (m = n).
+    ideal_model : IdealModel
+        Eq. (7).
+    discrete_ideal_model : DiscreteIdealModel
+        Its exact zero-order-hold discretisation at ``dt``.
+    trajectory : Trajectory
+        The commanded x_rd(t), ẋ_rd(t).
+    dt : float
+        Sample period of control, logging and the ideal model, s.
+    samples : int
+        Number of samples N (duration N dt).
+    controller_hold : int
+        The controller runs every ``controller_hold`` samples (its own period).
+    substeps : int
+        Plant steps per sample.
+    backend : str
+        The plant stepper's backend name (or ``"auto"``).
+    sensors : str
+        ``"link"`` or ``"motor"``: where the output's angles are measured.
+    log_every : int
+        Keep one sample in ``log_every`` in the result.
+    divergence_limit : float
+        A state or torque entry beyond this magnitude counts as divergence.
+    z0 : numpy.ndarray
+        Initial plant state [q, q_m, q̇, q̇_m], shape (4n,).
+    x_m0 : numpy.ndarray
+        Initial ideal-model state, shape (n_m,).
+    notes : mapping
+        Extra metadata for the result (e.g. which defaults were applied).
+    """
+
+    plant: FlexibleJointPlant
+    controller: Controller
+    output: Output
+    ideal_model: IdealModel
+    discrete_ideal_model: DiscreteIdealModel
+    trajectory: Trajectory
+    dt: float
+    samples: int
+    controller_hold: int
+    substeps: int
+    backend: str
+    sensors: str
+    log_every: int
+    divergence_limit: float
+    z0: NDArray[np.float64]
+    x_m0: NDArray[np.float64]
+    notes: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.plant.n
+
+    @property
+    def duration(self) -> float:
+        """Simulated time N dt, s."""
+        return self.samples * self.dt
+
+    def dimensions(self) -> LoopDimensions:
+        """The sizes the controller is reset with."""
+        im, hold = self.ideal_model, self.controller_hold
+        return LoopDimensions(
+            self.n, self.output.dim, im.n_m, im.p_m, self.dt * hold, -(-self.samples // hold)
+        )
+
+    def reference(self) -> tuple[NDArray[np.float64], ...]:
+        """(t, u_m, x_m, y_m) at every sample, shapes (N,), (N, p_m), (N, n_m), (N, m).
+
+        The reference does not depend on the plant: the command u_m = [x_rd; ẋ_rd], the
+        ideal model's state sequence by its exact discretisation, and y_m = C_m x_m.
+        """
+        t: NDArray[np.float64] = np.arange(self.samples, dtype=float) * self.dt
+        U = np.hstack(self.trajectory.evaluate_many(t))
+        XM = self.discrete_ideal_model.states(self.x_m0, U)
+        return t, U, XM, XM @ self.ideal_model.C.T
+
+    def copy(self) -> ClosedLoop:
+        """A deep copy (its own controller state, plant and buffers)."""
+        return copy.deepcopy(self)
+
+    def describe(self) -> dict[str, Any]:
+        """The run's metadata: every piece's parameters and the loop settings."""
+        im = self.ideal_model
+        return {
+            "plant": self.plant.describe(),
+            "controller": self.controller.describe(),
+            "output": self.output.describe(),
+            "ideal_model": {"A_m": im.A, "B_m": im.B, "C_m": im.C},
+            "trajectory": self.trajectory.describe(),
+            "duration": self.duration,
+            "dt": self.dt,
+            "substeps": self.substeps,
+            "controller_hold": self.controller_hold,
+            "log_every": self.log_every,
+            "sensors": self.sensors,
+            "divergence_limit": self.divergence_limit,
+            "integrator": "classical RK4, fixed step dt/substeps, zero-order hold on tau",
+            "z0": self.z0.copy(),
+            "x_m0": self.x_m0.copy(),
+            "versions": versions(),
+            **dict(self.notes),
+        }
+
+    def run(
+        self,
+        engine: str = "auto",
+        *,
+        profile: bool = False,
+        progress: Callable[[float, float], None] | None = None,
+    ) -> SimulationResult:
+        """Run the loop on an engine (:func:`fjmanip.loop.engine.run_loop`).
+
+        Parameters
+        ----------
+        engine : str, optional
+            An engine name of :data:`fjmanip.loop.engine.ENGINES`, or ``"auto"``.
+        profile : bool, optional
+            Record the wall time of each part of the loop in the metadata.
+        progress : callable, optional
+            Called as ``progress(t, duration)`` about every simulated second.
+        """
+        return run_loop(self, engine, profile=profile, progress=progress)
+
+
+def _as_controller(controller: Controller | Callable[..., Any]) -> Controller:
+    if isinstance(controller, Controller):
+        return controller
+    if callable(controller):
+        return CallableController(controller)
+    raise ParameterError("controller", controller, "a Controller or callable(t, measurement)")
+
+
+def _positive_int(name: str, value: int) -> int:
+    if int(value) != value or value < 1:
+        raise ParameterError(name, value, "a positive integer")
+    return int(value)
+
+
+def _hold(ctrl: Controller, dt: float) -> int:
+    """Samples per controller period (1 unless the controller has its own)."""
+    if ctrl.sample_time is None:
+        return 1
+    ratio = ctrl.sample_time / dt
+    hold = round(ratio)
+    if hold < 1 or abs(ratio - hold) > 1e-9 * max(1.0, ratio):
+        raise ParameterError(
+            "controller.sample_time", ctrl.sample_time, f"an integer multiple of dt = {dt}"
+        )
+    return int(hold)
+
+
+def _check_sizes(output: Output, ideal_model: IdealModel, trajectory: Trajectory) -> None:
+    m = output.dim
+    if ideal_model.m != m:
+        raise DimensionError(
+            "ideal model output C_m",
+            f"m = {m} rows",
+            f"{ideal_model.m} rows",
+            "the ideal model must have as many outputs as the plant",
+        )
+    if ideal_model.p_m != 2 * trajectory.dim or trajectory.dim != m:
+        raise DimensionError(
+            "trajectory",
+            f"dim = m = {m} (u_m = [x_rd; ẋ_rd] of size p_m = {ideal_model.p_m})",
+            f"dim = {trajectory.dim}",
+        )
+
+
+def build_loop(
+    plant: FlexibleJointPlant,
+    controller: Controller | Callable[[float, Measurement], ArrayLike],
+    *,
+    output: Output,
+    trajectory: Trajectory,
+    ideal_model: IdealModel,
+    duration: float,
+    dt: float = 1e-3,
+    q0: ArrayLike | None = None,
+    dq0: ArrayLike | None = None,
+    qm0: ArrayLike | None = None,
+    dqm0: ArrayLike | None = None,
+    x_m0: ArrayLike | None = None,
+    substeps: int = 1,
+    backend: str = "auto",
+    sensors: str = "link",
+    log_every: int = 1,
+    divergence_limit: float = 1e6,
+    notes: Mapping[str, Any] | None = None,
+) -> ClosedLoop:
+    """Resolve and check every piece of a run, without simulating anything.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The arm.
+    controller : Controller or callable
+        A :class:`~fjmanip.controllers.Controller`, or any
+        ``controller(t, measurement) -> tau`` returning shape (n,) N·m.
+    output : Output
+        The output y = α x + ẋ; it must be square (m = n).
+    trajectory : Trajectory
+        Commanded output positions, dimension m.
+    ideal_model : IdealModel
+        Eq. (7) with m outputs and p_m = 2m inputs [x_rd; ẋ_rd].
+    duration : float
+        Simulated time, s.
+    dt : float, optional
+        Sample period of control, logging and the ideal model, s (1 kHz by default);
+        the controller's own ``sample_time`` must be an integer multiple of it.
+    q0, dq0, qm0, dqm0 : array_like, optional
+        Initial state, shape (n,) each. ``q0`` defaults to the inverse kinematics of
+        the trajectory's start; ``qm0`` to ``q0`` (no spring deflection); rates to 0.
+    x_m0 : array_like, optional
+        Ideal-model initial state; [x_rd(0); ẋ_rd(0)] by default.
+    substeps : int, optional
+        Plant steps per sample (h = dt / substeps).
+    backend : str, optional
+        The plant stepper (:func:`fjmanip.steppers.make_stepper`).
+    sensors : {"link", "motor"}, optional
+        Where the output's angles are measured: ``"link"`` (x, ẋ and J from q, q̇) or
+        ``"motor"`` (collocated encoders: the output evaluated at q_m, q̇_m). The fast
+        term (19) always uses q̇ − q̇_m.
+    log_every : int, optional
+        Keep one sample in ``log_every`` in the result.
+    divergence_limit : float, optional
+        A state or torque entry beyond this magnitude counts as divergence, > 0.
+    notes : mapping, optional
+        Extra metadata carried into the result.
+
+    Raises
+    ------
+    DimensionError, WorkspaceError, ParameterError
+        On inconsistent inputs.
+    """
+    if not isinstance(plant, FlexibleJointPlant):
+        raise ParameterError("plant", plant, "a FlexibleJointPlant")
+    link = plant.link
+    output.check_square(link)  # binds a JointSpaceOutput to the robot, too
+    _check_sizes(output, ideal_model, trajectory)
+    for name, v in (("duration", duration), ("dt", dt)):
+        if not (np.isfinite(v) and v > 0):
+            raise ParameterError(name, v, "finite and > 0")
+    if not (divergence_limit > 0):
+        raise ParameterError("divergence_limit", divergence_limit, "> 0")
+    if sensors not in SENSORS:
+        raise ParameterError("sensors", sensors, "'link' or 'motor'")
+    ctrl = _as_controller(controller)
+    samples = round(duration / dt)
+    check_workspace(link, output, trajectory, duration)
+    xd0, vd0 = trajectory(0.0)
+    if q0 is None:
+        q0 = inverse_kinematics(link, output, xd0)
+    z0 = plant.initial_state(q0, dq0, qm0, dqm0)
+    xm = np.concatenate([xd0, vd0]) if x_m0 is None else as_vector("x_m0", x_m0, ideal_model.n_m)
+    if xm.shape[0] != ideal_model.n_m:
+        raise DimensionError(
+            "x_m0",
+            (ideal_model.n_m,),
+            xm.shape,
+            "give x_m0 explicitly for a non-default ideal model",
+        )
+    return ClosedLoop(
+        plant=plant,
+        controller=ctrl,
+        output=output,
+        ideal_model=ideal_model,
+        discrete_ideal_model=ideal_model.discretize(dt),
+        trajectory=trajectory,
+        dt=float(dt),
+        samples=int(samples),
+        controller_hold=_hold(ctrl, dt),
+        substeps=_positive_int("substeps", substeps),
+        backend=backend,
+        sensors=sensors,
+        log_every=_positive_int("log_every", log_every),
+        divergence_limit=float(divergence_limit),
+        z0=z0,
+        x_m0=xm,
+        notes=dict(notes or {}),
+    )

@@ -1,0 +1,197 @@
+"""Engines run a :class:`~fjmanip.loop.closed_loop.ClosedLoop`: one description, several engines.
+
+:class:`PythonEngine` runs any loop (any controller, any plant model) sample by sample in
+Python around a plant stepper (:mod:`fjmanip.steppers`). A new engine is an
+:class:`Engine` subclass with a ``name``, :meth:`Engine.run` and, when it covers only some
+loops, :meth:`Engine.unsupported_reason`, plus one entry in :data:`ENGINES`; ``"auto"``
+takes the first engine that supports the loop.
+"""
+
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..controllers.base import Measurement
+from ..errors import DimensionError, ParameterError, SimulationDiverged
+from ..registry import Registry
+from ..result.result import SimulationResult
+from ..steppers.registry import make_stepper
+from .divergence import DivergenceCheck
+from .recorder import Recorder
+
+if TYPE_CHECKING:
+    from .closed_loop import ClosedLoop
+
+__all__ = ["ENGINES", "Engine", "PythonEngine", "run_loop"]
+
+Progress = Callable[[float, float], None]
+
+
+class Engine(ABC):
+    """Family base of the engines that run a closed loop."""
+
+    #: The name :data:`ENGINES` knows this engine by.
+    name: str = ""
+
+    @classmethod
+    def unsupported_reason(cls, loop: ClosedLoop) -> str | None:
+        """Why this engine cannot run ``loop`` (``None`` when it can).
+
+        Parameters
+        ----------
+        loop : ClosedLoop
+            The loop to run.
+        """
+        return None
+
+    @abstractmethod
+    def run(
+        self, loop: ClosedLoop, *, profile: bool = False, progress: Progress | None = None
+    ) -> SimulationResult:
+        """Run the loop from its initial state; the result, or :class:`SimulationDiverged`.
+
+        Parameters
+        ----------
+        loop : ClosedLoop
+            The loop.
+        profile : bool, optional
+            Record the wall time of each part of the loop in ``metadata["timing_s"]``.
+        progress : callable, optional
+            Called as ``progress(t, duration)`` about every simulated second.
+        """
+
+
+class PythonEngine(Engine):
+    """The sample-by-sample loop in Python: any controller, output and plant.
+
+    The controller is called in Python; the plant advances on the loop's stepper
+    (compiled or NumPy). Divergence stops the run with :class:`SimulationDiverged`
+    carrying the partial result.
+    """
+
+    name = "python"
+
+    def run(
+        self, loop: ClosedLoop, *, profile: bool = False, progress: Progress | None = None
+    ) -> SimulationResult:
+        """Run the loop; see :meth:`Engine.run`.
+
+        Parameters
+        ----------
+        loop : ClosedLoop
+            The loop.
+        profile : bool, optional
+            Record the wall time of each part of the loop in ``metadata["timing_s"]``
+            (reference, output, controller, plant, logging and checks; about 1 µs per
+            sample more).
+        progress : callable, optional
+            Called as ``progress(t, duration)`` about every simulated second.
+        """
+        wall0 = time.perf_counter()
+        clock = time.perf_counter
+        ctrl = loop.controller
+        ctrl.reset(loop.dimensions())
+        timing = dict.fromkeys(
+            ("reference", "output", "controller", "plant", "logging_and_checks"), 0.0
+        )
+        c_ref = clock()
+        reference = loop.reference()
+        timing["reference"] = clock() - c_ref
+        n, N, dt, hold, every = loop.n, loop.samples, loop.dt, loop.controller_hold, loop.log_every
+        _, U, XM, YM = reference
+        alpha, evaluate, link = loop.output.alpha, loop.output.evaluate, loop.plant.link
+        rec = Recorder(n, loop.output.dim, N, every, alpha, reference)
+        stepper = make_stepper(loop.plant, dt, loop.substeps, loop.backend)
+        check = DivergenceCheck(loop.divergence_limit, n)
+        meta: dict[str, Any] = {**loop.describe(), "backend": stepper.backend, "engine": self.name}
+        if profile:
+            meta["timing_s"] = timing  # filled in place, so partial results carry it too
+        motor_side = loop.sensors == "motor"
+        z, tau, next_report = loop.z0.copy(), np.zeros(n), 1.0
+        for k in range(N):
+            t = k * dt
+            q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
+            c0 = clock() if profile else 0.0
+            s = evaluate(link, qm, dqm) if motor_side else evaluate(link, q, dq)
+            c1 = clock() if profile else 0.0
+            if k % hold == 0:
+                y = alpha * s.x + s.xdot
+                ym = YM[k]
+                meas = Measurement(
+                    t, q, dq, qm, dqm, s.x, s.xdot, s.jacobian, y, XM[k], U[k], ym, ym - y
+                )
+                tau = np.asarray(ctrl(t, meas), dtype=float)
+                if tau.shape != (n,):
+                    raise DimensionError(
+                        f"torque returned by controller {ctrl.name!r} at t = {t:.4f} s",
+                        (n,),
+                        tau.shape,
+                    )
+            c2 = clock() if profile else 0.0
+            if k % every == 0:
+                rec.record(k, z, s, tau)
+            c3 = clock() if profile else 0.0
+            z_next = stepper.step(z, tau)
+            c4 = clock() if profile else 0.0
+            bad = check(k, t, dt, tau, z_next)
+            if bad is not None:
+                meta["wall_time_s"] = time.perf_counter() - wall0
+                partial = rec.result(bad.samples, ctrl.log(), meta, bad.time)
+                raise SimulationDiverged(bad.time, bad.quantity, bad.value, partial)
+            z = z_next
+            if profile:
+                c5 = clock()
+                timing["output"] += c1 - c0
+                timing["controller"] += c2 - c1
+                timing["plant"] += c4 - c3
+                timing["logging_and_checks"] += (c3 - c2) + (c5 - c4)
+            if progress is not None and t + dt >= next_report:
+                progress(t + dt, loop.duration)
+                next_report += 1.0
+        meta["wall_time_s"] = time.perf_counter() - wall0
+        return rec.result(N, ctrl.log(), meta)
+
+
+#: The engines by name, in the order ``"auto"`` tries them.
+ENGINES: Registry[type[Engine]] = Registry("engine", {"python": PythonEngine})
+
+
+def run_loop(
+    loop: ClosedLoop,
+    engine: str = "auto",
+    *,
+    profile: bool = False,
+    progress: Progress | None = None,
+    engines: Registry[type[Engine]] = ENGINES,
+) -> SimulationResult:
+    """Run a closed loop on an engine.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The loop.
+    engine : str, optional
+        A name of ``engines``, or ``"auto"`` (default): the first that supports the
+        loop. The one that ran is in ``result.metadata["engine"]``.
+    profile : bool, optional
+        Record the wall time of each part of the loop in ``metadata["timing_s"]``.
+    progress : callable, optional
+        Called as ``progress(t, duration)`` about every simulated second.
+    engines : Registry, optional
+        The engines to choose from.
+    """
+    if engine == "auto":
+        for cls in engines.values():
+            if cls.unsupported_reason(loop) is None:
+                return cls().run(loop, profile=profile, progress=progress)
+        raise ParameterError("engine", engine, f"one of {', '.join(engines)} for this loop")
+    cls = engines[engine]
+    reason = cls.unsupported_reason(loop)
+    if reason is not None:
+        raise ParameterError("engine", engine, f"an engine that can run this loop ({reason})")
+    return cls().run(loop, profile=profile, progress=progress)

@@ -1,0 +1,115 @@
+"""The motor layer of a flexible-joint arm: rotors, springs, friction, coupling.
+
+The link model (:mod:`fjmanip.robot.link_model`) holds the rigid links only. This layer
+adds what sits on the motor side of each joint spring (eqs. (1)–(2), (A1)–(A2)):
+
+* the rotor inertias J_m (diagonal, kg·m², reflected to the joint side, gear ratio 1);
+* the joint spring, a :class:`~fjmanip.motor.stiffness.StiffnessModel`;
+* link-side friction, a :class:`~fjmanip.motor.friction.FrictionModel`;
+* the inertial coupling between rotors and links (matrix S of eqs. (A1)–(A2)).
+
+Coupling modes
+--------------
+``"none"``
+    The reduced model (1)–(2): rotors and links interact through the springs only.
+``"constant"``
+    The Appendix model (A1)–(A2) with a constant coupling matrix S. Rotor j spins
+    about joint j's axis on the link that carries it, so its kinetic energy holds the
+    cross term J_mj q̇_mj Σ_i (a_i·a_j) q̇_i over the revolute ancestors i of that link,
+    giving S_ij = J_mj (a_i · a_j). S is constant only when all joint axes are
+    parallel (planar arms); for the paper's arm it is [[0, J_m2], [0, 0]]. Other arms
+    are refused with a clear error: use ``"rotor_bodies"``.
+``"rotor_bodies"``
+    Exact coupled dynamics for any serial arm of revolute joints: each rotor is a
+    body (axial inertia J_mj) on the link that carries it, in a 2n-joint Pinocchio
+    tree whose ABA gives the full coupled accelerations. The rotors' inertia is then
+    part of the link-side inertia as well (the physically consistent variant).
+
+``rotor_on_link_inertia`` (``"constant"`` mode only) adds the rotors' own inertia to
+the link inertia matrix, M ← M + S J_m⁻¹ Sᵀ (for the paper's arm: J_m2 added to
+M11), which makes ``"constant"`` identical to ``"rotor_bodies"`` on planar arms.
+The paper's M(q) is "the link inertia matrix", so the default is ``False``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import positive_vector, readonly
+from ..errors import ParameterError
+from .friction import FrictionModel, NoFriction
+from .stiffness import StiffnessModel
+
+__all__ = ["COUPLING_MODES", "CouplingMode", "MotorLayer"]
+
+CouplingMode = Literal["none", "constant", "rotor_bodies"]
+COUPLING_MODES: tuple[str, ...] = ("none", "constant", "rotor_bodies")
+
+
+@dataclass(frozen=True, init=False, eq=False)
+class MotorLayer:
+    """Motor-side parameters of a flexible-joint arm.
+
+    Parameters
+    ----------
+    rotor_inertia : array_like
+        J_m, per-joint rotor inertia, shape (n,), kg·m², all > 0.
+    stiffness : StiffnessModel
+        The joint springs.
+    friction : FrictionModel, optional
+        Link-side friction f(q̇) of eq. (A1); none by default.
+    coupling : {"none", "constant", "rotor_bodies"}, optional
+        Rotor–link inertial coupling (see the module docstring).
+    rotor_on_link_inertia : bool, optional
+        With ``coupling="constant"``, add the rotors' inertia to M(q).
+    """
+
+    rotor_inertia: NDArray[np.float64]
+    stiffness: StiffnessModel
+    friction: FrictionModel
+    coupling: CouplingMode
+    rotor_on_link_inertia: bool
+
+    def __init__(
+        self,
+        rotor_inertia: ArrayLike,
+        stiffness: StiffnessModel,
+        friction: FrictionModel | None = None,
+        coupling: CouplingMode = "none",
+        rotor_on_link_inertia: bool = False,
+    ) -> None:
+        jm = readonly(positive_vector("rotor_inertia", rotor_inertia))
+        object.__setattr__(self, "rotor_inertia", jm)
+        object.__setattr__(self, "stiffness", stiffness)
+        object.__setattr__(self, "friction", NoFriction() if friction is None else friction)
+        object.__setattr__(self, "coupling", coupling)
+        object.__setattr__(self, "rotor_on_link_inertia", bool(rotor_on_link_inertia))
+        if not isinstance(self.stiffness, StiffnessModel):
+            raise ParameterError("stiffness", self.stiffness, "a StiffnessModel")
+        if not isinstance(self.friction, FrictionModel):
+            raise ParameterError("friction", self.friction, "a FrictionModel")
+        self.stiffness.check_size(self.n)
+        self.friction.check_size(self.n)
+        if self.coupling not in COUPLING_MODES:
+            raise ParameterError("coupling", self.coupling, f"one of {COUPLING_MODES}")
+        if self.rotor_on_link_inertia and self.coupling != "constant":
+            raise ParameterError(
+                "rotor_on_link_inertia",
+                True,
+                "used with coupling='constant' only ('rotor_bodies' always includes the "
+                "rotors in the link inertia; 'none' is the paper's reduced model)",
+            )
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.rotor_inertia.shape[0])
+
+    def replace(self, **changes: Any) -> MotorLayer:
+        """A copy with some fields changed (validated again)."""
+        current = {f.name: getattr(self, f.name) for f in fields(self)}
+        return MotorLayer(**{**current, **changes})

@@ -1,0 +1,216 @@
+"""Joint stiffness models: the elastic torque L = k(q, q_m)(q_m − q) across each joint.
+
+Every model maps the per-joint deflection δ = q_m − q (rad, shape (n,)) to the elastic
+torque transmitted through the joint (N·m, shape (n,)), and gives the spring's potential
+energy and its tangent stiffness ∂L/∂δ. Models are frozen dataclasses validated at
+construction.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector, positive_vector, readonly, table_vector
+from ..errors import DimensionError, ParameterError
+from ..registry import Registry
+
+__all__ = ["STIFFNESS_MODELS", "CubicSoftWindupStiffness", "LinearStiffness", "StiffnessModel"]
+
+
+class StiffnessModel(ABC):
+    """Family interface of joint stiffness models.
+
+    A new model is a subclass implementing :attr:`n`, :meth:`torque`, :meth:`potential`,
+    :meth:`tangent_stiffness` and :meth:`from_table`, plus one entry in
+    :data:`STIFFNESS_MODELS` for the TOML reader. It then runs on the NumPy stepper; the
+    compiled one covers the models listed in :data:`fjmanip.steppers.native.NATIVE_STIFFNESS`.
+    """
+
+    @property
+    @abstractmethod
+    def n(self) -> int:
+        """Number of joints."""
+
+    @abstractmethod
+    def torque(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Elastic torque L(δ), shape (n,), N·m, for δ = q_m − q of shape (n,), rad."""
+
+    @abstractmethod
+    def potential(self, deflection: NDArray[np.float64]) -> float:
+        """Potential energy stored in the springs (J), zero at δ = 0."""
+
+    @abstractmethod
+    def tangent_stiffness(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Per-joint tangent stiffness dL_i/dδ_i, shape (n,), N·m/rad."""
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], n: int) -> StiffnessModel:
+        """Build the model from its TOML table (``[stiffness]``) for ``n`` joints.
+
+        Models without a TOML form keep this default, which refuses.
+
+        Parameters
+        ----------
+        table : mapping
+            The parsed ``[stiffness]`` table.
+        n : int
+            Number of joints (a scalar entry is repeated ``n`` times).
+        """
+        raise ParameterError(
+            "stiffness.model", cls.__name__, "a model with a TOML form (from_table)"
+        )
+
+    @property
+    def linear_coefficients(self) -> NDArray[np.float64] | None:
+        """K of L = k δ when the model is linear (shape (n,), N·m/rad), else ``None``.
+
+        The plants use it to pick their cheapest kernel.
+        """
+        return None
+
+    def check_size(self, n: int) -> None:
+        """Raise :class:`DimensionError` unless the model has ``n`` joints."""
+        if self.n != n:
+            raise DimensionError(
+                f"{type(self).__name__} parameters", (n,), (self.n,), "one entry per joint"
+            )
+
+
+@dataclass(frozen=True, init=False, eq=False)
+class LinearStiffness(StiffnessModel):
+    """Linear torsional springs L = k(q_m − q) of eqs. (1)–(2).
+
+    Parameters
+    ----------
+    k : array_like
+        Per-joint stiffness, shape (n,), N·m/rad, all > 0 (the paper's diagonal k).
+    """
+
+    k: NDArray[np.float64]
+
+    def __init__(self, k: ArrayLike) -> None:
+        object.__setattr__(self, "k", readonly(positive_vector("k", k)))
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], n: int) -> LinearStiffness:
+        """``k`` (N·m/rad): a scalar or one entry per joint."""
+        return cls(table_vector(table, "k", n))
+
+    @property
+    def linear_coefficients(self) -> NDArray[np.float64]:
+        """K."""
+        return np.array(self.k)
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.k.shape[0])
+
+    def torque(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
+        """L = k δ (eq. (15))."""
+        return self.k * deflection
+
+    def potential(self, deflection: NDArray[np.float64]) -> float:
+        """½ Σ k_i δ_i²."""
+        return 0.5 * float(np.dot(self.k * deflection, deflection))
+
+    def tangent_stiffness(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
+        """k, independent of δ."""
+        return np.array(self.k)
+
+
+@dataclass(frozen=True, init=False, eq=False)
+class CubicSoftWindupStiffness(StiffnessModel):
+    """Nonlinear cubic stiffness with soft windup, eqs. (A3)–(A4).
+
+    L_i = a1_i δ_i³ + a2_i δ_i − k_sw,i exp(−a_sw δ_i²) δ_i.
+
+    The last term is the soft-windup dip (A4): it lowers the stiffness near zero
+    deflection, to a2 − k_sw at δ = 0.
+
+    Parameters
+    ----------
+    a1 : array_like
+        Cubic coefficients, shape (n,), N·m/rad³, ≥ 0.
+    a2 : array_like
+        Linear coefficients, shape (n,), N·m/rad, > k_sw so that the stiffness stays
+        positive.
+    k_sw : array_like
+        Soft-windup depths, shape (n,), N·m/rad, ≥ 0.
+    a_sw : float
+        Soft-windup width parameter, 1/rad², > 0.
+    """
+
+    a1: NDArray[np.float64]
+    a2: NDArray[np.float64]
+    k_sw: NDArray[np.float64]
+    a_sw: float
+
+    def __init__(self, a1: ArrayLike, a2: ArrayLike, k_sw: ArrayLike, a_sw: float) -> None:
+        a2 = positive_vector("a2", a2)
+        n = a2.shape[0]
+        a1 = positive_vector("a1", a1, n, strict=False)
+        k_sw = positive_vector("k_sw", k_sw, n, strict=False)
+        a_sw = float(as_vector("a_sw", [a_sw])[0])
+        if a_sw <= 0:
+            raise ParameterError("a_sw", a_sw, "> 0")
+        if np.any(a2 <= k_sw):
+            raise ParameterError(
+                "a2",
+                a2.tolist(),
+                f"> k_sw = {k_sw.tolist()} so the stiffness at zero "
+                "deflection, a2 − k_sw, stays positive",
+            )
+        object.__setattr__(self, "a1", readonly(a1))
+        object.__setattr__(self, "a2", readonly(a2))
+        object.__setattr__(self, "k_sw", readonly(k_sw))
+        object.__setattr__(self, "a_sw", a_sw)  # type: ignore[misc]
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], n: int) -> CubicSoftWindupStiffness:
+        """``a1``, ``a2``, ``k_sw`` (scalars or one entry per joint) and ``a_sw``."""
+        return cls(
+            table_vector(table, "a1", n),
+            table_vector(table, "a2", n),
+            table_vector(table, "k_sw", n),
+            float(table.get("a_sw", np.nan)),
+        )
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.a2.shape[0])
+
+    def torque(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Eq. (A3) with K_sw from eq. (A4)."""
+        d = deflection
+        d2 = d * d
+        return (self.a1 * d2 + self.a2 - self.k_sw * np.exp(-self.a_sw * d2)) * d
+
+    def potential(self, deflection: NDArray[np.float64]) -> float:
+        """∫₀^δ L = a1 δ⁴/4 + a2 δ²/2 + k_sw/(2 a_sw) (exp(−a_sw δ²) − 1), summed."""
+        d2 = deflection * deflection
+        e = 0.25 * self.a1 * d2 * d2 + 0.5 * self.a2 * d2
+        e += self.k_sw / (2.0 * self.a_sw) * np.expm1(-self.a_sw * d2)
+        return float(np.sum(e))
+
+    def tangent_stiffness(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
+        """3 a1 δ² + a2 − k_sw exp(−a_sw δ²)(1 − 2 a_sw δ²)."""
+        d2 = deflection * deflection
+        return (
+            3.0 * self.a1 * d2
+            + self.a2
+            - self.k_sw * np.exp(-self.a_sw * d2) * (1.0 - 2.0 * self.a_sw * d2)
+        )
+
+
+#: Stiffness models by their TOML name (``[stiffness] model = "..."``).
+STIFFNESS_MODELS: Registry[type[StiffnessModel]] = Registry(
+    "stiffness model", {"linear": LinearStiffness, "cubic_soft_windup": CubicSoftWindupStiffness}
+)

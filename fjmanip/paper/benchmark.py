@@ -1,0 +1,213 @@
+"""The paper's six cases end to end: run, measure, compare with the paper, summarise."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..analysis.figures import save_case_figures
+from ..analysis.metrics import polyline_metrics
+from ..errors import ParameterError, SimulationDiverged
+from ..io import atomic_write_text, to_jsonable
+from ..loop.closed_loop import build_loop
+from ..result.result import SimulationResult
+from ..versions import versions
+from .preset import (
+    PAPER,
+    PAPER_CASES,
+    PAPER_REPORTED,
+    paper_controller,
+    paper_ideal_model,
+    paper_initial_configuration,
+    paper_output,
+    paper_robot,
+    paper_trajectory,
+    plant_from_name,
+)
+
+__all__ = ["ALL_CASES", "CaseOutcome", "format_table", "parse_cases", "run_case", "run_paper"]
+
+#: The six cases: (plant, controller).
+ALL_CASES: tuple[tuple[str, str], ...] = tuple(
+    (p, c) for p in PAPER_CASES for c in ("dmsac", "dsac")
+)
+
+
+@dataclass
+class CaseOutcome:
+    """One case's result and metrics."""
+
+    plant: str
+    controller: str
+    variant: str
+    result: SimulationResult
+    metrics: dict[str, Any]
+    wall_time_s: float
+
+    def summary(self) -> dict[str, Any]:
+        """The case's entry of ``summary.json``."""
+        m = self.metrics
+        base = self.plant.split(":")[0]
+        return {
+            "plant": self.plant,
+            "controller": self.controller,
+            "gains": self.variant,
+            "status": self.result.status,
+            "diverged_at_s": self.result.diverged_at,
+            "overshoot_m": m["overshoot_m"],
+            "peak_torque_Nm": m["peak_torque_Nm"],
+            "peak_torque_after_1s_Nm": m["peak_torque_after_1s_Nm"],
+            "rms_error_m": m["rms_error_m"],
+            "max_error_m": m["max_error_m"],
+            "segments": m["segments"],
+            "ideal_model_error_rms_m": m["ideal_model_error_rms_m"],
+            "gain_peaks": m["gain_peaks"],
+            "wall_time_s": self.wall_time_s,
+            "paper": {
+                k: list(v) if isinstance(v, tuple) else v
+                for k, v in PAPER_REPORTED.get((base, self.controller), {}).items()
+            },
+        }
+
+
+def parse_cases(specs: Sequence[str] | None) -> list[tuple[str, str]]:
+    """Parse ``["nominal-dsac", "soft", "dmsac", ...]`` into (plant, controller) pairs.
+
+    A plant name alone selects both controllers, a controller alone all plants;
+    ``nonlinear:consistent`` is the nonlinear plant with the rotor inertia on M.
+    """
+    if not specs:
+        return list(ALL_CASES)
+    out: list[tuple[str, str]] = []
+    for spec in specs:
+        plant, _, ctrl = spec.partition("-")
+        if plant in ("dsac", "dmsac") and not ctrl:
+            pairs = [(p, plant) for p in PAPER_CASES]
+        elif plant.split(":")[0] in PAPER_CASES and ctrl in ("", "dsac", "dmsac"):
+            pairs = [(plant, c) for c in ("dmsac", "dsac")] if not ctrl else [(plant, ctrl)]
+        else:
+            raise ParameterError(
+                "case",
+                spec,
+                "PLANT-CONTROLLER with PLANT in nominal, soft, nonlinear, "
+                "nonlinear:consistent and CONTROLLER in dsac, dmsac (or either alone)",
+            )
+        out.extend(p for p in pairs if p not in out)
+    return out
+
+
+def run_case(
+    plant: str,
+    controller: str,
+    substeps: int = 1,
+    progress: Callable[[float, float], None] | None = None,
+    duration: float | None = None,
+    variant: str = "paper",
+    backend: str = "auto",
+) -> CaseOutcome:
+    """Run one case of the paper's benchmark (gains ``"paper"`` or ``"leaky"``)."""
+    fjp = plant_from_name(plant, paper_robot())
+    traj = paper_trajectory()
+    t0 = time.perf_counter()
+    loop = build_loop(
+        fjp,
+        paper_controller(controller, variant=variant),
+        output=paper_output(),
+        trajectory=traj,
+        ideal_model=paper_ideal_model(),
+        duration=PAPER.duration if duration is None else duration,
+        dt=PAPER.control_period,
+        q0=paper_initial_configuration(),
+        substeps=substeps,
+        backend=backend,
+    )
+    try:
+        res = loop.run(progress=progress)
+    except SimulationDiverged as exc:
+        res = exc.result
+    wall = time.perf_counter() - t0
+    return CaseOutcome(plant, controller, variant, res, polyline_metrics(res, traj), wall)
+
+
+def _fmt(v: Any, nd: int = 3) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, list | tuple):
+        return ", ".join(_fmt(x, nd) for x in v)
+    return f"{v:.{nd}f}"
+
+
+def format_table(outcomes: Sequence[CaseOutcome]) -> str:
+    """A plain-text table, this project against the paper, one block per case."""
+    lines = [
+        f"{'case':<24} {'status':<16} {'overshoot 1,2,3 (m)':<24} {'peak tau (N·m)':<16} "
+        f"{'peak tau t>1s':<16} {'rms err (m)':<10}"
+    ]
+    for o in outcomes:
+        s = o.summary()
+        p = s["paper"]
+        st = "ok" if s["status"] == "ok" else f"diverged@{s['diverged_at_s']:.2f}s"
+        lines.append(
+            f"{o.plant + ' ' + o.controller:<24} {st:<16} {_fmt(s['overshoot_m']):<24} "
+            f"{_fmt(s['peak_torque_Nm'], 1):<16} {_fmt(s['peak_torque_after_1s_Nm'], 1):<16} "
+            f"{_fmt(s['rms_error_m'], 4):<10}"
+        )
+        lines.append(
+            f"{'  paper':<24} {'':<16} {_fmt(p.get('overshoot_m')):<24} "
+            f"{_fmt(p.get('peak_torque_Nm'), 1):<16} "
+            f"{_fmt(p.get('peak_torque_after_1s_Nm'), 1):<16} {'':<10}"
+        )
+    return "\n".join(lines)
+
+
+def run_paper(
+    out_dir: str | Path,
+    cases: Sequence[tuple[str, str]] | None = None,
+    substeps: int = 1,
+    figures: bool = True,
+    log: Callable[[str], None] = print,
+    duration: float | None = None,
+    variant: str = "paper",
+    backend: str = "auto",
+) -> dict[str, Any]:
+    """Run the cases, write results, figures and ``summary.json``; return the summary."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cases = list(cases or ALL_CASES)
+    outcomes = []
+    t_all = time.perf_counter()
+    for i, (plant, ctrl) in enumerate(cases, 1):
+        tag = f"[{i}/{len(cases)}] {plant} {ctrl}"
+
+        def progress(t: float, T: float, tag: str = tag) -> None:
+            if round(t) % 10 == 0:
+                log(f"{tag}: t = {t:5.1f} / {T:.0f} s")
+
+        o = run_case(plant, ctrl, substeps, progress, duration, variant, backend)
+        name = f"{plant.replace(':', '_')}_{ctrl}"
+        o.result.save(out / f"{name}.npz")
+        if figures:
+            save_case_figures(o.result, paper_trajectory(), out, name, f"{ctrl.upper()}, {plant}")
+        status = "ok" if o.result.status == "ok" else f"diverged at {o.result.diverged_at:.2f} s"
+        log(f"{tag}: {status} in {o.wall_time_s:.1f} s")
+        outcomes.append(o)
+    summary = {
+        "cases": [o.summary() for o in outcomes],
+        "versions": versions(),
+        "wall_time_s": time.perf_counter() - t_all,
+        "settings": {
+            "substeps": substeps,
+            "backend": sorted({str(o.result.metadata.get("backend")) for o in outcomes}),
+            "control_period_s": PAPER.control_period,
+            "gains": variant,
+        },
+    }
+    atomic_write_text(
+        out / "summary.json", json.dumps(to_jsonable(summary), indent=2, allow_nan=False)
+    )
+    log(format_table(outcomes))
+    return summary

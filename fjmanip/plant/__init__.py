@@ -1,0 +1,25 @@
+"""Stage 3, the plant: link model plus motor layer, one class per coupling mode.
+
+``FlexibleJointPlant(link, motor)`` builds the plant of ``motor.coupling``:
+:class:`ReducedPlant` (eqs. (1)–(2)), :class:`ConstantCouplingPlant` (eqs. (A1)–(A2))
+or :class:`RotorBodyPlant` (exact rotor bodies). :func:`flexible_arm` loads a bundled
+arm with the motor layer stored beside its URDF.
+"""
+
+from .arms import arm_names, flexible_arm, motor_config
+from .base import AccelerationKernel, FlexibleJointPlant, PlantState
+from .constant import ConstantCouplingPlant
+from .reduced import ReducedPlant
+from .rotor_bodies import RotorBodyPlant
+
+__all__ = [
+    "AccelerationKernel",
+    "ConstantCouplingPlant",
+    "FlexibleJointPlant",
+    "PlantState",
+    "ReducedPlant",
+    "RotorBodyPlant",
+    "arm_names",
+    "flexible_arm",
+    "motor_config",
+]

@@ -1,0 +1,319 @@
+"""The flexible-joint plant's family base: state, shared dynamics pieces, energy.
+
+State (shape (4n,)), the one order used throughout fjmanip — plants, steppers, engines
+and results: z = [q, q_m, q̇, q̇_m], link angles q, motor angles q_m, then their rates
+(rad, rad/s). Input: motor torque τ (N·m, shape (n,)).
+
+One subclass per coupling mode of the motor layer (:mod:`fjmanip.motor.layer`):
+:class:`~fjmanip.plant.reduced.ReducedPlant` (``"none"``, eqs. (1)–(2)),
+:class:`~fjmanip.plant.constant.ConstantCouplingPlant` (``"constant"``, eqs. (A1)–(A2))
+and :class:`~fjmanip.plant.rotor_bodies.RotorBodyPlant` (``"rotor_bodies"``, the exact
+2n-body tree). ``FlexibleJointPlant(link, motor)`` builds the subclass of
+``motor.coupling``; a new mode is one subclass declared with ``coupling="name"``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping
+from dataclasses import fields, is_dataclass
+from typing import Any, ClassVar, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector
+from ..errors import DimensionError, ParameterError
+from ..motor.layer import MotorLayer
+from ..registry import Registry
+from ..robot.link_model import LinkModel
+
+__all__ = ["AccelerationKernel", "FlexibleJointPlant", "PlantState"]
+
+#: ``acc(τ, out) -> out``: [q̈; q̈_m] (shape (2n,)) at the state held in a kernel's buffer.
+AccelerationKernel = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
+
+
+class PlantState(NamedTuple):
+    """Views of the four parts of a state z = [q, q_m, q̇, q̇_m], each shape (n,)."""
+
+    q: NDArray[np.float64]
+    qm: NDArray[np.float64]
+    dq: NDArray[np.float64]
+    dqm: NDArray[np.float64]
+
+
+class FlexibleJointPlant(ABC):
+    """A flexible-joint arm: link model plus motor layer.
+
+    ``FlexibleJointPlant(link, motor)`` returns the subclass for ``motor.coupling``.
+
+    Parameters
+    ----------
+    link : LinkModel
+        Rigid link dynamics (Pinocchio).
+    motor : MotorLayer
+        Rotors, springs, friction and coupling; ``motor.n`` must equal ``link.n``.
+    name : str, optional
+        Label for results (e.g. ``"nominal"``).
+    """
+
+    _modes: ClassVar[dict[str, type[FlexibleJointPlant]]] = {}
+    #: The motor-layer coupling mode this class implements.
+    coupling: ClassVar[str] = ""
+
+    def __init_subclass__(cls, coupling: str = "", **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if coupling:
+            if coupling in FlexibleJointPlant._modes:
+                raise ParameterError("coupling", coupling, "a mode no other plant class implements")
+            cls.coupling = coupling
+            FlexibleJointPlant._modes[coupling] = cls
+
+    def __new__(cls, link: LinkModel, motor: MotorLayer, name: str = "") -> FlexibleJointPlant:
+        """Pick the subclass of ``motor.coupling`` when called on the base."""
+        if cls is FlexibleJointPlant:
+            if not isinstance(motor, MotorLayer):
+                raise ParameterError("motor", motor, "a MotorLayer")
+            cls = FlexibleJointPlant.modes()[motor.coupling]
+        return super().__new__(cls)
+
+    def __init__(self, link: LinkModel, motor: MotorLayer, name: str = "") -> None:
+        if not isinstance(link, LinkModel):
+            raise ParameterError("link", link, "a LinkModel (see fjmanip.load_robot)")
+        if motor.n != link.n:
+            raise DimensionError(
+                "motor layer",
+                (link.n,),
+                (motor.n,),
+                f"the robot {link.name!r} has {link.n} joints; give one rotor inertia and "
+                "one stiffness per joint",
+            )
+        if motor.coupling != self.coupling:
+            raise ParameterError(
+                "motor.coupling", motor.coupling, f"{self.coupling!r} for {type(self).__name__}"
+            )
+        self.link = link
+        self.motor = motor
+        self.name = name
+        self._n = link.n
+        self._jm = np.array(motor.rotor_inertia)
+        self._inv_jm = 1.0 / self._jm
+        self._model = link.model
+        self._data = self._model.createData()
+        self._zero = np.zeros(link.n)
+        self._stiff = motor.stiffness
+        self._fric = motor.friction
+        self._has_friction = not motor.friction.is_zero
+
+    def __reduce__(self) -> tuple[Any, tuple[object, ...]]:
+        """Pickle as (link, motor, name); the subclass is rebuilt from the coupling."""
+        return (FlexibleJointPlant, (self.link, self.motor, self.name))
+
+    @staticmethod
+    def modes() -> Registry[type[FlexibleJointPlant]]:
+        """The plant classes by coupling mode (a read-only registry)."""
+        return Registry("coupling mode", FlexibleJointPlant._modes)
+
+    # ---------------------------------------------------------------- structure
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self._n
+
+    @property
+    def state_size(self) -> int:
+        """Size of the state vector, 4n."""
+        return 4 * self._n
+
+    @property
+    def coupling_matrix(self) -> NDArray[np.float64]:
+        """The constant S of eq. (A1)–(A2), shape (n, n); zero without constant coupling.
+
+        For ``"rotor_bodies"`` the coupling depends on q; see :meth:`inertia_matrix`.
+        """
+        return np.zeros((self._n, self._n))
+
+    def split(self, z: NDArray[np.float64]) -> PlantState:
+        """Views (q, q_m, q̇, q̇_m) of a state vector, each of shape (n,)."""
+        n = self._n
+        return PlantState(z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :])
+
+    def initial_state(
+        self,
+        q0: ArrayLike,
+        dq0: ArrayLike | None = None,
+        qm0: ArrayLike | None = None,
+        dqm0: ArrayLike | None = None,
+    ) -> NDArray[np.float64]:
+        """Assemble and validate a state z = [q, q_m, q̇, q̇_m]; q_m defaults to q.
+
+        Parameters
+        ----------
+        q0 : array_like
+            Link angles, shape (n,), rad.
+        dq0, qm0, dqm0 : array_like, optional
+            Link rates (zero), motor angles (q0: no spring deflection) and motor rates
+            (zero), shape (n,) each.
+        """
+        n = self._n
+        q = as_vector("q0", q0, n)
+        dq = np.zeros(n) if dq0 is None else as_vector("dq0", dq0, n)
+        qm = q.copy() if qm0 is None else as_vector("qm0", qm0, n)
+        dqm = np.zeros(n) if dqm0 is None else as_vector("dqm0", dqm0, n)
+        return np.concatenate([q, qm, dq, dqm])
+
+    def check_state(self, z: ArrayLike) -> NDArray[np.float64]:
+        """Validate a state vector's shape and finiteness."""
+        return as_vector("state", z, self.state_size)
+
+    # ---------------------------------------------------------------- dynamics
+    @abstractmethod
+    def accelerations(
+        self,
+        q: NDArray[np.float64],
+        dq: NDArray[np.float64],
+        qm: NDArray[np.float64],
+        dqm: NDArray[np.float64],
+        tau: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Link and motor accelerations (q̈, q̈_m), each shape (n,), rad/s².
+
+        The reference implementation of the mode's equations; steppers use the
+        faster :meth:`acceleration_kernel`, which agrees with it to rounding.
+        """
+
+    @abstractmethod
+    def _kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
+        """The mode's fast kernel on the (validated) state buffer ``z``."""
+
+    @abstractmethod
+    def inertia_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Full inertia matrix of the coupled system in (q̇, q̇_m), shape (2n, 2n)."""
+
+    @abstractmethod
+    def solver_model(self) -> pin.Model:
+        """The Pinocchio model whose ABA gives the accelerations (a copy).
+
+        Used by the compiled stepper, which runs the same ABA in C++.
+        """
+
+    def rotor_indices(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """Positions of q_j and q_mj in the solver model's vectors, each (n,).
+
+        Empty arrays unless the solver model carries the rotors (``"rotor_bodies"``).
+        """
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+
+    def _spring_torques(
+        self, q: NDArray[np.float64], dq: NDArray[np.float64], qm: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(L, L − f(q̇)): the spring torque and the net elastic torque on the links."""
+        L = self._stiff.torque(qm - q)
+        return L, (L - self._fric.torque(dq) if self._has_friction else L)
+
+    def acceleration_kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
+        """A fast ``acc(τ, out) -> [q̈; q̈_m]`` at the state held in the buffer ``z``.
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            A state buffer [q, q_m, q̇, q̇_m], shape (4n,), float64 and contiguous. The
+            kernel keeps views into it and reads the state afresh at every call: the
+            caller writes each new state into ``z`` in place.
+
+        Returns
+        -------
+        callable
+            ``acc(tau, out)``: τ of shape (n,) N·m; writes [q̈; q̈_m] (rad/s², shape
+            (2n,)) into ``out`` and returns it.
+
+        Notes
+        -----
+        Specialised once per plant, with preallocated intermediates and no per-call
+        slicing of the state; the results equal :meth:`accelerations` to rounding.
+        """
+        n = self._n
+        if (
+            not isinstance(z, np.ndarray)
+            or z.shape != (4 * n,)
+            or z.dtype != np.float64
+            or not z.flags.c_contiguous
+        ):
+            raise DimensionError(
+                "state buffer z",
+                (4 * n,),
+                getattr(z, "shape", None),
+                "give a contiguous float64 array in the order [q, q_m, dq, dq_m]",
+            )
+        return self._kernel(z)
+
+    def rhs(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Time derivative ż = [q̇, q̇_m, q̈, q̈_m] of the state, shape (4n,)."""
+        n = self._n
+        q, qm, dq, dqm = self.split(z)
+        ddq, ddqm = self.accelerations(q, dq, qm, dqm, tau)
+        out = np.empty(4 * n)
+        out[: 2 * n] = z[2 * n :]
+        out[2 * n : 3 * n] = ddq
+        out[3 * n :] = ddqm
+        return out
+
+    def rigid_acceleration(
+        self, q: NDArray[np.float64], dq: NDArray[np.float64], tau: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Quasi-steady-state (rigid) model acceleration, eqs. (13)–(14).
+
+        H(q)q̈ + C(q, q̇)q̇ + g(q) = τ with H = M + J_m (k → ∞ limit of eqs. (1)–(2)).
+        """
+        H = self.link.mass_matrix(q) + np.diag(self._jm)
+        return np.asarray(np.linalg.solve(H, tau - self.link.nonlinear_effects(q, dq)), float)
+
+    # ---------------------------------------------------------------- energy
+    def kinetic_energy(self, z: NDArray[np.float64]) -> float:
+        """Kinetic energy of links and rotors (J)."""
+        n = self._n
+        v = z[2 * n :]
+        return 0.5 * float(v @ self.inertia_matrix(z[:n]) @ v)
+
+    def potential_energy(self, z: NDArray[np.float64]) -> float:
+        """Spring potential energy plus gravity potential of the links (J)."""
+        q, qm, _, _ = self.split(z)
+        e = self._stiff.potential(qm - q)
+        if np.any(self.link.gravity != 0.0):
+            e += float(pin.computePotentialEnergy(self._model, self._data, q))
+        return e
+
+    def energy(self, z: ArrayLike) -> float:
+        """Total mechanical energy, kinetic + potential (J)."""
+        zv = self.check_state(z)
+        return self.kinetic_energy(zv) + self.potential_energy(zv)
+
+    # ---------------------------------------------------------------- metadata
+    def describe(self) -> dict[str, Any]:
+        """A JSON-serialisable description of the plant's parameters."""
+        st = self._stiff
+        fr = self._fric
+        return {
+            "name": self.name,
+            "robot": self.link.name,
+            "joints": self.link.joint_names,
+            "end_effector": self.link.end_effector,
+            "gravity": self.link.gravity.tolist(),
+            "rotor_inertia": self._jm.tolist(),
+            "coupling": self.motor.coupling,
+            "rotor_on_link_inertia": self.motor.rotor_on_link_inertia,
+            "stiffness": {"model": type(st).__name__, **_fields(st)},
+            "friction": {"model": type(fr).__name__, **_fields(fr)},
+        }
+
+
+def _fields(obj: object) -> Mapping[str, Any]:
+    if not is_dataclass(obj):
+        return {}
+    out: dict[str, Any] = {}
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        out[f.name] = v.tolist() if isinstance(v, np.ndarray) else v
+    return out
