@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 from .controllers.base import Controller, Measurement
 from .errors import DimensionError, ParameterError
 from .loop.closed_loop import ClosedLoop, build_loop
+from .loop.engine import run_loop
 from .loop.ideal_model import IdealModel
 from .loop.trajectories import Trajectory
 from .outputs.base import Output
@@ -183,7 +184,7 @@ def simulate(
         On inconsistent or missing inputs, before anything is simulated.
     """
     if isinstance(robot, ClosedLoop):
-        return robot.run(engine, profile=profile, progress=progress)
+        return run_loop(robot, engine, profile=profile, progress=progress)
     if controller is None:
         raise ParameterError("controller", None, "a Controller or callable(t, measurement)")
     fjp, source = _resolve_plant(robot, plant)
@@ -229,4 +230,4 @@ def simulate(
         divergence_limit=divergence_limit,
         notes=notes,
     )
-    return loop.run(engine, profile=profile, progress=progress)
+    return run_loop(loop, engine, profile=profile, progress=progress)

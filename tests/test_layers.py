@@ -42,3 +42,15 @@ def test_an_upward_import_breaks_the_contract(tmp_path):
     r = _lint(tmp_path, tmp_path)
     assert r.returncode != 0
     assert "fjmanip.plant is not allowed to import fjmanip.paper" in r.stdout
+
+
+def test_no_import_cycle_anywhere_in_the_package():
+    grimp = pytest.importorskip("grimp")  # installed with import-linter
+    graph = grimp.build_graph("fjmanip", include_external_packages=False)
+    cycles = [
+        (a, b)
+        for a in sorted(graph.modules)
+        for b in graph.find_modules_directly_imported_by(a)
+        if graph.chain_exists(importer=b, imported=a)
+    ]
+    assert cycles == []

@@ -2,7 +2,7 @@
 
 The ideal model (7) and the trajectories make the reference; :func:`build_loop` resolves
 and checks every piece of a run into a :class:`ClosedLoop` value, which an engine of
-:data:`ENGINES` runs (:func:`run_loop`, or :meth:`ClosedLoop.run`) into a
+:data:`ENGINES` runs (:func:`run_loop`) into a
 :class:`~fjmanip.result.SimulationResult`.
 """
 

@@ -3,7 +3,7 @@
 A :class:`ClosedLoop` holds the plant, output, ideal model (with its discretisation),
 trajectory, controller, sample times and initial state. It can be inspected, copied
 (:meth:`ClosedLoop.copy`) and pickled (when its controller can), and runs on any engine
-(:mod:`fjmanip.loop.engine`): one loop description, several engines. Build one with
+(:func:`fjmanip.loop.engine.run_loop`): one loop description, several engines. Build one with
 :func:`build_loop`, which checks everything before anything is simulated.
 
 Per control sample k (period dt, t_k = k dt) an engine:
@@ -32,9 +32,7 @@ from ..errors import DimensionError, ParameterError
 from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
-from ..result.result import SimulationResult
 from ..versions import versions
-from .engine import run_loop
 from .ideal_model import DiscreteIdealModel, IdealModel
 from .trajectories import Trajectory
 from .workspace import check_workspace
@@ -159,26 +157,6 @@ class ClosedLoop:
             "versions": versions(),
             **dict(self.notes),
         }
-
-    def run(
-        self,
-        engine: str = "auto",
-        *,
-        profile: bool = False,
-        progress: Callable[[float, float], None] | None = None,
-    ) -> SimulationResult:
-        """Run the loop on an engine (:func:`fjmanip.loop.engine.run_loop`).
-
-        Parameters
-        ----------
-        engine : str, optional
-            An engine name of :data:`fjmanip.loop.engine.ENGINES`, or ``"auto"``.
-        profile : bool, optional
-            Record the wall time of each part of the loop in the metadata.
-        progress : callable, optional
-            Called as ``progress(t, duration)`` about every simulated second.
-        """
-        return run_loop(self, engine, profile=profile, progress=progress)
 
 
 def _as_controller(controller: Controller | Callable[..., Any]) -> Controller:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -21,11 +21,9 @@ from ..errors import DimensionError, ParameterError, SimulationDiverged
 from ..registry import Registry
 from ..result.result import SimulationResult
 from ..steppers.registry import make_stepper
+from .closed_loop import ClosedLoop
 from .divergence import DivergenceCheck
 from .recorder import Recorder
-
-if TYPE_CHECKING:
-    from .closed_loop import ClosedLoop
 
 __all__ = ["ENGINES", "Engine", "PythonEngine", "run_loop"]
 

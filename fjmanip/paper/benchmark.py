@@ -14,6 +14,7 @@ from ..analysis.metrics import polyline_metrics
 from ..errors import ParameterError, SimulationDiverged
 from ..io import atomic_write_text, to_jsonable
 from ..loop.closed_loop import build_loop
+from ..loop.engine import run_loop
 from ..result.result import SimulationResult
 from ..versions import versions
 from .preset import (
@@ -126,7 +127,7 @@ def run_case(
         backend=backend,
     )
     try:
-        res = loop.run(progress=progress)
+        res = run_loop(loop, progress=progress)
     except SimulationDiverged as exc:
         res = exc.result
     wall = time.perf_counter() - t0

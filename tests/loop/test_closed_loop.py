@@ -51,7 +51,7 @@ def test_the_loop_holds_its_resolved_pieces():
 
 def test_running_a_loop_twice_gives_the_same_run():
     loop = _loop()
-    a, b = loop.run(), loop.run()
+    a, b = run_loop(loop), run_loop(loop)
     for key in ("q", "qm", "tau", "x"):
         np.testing.assert_array_equal(a.signals[key], b.signals[key])
     assert a.metadata["engine"] == "python"
@@ -59,22 +59,22 @@ def test_running_a_loop_twice_gives_the_same_run():
 
 def test_a_pickled_or_copied_loop_runs_the_same(tmp_path):
     loop = _loop()
-    ref = loop.run()
+    ref = run_loop(loop)
     for other in (pickle.loads(pickle.dumps(loop)), loop.copy()):
         assert other is not loop and other.plant is not loop.plant
-        r = other.run()
+        r = run_loop(other)
         np.testing.assert_array_equal(r.q, ref.q)
         np.testing.assert_array_equal(r.tau, ref.tau)
 
 
 def test_simulate_runs_a_loop_or_a_plant():
     loop = _loop()
-    np.testing.assert_array_equal(fjmanip.simulate(loop).q, loop.run().q)
+    np.testing.assert_array_equal(fjmanip.simulate(loop).q, run_loop(loop).q)
     r = fjmanip.simulate(
         paper_plant("nominal"), paper_controller("dsac"), duration=0.3,
         q0=paper_initial_configuration(),
     )  # fmt: skip
-    np.testing.assert_array_equal(r.q, loop.run().q)
+    np.testing.assert_array_equal(r.q, run_loop(loop).q)
 
 
 def test_engine_choice_and_registry():
@@ -114,7 +114,7 @@ def test_divergence_check_names_the_quantity():
 
 def test_a_diverging_loop_keeps_its_partial_result():
     with pytest.raises(SimulationDiverged) as ei:
-        _loop(duration=1.0, divergence_limit=20.0).run()
+        run_loop(_loop(duration=1.0, divergence_limit=20.0))
     exc = ei.value
     assert exc.quantity == "tau" and exc.time == 0.0
     assert exc.result.status == "diverged" and len(exc.result) == 1
