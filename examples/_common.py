@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import fjmanip
-from fjmanip.analysis.figures import save_case_figures
+from fjmanip.result.figures import save_case_figures
 from fjmanip.analysis.report import format_summary, run_summary
 
 #: The examples' output gain α (1/s) and ideal model (rad/s, damping ratio).

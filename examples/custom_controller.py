@@ -11,7 +11,7 @@ import numpy as np
 from _common import example_arguments
 
 import fjmanip
-from fjmanip.analysis.figures import save_case_figures
+from fjmanip.result.figures import save_case_figures
 from fjmanip.analysis.metrics import polyline_metrics
 
 args = example_arguments(__doc__, duration=60.0)

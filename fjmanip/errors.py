@@ -20,6 +20,7 @@ __all__ = [
     "ParameterError",
     "ResultFileError",
     "RobotLoadError",
+    "SignalNotFoundError",
     "SimulationDiverged",
     "UnknownNameError",
     "UnsupportedJointError",
@@ -80,6 +81,23 @@ class _NameNotFoundError(FjmanipError, KeyError):
             f"{self.kind} {self.name!r} not found in the robot model; available "
             f"{self.kind}s: {', '.join(self.available)}"
         )
+
+
+class SignalNotFoundError(_NameNotFoundError):
+    """A result has no signal (or controller log) of that name.
+
+    Attributes
+    ----------
+    name : str
+        The signal that was asked for.
+    available : list of str
+        The signals the result has.
+    """
+
+    kind = "signal"
+
+    def __str__(self) -> str:
+        return f"the result has no signal {self.name!r}; it has: {', '.join(self.available)}"
 
 
 class FrameNotFoundError(_NameNotFoundError):

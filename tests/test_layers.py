@@ -45,8 +45,11 @@ def test_an_upward_import_breaks_the_contract(tmp_path):
 
 
 def test_no_import_cycle_anywhere_in_the_package():
+    """No runtime cycle (type-only imports, which never run, may point back)."""
     grimp = pytest.importorskip("grimp")  # installed with import-linter
-    graph = grimp.build_graph("fjmanip", include_external_packages=False)
+    graph = grimp.build_graph(
+        "fjmanip", include_external_packages=False, exclude_type_checking_imports=True
+    )
     cycles = [
         (a, b)
         for a in sorted(graph.modules)

@@ -1,8 +1,9 @@
-"""Stage 9, analysis: what a run means — metrics, design checks, figures, summaries.
+"""Stage 9, analysis: what a run means — metrics, design checks, summaries.
 
 :mod:`~fjmanip.analysis.metrics` (overshoots, path errors, peak torques, gain peaks),
-:mod:`~fjmanip.analysis.stability` (the ASP and boundary-layer checks of Secs. IV–V),
-:mod:`~fjmanip.analysis.figures` (PNG figures) and :mod:`~fjmanip.analysis.report`.
+:mod:`~fjmanip.analysis.stability` (the ASP and boundary-layer checks of Secs. IV–V) and
+:mod:`~fjmanip.analysis.report`. The figures of a run are drawn by the result stage
+(:mod:`fjmanip.result.figures`, ``SimulationResult.plot``).
 """
 
 from .metrics import polyline_metrics

@@ -101,5 +101,9 @@ class Output(ABC):
             )
 
     def describe(self) -> dict[str, object]:
-        """A JSON-serialisable description."""
-        return {"type": type(self).__name__, "alpha": self.alpha}
+        """A JSON-serialisable description: type, α and the component labels."""
+        try:
+            labels: list[str] | None = self.labels
+        except ParameterError:  # a JointSpaceOutput not yet bound to an arm
+            labels = None
+        return {"type": type(self).__name__, "alpha": self.alpha, "labels": labels}

@@ -9,12 +9,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..analysis.figures import save_case_figures
 from ..analysis.metrics import polyline_metrics
 from ..errors import ParameterError, SimulationDiverged
 from ..io import atomic_write_text, to_jsonable
 from ..loop.closed_loop import build_loop
 from ..loop.engine import run_loop
+from ..result.figures import save_case_figures
 from ..result.result import SimulationResult
 from ..versions import versions
 from .preset import (

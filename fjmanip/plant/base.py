@@ -299,6 +299,7 @@ class FlexibleJointPlant(ABC):
             "name": self.name,
             "robot": self.link.name,
             "joints": self.link.joint_names,
+            "joint_types": self.link.joint_types,
             "end_effector": self.link.end_effector,
             "gravity": self.link.gravity.tolist(),
             "rotor_inertia": self._jm.tolist(),

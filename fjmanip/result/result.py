@@ -1,19 +1,40 @@
-"""Simulation results: named signals, metadata, atomic save and load."""
+"""Simulation results: named, typed signals, metadata, one-file atomic save and load.
+
+File layout (``.npz``, readable with NumPy alone, ``allow_pickle=False``):
+
+* ``signal/<name>``: the arrays of :data:`SIGNALS` (one row per logged sample);
+* ``log/<name>``: the controller's logged internals (gain histories, ...);
+* ``__metadata__``: a 0-d unicode array holding one JSON document
+  ``{"format": 2, "status": ..., "diverged_at": ..., "metadata": {...}}``.
+
+``np.load(path)["__metadata__"].item()`` gives the JSON text. Results written by fjmanip
+0.1 (a ``.npz`` of arrays plus a ``.json`` beside it) still load.
+"""
 
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ResultFileError
-from ..io import atomic_write_bytes, atomic_write_text, to_jsonable
+from ..errors import OptionalDependencyError, ResultFileError, SignalNotFoundError
+from ..io import atomic_write_bytes, to_jsonable
 
-__all__ = ["SIGNALS", "SimulationResult"]
+if TYPE_CHECKING:  # optional dependencies, imported by the methods that need them
+    import control
+    import pandas
+    import xarray
+    from matplotlib.figure import Figure
+
+__all__ = ["FORMAT_VERSION", "SIGNALS", "SimulationResult"]
+
+#: Version of the one-file layout written by :meth:`SimulationResult.save`.
+FORMAT_VERSION = 2
 
 #: Names of the array signals of a :class:`SimulationResult`, with their shapes.
 SIGNALS: dict[str, str] = {
@@ -33,18 +54,26 @@ SIGNALS: dict[str, str] = {
     "u_m": "(N, p_m) ideal-model input [x_rd; ẋ_rd]",
 }
 
+_JOINT_SIGNALS = ("q", "dq", "qm", "dqm", "tau")
+_OUTPUT_SIGNALS = ("x", "xdot", "y", "y_m", "e_y")
+_META_KEY = "__metadata__"
 
-@dataclass
+
+def _rate(unit: str) -> str:
+    return f"{unit}/s" if unit else ""
+
+
+@dataclass(eq=False)
 class SimulationResult:
-    """The outcome of :func:`fjmanip.simulate`: one row per control sample.
+    """The outcome of :func:`fjmanip.simulate`: one row per logged control sample.
 
     Attributes
     ----------
     signals : dict of str to numpy.ndarray
-        The named arrays of :data:`SIGNALS`; also reachable as attributes
-        (``result.q``, ``result.tau``, ...).
+        The named arrays of :data:`SIGNALS`; each also a typed property (:attr:`q`, ...).
     controller_log : dict of str to numpy.ndarray
-        The controller's logged internals (gain histories K_e, K_x, K_u, ...).
+        The controller's logged internals (gain histories K_e, K_x, K_u, ...);
+        :meth:`log` reads one with a clear error.
     metadata : dict
         Parameters of the plant, controller, output, ideal model and trajectory,
         integration settings, package versions, wall time.
@@ -57,58 +86,368 @@ class SimulationResult:
     signals: dict[str, NDArray[np.float64]]
     controller_log: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     metadata: dict[str, Any] = field(default_factory=dict)
-    status: str = "ok"
+    status: Literal["ok", "diverged"] | str = "ok"
     diverged_at: float | None = None
 
-    def __getattr__(self, name: str) -> NDArray[np.float64]:
-        signals = self.__dict__.get("signals", {})
-        if name in signals:
-            return signals[name]
-        raise AttributeError(f"SimulationResult has no signal or attribute {name!r}")
+    # ------------------------------------------------------------------ signals
+    def signal(self, name: str) -> NDArray[np.float64]:
+        """One signal by name, with the names that exist in the error.
 
-    def __len__(self) -> int:
-        return int(self.signals["t"].shape[0])
+        Parameters
+        ----------
+        name : str
+            A name of :data:`SIGNALS`.
+        """
+        try:
+            return self.signals[name]
+        except KeyError:
+            raise SignalNotFoundError(name, sorted(self.signals)) from None
+
+    def log(self, name: str) -> NDArray[np.float64]:
+        """One controller log by name (e.g. ``"K_e"``), with a clear error.
+
+        Parameters
+        ----------
+        name : str
+            A key of :attr:`controller_log`.
+        """
+        try:
+            return self.controller_log[name]
+        except KeyError:
+            raise SignalNotFoundError(name, sorted(self.controller_log)) from None
+
+    @property
+    def t(self) -> NDArray[np.float64]:
+        """Sample times, shape (N,), s."""
+        return self.signal("t")
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Link angles, shape (N, n), rad (m for prismatic joints)."""
+        return self.signal("q")
+
+    @property
+    def dq(self) -> NDArray[np.float64]:
+        """Link rates, shape (N, n), rad/s."""
+        return self.signal("dq")
+
+    @property
+    def qm(self) -> NDArray[np.float64]:
+        """Motor angles, shape (N, n), rad."""
+        return self.signal("qm")
+
+    @property
+    def dqm(self) -> NDArray[np.float64]:
+        """Motor rates, shape (N, n), rad/s."""
+        return self.signal("dqm")
+
+    @property
+    def tau(self) -> NDArray[np.float64]:
+        """Motor torque held over each sample, shape (N, n), N·m."""
+        return self.signal("tau")
+
+    @property
+    def x(self) -> NDArray[np.float64]:
+        """Output position part, shape (N, m) (the end-effector path in task space)."""
+        return self.signal("x")
+
+    @property
+    def xdot(self) -> NDArray[np.float64]:
+        """Its rate, shape (N, m)."""
+        return self.signal("xdot")
+
+    @property
+    def ee_position(self) -> NDArray[np.float64]:
+        """End-effector origin in the world, shape (N, 3), m."""
+        return self.signal("ee_position")
+
+    @property
+    def y(self) -> NDArray[np.float64]:
+        """Plant output α x + ẋ (6), shape (N, m)."""
+        return self.signal("y")
+
+    @property
+    def y_m(self) -> NDArray[np.float64]:
+        """Ideal-model output (7b), shape (N, m)."""
+        return self.signal("y_m")
+
+    @property
+    def e_y(self) -> NDArray[np.float64]:
+        """Output error y_m − y (8), shape (N, m)."""
+        return self.signal("e_y")
+
+    @property
+    def x_m(self) -> NDArray[np.float64]:
+        """Ideal-model state, shape (N, n_m)."""
+        return self.signal("x_m")
+
+    @property
+    def u_m(self) -> NDArray[np.float64]:
+        """Ideal-model input [x_rd; ẋ_rd], shape (N, p_m)."""
+        return self.signal("u_m")
 
     @property
     def path(self) -> NDArray[np.float64]:
         """The achieved output path x (end-effector path for task outputs), (N, m)."""
-        return self.signals["x"]
+        return self.signal("x")
+
+    def __len__(self) -> int:
+        return int(self.signals["t"].shape[0])
+
+    # ------------------------------------------------------------------ labels
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names (from the plant's metadata, else ``q1, q2, ...``)."""
+        n = self.signals["q"].shape[1] if "q" in self.signals else 0
+        names = self.metadata.get("plant", {}).get("joints")
+        return list(names) if names and len(names) == n else [f"q{i + 1}" for i in range(n)]
+
+    @property
+    def output_labels(self) -> list[str]:
+        """A label per output component with its unit, e.g. ``["x (m)", "rz (rad)"]``."""
+        m = self.signals["x"].shape[1] if "x" in self.signals else 0
+        labels = self.metadata.get("output", {}).get("labels")
+        return list(labels) if labels and len(labels) == m else [f"x{i + 1}" for i in range(m)]
+
+    def components(self, name: str) -> list[str]:
+        """Component names of one signal (joints, output components, x/y/z, or indices).
+
+        Parameters
+        ----------
+        name : str
+            A name of :data:`SIGNALS`.
+        """
+        a = self.signal(name)
+        if name in _JOINT_SIGNALS:
+            return self.joint_names
+        if name in _OUTPUT_SIGNALS:
+            return [lab.split(" (")[0] for lab in self.output_labels]
+        if name == "ee_position":
+            return ["x", "y", "z"]
+        return [str(i) for i in range(a.shape[1])] if a.ndim == 2 else []
+
+    def units(self, name: str) -> list[str]:
+        """The SI unit of each component of one signal (``""`` where it is not fixed).
+
+        Parameters
+        ----------
+        name : str
+            A name of :data:`SIGNALS`.
+        """
+        if name == "t":
+            return ["s"]
+        comps = self.components(name)
+        if name in _JOINT_SIGNALS:
+            types = self.metadata.get("plant", {}).get("joint_types") or []
+            pos = ["m" if "Prismatic" in t or t.startswith("JointModelP") else "rad" for t in types]
+            pos = pos if len(pos) == len(comps) else ["rad"] * len(comps)
+            if name in ("q", "qm"):
+                return pos
+            if name == "tau":
+                return ["N" if u == "m" else "N·m" for u in pos]
+            return [_rate(u) for u in pos]
+        if name in _OUTPUT_SIGNALS:
+            pos = [
+                lab.split(" (")[1].rstrip(")") if " (" in lab else "" for lab in self.output_labels
+            ]
+            return pos if name == "x" else [_rate(u) for u in pos]
+        if name == "ee_position":
+            return ["m"] * 3
+        return [""] * len(comps)
+
+    # ------------------------------------------------------------------ conversions
+    def to_pandas(self, tidy: bool = False) -> pandas.DataFrame:
+        """The signals as a pandas DataFrame (optional extra ``fjmanip[data]``).
+
+        Parameters
+        ----------
+        tidy : bool, optional
+            ``False`` (default): one row per sample, indexed by ``t`` (s), with a column
+            per (signal, component) pair; ``frame.attrs["units"]`` maps each column to
+            its unit and ``frame.attrs["metadata"]`` holds the run's metadata.
+            ``True``: the long form, one row per (t, signal, component) with columns
+            ``t, signal, component, value, unit``.
+        """
+        pd = _optional("pandas", "data")
+        names = [k for k in SIGNALS if k in self.signals and k != "t"]
+        t = self.t
+        if tidy:
+            parts = []
+            for name in names:
+                a = self.signals[name].reshape(len(t), -1)
+                for j, (c, u) in enumerate(
+                    zip(self.components(name), self.units(name), strict=True)
+                ):
+                    parts.append(
+                        pd.DataFrame(
+                            {"t": t, "signal": name, "component": c, "value": a[:, j], "unit": u}
+                        )
+                    )
+            frame = pd.concat(parts, ignore_index=True)
+        else:
+            cols, units, data = [], {}, []
+            for name in names:
+                a = self.signals[name].reshape(len(t), -1)
+                for j, (c, u) in enumerate(
+                    zip(self.components(name), self.units(name), strict=True)
+                ):
+                    cols.append((name, c))
+                    units[(name, c)] = u
+                    data.append(a[:, j])
+            index = pd.Index(t, name="t")
+            columns = pd.MultiIndex.from_tuples(cols, names=["signal", "component"])
+            frame = pd.DataFrame(
+                np.column_stack(data) if data else None, index=index, columns=columns
+            )
+            frame.attrs["units"] = units
+        frame.attrs["metadata"] = to_jsonable(self._header())
+        return frame
+
+    def to_xarray(self) -> xarray.Dataset:
+        """The signals as an xarray Dataset (optional extra ``fjmanip[data]``).
+
+        One data variable per signal with dimensions (``time``, ``<signal>_component``),
+        the component names as coordinates, ``attrs["units"]`` per variable (a list, one
+        per component), and the run's status and metadata (JSON) in the dataset's attrs.
+        """
+        xr = _optional("xarray", "data")
+        variables = {}
+        for name in SIGNALS:
+            if name == "t" or name not in self.signals:
+                continue
+            dim = f"{name}_component"
+            variables[name] = xr.Variable(
+                ("time", dim),
+                self.signals[name],
+                attrs={"units": self.units(name), "description": SIGNALS[name]},
+            )
+        coords = {"time": ("time", self.t, {"units": "s"})}
+        for name in variables:
+            coords[f"{name}_component"] = self.components(name)
+        header = self._header()
+        attrs = {"status": self.status, "metadata": json.dumps(to_jsonable(header["metadata"]))}
+        if self.diverged_at is not None:
+            attrs["diverged_at"] = self.diverged_at
+        return xr.Dataset(variables, coords=coords, attrs=attrs)
+
+    def to_control(self) -> control.TimeResponseData:
+        """The run as python-control's ``TimeResponseData`` (optional extra ``control``).
+
+        Inputs are the motor torques τ, outputs the plant output y = α x + ẋ, states
+        z = [q, q_m, q̇, q̇_m], each over the sample times.
+        """
+        ct = _optional("control", "control")
+        states = np.hstack([self.q, self.qm, self.dq, self.dqm])
+        joints = self.joint_names
+        return ct.TimeResponseData(
+            self.t,
+            self.y.T,
+            states=states.T,
+            inputs=self.tau.T,
+            output_labels=[f"y_{c}" for c in self.components("y")],
+            input_labels=[f"tau_{j}" for j in joints],
+            state_labels=[f"{p}_{j}" for p in ("q", "qm", "dq", "dqm") for j in joints],
+            title=f"fjmanip run ({self.status})",
+            success=self.status == "ok",
+        )
+
+    def plot(self, trajectory: Any = None, title: str = "") -> list[Figure]:
+        """The standard figures of this run: path, torques, gain histories.
+
+        Parameters
+        ----------
+        trajectory : PolylineTrajectory, optional
+            Drawn as the commanded path in the path figure of a 2-D output.
+        title : str, optional
+            Figure title prefix.
+        """
+        from .figures import case_figures  # matplotlib only when asked for
+
+        return [fig for _, fig in case_figures(self, trajectory, title)]
+
+    # ------------------------------------------------------------------ files
+    def _header(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT_VERSION,
+            "status": self.status,
+            "diverged_at": self.diverged_at,
+            "metadata": self.metadata,
+        }
 
     def save(self, path: str | Path) -> Path:
-        """Save to ``path`` (``.npz``, arrays) and ``path`` with ``.json`` (metadata).
+        """Save to one ``.npz`` file (layout in the module docstring), atomically.
 
-        Both files are written atomically (temporary file, then rename), so a crash
-        never leaves a half-written result.
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file; ``.npz`` is appended when missing.
 
         Returns
         -------
         pathlib.Path
-            The ``.npz`` path.
+            The file written.
         """
         p = Path(path)
         if p.suffix != ".npz":
             p = p.with_suffix(".npz")
-        arrays = {f"signal/{k}": v for k, v in self.signals.items()}
+        arrays: dict[str, NDArray[Any]] = {f"signal/{k}": v for k, v in self.signals.items()}
         arrays.update({f"log/{k}": v for k, v in self.controller_log.items()})
-        atomic_write_bytes(p, lambda fh: np.savez_compressed(fh, **arrays))  # type: ignore[arg-type]
-        meta = {
-            "status": self.status,
-            "diverged_at": self.diverged_at,
-            "metadata": to_jsonable(self.metadata),
-        }
-        atomic_write_text(p.with_suffix(".json"), json.dumps(meta, indent=2))
+        arrays[_META_KEY] = np.array(json.dumps(to_jsonable(self._header()), allow_nan=False))
+        atomic_write_bytes(p, lambda fh: np.savez_compressed(fh, **arrays))
         return p
 
     @classmethod
     def load(cls, path: str | Path) -> SimulationResult:
-        """Load a result written by :meth:`save`."""
+        """Load a result written by :meth:`save` (or by fjmanip 0.1: ``.npz`` + ``.json``).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The ``.npz`` file (``.npz`` is appended when missing).
+
+        Raises
+        ------
+        ResultFileError
+            If the file is missing, not a ``.npz`` (truncated or another format), or its
+            metadata is missing or not valid JSON; ``.reason`` says which.
+        """
         p = Path(path)
         if p.suffix != ".npz":
             p = p.with_suffix(".npz")
         if not p.is_file():
             raise ResultFileError(str(p), "no such file")
-        with np.load(p) as z:
-            signals = {k[7:]: z[k] for k in z.files if k.startswith("signal/")}
-            log = {k[4:]: z[k] for k in z.files if k.startswith("log/")}
-        meta = json.loads(p.with_suffix(".json").read_text())
-        return cls(signals, log, meta["metadata"], meta["status"], meta["diverged_at"])
+        try:
+            with np.load(p, allow_pickle=False) as z:
+                files = list(z.files)
+                signals = {k[7:]: z[k] for k in files if k.startswith("signal/")}
+                log = {k[4:]: z[k] for k in files if k.startswith("log/")}
+                text = str(z[_META_KEY].item()) if _META_KEY in files else None
+        except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError) as exc:
+            raise ResultFileError(
+                str(p), f"not a readable .npz file (truncated, or not written by fjmanip): {exc}"
+            ) from exc
+        if "t" not in signals:
+            raise ResultFileError(str(p), "no signal/t array: not an fjmanip result")
+        source = f"{p.name}:{_META_KEY}"
+        if text is None:  # the fjmanip 0.1 layout: metadata in a .json beside the arrays
+            side = p.with_suffix(".json")
+            if not side.is_file():
+                raise ResultFileError(
+                    str(p), f"no metadata inside and no {side.name} beside it (fjmanip 0.1 layout)"
+                )
+            text, source = side.read_text(), side.name
+        try:
+            header = json.loads(text)
+            return cls(signals, log, header["metadata"], header["status"], header["diverged_at"])
+        except (json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise ResultFileError(str(p), f"metadata in {source} is not valid: {exc!r}") from exc
+
+
+def _optional(module: str, extra: str) -> Any:
+    """Import an optional dependency, or raise :class:`OptionalDependencyError`."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise OptionalDependencyError(module, extra) from exc

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fjmanip import SimulationResult, simulate
-from fjmanip.errors import ResultFileError
+from fjmanip.errors import ResultFileError, SignalNotFoundError
 from fjmanip.io import atomic_write_bytes
 from fjmanip.paper import paper_controller
 
@@ -16,7 +16,7 @@ from fjmanip.paper import paper_controller
 def test_round_trip(tmp_path):
     r = simulate("paper_two_link", paper_controller("dsac"), duration=0.1)
     p = r.save(tmp_path / "run")
-    assert p.suffix == ".npz" and p.with_suffix(".json").is_file()
+    assert p.suffix == ".npz" and [f.name for f in tmp_path.iterdir()] == ["run.npz"]
     back = SimulationResult.load(p)
     for k, v in r.signals.items():
         np.testing.assert_array_equal(back.signals[k], v)
@@ -24,7 +24,10 @@ def test_round_trip(tmp_path):
         np.testing.assert_array_equal(back.controller_log[k], v)
     assert back.metadata["plant"]["name"] == "nominal"
     assert back.status == "ok"
-    json.loads(p.with_suffix(".json").read_text())
+    with np.load(p, allow_pickle=False) as z:  # readable without fjmanip
+        header = json.loads(z["__metadata__"].item())
+        assert header["format"] == 2 and header["metadata"]["plant"]["name"] == "nominal"
+        np.testing.assert_array_equal(z["signal/q"], r.q)
 
 
 def test_failed_write_leaves_no_file(tmp_path):
@@ -48,8 +51,11 @@ def test_missing_result(tmp_path):
 
 def test_unknown_signal():
     r = SimulationResult({"t": np.zeros(1)})
-    with pytest.raises(AttributeError, match="no signal"):
-        r.nope  # noqa: B018
+    with pytest.raises(AttributeError):
+        r.nope  # type: ignore[attr-defined]  # noqa: B018
+    with pytest.raises(SignalNotFoundError, match="no signal 'q'; it has: t") as ei:
+        r.q  # noqa: B018
+    assert isinstance(ei.value, KeyError) and ei.value.available == ["t"]
 
 
 def test_atomic_writes_get_an_ordinary_file_mode(tmp_path):
@@ -63,3 +69,112 @@ def test_atomic_writes_get_an_ordinary_file_mode(tmp_path):
     os.chmod(p, 0o640)
     atomic_write_text(p, "two")  # a rewrite keeps the file's own mode
     assert p.stat().st_mode & 0o777 == 0o640 and p.read_text() == "two"
+
+
+@pytest.fixture(scope="module")
+def run():
+    return simulate("paper_two_link", paper_controller("dsac"), duration=0.05)
+
+
+def test_typed_properties_and_units(run):
+    assert run.q.shape == (50, 2) and run.tau.shape == (50, 2) and run.t.shape == (50,)
+    assert run.components("q") == ["joint1", "joint2"] and run.units("tau") == ["N·m"] * 2
+    assert run.output_labels == ["x (m)", "y (m)"] and run.units("xdot") == ["m/s"] * 2
+    with pytest.raises(SignalNotFoundError, match="K_e"):
+        run.log("K_q")
+
+
+def test_loading_fjmanip_0_1_two_file_results(tmp_path, run):
+    p = tmp_path / "old.npz"
+    arrays = {f"signal/{k}": v for k, v in run.signals.items()}
+    np.savez_compressed(p, **arrays, **{f"log/{k}": v for k, v in run.controller_log.items()})
+    with pytest.raises(ResultFileError, match="no metadata inside and no old.json") as ei:
+        SimulationResult.load(p)
+    assert "0.1" in ei.value.reason
+    meta = {"status": "ok", "diverged_at": None, "metadata": {"plant": {"name": "nominal"}}}
+    p.with_suffix(".json").write_text(json.dumps(meta))
+    back = SimulationResult.load(p)
+    np.testing.assert_array_equal(back.q, run.q)
+    assert back.metadata["plant"]["name"] == "nominal"
+    p.with_suffix(".json").write_text("{not json")
+    with pytest.raises(ResultFileError, match="old.json is not valid"):
+        SimulationResult.load(p)
+
+
+@pytest.mark.parametrize("content", [b"", b"garbage, not a zip", "truncated"])
+def test_broken_files_are_result_file_errors(tmp_path, run, content):
+    p = tmp_path / "bad.npz"
+    if content == "truncated":
+        good = run.save(tmp_path / "good.npz").read_bytes()
+        p.write_bytes(good[: len(good) // 2])
+    else:
+        p.write_bytes(content)
+    with pytest.raises(ResultFileError, match="not a readable .npz") as ei:
+        SimulationResult.load(p)
+    assert isinstance(ei.value, OSError) and "truncated" in ei.value.reason
+
+
+def test_a_npz_that_is_not_a_result(tmp_path):
+    p = tmp_path / "other.npz"
+    np.savez(p, a=np.zeros(3))
+    with pytest.raises(ResultFileError, match="not an fjmanip result"):
+        SimulationResult.load(p)
+
+
+def test_corrupt_embedded_metadata(tmp_path, run):
+    p = tmp_path / "c.npz"
+    np.savez(p, **{"signal/t": run.t, "__metadata__": np.array("{oops")})
+    with pytest.raises(ResultFileError, match="c.npz:__metadata__ is not valid"):
+        SimulationResult.load(p)
+
+
+def test_to_pandas_wide_and_tidy(run):
+    pytest.importorskip("pandas")
+    df = run.to_pandas()
+    assert df.index.name == "t" and len(df) == len(run)
+    np.testing.assert_array_equal(df[("q", "joint2")].to_numpy(), run.q[:, 1])
+    assert df.attrs["units"][("tau", "joint1")] == "N·m"
+    assert df.attrs["metadata"]["status"] == "ok"
+    long = run.to_pandas(tidy=True)
+    assert list(long.columns) == ["t", "signal", "component", "value", "unit"]
+    sel = long[(long.signal == "x") & (long.component == "y")]
+    np.testing.assert_array_equal(sel.value.to_numpy(), run.x[:, 1])
+    assert set(sel.unit) == {"m"}
+
+
+def test_to_xarray(run):
+    pytest.importorskip("xarray")
+    ds = run.to_xarray()
+    assert ds["q"].dims == ("time", "q_component")
+    assert list(ds["q_component"].values) == ["joint1", "joint2"]
+    np.testing.assert_array_equal(ds["tau"].values, run.tau)
+    assert ds["x"].attrs["units"] == ["m", "m"] and ds.attrs["status"] == "ok"
+    assert json.loads(ds.attrs["metadata"])["plant"]["name"] == "nominal"
+
+
+def test_to_control(run):
+    pytest.importorskip("control")
+    resp = run.to_control()
+    np.testing.assert_array_equal(resp.time, run.t)
+    np.testing.assert_array_equal(resp.outputs, run.y.T)
+    np.testing.assert_array_equal(resp.inputs, run.tau.T)
+    assert resp.states.shape == (8, len(run))
+
+
+def test_plot_draws_every_component(run):
+    figs = run.plot()
+    assert len(figs) == 6  # path, components, torque, K_e, K_x, K_u
+    comp = figs[1]
+    assert [ax.get_ylabel() for ax in comp.axes] == ["x (m)", "y (m)"]
+    assert any("commanded" in t.get_text() for t in comp.axes[0].get_legend().get_texts())
+
+
+def test_missing_optional_dependency_says_how_to_install(run, monkeypatch):
+    import sys
+
+    from fjmanip.errors import OptionalDependencyError
+
+    monkeypatch.setitem(sys.modules, "pandas", None)  # makes "import pandas" fail
+    with pytest.raises(OptionalDependencyError, match=r"fjmanip\[data\]") as ei:
+        run.to_pandas()
+    assert isinstance(ei.value, ImportError) and ei.value.extra == "data"

@@ -1,0 +1,273 @@
+"""Figures of a run (equivalents of the paper's Figs. 3–26), labelled from its output.
+
+Uses :class:`matplotlib.figure.Figure` directly (no pyplot state), so it works headless
+and from threads. Axis labels and units come from the result's output components (m for
+positions, rad for joints and angles); every component is drawn against the commanded
+path x_rd(t) and the ideal model's x_rm(t).
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from ..io import atomic_write_bytes
+
+if TYPE_CHECKING:  # SimulationResult.plot imports this module
+    from .result import SimulationResult
+
+__all__ = [
+    "case_figures",
+    "planar_position",
+    "plot_components",
+    "plot_gains",
+    "plot_path",
+    "plot_torques",
+    "save_case_figures",
+    "save_figure",
+]
+
+
+def save_figure(fig: Figure, path: str | Path) -> Path:
+    """Write a figure as PNG, atomically.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or pathlib.Path
+        The file.
+    """
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    atomic_write_bytes(Path(path), lambda fh: fh.write(buf.getvalue()))
+    return Path(path)
+
+
+def _mark_divergence(ax: Axes, result: SimulationResult, t: np.ndarray, y: np.ndarray) -> None:
+    """For a diverged run, scale the axes to the data before the last second and mark it."""
+    if result.status == "ok" or result.diverged_at is None:
+        return
+    before = y[t < result.diverged_at - 1.0]
+    if before.size:
+        lim = 1.5 * float(np.abs(before).max()) or 1.0
+        ax.set_ylim(-lim, lim)
+    ax.axvline(
+        result.diverged_at,
+        color="r",
+        ls=":",
+        lw=1.0,
+        label=f"diverged at {result.diverged_at:.2f} s",
+    )
+
+
+def _legend(ax: Axes) -> None:
+    """Put the legend beside the axes, never over the data.
+
+    Also fast: matplotlib's ``loc="best"`` searches the 60 000-point lines and took over
+    half of a figure's drawing time.
+    """
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8)
+
+
+def _title(result: SimulationResult, title: str, default: str) -> str:
+    if result.status != "ok" and result.diverged_at is not None:
+        return f"{title or default} (diverged at t = {result.diverged_at:.2f} s)"
+    return title or default
+
+
+def _ideal_positions(result: SimulationResult) -> np.ndarray | None:
+    """x_rm, the ideal model's position part, when its state is [x_rm; ẋ_rm]."""
+    m = result.x.shape[1]
+    return result.x_m[:, :m] if result.x_m.shape[1] == 2 * m else None
+
+
+def planar_position(result: SimulationResult) -> tuple[int, int] | None:
+    """Columns of the x and y position components, when the output has both."""
+    comps = result.components("x")
+    return (comps.index("x"), comps.index("y")) if {"x", "y"} <= set(comps) else None
+
+
+def plot_path(result: SimulationResult, trajectory: Any = None, title: str = "") -> Figure:
+    """The achieved planar path against the commanded one and the ideal model's path.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run whose output has ``x`` and ``y`` position components.
+    trajectory : PolylineTrajectory, optional
+        Its vertices are drawn as the desired path; otherwise the commanded x_rd(t).
+    title : str, optional
+        Figure title.
+    """
+    cols = planar_position(result)
+    if cols is None:
+        raise ValueError("plot_path needs an output with x and y components; use plot_components")
+    i, j = cols
+    fig = Figure(figsize=(6.4, 6.0))
+    ax = fig.subplots()
+    if trajectory is not None and hasattr(trajectory, "vertices"):
+        V = np.asarray(trajectory.vertices)
+        ax.plot(V[:, i], V[:, j], "k--", lw=1.0, label="desired path")
+    else:
+        ax.plot(result.u_m[:, i], result.u_m[:, j], "k--", lw=1.0, label="commanded $x_{rd}$")
+    xm = _ideal_positions(result)
+    if xm is not None:
+        ax.plot(xm[:, i], xm[:, j], color="tab:green", lw=1.0, label="ideal model $x_{rm}$")
+    ax.plot(result.x[:, i], result.x[:, j], color="tab:blue", lw=1.2, label="end effector $x_r$")
+    labels = result.output_labels
+    ax.set_xlabel(labels[i])
+    ax.set_ylabel(labels[j])
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(_title(result, title, "trajectory tracking"))
+    ax.grid(True, alpha=0.3)
+    _legend(ax)
+    return fig
+
+
+def plot_components(result: SimulationResult, title: str = "") -> Figure:
+    """Every output component against time: achieved, commanded and ideal.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    title : str, optional
+        Figure title.
+    """
+    m = result.x.shape[1]
+    fig = Figure(figsize=(7.5, 1.9 * m + 0.8))
+    axes = np.atleast_1d(fig.subplots(m, 1, sharex=True, squeeze=False)[:, 0])
+    xm = _ideal_positions(result)
+    for k, (ax, label) in enumerate(zip(axes, result.output_labels, strict=True)):
+        ax.plot(result.t, result.u_m[:, k], "k--", lw=1.0, label="commanded $x_{rd}$")
+        if xm is not None:
+            ax.plot(result.t, xm[:, k], color="tab:green", lw=1.0, label="ideal model $x_{rm}$")
+        ax.plot(result.t, result.x[:, k], color="tab:blue", lw=1.2, label="achieved $x$")
+        _mark_divergence(ax, result, result.t, result.x[:, k])
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    _legend(axes[0])
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(_title(result, title, "output components"))
+    return fig
+
+
+def plot_torques(result: SimulationResult, title: str = "") -> Figure:
+    """Motor torques τ_i(t), one line per joint.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    title : str, optional
+        Figure title.
+    """
+    fig = Figure(figsize=(7.5, 3.8))
+    ax = fig.subplots()
+    units = result.units("tau")
+    for i, name in enumerate(result.joint_names):
+        ax.plot(result.t, result.tau[:, i], lw=0.9, label=f"$\\tau_{{{i + 1}}}$ ({name})")
+    _mark_divergence(ax, result, result.t, result.tau)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"torque ({'N·m' if set(units) <= {'N·m'} else ', '.join(sorted(set(units)))})")
+    ax.set_title(_title(result, title, "control input torque"))
+    ax.grid(True, alpha=0.3)
+    _legend(ax)
+    return fig
+
+
+def plot_gains(result: SimulationResult, key: str, title: str = "") -> Figure:
+    """History of one adaptive gain (``"K_e"``: diagonal; ``"K_x"``/``"K_u"``: non-zero entries).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    key : str
+        The controller log to draw.
+    title : str, optional
+        Figure title.
+    """
+    log = result.log(key)
+    t = result.t[:: max(1, len(result.t) // max(1, log.shape[0]))][: log.shape[0]]
+    fig = Figure(figsize=(7.5, 3.8))
+    ax = fig.subplots()
+    if log.ndim == 2:
+        for i in range(log.shape[1]):
+            ax.plot(t, log[:, i], lw=0.9, label=f"${key}$[{i + 1},{i + 1}]")
+    else:
+        m, size = log.shape[1:]
+        for a in range(m):
+            for i in range(a, size, m):
+                ax.plot(t, log[:, a, i], lw=0.9, label=f"${key}$[{a + 1},{i + 1}]")
+    _mark_divergence(ax, result, t, log.reshape(log.shape[0], -1))
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("gain (SI)")
+    ax.set_title(_title(result, title, f"adaptation history of {key}"))
+    ax.grid(True, alpha=0.3)
+    _legend(ax)
+    return fig
+
+
+def case_figures(
+    result: SimulationResult, trajectory: Any = None, title: str = ""
+) -> list[tuple[str, Figure]]:
+    """The standard figures of a run, as (name, figure) pairs.
+
+    ``path`` (planar outputs with x and y), ``components`` (every output component),
+    ``torque``, and ``K_e``, ``K_x``, ``K_u`` where the controller logged them.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    trajectory : PolylineTrajectory, optional
+        Drawn as the desired path in the path figure.
+    title : str, optional
+        Figure title prefix.
+    """
+    pre = f"{title}: " if title else ""
+    figs: list[tuple[str, Figure]] = []
+    if planar_position(result) is not None:
+        figs.append(("path", plot_path(result, trajectory, f"{pre}tracking")))
+    figs.append(("components", plot_components(result, f"{pre}output components")))
+    figs.append(("torque", plot_torques(result, f"{pre}torques")))
+    for key in ("K_e", "K_x", "K_u"):
+        if key in result.controller_log and np.asarray(result.controller_log[key]).size:
+            figs.append((key, plot_gains(result, key, f"{pre}{key}")))
+    return figs
+
+
+def save_case_figures(
+    result: SimulationResult,
+    trajectory: Any,
+    out_dir: str | Path,
+    prefix: str,
+    title: str = "",
+) -> list[Path]:
+    """Write :func:`case_figures` of one run as ``{prefix}_{name}.png``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    trajectory : PolylineTrajectory or None
+        Drawn as the desired path in the path figure.
+    out_dir : str or pathlib.Path
+        The folder.
+    prefix : str
+        File name prefix.
+    title : str, optional
+        Figure title prefix.
+    """
+    out = Path(out_dir)
+    return [
+        save_figure(fig, out / f"{prefix}_{name}.png")
+        for name, fig in case_figures(result, trajectory, title)
+    ]
