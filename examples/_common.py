@@ -11,8 +11,8 @@ from collections.abc import Sequence
 from typing import Any
 
 import fjmanip
-from fjmanip.result.figures import save_case_figures
 from fjmanip.analysis.report import format_summary, run_summary
+from fjmanip.result.figures import save_case_figures
 
 #: The examples' output gain α (1/s) and ideal model (rad/s, damping ratio).
 ALPHA, OMEGA_N, ZETA = 0.5, 10.0, 0.9

@@ -11,8 +11,8 @@ import numpy as np
 from _common import example_arguments
 
 import fjmanip
-from fjmanip.result.figures import save_case_figures
 from fjmanip.analysis.metrics import polyline_metrics
+from fjmanip.result.figures import save_case_figures
 
 args = example_arguments(__doc__, duration=60.0)
 

@@ -6,6 +6,7 @@
 (:mod:`fjmanip.result.figures`, ``SimulationResult.plot``).
 """
 
+from .linearization import linearize, plant_to_control
 from .metrics import polyline_metrics
 from .report import format_summary, run_summary
 from .stability import (
@@ -27,6 +28,8 @@ __all__ = [
     "asp_check",
     "boundary_layer",
     "format_summary",
+    "linearize",
+    "plant_to_control",
     "polyline_metrics",
     "run_summary",
 ]

@@ -10,12 +10,14 @@ can assign each state and input entry to one output axis.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_matrix, readonly
+from .._optional import optional_import
 from ..errors import DimensionError, ParameterError
 
 __all__ = ["DiscreteIdealModel", "IdealModel"]
@@ -113,6 +115,30 @@ class IdealModel:
     def p_m(self) -> int:
         """Number of inputs."""
         return int(self.B.shape[1])
+
+    def to_control(self) -> Any:
+        """The model as python-control's ``StateSpace`` (optional extra ``control``).
+
+        States x_m, inputs u_m = [x_rd; ẋ_rd], outputs y_m; D = 0.
+        """
+        ct = optional_import("control", "control")
+        return ct.ss(np.array(self.A), np.array(self.B), np.array(self.C), 0.0)
+
+    @classmethod
+    def from_control(cls, system: Any) -> IdealModel:
+        """An ideal model from a python-control ``StateSpace`` with D = 0.
+
+        Parameters
+        ----------
+        system : control.StateSpace
+            A continuous-time, strictly proper state-space model.
+        """
+        D = np.asarray(system.D, float)
+        if np.any(D != 0.0):
+            raise ParameterError("system.D", D.tolist(), "zero (eq. (7) has no feedthrough)")
+        if getattr(system, "dt", 0) not in (0, None):
+            raise ParameterError("system.dt", system.dt, "0: a continuous-time model")
+        return cls(system.A, system.B, system.C)
 
     @property
     def bandwidth(self) -> float:

@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import OptionalDependencyError, ResultFileError, SignalNotFoundError
+from .._optional import optional_import as _optional
+from ..errors import ResultFileError, SignalNotFoundError
 from ..io import atomic_write_bytes, to_jsonable
 
 if TYPE_CHECKING:  # optional dependencies, imported by the methods that need them
@@ -441,13 +442,3 @@ class SimulationResult:
             return cls(signals, log, header["metadata"], header["status"], header["diverged_at"])
         except (json.JSONDecodeError, KeyError, TypeError) as exc:
             raise ResultFileError(str(p), f"metadata in {source} is not valid: {exc!r}") from exc
-
-
-def _optional(module: str, extra: str) -> Any:
-    """Import an optional dependency, or raise :class:`OptionalDependencyError`."""
-    import importlib
-
-    try:
-        return importlib.import_module(module)
-    except ImportError as exc:
-        raise OptionalDependencyError(module, extra) from exc
