@@ -210,6 +210,7 @@ def simulate(
             "ideal_model=IdealModel.second_order(m, omega_n, zeta, output.alpha))",
         )
     assert output is not None and trajectory is not None and ideal_model is not None
+    assert duration is not None
     loop = build_loop(
         fjp,
         controller,

@@ -170,7 +170,7 @@ class CubicSoftWindupStiffness(StiffnessModel):
         object.__setattr__(self, "a1", readonly(a1))
         object.__setattr__(self, "a2", readonly(a2))
         object.__setattr__(self, "k_sw", readonly(k_sw))
-        object.__setattr__(self, "a_sw", a_sw)  # type: ignore[misc]
+        object.__setattr__(self, "a_sw", a_sw)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> CubicSoftWindupStiffness:

@@ -14,7 +14,6 @@ and :class:`~fjmanip.plant.rotor_bodies.RotorBodyPlant` (``"rotor_bodies"``, the
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import fields, is_dataclass
 from typing import Any, ClassVar, NamedTuple
@@ -44,10 +43,11 @@ class PlantState(NamedTuple):
     dqm: NDArray[np.float64]
 
 
-class FlexibleJointPlant(ABC):
+class FlexibleJointPlant:
     """A flexible-joint arm: link model plus motor layer.
 
-    ``FlexibleJointPlant(link, motor)`` returns the subclass for ``motor.coupling``.
+    ``FlexibleJointPlant(link, motor)`` returns the subclass for ``motor.coupling``; the
+    methods a mode must provide raise ``NotImplementedError`` here.
 
     Parameters
     ----------
@@ -169,7 +169,6 @@ class FlexibleJointPlant(ABC):
         return as_vector("state", z, self.state_size)
 
     # ---------------------------------------------------------------- dynamics
-    @abstractmethod
     def accelerations(
         self,
         q: NDArray[np.float64],
@@ -183,21 +182,22 @@ class FlexibleJointPlant(ABC):
         The reference implementation of the mode's equations; steppers use the
         faster :meth:`acceleration_kernel`, which agrees with it to rounding.
         """
+        raise NotImplementedError(f"{type(self).__name__}.accelerations")
 
-    @abstractmethod
     def _kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
         """The mode's fast kernel on the (validated) state buffer ``z``."""
+        raise NotImplementedError(f"{type(self).__name__}._kernel")
 
-    @abstractmethod
     def inertia_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """Full inertia matrix of the coupled system in (q̇, q̇_m), shape (2n, 2n)."""
+        raise NotImplementedError(f"{type(self).__name__}.inertia_matrix")
 
-    @abstractmethod
     def solver_model(self) -> pin.Model:
         """The Pinocchio model whose ABA gives the accelerations (a copy).
 
         Used by the compiled stepper, which runs the same ABA in C++.
         """
+        raise NotImplementedError(f"{type(self).__name__}.solver_model")
 
     def rotor_indices(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
         """Positions of q_j and q_mj in the solver model's vectors, each (n,).

@@ -312,7 +312,7 @@ class SimulationResult:
         per component), and the run's status and metadata (JSON) in the dataset's attrs.
         """
         xr = _optional("xarray", "data")
-        variables = {}
+        variables: dict[str, Any] = {}
         for name in SIGNALS:
             if name == "t" or name not in self.signals:
                 continue
@@ -322,11 +322,14 @@ class SimulationResult:
                 self.signals[name],
                 attrs={"units": self.units(name), "description": SIGNALS[name]},
             )
-        coords = {"time": ("time", self.t, {"units": "s"})}
+        coords: dict[str, Any] = {"time": ("time", self.t, {"units": "s"})}
         for name in variables:
             coords[f"{name}_component"] = self.components(name)
         header = self._header()
-        attrs = {"status": self.status, "metadata": json.dumps(to_jsonable(header["metadata"]))}
+        attrs: dict[str, Any] = {
+            "status": self.status,
+            "metadata": json.dumps(to_jsonable(header["metadata"])),
+        }
         if self.diverged_at is not None:
             attrs["diverged_at"] = self.diverged_at
         return xr.Dataset(variables, coords=coords, attrs=attrs)
@@ -394,7 +397,7 @@ class SimulationResult:
         arrays: dict[str, NDArray[Any]] = {f"signal/{k}": v for k, v in self.signals.items()}
         arrays.update({f"log/{k}": v for k, v in self.controller_log.items()})
         arrays[_META_KEY] = np.array(json.dumps(to_jsonable(self._header()), allow_nan=False))
-        atomic_write_bytes(p, lambda fh: np.savez_compressed(fh, **arrays))
+        atomic_write_bytes(p, lambda fh: np.savez_compressed(fh, **arrays))  # type: ignore[arg-type]
         return p
 
     @classmethod

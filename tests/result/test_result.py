@@ -88,7 +88,7 @@ def test_loading_fjmanip_0_1_two_file_results(tmp_path, run):
     p = tmp_path / "old.npz"
     arrays = {f"signal/{k}": v for k, v in run.signals.items()}
     np.savez_compressed(p, **arrays, **{f"log/{k}": v for k, v in run.controller_log.items()})
-    with pytest.raises(ResultFileError, match="no metadata inside and no old.json") as ei:
+    with pytest.raises(ResultFileError, match=r"no metadata inside and no old\.json") as ei:
         SimulationResult.load(p)
     assert "0.1" in ei.value.reason
     meta = {"status": "ok", "diverged_at": None, "metadata": {"plant": {"name": "nominal"}}}
@@ -97,7 +97,7 @@ def test_loading_fjmanip_0_1_two_file_results(tmp_path, run):
     np.testing.assert_array_equal(back.q, run.q)
     assert back.metadata["plant"]["name"] == "nominal"
     p.with_suffix(".json").write_text("{not json")
-    with pytest.raises(ResultFileError, match="old.json is not valid"):
+    with pytest.raises(ResultFileError, match=r"old\.json is not valid"):
         SimulationResult.load(p)
 
 
@@ -109,7 +109,7 @@ def test_broken_files_are_result_file_errors(tmp_path, run, content):
         p.write_bytes(good[: len(good) // 2])
     else:
         p.write_bytes(content)
-    with pytest.raises(ResultFileError, match="not a readable .npz") as ei:
+    with pytest.raises(ResultFileError, match=r"not a readable \.npz") as ei:
         SimulationResult.load(p)
     assert isinstance(ei.value, OSError) and "truncated" in ei.value.reason
 
@@ -124,7 +124,7 @@ def test_a_npz_that_is_not_a_result(tmp_path):
 def test_corrupt_embedded_metadata(tmp_path, run):
     p = tmp_path / "c.npz"
     np.savez(p, **{"signal/t": run.t, "__metadata__": np.array("{oops")})
-    with pytest.raises(ResultFileError, match="c.npz:__metadata__ is not valid"):
+    with pytest.raises(ResultFileError, match=r"c\.npz:__metadata__ is not valid"):
         SimulationResult.load(p)
 
 
