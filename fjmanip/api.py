@@ -19,10 +19,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from .controllers.base import Controller, Measurement
-from .errors import DimensionError, ParameterError
+from .errors import ParameterError
 from .loop.closed_loop import ClosedLoop, build_loop
 from .loop.engine import run_loop
 from .loop.ideal_model import IdealModel
@@ -83,8 +84,19 @@ def _resolve_plant(robot: Any, plant: FlexibleJointPlant | str | None) -> tuple[
     if plant is None:
         return default_plant(link)
     if isinstance(plant, FlexibleJointPlant):
-        if plant.link is not link and plant.link.n != link.n:
-            raise DimensionError("plant", (link.n,), (plant.n,), "plant and robot disagree")
+        other = plant.link
+        same = other is link or (
+            other.model == link.model
+            and np.array_equal(other.gravity, link.gravity)
+            and other.end_effector == link.end_effector
+        )
+        if not same:
+            raise ParameterError(
+                "plant",
+                f"a plant built on {other.name!r} (joints {other.joint_names})",
+                f"built on the robot passed, {link.name!r} (joints {link.joint_names}); pass "
+                "the plant alone, simulate(plant, controller, ...), or build it on this robot",
+            )
         return plant, None
     if isinstance(plant, str):
         return plant_from_name(plant, link), f"the paper's {plant!r} plant on every joint"

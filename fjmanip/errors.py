@@ -1,9 +1,10 @@
-"""Exception hierarchy of fjmanip.
+"""Exception and warning hierarchy of fjmanip.
 
 Every error raised on purpose by fjmanip derives from :class:`FjmanipError`. Each
 specific subclass also derives from the matching built-in exception, so callers can
 catch either ``fjmanip.FjmanipError`` or the standard ``ValueError``/``KeyError``/...,
-and each carries the data that caused it as attributes.
+and each carries the data that caused it as attributes. Every warning derives from
+:class:`FjmanipWarning` (a ``UserWarning``).
 """
 
 from __future__ import annotations
@@ -11,17 +12,23 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = [
+    "ControllerError",
     "DimensionError",
     "FjmanipError",
+    "FjmanipWarning",
     "FrameNotFoundError",
     "JointNotFoundError",
+    "MemoryLimitError",
+    "MotorConfigError",
     "NonFiniteInputError",
     "OptionalDependencyError",
+    "OutputPathError",
     "ParameterError",
     "ResultFileError",
     "RobotLoadError",
     "SignalNotFoundError",
     "SimulationDiverged",
+    "SingularityWarning",
     "UnknownNameError",
     "UnsupportedJointError",
     "WorkspaceError",
@@ -310,3 +317,117 @@ class OptionalDependencyError(FjmanipError, ImportError):
         self.extra = extra
         how = how or f"install it with pip install 'fjmanip[{extra}]'"
         super().__init__(f"{package} is required for this feature; {how}")
+
+
+class ControllerError(FjmanipError, RuntimeError):
+    """The controller raised, or returned something that is not a torque vector.
+
+    The original exception is chained (``__cause__``).
+
+    Attributes
+    ----------
+    time : float
+        Simulation time of the failing call, s.
+    controller : str
+        The controller's name.
+    reason : str
+        What went wrong.
+    result : Any
+        The partial result up to the last good sample (a ``SimulationResult``).
+    """
+
+    def __init__(self, time: float, controller: str, reason: str, result: Any = None) -> None:
+        self.time = float(time)
+        self.controller = controller
+        self.reason = reason
+        self.result = result
+        super().__init__(
+            f"controller {controller!r} failed at t = {self.time:.4f} s: {reason}; the partial "
+            "result up to there is in the exception's .result attribute"
+        )
+
+
+class OutputPathError(FjmanipError, OSError):
+    """A file or folder to write cannot be written.
+
+    Attributes
+    ----------
+    path : str
+        The path.
+    reason : str
+        Why (not a folder, no permission, ...).
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"cannot write to {self.path!r}: {reason}")
+
+
+class MemoryLimitError(FjmanipError, MemoryError):
+    """A run would need more memory than the machine has; refused before allocating.
+
+    Attributes
+    ----------
+    needed : int
+        Estimated bytes.
+    available : int
+        Bytes of physical memory.
+    hint : str
+        How to make the run fit.
+    """
+
+    def __init__(self, needed: int, available: int, hint: str) -> None:
+        self.needed = int(needed)
+        self.available = int(available)
+        self.hint = hint
+        super().__init__(
+            f"the run would need about {_bytes(needed)} of memory, more than this machine's "
+            f"{_bytes(available)}; {hint}"
+        )
+
+
+class MotorConfigError(ParameterError):
+    """A motor-layer TOML file (or table) has a wrong, missing or unknown entry.
+
+    Attributes
+    ----------
+    source : str
+        The file (or ``"<dict>"``).
+    key : str
+        The offending entry, e.g. ``"stiffness.k"``.
+    unknown : bool
+        Whether the entry is not one the reader knows (a typo).
+    """
+
+    def __init__(
+        self, source: str, key: str, value: Any, requirement: str, unknown: bool = False
+    ) -> None:
+        self.source = source
+        self.key = key
+        self.unknown = unknown
+        super().__init__(key, value, requirement)
+
+    def __str__(self) -> str:
+        if self.unknown:
+            return f"{self.source}: unknown entry {self.key}; known: {self.requirement}"
+        return (
+            f"{self.source}: entry {self.key} = {self.value!r} is invalid: it must be "
+            f"{self.requirement}"
+        )
+
+
+class FjmanipWarning(UserWarning):
+    """Root of fjmanip's warnings."""
+
+
+class SingularityWarning(FjmanipWarning):
+    """The output Jacobian is near (or passes through) a singularity along a path."""
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.1f} {unit}"
+        n /= 1024.0
+    return f"{n:.1f} PiB"  # pragma: no cover

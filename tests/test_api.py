@@ -56,6 +56,9 @@ def test_every_parameter_is_documented(name, obj):
 def test_every_error_derives_from_the_root_and_a_builtin():
     for name in errors.__all__:
         cls = getattr(errors, name)
+        if issubclass(cls, Warning):
+            assert issubclass(cls, errors.FjmanipWarning) and issubclass(cls, UserWarning)
+            continue
         assert issubclass(cls, errors.FjmanipError)
         if cls is not errors.FjmanipError:
             builtins = [b for b in cls.__mro__ if b.__module__ == "builtins"]

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_vector
+from .._checks import as_finite, as_vector
+from ..errors import DimensionError, SingularityWarning
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
 
@@ -36,10 +37,6 @@ __all__ = [
     "asp_check",
     "boundary_layer",
 ]
-
-
-class SingularityWarning(UserWarning):
-    """The output Jacobian is near a singularity along the path."""
 
 
 @dataclass(frozen=True)
@@ -236,7 +233,10 @@ def asp_along_path(
     condition_warning : float, optional
         Warn with :class:`SingularityWarning` (and carry on) where cond(J_y) exceeds it.
     """
-    Q = np.atleast_2d(np.asarray(qs, float))
+    Q = np.atleast_2d(as_finite("qs", qs))
+    if Q.ndim != 2 or Q.shape[1] != plant.n:
+        raise DimensionError("qs", f"(K, {plant.n})", Q.shape, "one configuration per row")
+    as_vector("kv", kv, plant.n)
     cb, cond, decay, eps, ok_asp = [], [], [], [], True
     for q in Q:
         a = asp_check(plant, output, q)

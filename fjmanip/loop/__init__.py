@@ -11,6 +11,7 @@ from .divergence import Divergence, DivergenceCheck
 from .engine import ENGINES, Engine, PythonEngine, run_loop
 from .ideal_model import DiscreteIdealModel, IdealModel
 from .recorder import Recorder
+from .singularity import warn_on_singularities
 from .trajectories import CallableTrajectory, PolylineTrajectory, SquareTrajectory, Trajectory
 from .workspace import check_workspace
 
@@ -32,4 +33,5 @@ __all__ = [
     "build_loop",
     "check_workspace",
     "run_loop",
+    "warn_on_singularities",
 ]

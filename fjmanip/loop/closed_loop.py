@@ -19,6 +19,7 @@ Per control sample k (period dt, t_k = k dt) an engine:
 from __future__ import annotations
 
 import copy
+import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -28,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_vector
 from ..controllers.base import CallableController, Controller, LoopDimensions, Measurement
-from ..errors import DimensionError, ParameterError
+from ..errors import DimensionError, MemoryLimitError, ParameterError
 from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
@@ -37,7 +38,7 @@ from .ideal_model import DiscreteIdealModel, IdealModel
 from .trajectories import Trajectory
 from .workspace import check_workspace
 
-__all__ = ["SENSORS", "ClosedLoop", "build_loop"]
+__all__ = ["SENSORS", "ClosedLoop", "build_loop", "check_memory"]
 
 #: Where the output's angles can be measured.
 SENSORS: tuple[str, ...] = ("link", "motor")
@@ -180,10 +181,72 @@ def _hold(ctrl: Controller, dt: float) -> int:
     ratio = ctrl.sample_time / dt
     hold = round(ratio)
     if hold < 1 or abs(ratio - hold) > 1e-9 * max(1.0, ratio):
+        k = max(1, int(np.ceil(ratio)))
+        lo, hi = max(1, int(np.floor(ratio))), max(1, k)
+        periods = f"{lo * dt:.6g} s" + (f" or {hi * dt:.6g} s" if hi != lo else "")
         raise ParameterError(
-            "controller.sample_time", ctrl.sample_time, f"an integer multiple of dt = {dt}"
+            "controller.sample_time",
+            ctrl.sample_time,
+            f"an integer multiple of dt = {dt:g} s: use dt = {ctrl.sample_time / k:.6g} s "
+            f"(sample_time / {k}), or a controller period of {periods}",
         )
     return int(hold)
+
+
+def _physical_memory() -> int:
+    """Bytes of physical memory (a large number where the platform does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return 1 << 62
+
+
+def check_memory(
+    samples: int,
+    log_every: int,
+    n: int,
+    m: int,
+    n_m: int,
+    p_m: int,
+    dt: float,
+    available: int | None = None,
+) -> int:
+    """Refuse, before allocating, a run whose arrays would not fit in memory.
+
+    The reference (t, u_m, x_m, y_m at every sample) and the logged rows (state, torque,
+    output, end effector, and y, e_y in the result) are counted; a controller's own logs
+    come on top. Returns the estimate in bytes.
+
+    Parameters
+    ----------
+    samples, log_every : int
+        Samples of the run and the log decimation.
+    n, m, n_m, p_m : int
+        Joints, outputs, ideal-model states and inputs.
+    dt : float
+        Sample period, s (for the longest duration that fits).
+    available : int, optional
+        Bytes available; the machine's physical memory by default.
+    """
+    rows = -(-samples // log_every)
+    reference = 8 * samples * (1 + p_m + n_m + m)
+    per_row = 8 * (5 * n + 4 * m + 3)
+    needed = reference + rows * per_row
+    avail = _physical_memory() if available is None else int(available)
+    if needed <= 0.8 * avail:
+        return needed
+    if reference < 0.5 * avail:
+        fit = int(np.ceil(samples * per_row / (0.8 * avail - reference)))
+        hint = f"log_every >= {fit} keeps the logged rows within memory"
+    else:
+        hint = "the reference alone (8 bytes x (1 + p_m + n_m + m) per sample) does not fit"
+    max_samples = int(0.8 * avail / (8 * (1 + p_m + n_m + m) + per_row / log_every))
+    raise MemoryLimitError(
+        needed,
+        avail,
+        f"{hint}; at most about {max_samples} samples fit (a duration of {max_samples * dt:.4g} s "
+        f"at dt = {dt:g} s, log_every = {log_every})",
+    )
 
 
 def _check_sizes(output: Output, ideal_model: IdealModel, trajectory: Trajectory) -> None:
@@ -283,6 +346,8 @@ def build_loop(
         raise ParameterError("sensors", sensors, "'link' or 'motor'")
     ctrl = _as_controller(controller)
     samples = round(duration / dt)
+    log_every = _positive_int("log_every", log_every)
+    check_memory(samples, log_every, plant.n, output.dim, ideal_model.n_m, ideal_model.p_m, dt)
     check_workspace(link, output, trajectory, duration)
     xd0, vd0 = trajectory(0.0)
     if q0 is None:
@@ -309,7 +374,7 @@ def build_loop(
         substeps=_positive_int("substeps", substeps),
         backend=backend,
         sensors=sensors,
-        log_every=_positive_int("log_every", log_every),
+        log_every=log_every,
         divergence_limit=float(divergence_limit),
         z0=z0,
         x_m0=xm,

@@ -17,13 +17,14 @@ from typing import Any
 import numpy as np
 
 from ..controllers.base import Measurement
-from ..errors import DimensionError, ParameterError, SimulationDiverged
+from ..errors import ControllerError, DimensionError, ParameterError, SimulationDiverged
 from ..registry import Registry
 from ..result.result import SimulationResult
 from ..steppers.registry import make_stepper
 from .closed_loop import ClosedLoop
 from .divergence import DivergenceCheck
 from .recorder import Recorder
+from .singularity import warn_on_singularities
 
 __all__ = ["ENGINES", "Engine", "PythonEngine", "run_loop"]
 
@@ -123,7 +124,13 @@ class PythonEngine(Engine):
                 meas = Measurement(
                     t, q, dq, qm, dqm, s.x, s.xdot, s.jacobian, y, XM[k], U[k], ym, ym - y
                 )
-                tau = np.asarray(ctrl(t, meas), dtype=float)
+                try:
+                    tau = np.asarray(ctrl(t, meas), dtype=float)
+                except Exception as exc:  # the user's code: keep what ran, name when
+                    meta["wall_time_s"] = time.perf_counter() - wall0
+                    partial = rec.result(k, _safe_log(ctrl), meta, status="failed")
+                    why = f"{type(exc).__name__}: {exc}"
+                    raise ControllerError(t, ctrl.name, why, partial) from exc
                 if tau.shape != (n,):
                     raise DimensionError(
                         f"torque returned by controller {ctrl.name!r} at t = {t:.4f} s",
@@ -152,7 +159,17 @@ class PythonEngine(Engine):
                 progress(t + dt, loop.duration)
                 next_report += 1.0
         meta["wall_time_s"] = time.perf_counter() - wall0
-        return rec.result(N, ctrl.log(), meta)
+        result = rec.result(N, ctrl.log(), meta)
+        warn_on_singularities(loop.output, link, result)
+        return result
+
+
+def _safe_log(ctrl: Any) -> dict[str, Any]:
+    """The controller's logs, or none when the failing controller cannot give them."""
+    try:
+        return dict(ctrl.log())
+    except Exception:
+        return {}
 
 
 #: The engines by name, in the order ``"auto"`` tries them.

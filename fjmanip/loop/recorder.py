@@ -91,9 +91,14 @@ class Recorder:
         controller_log: dict[str, NDArray[np.float64]],
         metadata: dict[str, Any],
         diverged_at: float | None = None,
+        status: str | None = None,
     ) -> SimulationResult:
-        """The result of the first ``samples`` samples (diverged when ``diverged_at``)."""
-        status = "ok" if diverged_at is None else "diverged"
+        """The result of the first ``samples`` samples.
+
+        Its status is ``"diverged"`` when ``diverged_at`` is given, else ``status`` (by
+        default ``"ok"``; ``"failed"`` when the controller failed).
+        """
+        status = status or ("ok" if diverged_at is None else "diverged")
         return SimulationResult(
             self.signals(samples), controller_log, metadata, status, diverged_at
         )

@@ -9,7 +9,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -42,6 +42,9 @@ class FrictionModel(ABC):
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """Friction torque f(q̇), shape (n,), N·m."""
 
+    #: The keys of the model's TOML table besides ``model`` (``None``: not checked).
+    toml_keys: ClassVar[tuple[str, ...] | None] = None
+
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> FrictionModel:
         """Build the model from its TOML table (``[friction]``) for ``n`` joints.
@@ -71,6 +74,8 @@ class FrictionModel(ABC):
 class NoFriction(FrictionModel):
     """Frictionless joints, f(q̇) = 0 (the reduced model (1)–(2))."""
 
+    toml_keys = ()
+
     is_zero = True
 
     @classmethod
@@ -97,6 +102,8 @@ class ViscousFriction(FrictionModel):
     b : array_like
         Per-joint viscous coefficients, shape (n,), N·m·s/rad, > 0.
     """
+
+    toml_keys = ("b",)
 
     b: NDArray[np.float64]
 
@@ -136,6 +143,8 @@ class TanhFriction(FrictionModel):
     The model is dissipative (f(q̇)·q̇ ≥ 0) when γ2 ≥ γ3, as in the paper's values;
     :attr:`dissipative` tells.
     """
+
+    toml_keys = ("gamma",)
 
     gamma: NDArray[np.float64]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,6 +48,9 @@ class StiffnessModel(ABC):
     @abstractmethod
     def tangent_stiffness(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
         """Per-joint tangent stiffness dL_i/dδ_i, shape (n,), N·m/rad."""
+
+    #: The keys of the model's TOML table besides ``model`` (``None``: not checked).
+    toml_keys: ClassVar[tuple[str, ...] | None] = None
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> StiffnessModel:
@@ -91,6 +94,8 @@ class LinearStiffness(StiffnessModel):
     k : array_like
         Per-joint stiffness, shape (n,), N·m/rad, all > 0 (the paper's diagonal k).
     """
+
+    toml_keys = ("k",)
 
     k: NDArray[np.float64]
 
@@ -146,6 +151,8 @@ class CubicSoftWindupStiffness(StiffnessModel):
     a_sw : float
         Soft-windup width parameter, 1/rad², > 0.
     """
+
+    toml_keys = ("a1", "a2", "k_sw", "a_sw")
 
     a1: NDArray[np.float64]
     a2: NDArray[np.float64]

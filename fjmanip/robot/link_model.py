@@ -143,6 +143,7 @@ class LinkModel:
         self.end_effector = end_effector
         self._fid = model.getFrameId(end_effector)
         self._zero = np.zeros(model.nv)
+        _check_inertia(model, self._data)
 
     def __reduce__(self) -> tuple[type[LinkModel], tuple[object, ...]]:
         """Pickle as the constructor's arguments (the Pinocchio model pickles itself)."""
@@ -298,6 +299,41 @@ class LinkModel:
         pin.computeJointJacobians(self._model, self._data, q)
         J = pin.getJointJacobian(self._model, self._data, joint + 1, pin.WORLD)
         return np.array(J[3:, :])
+
+
+def _check_inertia(model: pin.Model, data: pin.Data) -> None:
+    """Refuse an arm whose M(q) is singular: a joint that moves no mass or inertia.
+
+    M is checked at the neutral configuration and at two seeded configurations within
+    the joint limits (or ±π where the URDF gives none). A link without ``<inertial>``
+    whose subtree carries nothing else makes its joint's row of M zero, so ABA returns
+    NaN at the first step.
+    """
+    lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -np.pi)
+    hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, np.pi)
+    lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    rng = np.random.default_rng(0)
+    for q in (np.array(pin.neutral(model)), *(rng.uniform(lo, hi) for _ in range(2))):
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        lam = np.linalg.eigvalsh(M)
+        if lam[0] > 1e-10 * max(1.0, abs(lam[-1])):
+            continue
+        diag = np.diag(M)
+        weak = [
+            str(model.names[int(j) + 1])
+            for j in np.flatnonzero(diag <= 1e-10 * max(1.0, diag.max()))
+        ]
+        raise ParameterError(
+            "model",
+            model.name,
+            "an arm whose every actuated joint moves some mass or inertia: the link inertia "
+            f"matrix M(q) is singular at q = {np.round(q, 4).tolist()} (smallest eigenvalue "
+            f"{lam[0]:.3g})"
+            + (f"; joints {weak} move nothing" if weak else "")
+            + ". Give the links they carry an <inertial> (mass and inertia) in the URDF, or "
+            "lock those joints",
+        )
 
 
 def reach(link: LinkModel) -> float:

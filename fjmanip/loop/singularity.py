@@ -1,0 +1,76 @@
+"""A warning when a run's output Jacobian passes near or through a singularity.
+
+A square J_y that changes the sign of its determinant between two samples has passed
+through a singular configuration (for a planar two-link arm: the elbow flipped); a large
+condition number means it came close. Either way ASP (eq. (32)) is lost there and the run
+may look fine while tracking another branch, so :func:`warn_on_singularities` says when.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from ..errors import SingularityWarning
+from ..outputs.base import Output
+from ..result.result import SimulationResult
+from ..robot.link_model import LinkModel
+
+__all__ = ["CONDITION_WARNING", "warn_on_singularities"]
+
+#: cond(J_y) beyond which a run is reported as near a singularity.
+CONDITION_WARNING = 1e3
+
+
+def warn_on_singularities(
+    output: Output,
+    link: LinkModel,
+    result: SimulationResult,
+    samples: int = 400,
+    condition_warning: float = CONDITION_WARNING,
+) -> None:
+    """Warn (:class:`SingularityWarning`) with the time if J_y is singular along the run.
+
+    Parameters
+    ----------
+    output : Output
+        The run's output.
+    link : LinkModel
+        The arm.
+    result : SimulationResult
+        The run (its logged link angles are checked).
+    samples : int, optional
+        How many evenly spaced logged samples to check.
+    condition_warning : float, optional
+        cond(J_y) beyond which to warn.
+    """
+    N = len(result)
+    if N < 2 or output.dim != link.n:
+        return
+    idx = np.unique(np.linspace(0, N - 1, min(samples, N)).astype(int))
+    q, t = result.q[idx], result.t[idx]
+    zero = np.zeros(link.n)
+    dets, conds = np.empty(len(idx)), np.empty(len(idx))
+    for i, qi in enumerate(q):
+        J = output.evaluate(link, qi, zero).jacobian
+        dets[i] = np.linalg.det(J)
+        conds[i] = np.linalg.cond(J)
+    flips = np.flatnonzero(np.sign(dets[1:]) * np.sign(dets[:-1]) < 0)
+    if flips.size:
+        k = int(flips[0])
+        warnings.warn(
+            f"the output Jacobian passes through a singularity between t = {t[k]:.3f} s and "
+            f"{t[k + 1]:.3f} s (det J_y changes sign: {dets[k]:.3g} -> {dets[k + 1]:.3g}); "
+            "the arm changed configuration branch (e.g. an elbow flip) and ASP fails there",
+            SingularityWarning,
+            stacklevel=3,
+        )
+    elif np.nanmax(conds) > condition_warning:
+        k = int(np.nanargmax(conds))
+        warnings.warn(
+            f"the output Jacobian comes near a singularity at t = {t[k]:.3f} s "
+            f"(cond J_y = {conds[k]:.3g}, q = {np.round(q[k], 4).tolist()})",
+            SingularityWarning,
+            stacklevel=3,
+        )

@@ -1,0 +1,167 @@
+"""Bad input, tried as a new user would: each gets a specific error or warning that says
+what is wrong and how to fix it, before anything is simulated where it can be."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import fjmanip
+from fjmanip import errors
+from fjmanip.analysis import asp_along_path, boundary_layer
+from fjmanip.paper import (
+    paper_controller,
+    paper_initial_configuration,
+    paper_output,
+    paper_plant,
+)
+
+M2 = "[motor]\nrotor_inertia=[1.0,1.0]\n"
+TOML = {
+    "typo": (M2 + "[stiffness]\nkk=[1.0,2.0]\n", "unknown entry stiffness.kk.*did you mean 'k'"),
+    "string": (M2 + '[stiffness]\nk="stiff"\n', "stiffness.k = 'stiff'.*number"),
+    "length": ("[motor]\nrotor_inertia=[1.0,1.0,1.0]\n[stiffness]\nk=[5.0,5.0]\n", "3 entries"),
+    "table": ("[motors]\nrotor_inertia=[1.0]\n", r"unknown entry \[motors\].*did you mean 'motor'"),
+    "negative": ("[motor]\nrotor_inertia=[1.0,-1.0]\n[stiffness]\nk=5.0\n", "rotor_inertia.*> 0"),
+    "rotor string": ('[motor]\nrotor_inertia=["a"]\n', "motor.rotor_inertia"),
+    "cubic key": (
+        '[motor]\nrotor_inertia=[1.0]\n[stiffness]\nmodel="cubic_soft_windup"\n'
+        "a1=1\na2=5\nk_sw=1\nasw=3\n",
+        "unknown entry stiffness.asw.*'a_sw'",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(TOML))
+def test_motor_toml_mistakes_name_the_file_and_the_entry(tmp_path, case):
+    text, match = TOML[case]
+    p = tmp_path / f"{case.replace(' ', '_')}.toml"
+    p.write_text(text)
+    with pytest.raises(errors.MotorConfigError, match=match) as ei:
+        fjmanip.load_motor_layer(p)
+    assert str(p) in str(ei.value) and isinstance(ei.value, ValueError)
+
+
+@pytest.mark.parametrize(
+    ("controller", "match"),
+    [
+        (lambda t, m: 1 / 0 if t > 0.01 else np.zeros(2), "ZeroDivisionError"),
+        (lambda t, m: ["a", "b"], "ValueError: could not convert string"),
+        (lambda t: np.zeros(2), "TypeError"),
+    ],
+    ids=["raises", "strings", "signature"],
+)
+def test_a_failing_controller_is_a_controller_error_with_the_partial_result(controller, match):
+    with pytest.raises(errors.ControllerError, match=match) as ei:
+        fjmanip.simulate("paper_two_link", controller, duration=0.1)
+    exc = ei.value
+    assert isinstance(exc, RuntimeError) and exc.__cause__ is not None
+    assert exc.result.status == "failed" and len(exc.result) == round(exc.time / 1e-3)
+    assert "at t = " in str(exc)
+
+
+def test_a_plant_of_another_robot_is_refused():
+    with pytest.raises(errors.ParameterError, match="built on the robot passed, 'ur5'"):
+        fjmanip.simulate("ur5", paper_controller("dsac"), plant=paper_plant("nominal"))
+    # the same arm loaded twice is the same arm
+    r = fjmanip.simulate(
+        fjmanip.load_robot("paper_two_link"), paper_controller("dsac"),
+        plant=paper_plant("nominal"), duration=0.01,
+    )  # fmt: skip
+    assert r.status == "ok"
+
+
+def test_a_link_without_inertial_is_refused_at_load(tmp_path):
+    text = fjmanip.planar_chain_urdf([1.0, 1.0], [1.0, 1.0])
+    i = text.rfind("<inertial>")
+    j = text.find("</inertial>", i) + len("</inertial>")
+    p = tmp_path / "massless.urdf"
+    p.write_text(text[:i] + text[j:])
+    with pytest.raises(
+        errors.ParameterError, match=r"joints \['joint2'\] move nothing.*<inertial>"
+    ):
+        fjmanip.load_robot(p)
+
+
+def test_a_controller_period_that_is_not_a_multiple_of_dt_gets_a_fix():
+    ctrl = fjmanip.CallableController(lambda t, m: np.zeros(2), 1.5e-3)
+    with pytest.raises(errors.ParameterError, match=r"use dt = 0.00075 s.*0.001 s or 0.002 s"):
+        fjmanip.simulate("paper_two_link", ctrl, duration=0.1)
+
+
+def test_a_run_too_large_for_memory_is_refused_before_allocating():
+    with pytest.raises(errors.MemoryLimitError, match=r"TiB.*at most about \d+ samples fit") as ei:
+        fjmanip.simulate("paper_two_link", paper_controller("dsac"), duration=1e9)
+    assert isinstance(ei.value, MemoryError) and ei.value.needed > ei.value.available
+    from fjmanip.loop.closed_loop import check_memory
+
+    sizes = (10**8, 6, 6, 12, 12, 1e-3)
+    with pytest.raises(errors.MemoryLimitError, match=r"log_every >= (\d+)") as ei:
+        check_memory(sizes[0], 1, *sizes[1:], available=60 * 2**30)
+    import re
+
+    every = int(re.search(r"log_every >= (\d+)", str(ei.value)).group(1))
+    assert every > 1
+    check_memory(sizes[0], every, *sizes[1:], available=60 * 2**30)  # the advice fits
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error"),
+    [
+        ({"kv": [1.0, 2.0, 3.0]}, errors.DimensionError),
+        ({"kv": np.ones((2, 2))}, errors.DimensionError),
+        ({"q": [0.1]}, errors.DimensionError),
+        ({"kv": "a"}, errors.ParameterError),
+    ],
+)
+def test_stability_checks_refuse_wrong_shapes_consistently(kwargs, error):
+    args = {"q": paper_initial_configuration(), "kv": 35.0, **kwargs}
+    with pytest.raises(error):
+        boundary_layer(paper_plant("nominal"), args["q"], args["kv"], omega_slow=10.0)
+    qs = np.atleast_2d(args["q"])
+    with pytest.raises(error):
+        asp_along_path(paper_plant("nominal"), paper_output(), qs, args["kv"], omega_slow=10.0)
+
+
+def test_asp_along_path_refuses_bad_configurations():
+    with pytest.raises(errors.DimensionError, match="qs"):
+        asp_along_path(
+            paper_plant("nominal"), paper_output(), np.ones((3, 3)), 35.0, omega_slow=10.0
+        )
+    with pytest.raises(errors.ParameterError, match="qs"):
+        asp_along_path(paper_plant("nominal"), paper_output(), [[0.1, "x"]], 35.0, omega_slow=10.0)
+
+
+def test_a_run_through_a_singularity_warns_with_the_time():
+    """No torque, the elbow thrown through q2 = 0 (the stretched arm): the branch flips."""
+    q0 = paper_initial_configuration()  # q2 ≈ 0.28 rad at the square's first corner
+    with pytest.warns(
+        errors.SingularityWarning, match=r"passes through a singularity between t = "
+    ):
+        r = fjmanip.simulate(
+            "paper_two_link", lambda t, m: np.zeros(2), duration=0.3, q0=q0, dq0=[0.0, -4.0]
+        )
+    assert r.status == "ok" and r.q[:, 1].min() < 0 < r.q[0, 1]
+
+
+def test_the_singularity_check_reports_a_near_miss():
+    from fjmanip.loop import warn_on_singularities
+
+    link = paper_plant("nominal").link
+    t = np.linspace(0.0, 1.0, 50)
+    q = np.column_stack([np.zeros(50), np.linspace(0.5, 1e-5, 50)])
+    res = fjmanip.SimulationResult({"t": t, "q": q})
+    with pytest.warns(errors.SingularityWarning, match=r"comes near a singularity at t = 1\.000 s"):
+        warn_on_singularities(paper_output(), link, res)
+    far = fjmanip.SimulationResult({"t": t, "q": np.column_stack([np.zeros(50), np.full(50, 1.0)])})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warn_on_singularities(paper_output(), link, far)
+
+
+def test_a_normal_run_does_not_warn():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", errors.FjmanipWarning)
+        fjmanip.simulate("paper_two_link", paper_controller("dsac"), duration=0.5)
