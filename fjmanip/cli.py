@@ -1,14 +1,23 @@
-"""Command line: ``fjmanip paper``, ``fjmanip simulate``, ``fjmanip robots``."""
+"""The ``fjmanip`` command: ``paper``, ``simulate`` and ``robots``."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from .errors import FjmanipError
 
-__all__ = ["main"]
+__all__ = ["build_parser", "main"]
+
+_DESCRIPTION = (
+    "Simulation and adaptive output-feedback control of flexible-joint manipulators. "
+    "'fjmanip paper' runs the paper's six benchmark cases and compares them with its "
+    "figures; 'fjmanip simulate ROBOT' runs one closed loop; 'fjmanip robots' lists the "
+    "robots known by name."
+)
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
@@ -41,20 +50,29 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     from .api import simulate
     from .controllers import DMSAC, DSAC
+    from .errors import SimulationDiverged
+    from .io import ensure_directory
     from .paper.preset import paper_dmsac_gains, paper_dsac_gains
 
+    out = Path(args.output)
+    ensure_directory(out.parent if str(out.parent) else Path("."))  # before simulating
     # the paper's gains: the only gain set this command offers so far
     ctrl = DSAC(paper_dsac_gains()) if args.controller == "dsac" else DMSAC(paper_dmsac_gains())
-    res = simulate(
-        args.robot,
-        ctrl,
-        plant=args.plant,
-        duration=args.duration,
-        dt=args.dt,
-        substeps=args.substeps,
-        backend=args.backend,
-    )
-    path = res.save(args.output)
+    try:
+        res = simulate(
+            args.robot,
+            ctrl,
+            plant=args.plant,
+            duration=args.duration,
+            dt=args.dt,
+            substeps=args.substeps,
+            backend=args.backend,
+        )
+    except SimulationDiverged as exc:
+        path = exc.result.save(out)
+        print(f"fjmanip: {exc}; partial result -> {path}", file=sys.stderr)
+        return 1
+    path = res.save(out)
     print(
         f"{args.robot} {args.plant or 'default plant'} {args.controller}: {len(res)} samples, "
         f"max |tau| = {np.abs(res.tau).max(0).round(2).tolist()} N·m -> {path}"
@@ -63,10 +81,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_robots(_: argparse.Namespace) -> int:
+    from .plant.arms import arm_names
     from .robot.resources import ERD_ROBOTS, bundled_robot_names
 
     print("bundled:", ", ".join(bundled_robot_names()))
     print("example-robot-data:", ", ".join(sorted(ERD_ROBOTS)))
+    print("with a bundled motor layer:", ", ".join(arm_names()))
     return 0
 
 
@@ -81,22 +101,38 @@ def _add_backend(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _version() -> str:
+    from . import __version__
+
+    return f"fjmanip {__version__}"
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser."""
-    p = argparse.ArgumentParser(prog="fjmanip", description=__doc__)
+    """The argument parser of the ``fjmanip`` command."""
+    p = argparse.ArgumentParser(prog="fjmanip", description=_DESCRIPTION)
+    p.add_argument("--version", action="version", version=_version())
     sub = p.add_subparsers(dest="command", required=True)
-    pp = sub.add_parser("paper", help="run the paper's benchmark cases and compare")
+    pp = sub.add_parser(
+        "paper",
+        help="run the paper's benchmark cases and compare with its figures",
+        description="Run the paper's benchmark (Sec. VI) and write results, figures and "
+        "summary.json. Ctrl-C keeps and summarises the finished cases.",
+    )
     pp.add_argument("--out", default="paper_results", help="output folder (default: %(default)s)")
     pp.add_argument(
         "--cases",
         nargs="*",
         default=None,
         help="cases as PLANT-CONTROLLER (e.g. nominal-dsac soft-dmsac), a plant or a "
-        "controller alone; PLANT may be nominal:consistent-style for the nonlinear "
-        "variant 'nonlinear:consistent'. Default: all six",
+        "controller alone; PLANT is nominal, soft, nonlinear or nonlinear:consistent (the "
+        "nonlinear plant with the rotor inertia on M). Default: all six",
     )
-    pp.add_argument("--substeps", type=int, default=1, help="RK4 steps per 1 ms sample")
-    pp.add_argument("--duration", type=float, default=None, help="override the 60 s run")
+    pp.add_argument(
+        "--substeps", type=int, default=1, help="RK4 steps per 1 ms sample (default: 1)"
+    )
+    pp.add_argument(
+        "--duration", type=float, default=None, help="simulated time per case, s (default: 60)"
+    )
     _add_backend(pp)
     pp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     pp.add_argument(
@@ -104,12 +140,21 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("paper", "leaky"),
         default="paper",
         help="'paper': Sec. VI exactly (default); 'leaky': the retuned variant with "
-        "sigma_e = 0.3 (fjmanip.paper.leaky_gains)",
+        "sigma_e = 0.3 1/s (fjmanip.paper.leaky_gains)",
     )
     pp.set_defaults(func=_cmd_paper)
-    ps = sub.add_parser("simulate", help="one closed-loop run on any robot")
-    ps.add_argument("robot", help="URDF path, bundled or example-robot-data name")
-    ps.add_argument("--controller", choices=("dsac", "dmsac"), default="dsac")
+    ps = sub.add_parser(
+        "simulate",
+        help="one closed-loop run on a robot",
+        description="One closed-loop run with the paper's DSAC or DMSAC gains.",
+    )
+    ps.add_argument("robot", help="a URDF path, or a bundled or example-robot-data name")
+    ps.add_argument(
+        "--controller",
+        choices=("dsac", "dmsac"),
+        default="dsac",
+        help="the composite law: DSAC (23) or DMSAC (24) (default: %(default)s)",
+    )
     ps.add_argument(
         "--plant",
         default=None,
@@ -119,24 +164,59 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument(
         "--duration", type=float, default=None, help="simulated time, s (default: the arm's)"
     )
-    ps.add_argument("--dt", type=float, default=1e-3, help="sample period, s")
-    ps.add_argument("--substeps", type=int, default=1)
+    ps.add_argument(
+        "--dt", type=float, default=1e-3, help="sample period, s (default: %(default)s)"
+    )
+    ps.add_argument(
+        "--substeps", type=int, default=1, help="RK4 steps per sample (default: %(default)s)"
+    )
     _add_backend(ps)
-    ps.add_argument("--output", default="result.npz")
+    ps.add_argument(
+        "--output", default="result.npz", help="result file, .npz (default: %(default)s)"
+    )
     ps.set_defaults(func=_cmd_simulate)
     pr = sub.add_parser("robots", help="list the robots known by name")
     pr.set_defaults(func=_cmd_robots)
     return p
 
 
+def _interrupted(args: argparse.Namespace) -> str:
+    """The one line printed on Ctrl-C."""
+    summary = Path(getattr(args, "out", "") or ".") / "summary.json"
+    if args.command == "paper" and summary.is_file():
+        try:
+            done = json.loads(summary.read_text())
+        except (OSError, ValueError):
+            done = {}
+        if done.get("interrupted"):
+            n = len(done["cases"])
+            return f"fjmanip: interrupted; {n} finished case(s) summarised in {summary}"
+    return "fjmanip: interrupted"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``fjmanip`` command."""
+    """Entry point of the ``fjmanip`` command.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (``sys.argv[1:]`` by default).
+
+    Returns
+    -------
+    int
+        0 on success, 1 when a simulation diverged, 2 on an fjmanip error, 130 on
+        Ctrl-C.
+    """
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
     except FjmanipError as exc:
         print(f"fjmanip: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(_interrupted(args), file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

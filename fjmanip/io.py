@@ -14,13 +14,57 @@ from typing import IO, Any
 
 import numpy as np
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "to_jsonable"]
+from .errors import OutputPathError
+
+__all__ = ["atomic_write_bytes", "atomic_write_text", "ensure_directory", "to_jsonable"]
+
+
+def _reason(exc: OSError) -> str:
+    if isinstance(exc, FileExistsError | NotADirectoryError):
+        return "a file is in the way of the folder (give a folder path)"
+    if isinstance(exc, PermissionError):
+        return "no permission to write there (choose a folder you own)"
+    where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+    return f"{exc.strerror or exc}{where}"
+
+
+def ensure_directory(path: str | Path) -> Path:
+    """Create the folder ``path`` if needed and check that files can be written in it.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The folder.
+
+    Raises
+    ------
+    OutputPathError
+        If it is a file, cannot be created, or is not writable (e.g. under ``/proc``).
+    """
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputPathError(str(p), _reason(exc)) from exc
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".fjmanip-write-test.", dir=p)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        why = exc.strerror or str(exc)
+        raise OutputPathError(str(p), f"files cannot be created in this folder ({why})") from exc
+    return p
 
 
 def _atomic_write(path: Path, write: Callable[[IO[Any]], object], mode: str) -> None:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    if path.is_dir():
+        raise OutputPathError(str(path), "it is a folder (give a file path)")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise OutputPathError(str(path), _reason(exc)) from exc
     try:
         # mkstemp makes the file private (0600); give it the mode an ordinary write would
         # (an existing file's mode, else rw-r--r--)
@@ -30,9 +74,11 @@ def _atomic_write(path: Path, write: Callable[[IO[Any]], object], mode: str) -> 
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise OutputPathError(str(path), _reason(exc)) from exc
         raise
 
 
@@ -45,6 +91,11 @@ def atomic_write_bytes(path: str | Path, write: Callable[[IO[bytes]], object]) -
         The target file; its folder is created if needed.
     write : callable
         ``write(fh)`` fills the open temporary file ``fh``.
+
+    Raises
+    ------
+    OutputPathError
+        If the file cannot be written there (the target is untouched).
     """
     _atomic_write(Path(path), write, "wb")
 

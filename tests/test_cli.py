@@ -96,3 +96,65 @@ def test_leaky_variant_is_named_and_differs_only_in_sigma_e():
         ref = paper.to_dict()
         assert leaky.pop("sigma_e") == [0.3] and ref.pop("sigma_e") != [0.3]
         assert leaky == ref
+
+
+def test_version_and_help_have_no_raw_markup(capsys):
+    with pytest.raises(SystemExit) as ei:
+        main(["--version"])
+    assert ei.value.code == 0
+    import fjmanip
+
+    assert capsys.readouterr().out.strip() == f"fjmanip {fjmanip.__version__}"
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    assert "``" not in text and ":func:" not in text
+    for sub in ("paper", "simulate"):
+        with pytest.raises(SystemExit):
+            main([sub, "--help"])
+        text = capsys.readouterr().out
+        assert "``" not in text
+        assert "s (default" in text  # times carry their unit
+
+
+@pytest.mark.parametrize("where", ["file", "proc"])
+def test_unwritable_output_is_one_clean_line_before_running(tmp_path, capsys, where):
+    target = tmp_path / "a_file"
+    target.write_text("x")
+    out = str(target) if where == "file" else "/proc/fjmanip-results"
+    assert main(["paper", "--out", out, "--cases", "nominal-dsac", "--duration", "0.5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("fjmanip: error: cannot write to")
+    res = str(target / "r.npz") if where == "file" else "/proc/r.npz"
+    assert main(["simulate", "paper_two_link", "--output", res, "--duration", "0.1"]) == 2
+    assert "cannot write to" in capsys.readouterr().err
+
+
+def test_diverged_rows_print_the_time_not_the_blow_up():
+    from fjmanip.paper.benchmark import format_table, run_case
+
+    o = run_case("soft", "dsac", duration=1.0)
+    o.result.status, o.result.diverged_at = "diverged", 0.75  # a diverged case's row
+    row = format_table([o]).splitlines()[1]
+    assert "diverged at 0.75 s" in row and "e+" not in row and "—" in row
+
+
+def test_ctrl_c_keeps_and_summarises_the_finished_cases(tmp_path):
+    import os
+    import signal
+
+    cmd = [sys.executable, "-m", "fjmanip", "paper", "--out", str(tmp_path), "--no-figures"]
+    cmd += ["--cases", "nominal-dmsac", "soft-dsac", "nonlinear-dsac", "--duration", "40"]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    for line in proc.stdout:
+        if "[1/3]" in line and " in " in line:  # the first case finished
+            proc.send_signal(signal.SIGINT)
+            break
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0] and "summary.json" in lines[0], err
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["interrupted"] is True and 1 <= len(summary["cases"]) < 3
+    assert summary["cases"][0]["plant"] == "nominal"

@@ -11,7 +11,7 @@ from typing import Any
 
 from ..analysis.metrics import polyline_metrics
 from ..errors import ParameterError, SimulationDiverged
-from ..io import atomic_write_text, to_jsonable
+from ..io import atomic_write_text, ensure_directory, to_jsonable
 from ..loop.closed_loop import build_loop
 from ..loop.engine import run_loop
 from ..result.figures import save_case_figures
@@ -151,12 +151,16 @@ def format_table(outcomes: Sequence[CaseOutcome]) -> str:
     for o in outcomes:
         s = o.summary()
         p = s["paper"]
-        st = "ok" if s["status"] == "ok" else f"diverged@{s['diverged_at_s']:.2f}s"
-        lines.append(
-            f"{o.plant + ' ' + o.controller:<24} {st:<16} {_fmt(s['overshoot_m']):<24} "
-            f"{_fmt(s['peak_torque_Nm'], 1):<16} {_fmt(s['peak_torque_after_1s_Nm'], 1):<16} "
-            f"{_fmt(s['rms_error_m'], 4):<10}"
-        )
+        case = o.plant + " " + o.controller
+        if s["status"] == "ok":
+            lines.append(
+                f"{case:<24} {'ok':<16} {_fmt(s['overshoot_m']):<24} "
+                f"{_fmt(s['peak_torque_Nm'], 1):<16} {_fmt(s['peak_torque_after_1s_Nm'], 1):<16} "
+                f"{_fmt(s['rms_error_m'], 4):<10}"
+            )
+        else:  # the run's last numbers are the blow-up, not results
+            st = f"diverged at {s['diverged_at_s']:.2f} s"
+            lines.append(f"{case:<24} {st:<16} {'—':<24} {'—':<16} {'—':<16} {'—':<10}")
         lines.append(
             f"{'  paper':<24} {'':<16} {_fmt(p.get('overshoot_m')):<24} "
             f"{_fmt(p.get('peak_torque_Nm'), 1):<16} "
@@ -175,29 +179,90 @@ def run_paper(
     variant: str = "paper",
     backend: str = "auto",
 ) -> dict[str, Any]:
-    """Run the cases, write results, figures and ``summary.json``; return the summary."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    """Run the cases, write results, figures and ``summary.json``; return the summary.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        The folder (created; an :class:`~fjmanip.errors.OutputPathError` before anything
+        runs if it cannot be written).
+    cases : sequence of (str, str), optional
+        (plant, controller) pairs; all six by default.
+    substeps : int, optional
+        RK4 steps per 1 ms sample.
+    figures : bool, optional
+        Write the PNG figures.
+    log : callable, optional
+        Where progress lines go.
+    duration : float, optional
+        Override the 60 s run, s.
+    variant : {"paper", "leaky"}, optional
+        The gain set.
+    backend : str, optional
+        The plant stepper.
+
+    Notes
+    -----
+    On ``KeyboardInterrupt`` (Ctrl-C) the cases finished so far are kept and summarised in
+    ``summary.json`` (with ``"interrupted": true``), then the interrupt propagates.
+    """
+    out = ensure_directory(out_dir)
     cases = list(cases or ALL_CASES)
-    outcomes = []
+    outcomes: list[CaseOutcome] = []
     t_all = time.perf_counter()
-    for i, (plant, ctrl) in enumerate(cases, 1):
-        tag = f"[{i}/{len(cases)}] {plant} {ctrl}"
+    try:
+        for i, (plant, ctrl) in enumerate(cases, 1):
+            outcomes.append(_run_and_write(i, len(cases), plant, ctrl, out, figures, log,
+                                           substeps, duration, variant, backend))  # fmt: skip
+    except KeyboardInterrupt:
+        _write_summary(out, outcomes, t_all, substeps, variant, interrupted=True)
+        raise
+    summary = _write_summary(out, outcomes, t_all, substeps, variant, interrupted=False)
+    log(format_table(outcomes))
+    return summary
 
-        def progress(t: float, T: float, tag: str = tag) -> None:
-            if round(t) % 10 == 0:
-                log(f"{tag}: t = {t:5.1f} / {T:.0f} s")
 
-        o = run_case(plant, ctrl, substeps, progress, duration, variant, backend)
-        name = f"{plant.replace(':', '_')}_{ctrl}"
-        o.result.save(out / f"{name}.npz")
-        if figures:
-            save_case_figures(o.result, paper_trajectory(), out, name, f"{ctrl.upper()}, {plant}")
-        status = "ok" if o.result.status == "ok" else f"diverged at {o.result.diverged_at:.2f} s"
-        log(f"{tag}: {status} in {o.wall_time_s:.1f} s")
-        outcomes.append(o)
+def _run_and_write(
+    i: int,
+    total: int,
+    plant: str,
+    ctrl: str,
+    out: Path,
+    figures: bool,
+    log: Callable[[str], None],
+    substeps: int,
+    duration: float | None,
+    variant: str,
+    backend: str,
+) -> CaseOutcome:
+    """One case of :func:`run_paper`: run, save the result and its figures, log a line."""
+    tag = f"[{i}/{total}] {plant} {ctrl}"
+
+    def progress(t: float, T: float) -> None:
+        if round(t) % 10 == 0:
+            log(f"{tag}: t = {t:5.1f} / {T:.0f} s")
+
+    o = run_case(plant, ctrl, substeps, progress, duration, variant, backend)
+    name = f"{plant.replace(':', '_')}_{ctrl}"
+    o.result.save(out / f"{name}.npz")
+    if figures:
+        save_case_figures(o.result, paper_trajectory(), out, name, f"{ctrl.upper()}, {plant}")
+    status = "ok" if o.result.status == "ok" else f"diverged at {o.result.diverged_at:.2f} s"
+    log(f"{tag}: {status} in {o.wall_time_s:.1f} s")
+    return o
+
+
+def _write_summary(
+    out: Path,
+    outcomes: Sequence[CaseOutcome],
+    t_all: float,
+    substeps: int,
+    variant: str,
+    interrupted: bool,
+) -> dict[str, Any]:
     summary = {
         "cases": [o.summary() for o in outcomes],
+        "interrupted": interrupted,
         "versions": versions(),
         "wall_time_s": time.perf_counter() - t_all,
         "settings": {
@@ -207,8 +272,6 @@ def run_paper(
             "gains": variant,
         },
     }
-    atomic_write_text(
-        out / "summary.json", json.dumps(to_jsonable(summary), indent=2, allow_nan=False)
-    )
-    log(format_table(outcomes))
+    text = json.dumps(to_jsonable(summary), indent=2, allow_nan=False)
+    atomic_write_text(out / "summary.json", text)
     return summary
