@@ -12,7 +12,7 @@ from typing import Any
 
 import fjmanip
 from fjmanip.analysis.report import format_summary, run_summary
-from fjmanip.result.figures import save_case_figures
+from fjmanip.result.figures import case_figures, save_figure
 
 #: The examples' output gain α (1/s) and ideal model (rad/s, damping ratio).
 ALPHA, OMEGA_N, ZETA = 0.5, 10.0, 0.9
@@ -51,8 +51,18 @@ def simulate_and_report(
         plant, controller, output=output, ideal_model=ideal_model(output), **simulate_kwargs
     )
     print(format_summary(title, run_summary(result, plant, output, controller.gains.kv)))
-    traj = simulate_kwargs.get("trajectory")
-    show = traj if output.dim == 2 and hasattr(traj, "vertices") else None
-    for path in save_case_figures(result, show, out_dir, prefix, title):
-        print("wrote", path)
+    report_figures(result, simulate_kwargs.get("trajectory"), out_dir, prefix, title)
     return result
+
+
+def report_figures(
+    result: fjmanip.SimulationResult, trajectory: Any, out_dir: str, prefix: str, title: str
+) -> None:
+    """Write the run's figures and print each file with its axis labels."""
+    from pathlib import Path
+
+    for name, fig in case_figures(result, trajectory, title):
+        path = save_figure(fig, Path(out_dir) / f"{prefix}_{name}.png")
+        axes = [ax.get_xlabel() for ax in fig.axes[:1]] if name == "path" else []
+        labels = ", ".join(axes + [ax.get_ylabel() for ax in fig.axes if ax.get_ylabel()])
+        print(f"wrote {path} [{name}: {labels}]")

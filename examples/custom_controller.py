@@ -8,11 +8,10 @@ Run: python examples/custom_controller.py [--out DIR]
 """
 
 import numpy as np
-from _common import example_arguments
+from _common import example_arguments, report_figures
 
 import fjmanip
 from fjmanip.analysis.metrics import polyline_metrics
-from fjmanip.result.figures import save_case_figures
 
 args = example_arguments(__doc__, duration=60.0)
 
@@ -35,10 +34,12 @@ result = fjmanip.simulate(
     q0=fjmanip.paper_initial_configuration(),
 )
 m = polyline_metrics(result, trajectory)
+wall = result.metadata["wall_time_s"]
+print(f"Cartesian PD on the paper's arm [{result.status}, {wall:.1f} s wall]")
 print(
-    f"Cartesian PD on the paper's arm: overshoots {np.round(m['overshoot_m'], 3).tolist()} m, "
+    f"  overshoots {np.round(m['overshoot_m'], 3).tolist()} m, "
     f"RMS path error {m['rms_error_m']:.4f} m, peak torque "
-    f"{np.round(m['peak_torque_Nm'], 1).tolist()} N·m, wall {result.metadata['wall_time_s']:.1f} s"
+    f"{np.round(m['peak_torque_Nm'], 1).tolist()} N·m"
 )
-for p in save_case_figures(result, trajectory, args.out, "custom_pd", "user PD, paper arm"):
-    print("wrote", p)
+print(f"  tracking error after the transient: {', '.join(result.output_labels)}")
+report_figures(result, trajectory, args.out, "custom_pd", "user PD, paper arm")

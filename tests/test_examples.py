@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -32,5 +33,15 @@ def test_example_runs(script, tmp_path):
     assert r.stdout.strip()
     pngs = list((tmp_path / "figs").glob("*.png"))
     assert pngs and all(p.stat().st_size > 5000 for p in pngs)
-    if "ASP" in r.stdout:
-        assert "ok," in r.stdout and "ASP holds" in r.stdout
+    out = r.stdout
+    statuses = re.findall(r"\[(\w+), [\d.]+ s wall\]", out)
+    assert statuses and all(s == "ok" for s in statuses), f"every run must finish: {statuses}"
+    assert out.count("ASP holds") == out.count("ASP ")  # every checked run holds
+    # each run's components figure is labelled with that run's output components
+    outputs = re.findall(r"tracking error after the transient: (.*)", out)
+    figures = re.findall(r"_components\.png \[components: (.*)\]", out)
+    assert len(outputs) == len(figures) == len(statuses)
+    for comps, labels in zip(outputs, figures, strict=True):
+        assert labels.split(", ") == [c.split(": max")[0] for c in comps.split(", ") if "(" in c]
+    for labels in re.findall(r"_path\.png \[path: (.*)\]", out):
+        assert labels.split(", ")[:2] == ["x (m)", "y (m)"]

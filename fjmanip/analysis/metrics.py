@@ -144,6 +144,16 @@ def polyline_metrics(
 ) -> dict[str, Any]:
     """The benchmark's metrics for a result that tracked ``trajectory``.
 
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    trajectory : PolylineTrajectory
+        The path it was commanded to follow.
+    torque_after : float, optional
+        Peak torques are also taken over t > torque_after, s.
+
+
     Returns
     -------
     dict

@@ -107,11 +107,25 @@ class Controller(ABC):
 
     @abstractmethod
     def reset(self, dims: LoopDimensions) -> None:
-        """Initialise the internal state for a run of the given sizes."""
+        """Initialise the internal state for a run of the given sizes.
+
+        Parameters
+        ----------
+        dims : LoopDimensions
+            The sizes of the run.
+        """
 
     @abstractmethod
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
-        """Torque τ at time t, shape (n,), N·m."""
+        """Torque τ at time t, shape (n,), N·m.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        meas : Measurement
+            Everything measured at this sample.
+        """
 
     def log(self) -> dict[str, NDArray[np.float64]]:
         """Logged internal signals, one row per call (after a run)."""

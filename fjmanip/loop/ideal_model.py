@@ -146,15 +146,35 @@ class IdealModel:
         return float(np.abs(np.linalg.eigvals(self.A)).max())
 
     def derivative(self, x_m: ArrayLike, u_m: ArrayLike) -> NDArray[np.float64]:
-        """ẋ_m of eq. (7a), shape (n_m,)."""
+        """ẋ_m of eq. (7a), shape (n_m,).
+
+        Parameters
+        ----------
+        x_m : array_like
+            State, shape (n_m,).
+        u_m : array_like
+            Input [x_rd; ẋ_rd], shape (p_m,).
+        """
         return self.A @ np.asarray(x_m, float) + self.B @ np.asarray(u_m, float)
 
     def output(self, x_m: ArrayLike) -> NDArray[np.float64]:
-        """y_m of eq. (7b), shape (m,)."""
+        """y_m of eq. (7b), shape (m,).
+
+        Parameters
+        ----------
+        x_m : array_like
+            State, shape (n_m,).
+        """
         return self.C @ np.asarray(x_m, float)
 
     def discretize(self, dt: float) -> DiscreteIdealModel:
         """Exact zero-order-hold discretisation at period ``dt`` (s).
+
+        Parameters
+        ----------
+        dt : float
+            Sample period, s, > 0.
+
 
         x_m[k+1] = Φ x_m[k] + Γ u_m[k] with Φ = e^{A dt}, Γ = ∫₀^dt e^{A s} ds B, from
         one matrix exponential of the augmented matrix [[A, B], [0, 0]] dt.
@@ -196,7 +216,15 @@ class DiscreteIdealModel:
     dt: float
 
     def step(self, x_m: NDArray[np.float64], u_m: NDArray[np.float64]) -> NDArray[np.float64]:
-        """x_m[k+1] from x_m[k] and the held input u_m[k]."""
+        """x_m[k+1] from x_m[k] and the held input u_m[k].
+
+        Parameters
+        ----------
+        x_m : numpy.ndarray
+            State, shape (n_m,).
+        u_m : numpy.ndarray
+            Input held over the period, shape (p_m,).
+        """
         return self.Phi @ x_m + self.Gamma @ u_m
 
     def states(self, x0: ArrayLike, U: ArrayLike, block: int | None = None) -> NDArray[np.float64]:

@@ -33,11 +33,23 @@ class Trajectory(ABC):
         """(x_rd(t), ẋ_rd(t)), each shape (m,), in the output's units (m, m/s, ...)."""
 
     def sample(self, times: ArrayLike) -> NDArray[np.float64]:
-        """Commanded positions at ``times``, shape (len(times), m)."""
+        """Commanded positions at ``times``, shape (len(times), m).
+
+        Parameters
+        ----------
+        times : array_like
+            Times, shape (K,), s.
+        """
         return self.evaluate_many(times)[0]
 
     def evaluate_many(self, times: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Positions and velocities at many times, each of shape (len(times), m)."""
+        """Positions and velocities at many times, each of shape (len(times), m).
+
+        Parameters
+        ----------
+        times : array_like
+            Times, shape (K,), s.
+        """
         ts = np.asarray(times, float)
         X = np.empty((ts.shape[0], self.dim))
         V = np.empty((ts.shape[0], self.dim))

@@ -40,7 +40,13 @@ class FrictionModel(ABC):
 
     @abstractmethod
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Friction torque f(q̇), shape (n,), N·m."""
+        """Friction torque f(q̇), shape (n,), N·m.
+
+        Parameters
+        ----------
+        dq : numpy.ndarray
+            Link velocity q̇, shape (n,), rad/s.
+        """
 
     #: The keys of the model's TOML table besides ``model`` (``None``: not checked).
     toml_keys: ClassVar[tuple[str, ...] | None] = None
@@ -63,7 +69,13 @@ class FrictionModel(ABC):
         )
 
     def check_size(self, n: int) -> None:
-        """Raise :class:`DimensionError` unless the model fits ``n`` joints."""
+        """Raise :class:`DimensionError` unless the model fits ``n`` joints.
+
+        Parameters
+        ----------
+        n : int
+            The number of joints expected.
+        """
         if self.n is not None and self.n != n:
             raise DimensionError(
                 f"{type(self).__name__} parameters", (n,), (self.n,), "one entry per joint"

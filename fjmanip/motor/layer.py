@@ -110,6 +110,12 @@ class MotorLayer:
         return int(self.rotor_inertia.shape[0])
 
     def replace(self, **changes: Any) -> MotorLayer:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Fields to change, by name (``rotor_inertia``, ``stiffness``, ...).
+        """
         current = {f.name: getattr(self, f.name) for f in fields(self)}
         return MotorLayer(**{**current, **changes})

@@ -39,15 +39,33 @@ class StiffnessModel(ABC):
 
     @abstractmethod
     def torque(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Elastic torque L(δ), shape (n,), N·m, for δ = q_m − q of shape (n,), rad."""
+        """Elastic torque L(δ), shape (n,), N·m, for δ = q_m − q of shape (n,), rad.
+
+        Parameters
+        ----------
+        deflection : numpy.ndarray
+            δ = q_m − q, shape (n,), rad.
+        """
 
     @abstractmethod
     def potential(self, deflection: NDArray[np.float64]) -> float:
-        """Potential energy stored in the springs (J), zero at δ = 0."""
+        """Potential energy stored in the springs (J), zero at δ = 0.
+
+        Parameters
+        ----------
+        deflection : numpy.ndarray
+            δ = q_m − q, shape (n,), rad.
+        """
 
     @abstractmethod
     def tangent_stiffness(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Per-joint tangent stiffness dL_i/dδ_i, shape (n,), N·m/rad."""
+        """Per-joint tangent stiffness dL_i/dδ_i, shape (n,), N·m/rad.
+
+        Parameters
+        ----------
+        deflection : numpy.ndarray
+            δ = q_m − q, shape (n,), rad.
+        """
 
     #: The keys of the model's TOML table besides ``model`` (``None``: not checked).
     toml_keys: ClassVar[tuple[str, ...] | None] = None
@@ -78,7 +96,13 @@ class StiffnessModel(ABC):
         return None
 
     def check_size(self, n: int) -> None:
-        """Raise :class:`DimensionError` unless the model has ``n`` joints."""
+        """Raise :class:`DimensionError` unless the model has ``n`` joints.
+
+        Parameters
+        ----------
+        n : int
+            The number of joints expected.
+        """
         if self.n != n:
             raise DimensionError(
                 f"{type(self).__name__} parameters", (n,), (self.n,), "one entry per joint"

@@ -78,18 +78,46 @@ class Output(ABC):
     def evaluate(
         self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> OutputSample:
-        """Evaluate x, ẋ and J_y at (q, q̇)."""
+        """Evaluate x, ẋ and J_y at (q, q̇).
+
+        Parameters
+        ----------
+        link : LinkModel
+            The arm.
+        q, dq : numpy.ndarray
+            Link angles (rad) and rates (rad/s), shape (n,).
+        """
 
     def position(self, link: LinkModel, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """The position part x(q), shape (m,)."""
+        """The position part x(q), shape (m,).
+
+        Parameters
+        ----------
+        link : LinkModel
+            The arm.
+        q : numpy.ndarray
+            Link angles, shape (n,), rad.
+        """
         return self.evaluate(link, q, np.zeros(link.n)).x
 
     def y(self, sample: OutputSample) -> NDArray[np.float64]:
-        """Y = α x + ẋ of eq. (6)."""
+        """Y = α x + ẋ of eq. (6).
+
+        Parameters
+        ----------
+        sample : OutputSample
+            An evaluated output.
+        """
         return self.alpha * sample.x + sample.xdot
 
     def check_square(self, link: LinkModel) -> None:
-        """Raise :class:`DimensionError` unless m equals the number of joints."""
+        """Raise :class:`DimensionError` unless m equals the number of joints.
+
+        Parameters
+        ----------
+        link : LinkModel
+            The arm.
+        """
         if self.dim != link.n:
             raise DimensionError(
                 f"output {self.describe()}",

@@ -35,7 +35,13 @@ class JointSpaceOutput(Output):
         return self._n
 
     def bind(self, link: LinkModel) -> JointSpaceOutput:
-        """Fix the dimension to the robot's joint count."""
+        """Fix the dimension to the robot's joint count.
+
+        Parameters
+        ----------
+        link : LinkModel
+            The arm.
+        """
         self._n = link.n
         return self
 

@@ -122,7 +122,13 @@ PAPER_REPORTED: Mapping[tuple[str, str], Mapping[str, object]] = MappingProxyTyp
 
 
 def paper_robot(gravity: bool = False) -> LinkModel:
-    """The paper's planar two-link arm from the bundled URDF (no gravity)."""
+    """The paper's planar two-link arm from the bundled URDF (no gravity).
+
+    Parameters
+    ----------
+    gravity : bool, optional
+        Gravity on (off in the paper: a space arm).
+    """
     return load_robot(PAPER.robot, gravity=gravity)
 
 
@@ -204,7 +210,13 @@ def paper_output() -> TaskSpaceOutput:
 
 
 def paper_ideal_model(m: int = 2) -> IdealModel:
-    """The paper's second-order ideal model (ω_n = 10 rad/s, ζ = 0.9, α = 0.5)."""
+    """The paper's second-order ideal model (ω_n = 10 rad/s, ζ = 0.9, α = 0.5).
+
+    Parameters
+    ----------
+    m : int, optional
+        Number of outputs.
+    """
     return IdealModel.second_order(m, PAPER.omega_n, PAPER.zeta, PAPER.alpha)
 
 

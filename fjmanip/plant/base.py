@@ -136,7 +136,13 @@ class FlexibleJointPlant:
         return np.zeros((self._n, self._n))
 
     def split(self, z: NDArray[np.float64]) -> PlantState:
-        """Views (q, q_m, q̇, q̇_m) of a state vector, each of shape (n,)."""
+        """Views (q, q_m, q̇, q̇_m) of a state vector, each of shape (n,).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            State [q, q_m, q̇, q̇_m], shape (4n,).
+        """
         n = self._n
         return PlantState(z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :])
 
@@ -165,7 +171,13 @@ class FlexibleJointPlant:
         return np.concatenate([q, qm, dq, dqm])
 
     def check_state(self, z: ArrayLike) -> NDArray[np.float64]:
-        """Validate a state vector's shape and finiteness."""
+        """Validate a state vector's shape and finiteness.
+
+        Parameters
+        ----------
+        z : array_like
+            A state vector, shape (4n,).
+        """
         return as_vector("state", z, self.state_size)
 
     # ---------------------------------------------------------------- dynamics
@@ -179,6 +191,16 @@ class FlexibleJointPlant:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Link and motor accelerations (q̈, q̈_m), each shape (n,), rad/s².
 
+        Parameters
+        ----------
+        q, dq : numpy.ndarray
+            Link angles (rad) and rates (rad/s), shape (n,).
+        qm, dqm : numpy.ndarray
+            Motor angles (rad) and rates (rad/s), shape (n,).
+        tau : numpy.ndarray
+            Motor torque, shape (n,), N·m.
+
+
         The reference implementation of the mode's equations; steppers use the
         faster :meth:`acceleration_kernel`, which agrees with it to rounding.
         """
@@ -189,7 +211,13 @@ class FlexibleJointPlant:
         raise NotImplementedError(f"{type(self).__name__}._kernel")
 
     def inertia_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Full inertia matrix of the coupled system in (q̇, q̇_m), shape (2n, 2n)."""
+        """Full inertia matrix of the coupled system in (q̇, q̇_m), shape (2n, 2n).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link angles, shape (n,), rad.
+        """
         raise NotImplementedError(f"{type(self).__name__}.inertia_matrix")
 
     def solver_model(self) -> pin.Model:
@@ -250,7 +278,15 @@ class FlexibleJointPlant:
         return self._kernel(z)
 
     def rhs(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Time derivative ż = [q̇, q̇_m, q̈, q̈_m] of the state, shape (4n,)."""
+        """Time derivative ż = [q̇, q̇_m, q̈, q̈_m] of the state, shape (4n,).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            State [q, q_m, q̇, q̇_m], shape (4n,).
+        tau : numpy.ndarray
+            Motor torque, shape (n,), N·m.
+        """
         n = self._n
         q, qm, dq, dqm = self.split(z)
         ddq, ddqm = self.accelerations(q, dq, qm, dqm, tau)
@@ -265,6 +301,14 @@ class FlexibleJointPlant:
     ) -> NDArray[np.float64]:
         """Quasi-steady-state (rigid) model acceleration, eqs. (13)–(14).
 
+        Parameters
+        ----------
+        q, dq : numpy.ndarray
+            Link angles (rad) and rates (rad/s), shape (n,).
+        tau : numpy.ndarray
+            Joint torque, shape (n,), N·m.
+
+
         H(q)q̈ + C(q, q̇)q̇ + g(q) = τ with H = M + J_m (k → ∞ limit of eqs. (1)–(2)).
         """
         H = self.link.mass_matrix(q) + np.diag(self._jm)
@@ -272,13 +316,25 @@ class FlexibleJointPlant:
 
     # ---------------------------------------------------------------- energy
     def kinetic_energy(self, z: NDArray[np.float64]) -> float:
-        """Kinetic energy of links and rotors (J)."""
+        """Kinetic energy of links and rotors (J).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            State [q, q_m, q̇, q̇_m], shape (4n,).
+        """
         n = self._n
         v = z[2 * n :]
         return 0.5 * float(v @ self.inertia_matrix(z[:n]) @ v)
 
     def potential_energy(self, z: NDArray[np.float64]) -> float:
-        """Spring potential energy plus gravity potential of the links (J)."""
+        """Spring potential energy plus gravity potential of the links (J).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            State [q, q_m, q̇, q̇_m], shape (4n,).
+        """
         q, qm, _, _ = self.split(z)
         e = self._stiff.potential(qm - q)
         if np.any(self.link.gravity != 0.0):
@@ -286,7 +342,13 @@ class FlexibleJointPlant:
         return e
 
     def energy(self, z: ArrayLike) -> float:
-        """Total mechanical energy, kinetic + potential (J)."""
+        """Total mechanical energy, kinetic + potential (J).
+
+        Parameters
+        ----------
+        z : array_like
+            State [q, q_m, q̇, q̇_m], shape (4n,).
+        """
         zv = self.check_state(z)
         return self.kinetic_energy(zv) + self.potential_energy(zv)
 

@@ -191,7 +191,13 @@ class LinkModel:
 
     # ------------------------------------------------------------------ dynamics
     def mass_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Link inertia matrix M(q) of eq. (1) by CRBA, shape (n, n), SI units."""
+        """Link inertia matrix M(q) of eq. (1) by CRBA, shape (n, n), SI units.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,), rad or m.
+        """
         M = pin.crba(self._model, self._data, q)
         M = np.triu(M) + np.triu(M, 1).T
         return M
@@ -199,27 +205,59 @@ class LinkModel:
     def coriolis_matrix(
         self, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """Coriolis matrix C(q, q̇) of eq. (1), shape (n, n) (Christoffel form)."""
+        """Coriolis matrix C(q, q̇) of eq. (1), shape (n, n) (Christoffel form).
+
+        Parameters
+        ----------
+        q, dq : numpy.ndarray
+            Link angles (rad) and rates (rad/s), shape (n,).
+        """
         return np.array(pin.computeCoriolisMatrix(self._model, self._data, q, dq))
 
     def nonlinear_effects(
         self, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """C(q, q̇)q̇ + g(q) by RNEA, shape (n,), N·m (or N for prismatic joints)."""
+        """C(q, q̇)q̇ + g(q) by RNEA, shape (n,), N·m (or N for prismatic joints).
+
+        Parameters
+        ----------
+        q, dq : numpy.ndarray
+            Link angles (rad) and rates (rad/s), shape (n,).
+        """
         return np.array(pin.rnea(self._model, self._data, q, dq, self._zero))
 
     def gravity_torque(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Generalised gravity g(q), shape (n,); zero unless gravity is on."""
+        """Generalised gravity g(q), shape (n,); zero unless gravity is on.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,).
+        """
         return np.array(pin.computeGeneralizedGravity(self._model, self._data, q))
 
     def forward_dynamics(
         self, q: NDArray[np.float64], dq: NDArray[np.float64], tau: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """Link acceleration q̈ = M⁻¹(τ − Cq̇ − g) by ABA, shape (n,), rad/s²."""
+        """Link acceleration q̈ = M⁻¹(τ − Cq̇ − g) by ABA, shape (n,), rad/s².
+
+        Parameters
+        ----------
+        q, dq : numpy.ndarray
+            Link angles (rad) and rates (rad/s), shape (n,).
+        tau : numpy.ndarray
+            Joint torque, shape (n,), N·m.
+        """
         return np.array(pin.aba(self._model, self._data, q, dq, tau))
 
     def kinetic_energy(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> float:
-        """Link kinetic energy ½ q̇ᵀM(q)q̇ (J)."""
+        """Link kinetic energy ½ q̇ᵀM(q)q̇ (J).
+
+        Parameters
+        ----------
+        q, dq : numpy.ndarray
+            Link angles (rad) and rates (rad/s), shape (n,).
+        """
         return float(pin.computeKineticEnergy(self._model, self._data, q, dq))
 
     # ------------------------------------------------------------------ kinematics
@@ -255,6 +293,14 @@ class LinkModel:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(position (3,), rotation (3, 3), Jacobian (6, n)) of a frame, world-aligned.
 
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,).
+        frame : str, optional
+            Frame name; the end effector by default.
+
+
         The cheap subset of :meth:`frame_kinematics` a controller needs each sample.
         """
         fid = self._fid if frame is None else self.frame_id(frame)
@@ -267,19 +313,39 @@ class LinkModel:
     def frame_position(
         self, q: NDArray[np.float64], frame: str | None = None
     ) -> NDArray[np.float64]:
-        """Frame origin x_r = Ω(q) of eq. (4), shape (3,), m."""
+        """Frame origin x_r = Ω(q) of eq. (4), shape (3,), m.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,).
+        frame : str, optional
+            Frame name; the end effector by default.
+        """
         fid = self._fid if frame is None else self.frame_id(frame)
         pin.forwardKinematics(self._model, self._data, q)
         return np.array(pin.updateFramePlacement(self._model, self._data, fid).translation)
 
     def frame_id(self, frame: str) -> int:
-        """Pinocchio index of a frame, with a clear error if it is missing."""
+        """Pinocchio index of a frame, with a clear error if it is missing.
+
+        Parameters
+        ----------
+        frame : str
+            Frame name.
+        """
         if not self._model.existFrame(frame):
             raise FrameNotFoundError(frame, self.frame_names)
         return int(self._model.getFrameId(frame))
 
     def joint_axes_world(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Unit axis of each joint in world coordinates, shape (n, 3)."""
+        """Unit axis of each joint in world coordinates, shape (n, 3).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,).
+        """
         m, d = self._model, self._data
         pin.computeJointJacobians(m, d, q)
         J = d.J  # WORLD convention: column j is the joint's motion subspace
@@ -291,6 +357,14 @@ class LinkModel:
 
     def angular_jacobian(self, q: NDArray[np.float64], joint: int) -> NDArray[np.float64]:
         """Angular-velocity Jacobian of the body moved by joint ``joint`` (0-based).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,).
+        joint : int
+            The joint (0-based) whose body's angular Jacobian is wanted; −1 for the base.
+
 
         ``joint = -1`` is the fixed base (zero Jacobian). Shape (3, n).
         """
