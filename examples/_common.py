@@ -50,9 +50,32 @@ def simulate_and_report(
     result = fjmanip.simulate(
         plant, controller, output=output, ideal_model=ideal_model(output), **simulate_kwargs
     )
-    print(format_summary(title, run_summary(result, plant, output, controller.gains.kv)))
+    summary = run_summary(result, plant, output, controller.gains.kv)
+    print(format_summary(title, summary))
+    print(readme_row(title, plant.n, summary))
     report_figures(result, simulate_kwargs.get("trajectory"), out_dir, prefix, title)
     return result
+
+
+def _worst(values: list[float], labels: list[str]) -> str:
+    k = max(range(len(values)), key=values.__getitem__)
+    name, _, unit = labels[k].partition(" (")
+    return f"{values[k]:.2g} {unit.rstrip(')')} ({name})"
+
+
+def readme_row(title: str, joints: int, s: dict[str, Any]) -> str:
+    """The run's row of the README's table of examples (``README row: | ... |``)."""
+    arm, controller, output = title.split(", ", 2)
+    errors = (
+        f"{_worst(s['error_max'], s['components'])} / {_worst(s['error_rms'], s['components'])}"
+    )
+    checks = f"{'holds' if s['asp'] else 'FAILS'} (cond J ≤ {s['max_jacobian_condition']:.2g})"
+    checks += f"; ε ≤ {s['epsilon_max']:.2f}"
+    if not s["boundary_layer_stable"]:
+        checks += "; boundary layer UNSTABLE"
+    peak = max(s["peak_torque_Nm"])
+    cells = [arm, str(joints), output, controller, errors, f"{peak:.2g}", checks]
+    return "README row: | " + " | ".join(cells) + " |"
 
 
 def report_figures(

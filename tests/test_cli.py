@@ -158,3 +158,19 @@ def test_ctrl_c_keeps_and_summarises_the_finished_cases(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["interrupted"] is True and 1 <= len(summary["cases"]) < 3
     assert summary["cases"][0]["plant"] == "nominal"
+
+
+def test_the_paper_summary_as_a_table(tmp_path):
+    pytest.importorskip("pandas")
+    from fjmanip.paper import run_paper, summary_to_pandas
+
+    summary = run_paper(tmp_path, [("nominal", "dsac"), ("soft", "dmsac")], figures=False,
+                        log=lambda _: None, duration=1.0)  # fmt: skip
+    frame = summary_to_pandas(summary)
+    assert list(frame["plant"]) == ["nominal", "soft"] and len(frame) == 2
+    assert frame.loc[0, "paper_peak_torque_Nm_1"] == 98.8
+    assert frame.loc[0, "peak_torque_Nm_1"] == summary["cases"][0]["peak_torque_Nm"][0]
+    assert frame.attrs["settings"]["gains"] == "paper"
+    frame2 = summary_to_pandas(json.loads((tmp_path / "summary.json").read_text()))
+    assert list(frame2.columns) == list(frame.columns)  # the file gives the same table
+    assert (frame2["rms_error_m"] == frame["rms_error_m"]).all()

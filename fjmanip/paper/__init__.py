@@ -12,6 +12,7 @@ from .benchmark import (
     parse_cases,
     run_case,
     run_paper,
+    summary_to_pandas,
 )
 from .preset import (
     GAIN_VARIANTS,
@@ -61,4 +62,5 @@ __all__ = [
     "plant_from_name",
     "run_case",
     "run_paper",
+    "summary_to_pandas",
 ]

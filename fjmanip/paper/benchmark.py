@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .._optional import optional_import
 from ..analysis.metrics import polyline_metrics
 from ..errors import ParameterError, SimulationDiverged
 from ..io import atomic_write_text, ensure_directory, to_jsonable
@@ -30,7 +31,15 @@ from .preset import (
     plant_from_name,
 )
 
-__all__ = ["ALL_CASES", "CaseOutcome", "format_table", "parse_cases", "run_case", "run_paper"]
+__all__ = [
+    "ALL_CASES",
+    "CaseOutcome",
+    "format_table",
+    "parse_cases",
+    "run_case",
+    "run_paper",
+    "summary_to_pandas",
+]
 
 #: The six cases: (plant, controller).
 ALL_CASES: tuple[tuple[str, str], ...] = tuple(
@@ -275,3 +284,44 @@ def _write_summary(
     text = json.dumps(to_jsonable(summary), indent=2, allow_nan=False)
     atomic_write_text(out / "summary.json", text)
     return summary
+
+
+def summary_to_pandas(summary: dict[str, Any]) -> Any:
+    """``summary.json`` (or :func:`run_paper`'s return) as a pandas DataFrame, one row per case.
+
+    List entries become numbered columns (``overshoot_m_1`` ... ``overshoot_m_3``,
+    ``peak_torque_Nm_1``, ...), the paper's figures get a ``paper_`` prefix, and
+    ``frame.attrs`` holds the settings and versions. Needs the ``data`` extra.
+
+    Parameters
+    ----------
+    summary : dict
+        The summary.
+    """
+    pd = optional_import("pandas", "data")
+    rows = []
+    for case in summary["cases"]:
+        row: dict[str, Any] = {}
+        for key, value in case.items():
+            if key in ("segments",):
+                continue
+            if key == "paper":
+                for pk, pv in value.items():
+                    _flatten(row, f"paper_{pk}", pv)
+            elif key == "gain_peaks":
+                for gk, gv in value.items():
+                    row[f"gain_peak_{gk}"] = gv
+            else:
+                _flatten(row, key, value)
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    frame.attrs = {k: v for k, v in summary.items() if k != "cases"}
+    return frame
+
+
+def _flatten(row: dict[str, Any], key: str, value: Any) -> None:
+    if isinstance(value, list | tuple):
+        for i, v in enumerate(value, 1):
+            row[f"{key}_{i}"] = v
+    else:
+        row[key] = value

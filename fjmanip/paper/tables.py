@@ -1,0 +1,166 @@
+"""The README's tables of the paper's benchmark, regenerated from runs.
+
+``python -m fjmanip.paper.tables`` runs the six cases with the paper's gains and with the
+``leaky`` variant (about 20 s) and prints three Markdown tables: this implementation
+against the paper, the leaky variant, and the boundary layer (16) closed by (19) at the
+square's first corner. The README carries them between ``<!-- table: NAME -->`` and
+``<!-- /table -->`` markers, and a slow test checks that they are what this code prints.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from ..analysis.stability import boundary_layer
+from .benchmark import ALL_CASES, CaseOutcome, run_case
+from .preset import (
+    PAPER,
+    PAPER_REPORTED,
+    paper_dmsac_gains,
+    paper_dsac_gains,
+    paper_initial_configuration,
+    paper_plant,
+)
+
+__all__ = ["TABLES", "boundary_layer_table", "comparison_table", "leaky_table", "main", "tables"]
+
+
+def _nums(v: object, nd: int) -> str:
+    if v is None:
+        return "—"
+    vals = np.atleast_1d(np.asarray(v, dtype=float))
+    if not np.all(np.isfinite(vals)):
+        return "—"
+    return ", ".join(f"{x:.{nd}f}" for x in vals)
+
+
+def _case(o: CaseOutcome) -> str:
+    return f"{o.plant} {o.controller.upper()}"
+
+
+def comparison_table(outcomes: Sequence[CaseOutcome]) -> str:
+    """The implementation against the paper's reported figures, one row per case.
+
+    Parameters
+    ----------
+    outcomes : sequence of CaseOutcome
+        The cases, run with the paper's gains.
+    """
+    rows = [
+        "| case | this project: overshoot 1, 2, 3 (m) | paper | peak τ (N·m) | paper "
+        "| peak τ, t > 1 s | paper | RMS path error (m) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for o in outcomes:
+        s = o.summary()
+        p = PAPER_REPORTED.get((o.plant.split(":")[0], o.controller), {})
+        paper = (
+            _nums(p.get("overshoot_m"), 3),
+            _nums(p.get("peak_torque_Nm"), 1),
+            _nums(p.get("peak_torque_after_1s_Nm"), 1),
+        )
+        if s["status"] == "ok":
+            ours = (
+                _nums(s["overshoot_m"], 3),
+                _nums(s["peak_torque_Nm"], 1),
+                _nums(s["peak_torque_after_1s_Nm"], 1),
+                f"{s['rms_error_m']:.3f}",
+            )
+        else:
+            ours = (f"diverges at {s['diverged_at_s']:.2f} s", "—", "—", "—")
+        rows.append(
+            f"| {_case(o)} | {ours[0]} | {paper[0]} | {ours[1]} | {paper[1]} | {ours[2]} "
+            f"| {paper[2]} | {ours[3]} |"
+        )
+    return "\n".join(rows)
+
+
+def leaky_table(outcomes: Sequence[CaseOutcome]) -> str:
+    """The ``leaky`` gain variant on the six cases.
+
+    Parameters
+    ----------
+    outcomes : sequence of CaseOutcome
+        The cases, run with the leaky gains.
+    """
+    rows = [
+        "| case | overshoot 1, 2, 3 (m) | peak τ, t > 1 s (N·m) | RMS path error (m) |",
+        "|---|---|---|---|",
+    ]
+    for o in outcomes:
+        s = o.summary()
+        if s["status"] == "ok":
+            rows.append(
+                f"| {_case(o)} | {_nums(s['overshoot_m'], 3)} "
+                f"| {_nums(s['peak_torque_after_1s_Nm'], 1)} | {s['rms_error_m']:.3f} |"
+            )
+        else:
+            rows.append(f"| {_case(o)} | diverges at {s['diverged_at_s']:.2f} s | — | — |")
+    return "\n".join(rows)
+
+
+def boundary_layer_table() -> str:
+    """Eigenvalues of (16) closed by (19) at the square's first corner, and ε."""
+    q = paper_initial_configuration()
+    rows = [
+        "| plant | K_v (N·m·s/rad) | eigenvalues (1/s) | slowest decay (1/s) | ε |",
+        "|---|---|---|---|---|",
+    ]
+    for case in ("nominal", "soft"):
+        for kv in (paper_dmsac_gains().kv[0], paper_dsac_gains().kv[0]):
+            r = boundary_layer(paper_plant(case), q, kv, omega_slow=PAPER.omega_n)
+            lam = sorted(r.eigenvalues, key=lambda z: (round(z.real, 6), z.imag))
+            text = ", ".join(
+                f"{z.real:.1f}" if abs(z.imag) < 1e-9 else f"{z.real:.1f} {z.imag:+.1f}j"
+                for z in lam
+            )
+            rows.append(
+                f"| {case} | {kv:.0f} | {text} | {-r.slowest_decay:.1f} | {r.epsilon:.2f} |"
+            )
+    return "\n".join(rows)
+
+
+def _runs(variant: str, duration: float | None) -> list[CaseOutcome]:
+    return [run_case(p, c, duration=duration, variant=variant) for p, c in ALL_CASES]
+
+
+#: The README tables by marker name, each built from fresh runs (``duration`` in s).
+TABLES: dict[str, Callable[[float | None], str]] = {
+    "paper-comparison": lambda d: comparison_table(_runs("paper", d)),
+    "leaky": lambda d: leaky_table(_runs("leaky", d)),
+    "boundary-layer": lambda d: boundary_layer_table(),
+}
+
+
+def tables(duration: float | None = None) -> dict[str, str]:
+    """Every README table, regenerated.
+
+    Parameters
+    ----------
+    duration : float, optional
+        Override the 60 s runs, s (for quick looks; the README uses the full runs).
+    """
+    return {name: make(duration) for name, make in TABLES.items()}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print the tables as Markdown, each between its README markers.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``[--duration S]``.
+    """
+    parser = argparse.ArgumentParser(prog="python -m fjmanip.paper.tables", description=__doc__)
+    parser.add_argument("--duration", type=float, default=None, help="override the 60 s, s")
+    args = parser.parse_args(argv)
+    for name, text in tables(args.duration).items():
+        print(f"<!-- table: {name} -->\n{text}\n<!-- /table -->\n")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
