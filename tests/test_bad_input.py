@@ -165,3 +165,19 @@ def test_a_normal_run_does_not_warn():
     with warnings.catch_warnings():
         warnings.simplefilter("error", errors.FjmanipWarning)
         fjmanip.simulate("paper_two_link", paper_controller("dsac"), duration=0.5)
+
+
+def test_a_motor_file_for_another_arm_names_the_file_and_the_joints(tmp_path):
+    p = tmp_path / "three.toml"
+    p.write_text("[motor]\nrotor_inertia=[1.0,1.0,1.0]\n[stiffness]\nk=100.0\n")
+    layer = fjmanip.load_motor_layer(p)
+    assert layer.source == str(p)
+    with pytest.raises(errors.DimensionError, match=r"three\.toml.*joint1, joint2"):
+        fjmanip.FlexibleJointPlant(paper_plant("nominal").link, layer)
+
+
+def test_documented_error_attributes_are_set():
+    big = fjmanip.SquareTrajectory(30.0, 1.0)
+    with pytest.raises(errors.WorkspaceError) as ei:
+        fjmanip.simulate("paper_two_link", paper_controller("dsac"), trajectory=big)
+    assert "reach" in ei.value.reason and ei.value.point is not None

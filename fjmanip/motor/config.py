@@ -133,6 +133,7 @@ def motor_layer_from_dict(
             friction_cls.from_table(fr, n),
             coupling=motor.get("coupling", "none"),
             rotor_on_link_inertia=bool(motor.get("rotor_on_link_inertia", False)),
+            source=source,
         )
     except MotorConfigError:
         raise

@@ -66,6 +66,8 @@ class MotorLayer:
         Rotor–link inertial coupling (see the module docstring).
     rotor_on_link_inertia : bool, optional
         With ``coupling="constant"``, add the rotors' inertia to M(q).
+    source : str, optional
+        Where the parameters came from (a TOML file's path), for messages and metadata.
     """
 
     rotor_inertia: NDArray[np.float64]
@@ -73,6 +75,7 @@ class MotorLayer:
     friction: FrictionModel
     coupling: CouplingMode
     rotor_on_link_inertia: bool
+    source: str
 
     def __init__(
         self,
@@ -81,6 +84,7 @@ class MotorLayer:
         friction: FrictionModel | None = None,
         coupling: CouplingMode = "none",
         rotor_on_link_inertia: bool = False,
+        source: str = "",
     ) -> None:
         jm = readonly(positive_vector("rotor_inertia", rotor_inertia))
         object.__setattr__(self, "rotor_inertia", jm)
@@ -88,6 +92,7 @@ class MotorLayer:
         object.__setattr__(self, "friction", NoFriction() if friction is None else friction)
         object.__setattr__(self, "coupling", coupling)
         object.__setattr__(self, "rotor_on_link_inertia", bool(rotor_on_link_inertia))
+        object.__setattr__(self, "source", str(source))
         if not isinstance(self.stiffness, StiffnessModel):
             raise ParameterError("stiffness", self.stiffness, "a StiffnessModel")
         if not isinstance(self.friction, FrictionModel):

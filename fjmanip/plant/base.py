@@ -83,12 +83,13 @@ class FlexibleJointPlant:
         if not isinstance(link, LinkModel):
             raise ParameterError("link", link, "a LinkModel (see fjmanip.load_robot)")
         if motor.n != link.n:
+            origin = f" (from {motor.source})" if motor.source else ""
             raise DimensionError(
-                "motor layer",
+                f"motor layer{origin}",
                 (link.n,),
                 (motor.n,),
-                f"the robot {link.name!r} has {link.n} joints; give one rotor inertia and "
-                "one stiffness per joint",
+                f"the robot {link.name!r} has {link.n} joints ({', '.join(link.joint_names)}); "
+                "give one rotor inertia and one stiffness per joint",
             )
         if motor.coupling != self.coupling:
             raise ParameterError(
@@ -367,6 +368,7 @@ class FlexibleJointPlant:
             "rotor_inertia": self._jm.tolist(),
             "coupling": self.motor.coupling,
             "rotor_on_link_inertia": self.motor.rotor_on_link_inertia,
+            "motor_source": self.motor.source,
             "stiffness": {"model": type(st).__name__, **_fields(st)},
             "friction": {"model": type(fr).__name__, **_fields(fr)},
         }
