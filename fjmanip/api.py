@@ -16,7 +16,7 @@ Generic code never applies the paper's numbers elsewhere.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -26,6 +26,7 @@ from .controllers.base import Controller, Measurement
 from .errors import ParameterError
 from .loop.closed_loop import ClosedLoop, build_loop
 from .loop.engine import run_loop
+from .loop.events import Event
 from .loop.ideal_model import IdealModel
 from .loop.trajectories import Trajectory
 from .outputs.base import Output
@@ -38,6 +39,7 @@ from .paper.preset import (
 )
 from .plant.arms import arm_names, flexible_arm
 from .plant.base import FlexibleJointPlant
+from .plant.rigid import rigid_limit
 from .result.result import SimulationResult
 from .robot.link_model import LinkModel
 from .robot.loading import RobotSource, as_link_model
@@ -98,6 +100,9 @@ def _resolve_plant(robot: Any, plant: FlexibleJointPlant | str | None) -> tuple[
                 "the plant alone, simulate(plant, controller, ...), or build it on this robot",
             )
         return plant, None
+    if plant == "rigid":
+        base, source = default_plant(link)
+        return rigid_limit(base), f"the rigid limit (13)-(14) of {source}"
     if isinstance(plant, str):
         return plant_from_name(plant, link), f"the paper's {plant!r} plant on every joint"
     raise ParameterError("plant", plant, "a FlexibleJointPlant, a paper plant name or None")
@@ -126,6 +131,7 @@ def simulate(
     log_every: int = 1,
     divergence_limit: float = 1e6,
     progress: Callable[[float, float], None] | None = None,
+    events: Sequence[Event] = (),
 ) -> SimulationResult:
     """Simulate a flexible-joint arm in closed loop.
 
@@ -142,8 +148,9 @@ def simulate(
     plant : FlexibleJointPlant or str, optional
         A plant built on ``robot``; one of the paper's ``"nominal"``, ``"soft"``,
         ``"nonlinear"`` (``"nonlinear:consistent"`` adds the rotor inertia to M), whose
-        per-joint motor parameters are then applied to every joint; or ``None``: the
-        arm's default (module docstring).
+        per-joint motor parameters are then applied to every joint; ``"rigid"``: the
+        rigid limit (13)–(14) of the arm's default plant; or ``None``: the arm's default
+        (module docstring).
     trajectory : Trajectory, optional
         Commanded output positions; required except on the paper's arm (its square).
     duration : float, optional
@@ -183,6 +190,9 @@ def simulate(
         A state or torque entry beyond this magnitude counts as divergence, > 0.
     progress : callable, optional
         Called as ``progress(t, duration)`` about every simulated second.
+    events : sequence of Event, optional
+        Timed off-nominal events (:mod:`fjmanip.loop.events`): payload capture,
+        stiffness degradation, torque saturation, noise, quantisation, delay.
 
     Returns
     -------
@@ -242,5 +252,6 @@ def simulate(
         log_every=log_every,
         divergence_limit=divergence_limit,
         notes=notes,
+        events=events,
     )
     return run_loop(loop, engine, profile=profile, progress=progress)

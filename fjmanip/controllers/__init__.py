@@ -7,6 +7,7 @@ with the decentralised adaptation (36)–(40), (52), and :mod:`~fjmanip.controll
 
 from .adaptation import DecentralisedGain, axis_mask, proportional_gain
 from .base import CallableController, Controller, LoopDimensions, Measurement
+from .baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
 from .composite import DMSAC, DSAC, CompositeAdaptiveController
 from .gains import DMSACGains, DSACGains
 from .tuning import effective_inertia, fast_damping, scaled_dmsac_gains, scaled_dsac_gains
@@ -20,8 +21,11 @@ __all__ = [
     "DMSACGains",
     "DSACGains",
     "DecentralisedGain",
+    "FixedGainComposite",
     "LoopDimensions",
     "Measurement",
+    "ModelBasedComposite",
+    "MotorPDGravity",
     "axis_mask",
     "effective_inertia",
     "fast_damping",

@@ -9,6 +9,16 @@ and checks every piece of a run into a :class:`ClosedLoop` value, which an engin
 from .closed_loop import SENSORS, ClosedLoop, build_loop
 from .divergence import Divergence, DivergenceCheck
 from .engine import ENGINES, Engine, PythonEngine, run_loop
+from .events import (
+    ComputationDelay,
+    EncoderQuantization,
+    Event,
+    EventRunner,
+    MeasurementNoise,
+    PayloadCapture,
+    StiffnessChange,
+    TorqueSaturation,
+)
 from .ideal_model import DiscreteIdealModel, IdealModel
 from .recorder import Recorder
 from .singularity import warn_on_singularities
@@ -20,15 +30,23 @@ __all__ = [
     "SENSORS",
     "CallableTrajectory",
     "ClosedLoop",
+    "ComputationDelay",
     "DiscreteIdealModel",
     "Divergence",
     "DivergenceCheck",
+    "EncoderQuantization",
     "Engine",
+    "Event",
+    "EventRunner",
     "IdealModel",
+    "MeasurementNoise",
+    "PayloadCapture",
     "PolylineTrajectory",
     "PythonEngine",
     "Recorder",
     "SquareTrajectory",
+    "StiffnessChange",
+    "TorqueSaturation",
     "Trajectory",
     "build_loop",
     "check_workspace",

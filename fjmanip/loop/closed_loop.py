@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import copy
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +34,7 @@ from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
 from ..versions import versions
+from .events import Event
 from .ideal_model import DiscreteIdealModel, IdealModel
 from .trajectories import Trajectory
 from .workspace import check_workspace
@@ -84,6 +85,8 @@ class ClosedLoop:
         Initial ideal-model state, shape (n_m,).
     notes : mapping
         Extra metadata for the result (e.g. which defaults were applied).
+    events : tuple of Event
+        Off-nominal scenario events (:mod:`fjmanip.loop.events`).
     """
 
     plant: FlexibleJointPlant
@@ -103,6 +106,7 @@ class ClosedLoop:
     z0: NDArray[np.float64]
     x_m0: NDArray[np.float64]
     notes: Mapping[str, Any] = field(default_factory=dict)
+    events: tuple[Event, ...] = ()
 
     @property
     def n(self) -> int:
@@ -156,6 +160,7 @@ class ClosedLoop:
             "z0": self.z0.copy(),
             "x_m0": self.x_m0.copy(),
             "versions": versions(),
+            "events": [e.describe() for e in self.events],
             **dict(self.notes),
         }
 
@@ -286,6 +291,7 @@ def build_loop(
     log_every: int = 1,
     divergence_limit: float = 1e6,
     notes: Mapping[str, Any] | None = None,
+    events: Sequence[Event] = (),
 ) -> ClosedLoop:
     """Resolve and check every piece of a run, without simulating anything.
 
@@ -326,6 +332,9 @@ def build_loop(
         A state or torque entry beyond this magnitude counts as divergence, > 0.
     notes : mapping, optional
         Extra metadata carried into the result.
+    events : sequence of Event, optional
+        Timed off-nominal events (payload capture, stiffness degradation, torque
+        saturation, measurement noise, encoder quantisation, computation delay).
 
     Raises
     ------
@@ -379,4 +388,13 @@ def build_loop(
         z0=z0,
         x_m0=xm,
         notes=dict(notes or {}),
+        events=_events(events),
     )
+
+
+def _events(events: Sequence[Event]) -> tuple[Event, ...]:
+    out = tuple(events)
+    for e in out:
+        if not isinstance(e, Event):
+            raise ParameterError("events", e, "fjmanip.loop.events.Event instances")
+    return out

@@ -23,6 +23,7 @@ from ..result.result import SimulationResult
 from ..steppers.registry import make_stepper
 from .closed_loop import ClosedLoop
 from .divergence import DivergenceCheck
+from .events import EventRunner
 from .recorder import Recorder
 from .singularity import warn_on_singularities
 
@@ -111,18 +112,30 @@ class PythonEngine(Engine):
         if profile:
             meta["timing_s"] = timing  # filled in place, so partial results carry it too
         motor_side = loop.sensors == "motor"
+        runner = EventRunner(loop.events, n, dt) if loop.events else None
+        if runner is not None:
+            meta["event_log"] = runner.log  # filled in place, partial results carry it
+        plant = loop.plant
         z, tau, next_report = loop.z0.copy(), np.zeros(n), 1.0
         for k in range(N):
             t = k * dt
+            if runner is not None and (new := runner.plant_at(k, t, plant)) is not None:
+                plant, link = new, new.link
+                stepper = make_stepper(plant, dt, loop.substeps, loop.backend)
             q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
             c0 = clock() if profile else 0.0
             s = evaluate(link, qm, dqm) if motor_side else evaluate(link, q, dq)
             c1 = clock() if profile else 0.0
             if k % hold == 0:
-                y = alpha * s.x + s.xdot
+                sm = s
+                if runner is not None and runner.measures:  # the controller sees the sensors
+                    zm = runner.measure(t, z)
+                    q, qm, dq, dqm = zm[:n], zm[n : 2 * n], zm[2 * n : 3 * n], zm[3 * n :]
+                    sm = evaluate(link, qm, dqm) if motor_side else evaluate(link, q, dq)
+                y = alpha * sm.x + sm.xdot
                 ym = YM[k]
                 meas = Measurement(
-                    t, q, dq, qm, dqm, s.x, s.xdot, s.jacobian, y, XM[k], U[k], ym, ym - y
+                    t, q, dq, qm, dqm, sm.x, sm.xdot, sm.jacobian, y, XM[k], U[k], ym, ym - y
                 )
                 try:
                     tau = np.asarray(ctrl(t, meas), dtype=float)
@@ -137,6 +150,8 @@ class PythonEngine(Engine):
                         (n,),
                         tau.shape,
                     )
+                if runner is not None:
+                    tau = runner.actuate(t, tau)
             c2 = clock() if profile else 0.0
             if k % every == 0:
                 rec.record(k, z, s, tau)
@@ -160,7 +175,7 @@ class PythonEngine(Engine):
                 next_report += 1.0
         meta["wall_time_s"] = time.perf_counter() - wall0
         result = rec.result(N, ctrl.log(), meta)
-        warn_on_singularities(loop.output, link, result)
+        warn_on_singularities(loop.output, loop.plant.link, result)
         return result
 
 

@@ -87,6 +87,16 @@ class StiffnessModel(ABC):
             "stiffness.model", cls.__name__, "a model with a TOML form (from_table)"
         )
 
+    def scaled(self, factors: ArrayLike) -> StiffnessModel:
+        """The same spring with its stiffness scaled per joint (degradation, uncertainty).
+
+        Parameters
+        ----------
+        factors : array_like
+            Per-joint factors, shape (n,) or scalar, > 0.
+        """
+        raise ParameterError("stiffness", type(self).__name__, "a model that can be scaled")
+
     @property
     def linear_coefficients(self) -> NDArray[np.float64] | None:
         """K of L = k δ when the model is linear (shape (n,), N·m/rad), else ``None``.
@@ -135,6 +145,16 @@ class LinearStiffness(StiffnessModel):
     def linear_coefficients(self) -> NDArray[np.float64]:
         """K."""
         return np.array(self.k)
+
+    def scaled(self, factors: ArrayLike) -> LinearStiffness:
+        """K scaled per joint.
+
+        Parameters
+        ----------
+        factors : array_like
+            Per-joint factors, shape (n,) or scalar, > 0.
+        """
+        return LinearStiffness(self.k * positive_vector("factors", factors, self.n))
 
     @property
     def n(self) -> int:
@@ -217,6 +237,17 @@ class CubicSoftWindupStiffness(StiffnessModel):
     def n(self) -> int:
         """Number of joints."""
         return int(self.a2.shape[0])
+
+    def scaled(self, factors: ArrayLike) -> CubicSoftWindupStiffness:
+        """a1, a2 and k_sw scaled per joint (the whole L(δ) scales; a_sw unchanged).
+
+        Parameters
+        ----------
+        factors : array_like
+            Per-joint factors, shape (n,) or scalar, > 0.
+        """
+        f = positive_vector("factors", factors, self.n)
+        return CubicSoftWindupStiffness(self.a1 * f, self.a2 * f, self.k_sw * f, self.a_sw)
 
     def torque(self, deflection: NDArray[np.float64]) -> NDArray[np.float64]:
         """Eq. (A3) with K_sw from eq. (A4)."""

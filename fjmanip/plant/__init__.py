@@ -2,7 +2,8 @@
 
 ``FlexibleJointPlant(link, motor)`` builds the plant of ``motor.coupling``:
 :class:`ReducedPlant` (eqs. (1)–(2)), :class:`ConstantCouplingPlant` (eqs. (A1)–(A2))
-or :class:`RotorBodyPlant` (exact rotor bodies). :func:`flexible_arm` loads a bundled
+or :class:`RotorBodyPlant` (exact rotor bodies); :class:`RigidPlant` is their rigid limit
+(13)–(14). :func:`flexible_arm` loads a bundled
 arm with the motor layer stored beside its URDF.
 """
 
@@ -10,6 +11,7 @@ from .arms import arm_names, flexible_arm, motor_config
 from .base import AccelerationKernel, FlexibleJointPlant, PlantState
 from .constant import ConstantCouplingPlant
 from .reduced import ReducedPlant
+from .rigid import RigidPlant, rigid_limit
 from .rotor_bodies import RotorBodyPlant
 
 __all__ = [
@@ -18,8 +20,10 @@ __all__ = [
     "FlexibleJointPlant",
     "PlantState",
     "ReducedPlant",
+    "RigidPlant",
     "RotorBodyPlant",
     "arm_names",
     "flexible_arm",
     "motor_config",
+    "rigid_limit",
 ]

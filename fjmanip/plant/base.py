@@ -62,6 +62,8 @@ class FlexibleJointPlant:
     _modes: ClassVar[dict[str, type[FlexibleJointPlant]]] = {}
     #: The motor-layer coupling mode this class implements.
     coupling: ClassVar[str] = ""
+    #: Whether the class accepts a motor layer of any coupling mode (limits of the model).
+    any_coupling: ClassVar[bool] = False
 
     def __init_subclass__(cls, coupling: str = "", **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -91,7 +93,7 @@ class FlexibleJointPlant:
                 f"the robot {link.name!r} has {link.n} joints ({', '.join(link.joint_names)}); "
                 "give one rotor inertia and one stiffness per joint",
             )
-        if motor.coupling != self.coupling:
+        if motor.coupling != self.coupling and not self.any_coupling:
             raise ParameterError(
                 "motor.coupling", motor.coupling, f"{self.coupling!r} for {type(self).__name__}"
             )

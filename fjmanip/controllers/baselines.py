@@ -1,0 +1,374 @@
+"""Baseline controllers for the paper's robustness claim (end of Sec. V), any square arm.
+
+Each is a :class:`~fjmanip.controllers.Controller` with a design rule that uses only the
+nominal plant, the output and the ideal model, applied the same way on every arm:
+
+* :class:`FixedGainComposite` — the paper's structure τ = J_yᵀ(K_e e_y + K_x x_m + K_u u_m)
+  + K_v(q̇ − q̇_m), eqs. (19)–(24), with *constant* gains: the "fixed-gain model-free
+  controller". Design: the gains a nominal adaptive run settles to
+  (:meth:`FixedGainComposite.frozen_from`).
+* :class:`MotorPDGravity` — motor-side PD with gravity compensation (Tomei, "A simple
+  PD controller for robots with elastic joints", IEEE TAC 36(10), 1991):
+  τ = K_p(q_md − q_m) + K_d(q̇_d − q̇_m) + g(q_d), q_md = q_d + K⁻¹ g(q_d), the industrial
+  default. Design: per-joint K_p = H_ii ω_c², K_d = 2 ζ_c H_ii ω_c.
+* :class:`ModelBasedComposite` — Spong's composite control ("Modeling and control of
+  elastic joint robots", ASME JDSMC 109, 1987): rigid computed torque on the *nominal*
+  model, τ_s = H(q) v + C(q, q̇) q̇ + g(q) with H = M + J_m (13)–(14), plus the fast term
+  τ_f = K_v(q̇ − q̇_m) (19): the model-based reference whose model is wrong off-nominal.
+  Design: v tracks the ideal model with error poles at −ω_c (K_p = ω_c², K_d = 2ω_c).
+
+The joint and task references all follow the ideal model's state x_m = [x_rm; ẋ_rm]
+(second-order ideal models, n_m = 2m), as DSAC and DMSAC do through y_m; ω_c is the ideal
+model's bandwidth ω_n by default.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_matrix, as_vector
+from ..errors import DimensionError, ParameterError
+from ..outputs.base import Output
+from ..outputs.kinematics import inverse_kinematics
+from ..plant.base import FlexibleJointPlant
+from .base import Controller, LoopDimensions, Measurement
+
+__all__ = ["FixedGainComposite", "ModelBasedComposite", "MotorPDGravity"]
+
+
+def _second_order(dims: LoopDimensions, who: str) -> None:
+    if dims.n_m != 2 * dims.m:
+        raise DimensionError(
+            f"{who}: ideal-model state",
+            f"n_m = 2m = {2 * dims.m} ([x_rm; ẋ_rm])",
+            f"n_m = {dims.n_m}",
+            "use a second-order ideal model (IdealModel.second_order)",
+        )
+
+
+class FixedGainComposite(Controller):
+    """τ = J_yᵀ(K_e e_y + K_x x_m + K_u u_m) + K_v(q̇ − q̇_m) with constant gains.
+
+    Parameters
+    ----------
+    K_e : array_like
+        Output-error gain, shape (m,) (diagonal) or (m, m).
+    kv : array_like
+        diag K_v, shape (n,) or scalar, N·m·s/rad.
+    K_x : array_like, optional
+        Ideal-state feedforward gain, shape (m, n_m); none by default.
+    K_u : array_like, optional
+        Ideal-input feedforward gain, shape (m, p_m); none by default.
+    sample_time : float, optional
+        Control period, s.
+    """
+
+    name = "fixed_gain"
+
+    def __init__(
+        self,
+        K_e: ArrayLike,
+        kv: ArrayLike,
+        K_x: ArrayLike | None = None,
+        K_u: ArrayLike | None = None,
+        sample_time: float | None = None,
+    ) -> None:
+        ke = np.asarray(K_e, float)
+        self.K_e = np.diag(ke) if ke.ndim == 1 else as_matrix("K_e", ke)
+        self.kv = np.atleast_1d(np.asarray(kv, float))
+        self.K_x = None if K_x is None else as_matrix("K_x", K_x)
+        self.K_u = None if K_u is None else as_matrix("K_u", K_u)
+        self.sample_time = sample_time
+        self._kv = self.kv
+
+    @classmethod
+    def frozen_from(
+        cls, result: Any, fraction: float = 0.2, sample_time: float | None = None
+    ) -> FixedGainComposite:
+        """The gains a nominal adaptive run (DSAC or DMSAC) settled to, frozen.
+
+        The mean of the logged total gains K = K_P + K_I over the last ``fraction`` of
+        the run, and the run's K_v.
+
+        Parameters
+        ----------
+        result : SimulationResult
+            A finished run of :class:`~fjmanip.controllers.DSAC` or ``DMSAC``.
+        fraction : float, optional
+            The share of the run at its end to average over, in (0, 1].
+        sample_time : float, optional
+            Control period, s.
+        """
+        if not (0.0 < fraction <= 1.0):
+            raise ParameterError("fraction", fraction, "in (0, 1]")
+        if result.status != "ok":
+            raise ParameterError("result", result.status, "a finished ('ok') nominal run")
+        log = result.controller_log
+
+        def tail(a: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.asarray(a[-max(1, round(fraction * len(a))) :].mean(axis=0))
+
+        kv = result.metadata["controller"]["gains"]["kv"]
+        return cls(
+            tail(log["K_e"]),
+            kv,
+            tail(log["K_x"]) if "K_x" in log else None,
+            tail(log["K_u"]) if "K_u" in log else None,
+            sample_time,
+        )
+
+    def reset(self, dims: LoopDimensions) -> None:
+        """Check the gains' shapes against the loop.
+
+        Parameters
+        ----------
+        dims : LoopDimensions
+            The sizes of the run.
+        """
+        m = dims.m
+        if self.K_e.shape != (m, m):
+            raise DimensionError("K_e", (m, m), self.K_e.shape)
+        for name, K, cols in (("K_x", self.K_x, dims.n_m), ("K_u", self.K_u, dims.p_m)):
+            if K is not None and K.shape != (m, cols):
+                raise DimensionError(name, (m, cols), K.shape)
+        self._kv = np.broadcast_to(self.kv, (dims.n,)).copy()
+
+    def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
+        """τ of eqs. (19)–(21) with constant gains."""
+        u = self.K_e @ meas.e_y
+        if self.K_x is not None:
+            u = u + self.K_x @ meas.x_m
+        if self.K_u is not None:
+            u = u + self.K_u @ meas.u_m
+        return meas.jacobian.T @ u + self._kv * (meas.dq - meas.dqm)
+
+    def describe(self) -> dict[str, Any]:
+        """The constant gains."""
+        out: dict[str, Any] = {**super().describe(), "K_e": self.K_e.tolist()}
+        out["kv"] = self.kv.tolist()
+        for name, K in (("K_x", self.K_x), ("K_u", self.K_u)):
+            out[name] = None if K is None else K.tolist()
+        return out
+
+
+class _JointReference:
+    """q_d, q̇_d from the ideal model's [x_rm; ẋ_rm] through the output's inverse kinematics."""
+
+    def __init__(self, plant: FlexibleJointPlant, output: Output) -> None:
+        self.plant, self.output = plant, output
+        self._q: NDArray[np.float64] | None = None
+
+    def reset(self) -> None:
+        self._q = None
+
+    def __call__(self, meas: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        m = self.output.dim
+        x_rm, v_rm = meas.x_m[:m], meas.x_m[m : 2 * m]
+        link = self.plant.link
+        seed = meas.q if self._q is None else self._q
+        q_d = inverse_kinematics(link, self.output, x_rm, q_seed=seed, tol=1e-10, max_iter=50)
+        J = self.output.evaluate(link, q_d, np.zeros(link.n)).jacobian
+        self._q = q_d
+        return q_d, np.asarray(np.linalg.solve(J, v_rm), dtype=float)
+
+
+class MotorPDGravity(Controller):
+    """Motor-side PD with gravity compensation (Tomei 1991), tracking the ideal model.
+
+    τ = K_p(q_d + K⁻¹ g(q_d) − q_m) + K_d(q̇_d − q̇_m) + g(q_d), where (q_d, q̇_d) are the
+    joint values of the ideal model's [x_rm; ẋ_rm] (inverse kinematics of the output)
+    and K the nominal tangent stiffness at zero deflection.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The nominal plant: its link model gives g(q) and the inverse kinematics, its
+        springs K.
+    output : Output
+        The output the reference is given in.
+    kp, kd : array_like
+        Per-joint gains, shape (n,) or scalar, N·m/rad and N·m·s/rad.
+    sample_time : float, optional
+        Control period, s.
+    """
+
+    name = "motor_pd"
+
+    def __init__(
+        self,
+        plant: FlexibleJointPlant,
+        output: Output,
+        kp: ArrayLike,
+        kd: ArrayLike,
+        sample_time: float | None = None,
+    ) -> None:
+        n = plant.n
+        self.plant, self.output = plant, output
+        self.kp, self.kd = as_vector("kp", kp, n), as_vector("kd", kd, n)
+        self.sample_time = sample_time
+        self._k = plant.motor.stiffness.tangent_stiffness(np.zeros(n))
+        self._ref = _JointReference(plant, output)
+
+    @classmethod
+    def design(
+        cls,
+        plant: FlexibleJointPlant,
+        output: Output,
+        q: ArrayLike,
+        omega_c: float,
+        zeta_c: float = 1.0,
+        sample_time: float | None = None,
+    ) -> MotorPDGravity:
+        """K_p,i = H_ii ω_c², K_d,i = 2 ζ_c H_ii ω_c with H = M(q) + J_m (any arm).
+
+        Parameters
+        ----------
+        plant : FlexibleJointPlant
+            The nominal plant.
+        output : Output
+            The output.
+        q : array_like
+            The configuration H is evaluated at (e.g. the start), shape (n,), rad.
+        omega_c : float
+            Joint closed-loop bandwidth, rad/s (the ideal model's ω_n for a fair
+            comparison).
+        zeta_c : float, optional
+            Closed-loop damping ratio.
+        sample_time : float, optional
+            Control period, s.
+        """
+        H = np.diag(plant.link.mass_matrix(as_vector("q", q, plant.n))) + plant.motor.rotor_inertia
+        return cls(plant, output, H * omega_c**2, 2.0 * zeta_c * H * omega_c, sample_time)
+
+    def reset(self, dims: LoopDimensions) -> None:
+        """Forget the inverse kinematics' warm start.
+
+        Parameters
+        ----------
+        dims : LoopDimensions
+            The sizes of the run (a second-order ideal model is required).
+        """
+        _second_order(dims, self.name)
+        self._ref.reset()
+
+    def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
+        """τ = K_p(q_md − q_m) + K_d(q̇_d − q̇_m) + g(q_d)."""
+        q_d, dq_d = self._ref(meas)
+        g = self.plant.link.gravity_torque(q_d)
+        q_md = q_d + g / self._k
+        return self.kp * (q_md - meas.qm) + self.kd * (dq_d - meas.dqm) + g
+
+    def describe(self) -> dict[str, Any]:
+        """The gains."""
+        return {**super().describe(), "kp": self.kp.tolist(), "kd": self.kd.tolist()}
+
+
+class ModelBasedComposite(Controller):
+    """Spong's composite control: rigid computed torque on the nominal model + fast term.
+
+    τ = H(q) v + C(q, q̇) q̇ + g(q) + K_v(q̇ − q̇_m), H = M + J_m of the *nominal* plant,
+    v = J_y⁻¹(ẍ_ref − J̇_y q̇), ẍ_ref = ẍ_rm + K_d(ẋ_rm − ẋ) + K_p(x_rm − x), tracking the
+    ideal model's state (ẍ_rm from eq. (7)).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The nominal plant (its model is used, right or wrong).
+    output : Output
+        The output.
+    ideal_model : IdealModel
+        Eq. (7), second order (for ẍ_rm).
+    kp, kd : float
+        Error gains, 1/s² and 1/s.
+    kv : array_like
+        diag K_v of the fast term (19), shape (n,) or scalar, N·m·s/rad.
+    sample_time : float, optional
+        Control period, s.
+    """
+
+    name = "model_based"
+
+    def __init__(
+        self,
+        plant: FlexibleJointPlant,
+        output: Output,
+        ideal_model: Any,
+        kp: float,
+        kd: float,
+        kv: ArrayLike,
+        sample_time: float | None = None,
+    ) -> None:
+        self.plant, self.output, self.ideal_model = plant, output, ideal_model
+        self.kp, self.kd = float(kp), float(kd)
+        self.kv = as_vector("kv", kv, plant.n)
+        self.sample_time = sample_time
+        self._jm = np.diag(plant.motor.rotor_inertia)
+
+    @classmethod
+    def design(
+        cls,
+        plant: FlexibleJointPlant,
+        output: Output,
+        ideal_model: Any,
+        kv: ArrayLike,
+        omega_c: float | None = None,
+        sample_time: float | None = None,
+    ) -> ModelBasedComposite:
+        """Error poles at −ω_c (double): K_p = ω_c², K_d = 2 ω_c; ω_c = the ideal bandwidth.
+
+        Parameters
+        ----------
+        plant : FlexibleJointPlant
+            The nominal plant.
+        output : Output
+            The output.
+        ideal_model : IdealModel
+            Eq. (7), second order.
+        kv : array_like
+            The fast-term damping K_v, N·m·s/rad.
+        omega_c : float, optional
+            The error dynamics' bandwidth, rad/s; ``ideal_model.bandwidth`` by default.
+        sample_time : float, optional
+            Control period, s.
+        """
+        w = ideal_model.bandwidth if omega_c is None else float(omega_c)
+        return cls(plant, output, ideal_model, w * w, 2.0 * w, kv, sample_time)
+
+    def reset(self, dims: LoopDimensions) -> None:
+        """Check the ideal model's form.
+
+        Parameters
+        ----------
+        dims : LoopDimensions
+            The sizes of the run (a second-order ideal model is required).
+        """
+        _second_order(dims, self.name)
+
+    def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
+        """τ = H v + C q̇ + g + K_v(q̇ − q̇_m) on the nominal model."""
+        link, m = self.plant.link, self.output.dim
+        im = self.ideal_model
+        x_rm, v_rm = meas.x_m[:m], meas.x_m[m : 2 * m]
+        a_rm = (im.A @ meas.x_m + im.B @ meas.u_m)[m : 2 * m]
+        J = meas.jacobian
+        h = 1e-7
+        J2 = self.output.evaluate(link, meas.q + h * meas.dq, meas.dq).jacobian
+        bias = (J2 - J) @ meas.dq / h  # J̇_y q̇ by a forward difference along q̇
+        a_ref = a_rm + self.kd * (v_rm - meas.xdot) + self.kp * (x_rm - meas.x)
+        v = np.linalg.solve(J, a_ref - bias)
+        H = link.mass_matrix(meas.q) + self._jm
+        tau_s = H @ v + link.nonlinear_effects(meas.q, meas.dq)
+        return tau_s + self.kv * (meas.dq - meas.dqm)
+
+    def describe(self) -> dict[str, Any]:
+        """The gains and the model's origin."""
+        return {
+            **super().describe(),
+            "kp": self.kp,
+            "kd": self.kd,
+            "kv": self.kv.tolist(),
+            "model": self.plant.describe(),
+        }

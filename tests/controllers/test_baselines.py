@@ -1,0 +1,110 @@
+"""Baseline controllers: each tracks the nominal plant on the paper's arm and on a UR5."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fjmanip
+from fjmanip import DMSAC, IdealModel, JointSpaceOutput, PolylineTrajectory
+from fjmanip.analysis import polyline_metrics
+from fjmanip.controllers import FixedGainComposite, ModelBasedComposite, MotorPDGravity
+from fjmanip.controllers.tuning import fast_damping, scaled_dmsac_gains
+from fjmanip.errors import DimensionError, ParameterError
+from fjmanip.paper import (
+    paper_controller,
+    paper_ideal_model,
+    paper_initial_configuration,
+    paper_output,
+    paper_plant,
+    paper_trajectory,
+)
+from fjmanip.plant import flexible_arm, rigid_limit
+
+Q0 = paper_initial_configuration()
+
+
+@pytest.fixture(scope="module")
+def paper_baselines():
+    plant = paper_plant("nominal")
+    adaptive = fjmanip.simulate("paper_two_link", paper_controller("dmsac"), duration=20.0, q0=Q0)
+    return {
+        "fixed_gain": FixedGainComposite.frozen_from(adaptive),
+        "motor_pd": MotorPDGravity.design(plant, paper_output(), Q0, omega_c=10.0),
+        "model_based": ModelBasedComposite.design(plant, paper_output(), paper_ideal_model(), 35.0),
+    }
+
+
+@pytest.mark.parametrize("name", ["fixed_gain", "motor_pd", "model_based"])
+def test_each_baseline_tracks_the_papers_nominal_plant(paper_baselines, name):
+    r = fjmanip.simulate("paper_two_link", paper_baselines[name], duration=20.0, q0=Q0)
+    m = polyline_metrics(r, paper_trajectory())
+    print(f"{name}: RMS path error {m['rms_error_m']:.4f} m, overshoot {m['overshoot_m'][0]:.3f} m")
+    assert r.status == "ok" and m["rms_error_m"] < 0.15 and m["max_error_m"] < 0.6
+
+
+def test_frozen_gains_are_the_adaptive_runs_settled_gains():
+    r = fjmanip.simulate("paper_two_link", paper_controller("dsac"), duration=5.0, q0=Q0)
+    fixed = FixedGainComposite.frozen_from(r, fraction=0.1)
+    np.testing.assert_allclose(np.diag(fixed.K_e), r.controller_log["K_e"][-500:].mean(axis=0))
+    np.testing.assert_allclose(fixed.K_x, r.controller_log["K_x"][-500:].mean(axis=0))
+    assert fixed.kv.tolist() == [120.0]
+    with pytest.raises(ParameterError, match="fraction"):
+        FixedGainComposite.frozen_from(r, fraction=0.0)
+
+
+def test_each_baseline_tracks_a_spatial_arm():
+    plant = flexible_arm("ur5")
+    out = JointSpaceOutput(alpha=0.5).bind(plant.link)
+    q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
+    traj = PolylineTrajectory(
+        [q0, q0 + np.array([0.3, -0.2, 0.25, 0.3, -0.3, 0.4]), q0], durations=[3.0, 3.0]
+    )
+    im = IdealModel.second_order(6, 10.0, 0.9, 0.5)
+    kw = dict(output=out, trajectory=traj, ideal_model=im, duration=8.0, q0=q0)
+    adaptive = fjmanip.simulate(
+        plant, DMSAC(scaled_dmsac_gains(plant, out, q0, 2000.0, 5000.0)), **kw
+    )
+    for c in (
+        FixedGainComposite.frozen_from(adaptive),
+        MotorPDGravity.design(plant, out, q0, 10.0),
+        ModelBasedComposite.design(plant, out, im, fast_damping(plant)),
+    ):
+        r = fjmanip.simulate(plant, c, **kw)
+        e = np.abs(r.x - r.u_m[:, :6])[r.t > 1.0]
+        assert r.status == "ok" and e.max() < 0.06, (c.name, e.max())  # moves of 0.2-0.4 rad
+
+
+def test_model_based_on_a_stiff_exact_model_approaches_rigid_computed_torque():
+    """With the exact model and k → ∞ the composite law is rigid computed torque."""
+    rigid_errors = []
+    for k in (5e3, 5e4, 5e5):
+        flex = fjmanip.FlexibleJointPlant(
+            paper_plant("nominal").link,
+            fjmanip.MotorLayer([1.0, 1.0], fjmanip.LinearStiffness([k, k])),
+        )
+        runs = []
+        for plant in (flex, rigid_limit(flex)):
+            c = ModelBasedComposite.design(
+                flex, paper_output(), paper_ideal_model(), kv=2.0 * np.sqrt(k)
+            )
+            runs.append(fjmanip.simulate(plant, c, duration=3.0, q0=Q0, substeps=4,
+                                         output=paper_output(), ideal_model=paper_ideal_model(),
+                                         trajectory=paper_trajectory()))  # fmt: skip
+        rigid_errors.append(np.abs(runs[0].x - runs[1].x).max())
+    print("max |x_flexible - x_rigid| (m) for k = 5e3, 5e4, 5e5:", rigid_errors)
+    assert rigid_errors[0] > rigid_errors[1] > rigid_errors[2] and rigid_errors[2] < 1e-3
+    # and on the rigid plant, computed torque tracks the ideal model almost exactly once
+    # the initial velocity mismatch (the ideal model starts at the command's speed) decays
+    after = runs[1].t > 1.0
+    assert np.abs(runs[1].x - runs[1].x_m[:, :2])[after].max() < 1e-3
+
+
+def test_baselines_need_a_second_order_ideal_model():
+    c = ModelBasedComposite.design(
+        paper_plant("nominal"), paper_output(), paper_ideal_model(), 35.0
+    )
+    A = np.array([[-1.0, 0.0], [0.0, -1.0]])
+    odd = IdealModel(A, np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]), np.eye(2))
+    with pytest.raises(DimensionError, match="second-order"):
+        fjmanip.simulate("paper_two_link", c, ideal_model=odd, duration=0.1, x_m0=[0.0, 0.0])
