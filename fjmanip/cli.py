@@ -1,4 +1,4 @@
-"""The ``fjmanip`` command: ``paper``, ``simulate`` and ``robots``."""
+"""The ``fjmanip`` command: ``paper``, ``simulate``, ``compare`` and ``robots``."""
 
 from __future__ import annotations
 
@@ -15,7 +15,8 @@ __all__ = ["build_parser", "main"]
 _DESCRIPTION = (
     "Simulation and adaptive output-feedback control of flexible-joint manipulators. "
     "'fjmanip paper' runs the paper's six benchmark cases and compares them with its "
-    "figures; 'fjmanip simulate ROBOT' runs one closed loop; 'fjmanip robots' lists the "
+    "figures; 'fjmanip simulate ROBOT' runs one closed loop; 'fjmanip compare' tests the "
+    "paper's robustness claim against baseline controllers; 'fjmanip robots' lists the "
     "robots known by name."
 )
 
@@ -77,6 +78,25 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"{args.robot} {args.plant or 'default plant'} {args.controller}: {len(res)} samples, "
         f"max |tau| = {np.abs(res.tau).max(0).round(2).tolist()} N·m -> {path}"
     )
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .paper.compare import compare_table, run_compare
+
+    def log(msg: str) -> None:
+        print(msg, flush=True)
+
+    summary = run_compare(
+        args.out,
+        args.scenarios,
+        args.controllers,
+        duration=args.duration,
+        figures=not args.no_figures,
+        log=log,
+    )
+    print(compare_table(summary))
+    print(f"wrote {args.out}/compare.json, compare.md ({summary['wall_time_s']:.1f} s)")
     return 0
 
 
@@ -175,6 +195,23 @@ def build_parser() -> argparse.ArgumentParser:
         "--output", default="result.npz", help="result file, .npz (default: %(default)s)"
     )
     ps.set_defaults(func=_cmd_simulate)
+    pc = sub.add_parser(
+        "compare",
+        help="every controller designed on the nominal plant, on off-nominal scenarios",
+        description="Test the paper's robustness claim: DSAC, DMSAC and three baselines, "
+        "all designed on the nominal plant of the paper's arm, on the soft, nonlinear and "
+        "rigid plants, payload capture, stiffness degradation, torque saturation and noise.",
+    )
+    pc.add_argument("--out", default="compare_results", help="output folder (default: %(default)s)")
+    pc.add_argument("--scenarios", nargs="*", default=None, help="scenario names (default: all)")
+    pc.add_argument(
+        "--controllers", nargs="*", default=None, help="controller names (default: all)"
+    )
+    pc.add_argument(
+        "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
+    )
+    pc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    pc.set_defaults(func=_cmd_compare)
     pr = sub.add_parser("robots", help="list the robots known by name")
     pr.set_defaults(func=_cmd_robots)
     return p

@@ -174,3 +174,22 @@ def test_the_paper_summary_as_a_table(tmp_path):
     frame2 = summary_to_pandas(json.loads((tmp_path / "summary.json").read_text()))
     assert list(frame2.columns) == list(frame.columns)  # the file gives the same table
     assert (frame2["rms_error_m"] == frame["rms_error_m"]).all()
+
+
+def test_compare_command_writes_its_table_and_figures(tmp_path, capsys):
+    argv = ["compare", "--out", str(tmp_path), "--duration", "3", "--scenarios", "nominal",
+            "saturation", "--controllers", "dmsac", "model_based"]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "| saturation | model_based | ok |" in out
+    summary = json.loads((tmp_path / "compare.json").read_text())
+    assert [(r["scenario"], r["controller"]) for r in summary["rows"]] == [
+        ("nominal", "dmsac"), ("nominal", "model_based"),
+        ("saturation", "dmsac"), ("saturation", "model_based"),
+    ]  # fmt: skip
+    sat = summary["rows"][2]
+    assert max(sat["peak_torque_Nm"]) <= 30.0 + 1e-9  # the scenario's limit acted
+    assert (tmp_path / "compare_saturation.png").stat().st_size > 10_000
+    assert (tmp_path / "compare.md").read_text().startswith("| scenario |")
+    assert main(["compare", "--out", str(tmp_path), "--scenarios", "moon"]) == 2
+    assert "scenarios" in capsys.readouterr().err

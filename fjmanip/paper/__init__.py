@@ -14,6 +14,7 @@ from .benchmark import (
     run_paper,
     summary_to_pandas,
 )
+from .compare import CONTROLLERS, SCENARIOS, Scenario, compare_table, run_compare
 from .preset import (
     GAIN_VARIANTS,
     LEAKY_SIGMA_E,
@@ -38,14 +39,18 @@ from .preset import (
 
 __all__ = [
     "ALL_CASES",
+    "CONTROLLERS",
     "GAIN_VARIANTS",
     "LEAKY_SIGMA_E",
     "PAPER",
     "PAPER_CASES",
     "PAPER_REPORTED",
+    "SCENARIOS",
     "CaseOutcome",
     "PaperParameters",
     "PlantCase",
+    "Scenario",
+    "compare_table",
     "format_table",
     "leaky_gains",
     "paper_controller",
@@ -61,6 +66,7 @@ __all__ = [
     "parse_cases",
     "plant_from_name",
     "run_case",
+    "run_compare",
     "run_paper",
     "summary_to_pandas",
 ]

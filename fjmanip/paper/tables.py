@@ -1,9 +1,10 @@
 """The README's tables of the paper's benchmark, regenerated from runs.
 
 ``python -m fjmanip.paper.tables`` runs the six cases with the paper's gains and with the
-``leaky`` variant (about 20 s) and prints three Markdown tables: this implementation
-against the paper, the leaky variant, and the boundary layer (16) closed by (19) at the
-square's first corner. The README carries them between ``<!-- table: NAME -->`` and
+``leaky`` variant, and the robustness comparison of :mod:`fjmanip.paper.compare` (about
+two minutes), and prints four Markdown tables: this implementation against the paper, the
+leaky variant, the boundary layer (16) closed by (19) at the square's first corner, and
+the comparison. The README carries them between ``<!-- table: NAME -->`` and
 ``<!-- /table -->`` markers, and a slow test checks that they are what this code prints.
 """
 
@@ -16,6 +17,7 @@ import numpy as np
 
 from ..analysis.stability import boundary_layer
 from .benchmark import ALL_CASES, CaseOutcome, run_case
+from .compare import compare_table, run_compare
 from .preset import (
     PAPER,
     PAPER_REPORTED,
@@ -132,6 +134,7 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "paper-comparison": lambda d: comparison_table(_runs("paper", d)),
     "leaky": lambda d: leaky_table(_runs("leaky", d)),
     "boundary-layer": lambda d: boundary_layer_table(),
+    "compare": lambda d: compare_table(run_compare(None, duration=d, log=lambda _: None)),
 }
 
 

@@ -1,0 +1,305 @@
+"""The paper's robustness claim, tested on off-nominal plants and scenarios.
+
+Every controller is designed on the nominal plant of the paper's arm, then run on each
+scenario.
+
+The claim (end of Sec. V): once DSAC and DMSAC are designed under nominal conditions, "the
+results are not very sensitive to uncertainties in the parameters and modeling errors,
+especially when compared to fixed-gain model-free controllers or indirect adaptive control
+strategies designed for the same nominal flexible-joint manipulator and validated under the
+same off-nominal conditions".
+
+Controllers (all designed on the nominal plant, :func:`design_controllers`): the paper's
+DSAC and DMSAC; :class:`~fjmanip.controllers.FixedGainComposite` frozen from a nominal
+DMSAC run; :class:`~fjmanip.controllers.MotorPDGravity` and
+:class:`~fjmanip.controllers.ModelBasedComposite` at the ideal model's bandwidth, with
+DMSAC's K_v. Scenarios (:data:`SCENARIOS`): the three plants of Sec. VI, the rigid limit,
+a payload captured at the end effector, stiffness degradation, torque saturation and
+measurement noise.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..analysis.metrics import polyline_metrics
+from ..controllers.base import Controller
+from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
+from ..errors import ParameterError, SimulationDiverged
+from ..io import atomic_write_text, ensure_directory, to_jsonable
+from ..loop.closed_loop import build_loop
+from ..loop.engine import run_loop
+from ..loop.events import Event, MeasurementNoise, PayloadCapture, StiffnessChange, TorqueSaturation
+from ..plant.base import FlexibleJointPlant
+from ..plant.rigid import rigid_limit
+from ..result.figures import save_figure
+from ..result.result import SimulationResult
+from ..versions import versions
+from .preset import (
+    PAPER,
+    paper_controller,
+    paper_dmsac_gains,
+    paper_ideal_model,
+    paper_initial_configuration,
+    paper_output,
+    paper_robot,
+    paper_trajectory,
+    plant_from_name,
+)
+
+__all__ = [
+    "CONTROLLERS",
+    "SCENARIOS",
+    "Scenario",
+    "compare_table",
+    "design_controllers",
+    "parse_names",
+    "run_compare",
+]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A plant of the paper's arm and the events of a run.
+
+    Attributes
+    ----------
+    plant : str
+        ``"nominal"``, ``"soft"``, ``"nonlinear"`` or ``"rigid"`` (the nominal plant's
+        rigid limit).
+    events : tuple of Event
+        The run's events.
+    description : str
+        One line for tables.
+    """
+
+    plant: str
+    events: tuple[Event, ...]
+    description: str
+
+    def build_plant(self) -> FlexibleJointPlant:
+        """The scenario's plant on the paper's arm."""
+        if self.plant == "rigid":
+            return rigid_limit(plant_from_name("nominal", paper_robot()))
+        return plant_from_name(self.plant, paper_robot())
+
+
+#: The scenarios, in table order. Payload: 3 kg (the two links weigh 1.5075 kg each);
+#: degradation: k → 0.4 k (500 → 200 N·m/rad, the soft plant's) over 5 s from t = 20 s.
+SCENARIOS: dict[str, Scenario] = {
+    "nominal": Scenario("nominal", (), "the nominal plant (k = 500 N·m/rad)"),
+    "rigid": Scenario("rigid", (), "the rigid limit (13)–(14) of the nominal plant"),
+    "soft": Scenario("soft", (), "soft joints, k = 200 N·m/rad"),
+    "nonlinear": Scenario("nonlinear", (), "the Appendix plant (A1)–(A5)"),
+    "payload": Scenario(
+        "nominal", (PayloadCapture(time=20.0, mass=3.0),), "a 3 kg payload captured at 20 s"
+    ),
+    "degradation": Scenario(
+        "nominal",
+        (StiffnessChange(time=20.0, factor=0.4, ramp=5.0),),
+        "both joints' k ramps to 40 % over 20–25 s",
+    ),
+    "saturation": Scenario("nominal", (TorqueSaturation(limit=30.0),), "|τ_i| ≤ 30 N·m"),
+    "noise": Scenario(
+        "nominal",
+        (MeasurementNoise(std_q=1e-4, std_dq=1e-3, seed=0),),
+        "encoder noise 1e-4 rad, tachometer noise 1e-3 rad/s (seeded)",
+    ),
+}
+
+#: The controllers, in table order.
+CONTROLLERS: tuple[str, ...] = ("dsac", "dmsac", "fixed_gain", "motor_pd", "model_based")
+
+
+def design_controllers(duration: float | None = None) -> dict[str, Callable[[], Controller]]:
+    """A fresh-controller factory per name, each designed on the nominal plant only.
+
+    Parameters
+    ----------
+    duration : float, optional
+        Length of the nominal DMSAC run the fixed gains are frozen from, s (60 s).
+    """
+    nominal = plant_from_name("nominal", paper_robot())
+    q0 = paper_initial_configuration()
+    out, ideal, dt = paper_output(), paper_ideal_model(), PAPER.control_period
+    run = run_loop(
+        build_loop(
+            nominal, paper_controller("dmsac"), output=out, trajectory=paper_trajectory(),
+            ideal_model=ideal, duration=duration or PAPER.duration, q0=q0,
+        )
+    )  # fmt: skip
+    fixed = FixedGainComposite.frozen_from(run, sample_time=dt)
+    kv = float(paper_dmsac_gains().kv[0])
+    return {
+        "dsac": lambda: paper_controller("dsac"),
+        "dmsac": lambda: paper_controller("dmsac"),
+        "fixed_gain": lambda: FixedGainComposite(fixed.K_e, fixed.kv, fixed.K_x, fixed.K_u, dt),
+        "motor_pd": lambda: MotorPDGravity.design(
+            nominal, out, q0, ideal.bandwidth, sample_time=dt
+        ),
+        "model_based": lambda: ModelBasedComposite.design(nominal, out, ideal, kv, sample_time=dt),
+    }
+
+
+def parse_names(given: Sequence[str] | None, known: Sequence[str], what: str) -> list[str]:
+    """The names asked for (all when none), checked against the known ones.
+
+    Parameters
+    ----------
+    given : sequence of str, optional
+        The names.
+    known : sequence of str
+        The valid names.
+    what : str
+        What they name, for the error.
+    """
+    names = list(given or known)
+    bad = [g for g in names if g not in known]
+    if bad:
+        raise ParameterError(what, bad, f"among {', '.join(known)}")
+    return names
+
+
+def _run(scenario: Scenario, controller: Controller, duration: float) -> SimulationResult:
+    loop = build_loop(
+        scenario.build_plant(), controller, output=paper_output(), trajectory=paper_trajectory(),
+        ideal_model=paper_ideal_model(), duration=duration, q0=paper_initial_configuration(),
+        events=scenario.events,
+    )  # fmt: skip
+    try:
+        return run_loop(loop)
+    except SimulationDiverged as exc:
+        return exc.result  # type: ignore[no-any-return]
+
+
+def _row(scenario: str, controller: str, r: SimulationResult, wall: float) -> dict[str, Any]:
+    m = polyline_metrics(r, paper_trajectory())
+    return {
+        "scenario": scenario,
+        "controller": controller,
+        "status": r.status,
+        "diverged_at_s": r.diverged_at,
+        "overshoot_m": m["overshoot_m"],
+        "rms_error_m": m["rms_error_m"],
+        "max_error_m": m["max_error_m"],
+        "peak_torque_Nm": m["peak_torque_Nm"],
+        "peak_torque_after_1s_Nm": m["peak_torque_after_1s_Nm"],
+        "wall_time_s": wall,
+    }
+
+
+def _figure(scenario: str, runs: dict[str, SimulationResult]) -> Figure:
+    fig = Figure(figsize=(6.8, 6.0))
+    ax = fig.subplots()
+    V = paper_trajectory().vertices
+    ax.plot(V[:, 0], V[:, 1], "k--", lw=1.0, label="desired path")
+    for name, r in runs.items():
+        end = f" (diverged at {r.diverged_at:.1f} s)" if r.status != "ok" else ""
+        x = r.x[r.t < (r.diverged_at - 1.0)] if r.diverged_at is not None else r.x
+        ax.plot(x[:, 0], x[:, 1], lw=1.0, label=f"{name}{end}")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"{scenario}: {SCENARIOS[scenario].description}", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return fig
+
+
+def run_compare(
+    out_dir: str | Path | None,
+    scenarios: Sequence[str] | None = None,
+    controllers: Sequence[str] | None = None,
+    duration: float | None = None,
+    figures: bool = True,
+    log: Callable[[str], None] = print,
+) -> dict[str, Any]:
+    """Run every controller on every scenario; write ``compare.json`` and figures.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path or None
+        Output folder (``None``: write nothing).
+    scenarios : sequence of str, optional
+        Names of :data:`SCENARIOS`; all by default.
+    controllers : sequence of str, optional
+        Names of :data:`CONTROLLERS`; all by default.
+    duration : float, optional
+        Run length, s (60 by default; the fixed gains are frozen from a run this long).
+    figures : bool, optional
+        One PNG per scenario with every controller's path.
+    log : callable, optional
+        Where progress lines go.
+    """
+    names = parse_names(scenarios, list(SCENARIOS), "scenarios")
+    ctrls = parse_names(controllers, CONTROLLERS, "controllers")
+    out = None if out_dir is None else ensure_directory(out_dir)
+    T = PAPER.duration if duration is None else float(duration)
+    t_all = time.perf_counter()
+    make = design_controllers(T)
+    rows = []
+    for sc in names:
+        runs = {}
+        for c in ctrls:
+            t0 = time.perf_counter()
+            r = _run(SCENARIOS[sc], make[c](), T)
+            runs[c] = r
+            rows.append(_row(sc, c, r, time.perf_counter() - t0))
+            status = "ok" if r.status == "ok" else f"diverged at {r.diverged_at:.2f} s"
+            log(f"{sc} {c}: {status}, RMS path error {rows[-1]['rms_error_m']:.4f} m")
+        if out is not None and figures:
+            save_figure(_figure(sc, runs), out / f"compare_{sc}.png")
+    summary = {
+        "rows": rows,
+        "scenarios": {k: {"plant": SCENARIOS[k].plant, "description": SCENARIOS[k].description,
+                          "events": [e.describe() for e in SCENARIOS[k].events]} for k in names},
+        "duration_s": T,
+        "versions": versions(),
+        "wall_time_s": time.perf_counter() - t_all,
+    }  # fmt: skip
+    if out is not None:
+        text = json.dumps(to_jsonable(summary), indent=2, allow_nan=False)
+        atomic_write_text(out / "compare.json", text)
+        atomic_write_text(out / "compare.md", compare_table(summary) + "\n")
+    return summary
+
+
+def _nums(v: Any, nd: int) -> str:
+    a = np.atleast_1d(np.asarray(v, dtype=float))
+    return "—" if not np.all(np.isfinite(a)) else ", ".join(f"{x:.{nd}f}" for x in a)
+
+
+def compare_table(summary: dict[str, Any]) -> str:
+    """The comparison as a Markdown table, one row per (scenario, controller).
+
+    Parameters
+    ----------
+    summary : dict
+        :func:`run_compare`'s return (or ``compare.json``).
+    """
+    rows = [
+        "| scenario | controller | status | overshoot 1, 2, 3 (m) | RMS path error (m) "
+        "| peak τ (N·m) | peak τ, t > 1 s (N·m) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in summary["rows"]:
+        if r["status"] == "ok":
+            cells = [
+                "ok",
+                _nums(r["overshoot_m"], 3),
+                f"{r['rms_error_m']:.3f}",
+                _nums(r["peak_torque_Nm"], 1),
+                _nums(r["peak_torque_after_1s_Nm"], 1),
+            ]
+        else:
+            cells = [f"diverged at {r['diverged_at_s']:.2f} s", "—", "—", "—", "—"]
+        rows.append(f"| {r['scenario']} | {r['controller']} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
