@@ -144,8 +144,9 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="*",
         default=None,
         help="cases as PLANT-CONTROLLER (e.g. nominal-dsac soft-dmsac), a plant or a "
-        "controller alone; PLANT is nominal, soft, nonlinear or nonlinear:consistent (the "
-        "nonlinear plant with the rotor inertia on M). Default: all six",
+        "controller alone; PLANT is nominal, soft, nonlinear, nonlinear:consistent (the "
+        "nonlinear plant with the rotor inertia on M) or rigid (the nominal plant's rigid "
+        "limit). Default: the paper's six",
     )
     pp.add_argument(
         "--substeps", type=int, default=1, help="RK4 steps per 1 ms sample (default: 1)"

@@ -18,6 +18,7 @@ def test_parse_cases():
     assert parse_cases(["soft"]) == [("soft", "dmsac"), ("soft", "dsac")]
     assert parse_cases(["dsac"]) == [(p, "dsac") for p in ("nominal", "soft", "nonlinear")]
     assert parse_cases(["nonlinear:consistent-dsac"]) == [("nonlinear:consistent", "dsac")]
+    assert parse_cases(["rigid"]) == [("rigid", "dmsac"), ("rigid", "dsac")]
     with pytest.raises(ValueError):
         parse_cases(["stiff-dsac"])
 

@@ -97,14 +97,18 @@ def parse_cases(specs: Sequence[str] | None) -> list[tuple[str, str]]:
         plant, _, ctrl = spec.partition("-")
         if plant in ("dsac", "dmsac") and not ctrl:
             pairs = [(p, plant) for p in PAPER_CASES]
-        elif plant.split(":")[0] in PAPER_CASES and ctrl in ("", "dsac", "dmsac"):
+        elif (plant.split(":")[0] in PAPER_CASES or plant == "rigid") and ctrl in (
+            "",
+            "dsac",
+            "dmsac",
+        ):
             pairs = [(plant, c) for c in ("dmsac", "dsac")] if not ctrl else [(plant, ctrl)]
         else:
             raise ParameterError(
                 "case",
                 spec,
                 "PLANT-CONTROLLER with PLANT in nominal, soft, nonlinear, "
-                "nonlinear:consistent and CONTROLLER in dsac, dmsac (or either alone)",
+                "nonlinear:consistent, rigid and CONTROLLER in dsac, dmsac (or either alone)",
             )
         out.extend(p for p in pairs if p not in out)
     return out

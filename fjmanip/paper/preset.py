@@ -24,6 +24,7 @@ from ..motor.layer import MotorLayer
 from ..motor.stiffness import CubicSoftWindupStiffness, LinearStiffness
 from ..outputs.task_space import TaskSpaceOutput
 from ..plant.base import FlexibleJointPlant
+from ..plant.rigid import rigid_limit
 from ..robot.link_model import LinkModel
 from ..robot.loading import load_robot
 
@@ -190,16 +191,26 @@ def paper_plant(
 def plant_from_name(name: str, robot: LinkModel | None = None) -> FlexibleJointPlant:
     """A paper plant by name.
 
-    ``"nominal"``, ``"soft"``, ``"nonlinear"`` or ``"nonlinear:consistent"`` (the
-    nonlinear plant with the rotor inertia added to M).
+    ``"nominal"``, ``"soft"``, ``"nonlinear"``, ``"nonlinear:consistent"`` (the nonlinear
+    plant with the rotor inertia added to M) or ``"rigid"`` (the nominal plant's rigid
+    limit (13)–(14)).
+
+    Parameters
+    ----------
+    name : str
+        The plant's name.
+    robot : LinkModel, optional
+        The link model; the paper's arm by default.
     """
+    if name == "rigid":
+        return rigid_limit(paper_plant("nominal", robot))
     base, _, variant = name.partition(":")
     if base not in PAPER_CASES or variant not in ("", "consistent"):
         raise ParameterError(
             "plant",
             name,
             f"a FlexibleJointPlant or one of {PAPER_CASES} (optionally suffixed "
-            "':consistent' for the nonlinear plant with rotor inertia on M)",
+            "':consistent' for the nonlinear plant with rotor inertia on M), or 'rigid'",
         )
     return paper_plant(base, robot, consistent_inertia=variant == "consistent")
 
