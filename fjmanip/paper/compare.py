@@ -177,7 +177,7 @@ def _run(scenario: Scenario, controller: Controller, duration: float) -> Simulat
     try:
         return run_loop(loop)
     except SimulationDiverged as exc:
-        return exc.result  # type: ignore[no-any-return]
+        return exc.result
 
 
 def _row(scenario: str, controller: str, r: SimulationResult, wall: float) -> dict[str, Any]:
