@@ -1,4 +1,4 @@
-"""The ``fjmanip`` command: ``paper``, ``simulate``, ``compare`` and ``robots``."""
+"""The ``fjmanip`` command: ``paper``, ``simulate``, ``compare``, ``campaign``, ``robots``."""
 
 from __future__ import annotations
 
@@ -16,7 +16,8 @@ _DESCRIPTION = (
     "Simulation and adaptive output-feedback control of flexible-joint manipulators. "
     "'fjmanip paper' runs the paper's six benchmark cases and compares them with its "
     "figures; 'fjmanip simulate ROBOT' runs one closed loop; 'fjmanip compare' tests the "
-    "paper's robustness claim against baseline controllers; 'fjmanip robots' lists the "
+    "paper's robustness claim against baseline controllers; 'fjmanip campaign' runs "
+    "parameter sweeps and Monte-Carlo studies; 'fjmanip robots' lists the "
     "robots known by name."
 )
 
@@ -97,6 +98,31 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     )
     print(compare_table(summary))
     print(f"wrote {args.out}/compare.json, compare.md ({summary['wall_time_s']:.1f} s)")
+    return 0
+
+
+def _cmd_campaign(args: argparse.Namespace) -> int:
+    from .campaign import STUDIES, run_study
+
+    names = list(STUDIES) if args.study == "paper" else [args.study]
+    for name in names:
+        folder = Path(args.out) / name
+        result, table = run_study(
+            name,
+            folder,
+            duration=args.duration,
+            samples=args.samples,
+            seed=args.seed,
+            executor=args.executor,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            keep_results=args.keep_results,
+        )
+        print(table)
+        print(
+            f"{name}: {result.computed} runs computed, {result.skipped} already done, "
+            f"{result.wall_time_s:.1f} s -> {folder}/table.csv"
+        )
     return 0
 
 
@@ -213,6 +239,32 @@ def build_parser() -> argparse.ArgumentParser:
     )
     pc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     pc.set_defaults(func=_cmd_compare)
+    pk = sub.add_parser(
+        "campaign",
+        help="parameter sweeps and Monte-Carlo studies (local processes or Dask)",
+        description="Run a campaign study; an interrupted one resumes from its folder.",
+    )
+    pk.add_argument(
+        "--study",
+        choices=("paper", "paper-stiffness", "paper-montecarlo"),
+        default="paper",
+        help="paper-stiffness: k in 50-2000 N·m/rad x gain scale; paper-montecarlo: "
+        "±30 %% stiffness, ±20 %% link mass; paper: both (default)",
+    )
+    pk.add_argument(
+        "--out", default="campaign_results", help="output folder (default: %(default)s)"
+    )
+    pk.add_argument("--executor", choices=("local", "dask"), default="local",
+                    help="local processes (default) or a Dask cluster")  # fmt: skip
+    pk.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
+    pk.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://HOST:PORT")
+    pk.add_argument(
+        "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
+    )
+    pk.add_argument("--samples", type=int, default=30, help="Monte-Carlo samples per controller")
+    pk.add_argument("--seed", type=int, default=0, help="the campaign's seed (default: 0)")
+    pk.add_argument("--keep-results", action="store_true", help="also save every run's result")
+    pk.set_defaults(func=_cmd_campaign)
     pr = sub.add_parser("robots", help="list the robots known by name")
     pr.set_defaults(func=_cmd_robots)
     return p

@@ -1,0 +1,205 @@
+"""The paper's robustness study as a campaign scenario: its arm, plants, laws and square.
+
+Every controller is designed on the *nominal* plant (its model, gains and the fixed gains
+frozen from a nominal DMSAC run, once, in the parent); the parameters vary the *true*
+plant, the gains and the sensors of each run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..controllers.base import Controller
+from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
+from ..controllers.composite import DMSAC, DSAC
+from ..errors import ParameterError
+from ..loop.closed_loop import ClosedLoop, build_loop
+from ..loop.engine import run_loop
+from ..loop.events import Event, MeasurementNoise, PayloadCapture
+from ..motor.friction import TanhFriction
+from ..motor.stiffness import LinearStiffness
+from ..paper.compare import CONTROLLERS
+from ..paper.preset import (
+    PAPER,
+    paper_controller,
+    paper_dmsac_gains,
+    paper_dsac_gains,
+    paper_ideal_model,
+    paper_initial_configuration,
+    paper_output,
+    paper_robot,
+    paper_trajectory,
+    plant_from_name,
+)
+from ..plant.base import FlexibleJointPlant
+from ..plant.rigid import RigidPlant
+from ..robot.link_model import LinkModel
+from .scenario import Parameter, Scenario
+
+__all__ = ["PaperStudy"]
+
+_PARAMETERS = {
+    "controller": Parameter("the control law", "choice", CONTROLLERS),
+    "stiffness": Parameter("joint stiffness of every joint, N·m/rad (linear plants)"),
+    "stiffness_scale": Parameter("factor on every joint's spring (stiffness_scale[i]: one)"),
+    "rotor_inertia_scale": Parameter("factor on every rotor inertia J_m"),
+    "link_mass_scale": Parameter("factor on every link's mass and inertia"),
+    "payload_mass": Parameter("payload at the end effector from t = 0, kg", "nonnegative"),
+    "friction_scale": Parameter("factor on the tanh friction's torque terms (nonlinear plant)"),
+    "gain_scale": Parameter("factor on the controller's adaptation rates or gains"),
+    "kv_scale": Parameter("factor on the fast-term damping K_v"),
+    "noise_q": Parameter("encoder noise std, rad (seeded by the run)", "nonnegative"),
+    "noise_dq": Parameter("tachometer noise std, rad/s (seeded by the run)", "nonnegative"),
+}
+
+
+def _scaled_link(link: LinkModel, s: float) -> LinkModel:
+    model = pin.Model(link.model)
+    for j in range(1, model.njoints):
+        Y = model.inertias[j]
+        model.inertias[j] = pin.Inertia(Y.mass * s, np.array(Y.lever), np.array(Y.inertia) * s)
+    return LinkModel(model, link.end_effector, link.gravity, link.name)
+
+
+def _per_joint(point: Mapping[str, Any], name: str, n: int, default: float) -> np.ndarray:
+    out = np.full(n, float(point.get(name, default)))
+    for i in range(n):
+        if f"{name}[{i}]" in point:
+            out[i] = float(point[f"{name}[{i}]"])
+    return out
+
+
+class PaperStudy(Scenario):
+    """The paper's arm and square with any of its plants and the five controllers.
+
+    Parameters
+    ----------
+    plant : str, optional
+        The base plant: ``"nominal"``, ``"soft"``, ``"nonlinear"`` or ``"rigid"``.
+    controller : str, optional
+        The law when the space does not vary ``controller``.
+    duration : float, optional
+        Run length, s.
+    fixed_gains : dict, optional
+        ``K_e``, ``K_x``, ``K_u``, ``kv`` of the fixed-gain baseline; frozen from a
+        nominal DMSAC run of ``duration`` when not given.
+    """
+
+    parameters = _PARAMETERS
+
+    def __init__(
+        self,
+        plant: str = "nominal",
+        controller: str = "dsac",
+        duration: float = PAPER.duration,
+        fixed_gains: dict[str, Any] | None = None,
+    ) -> None:
+        plant_from_name(plant, paper_robot())  # refuse an unknown plant now
+        _PARAMETERS["controller"].check_value("controller", controller)
+        self.plant, self.controller, self.duration = plant, controller, float(duration)
+        self.fixed_gains = fixed_gains
+
+    def _fixed(self) -> dict[str, Any]:
+        if self.fixed_gains is None:
+            nominal = plant_from_name("nominal", paper_robot())
+            run = run_loop(
+                build_loop(
+                    nominal, paper_controller("dmsac"), output=paper_output(),
+                    trajectory=paper_trajectory(), ideal_model=paper_ideal_model(),
+                    duration=self.duration, q0=paper_initial_configuration(),
+                )
+            )  # fmt: skip
+            f = FixedGainComposite.frozen_from(run)
+            self.fixed_gains = {"K_e": f.K_e.tolist(), "kv": f.kv.tolist(),
+                                "K_x": None, "K_u": None}  # fmt: skip
+        return self.fixed_gains
+
+    def prepare(self) -> PaperStudy:
+        """Freeze the fixed-gain baseline's gains now (in the parent), then return self."""
+        self._fixed()
+        return self
+
+    def _plant(self, point: Mapping[str, Any]) -> FlexibleJointPlant:
+        link = paper_robot()
+        if "link_mass_scale" in point:
+            link = _scaled_link(link, float(point["link_mass_scale"]))
+        base = plant_from_name("nominal" if self.plant == "rigid" else self.plant, link)
+        motor, n = base.motor, base.n
+        stiffness = motor.stiffness
+        if "stiffness" in point or any(k.startswith("stiffness[") for k in point):
+            if stiffness.linear_coefficients is None:
+                raise ParameterError("stiffness", self.plant, "a plant with linear springs")
+            stiffness = LinearStiffness(_per_joint(point, "stiffness", n, PAPER.k_nominal))
+            if self.plant == "soft" and "stiffness" not in point:
+                stiffness = LinearStiffness(_per_joint(point, "stiffness", n, PAPER.k_soft))
+        if "stiffness_scale" in point or any(k.startswith("stiffness_scale[") for k in point):
+            stiffness = stiffness.scaled(_per_joint(point, "stiffness_scale", n, 1.0))
+        friction = motor.friction
+        if "friction_scale" in point:
+            if not isinstance(friction, TanhFriction):
+                raise ParameterError("friction_scale", self.plant, "a plant with tanh friction")
+            g = np.array(friction.gamma)
+            g[[0, 3, 5]] *= float(point["friction_scale"])
+            friction = TanhFriction(g)
+        jm = motor.rotor_inertia * float(point.get("rotor_inertia_scale", 1.0))
+        motor = motor.replace(rotor_inertia=jm, stiffness=stiffness, friction=friction)
+        if self.plant == "rigid":
+            return RigidPlant(link, motor)
+        return FlexibleJointPlant(link, motor, base.name)
+
+    def _controller(self, point: Mapping[str, Any]) -> Controller:
+        name = point.get("controller", self.controller)
+        g, kvs = float(point.get("gain_scale", 1.0)), float(point.get("kv_scale", 1.0))
+        nominal = plant_from_name("nominal", paper_robot())
+        out, ideal, dt = paper_output(), paper_ideal_model(), PAPER.control_period
+        if name in ("dsac", "dmsac"):
+            gains = paper_dsac_gains() if name == "dsac" else paper_dmsac_gains()
+            values = {f.name: np.asarray(getattr(gains, f.name)) for f in fields(gains)}
+            for key in values:
+                values[key] = values[key] * (
+                    kvs if key == "kv" else g if key.startswith("gamma") else 1.0
+                )
+            law = DSAC if name == "dsac" else DMSAC
+            return law(type(gains)(**values), dt)  # type: ignore[arg-type]
+        if name == "fixed_gain":
+            f = self._fixed()
+            return FixedGainComposite(
+                np.asarray(f["K_e"]) * g, np.asarray(f["kv"]) * kvs, sample_time=dt
+            )
+        if name == "motor_pd":
+            pd = MotorPDGravity.design(nominal, out, paper_initial_configuration(), ideal.bandwidth)
+            return MotorPDGravity(nominal, out, pd.kp * g, pd.kd * g, dt)
+        mb = ModelBasedComposite.design(nominal, out, ideal, paper_dmsac_gains().kv * kvs)
+        return ModelBasedComposite(nominal, out, ideal, mb.kp * g, mb.kd * g, mb.kv, dt)
+
+    def build(self, point: Mapping[str, Any], seed: int) -> ClosedLoop:
+        """The loop of one point (the controller designed on the nominal plant).
+
+        Parameters
+        ----------
+        point : mapping
+            Parameter values by name.
+        seed : int
+            The run's seed (for noise).
+        """
+        events: list[Event] = []
+        if float(point.get("payload_mass", 0.0)) > 0:
+            events.append(PayloadCapture(time=0.0, mass=float(point["payload_mass"])))
+        nq, ndq = float(point.get("noise_q", 0.0)), float(point.get("noise_dq", 0.0))
+        if nq or ndq:
+            events.append(MeasurementNoise(std_q=nq, std_dq=ndq, seed=int(seed)))
+        return build_loop(
+            self._plant(point), self._controller(point), output=paper_output(),
+            trajectory=paper_trajectory(), ideal_model=paper_ideal_model(),
+            duration=self.duration, q0=paper_initial_configuration(), events=events,
+        )  # fmt: skip
+
+    def describe(self) -> dict[str, Any]:
+        """The base plant, law and duration."""
+        return {"type": "PaperStudy", "plant": self.plant, "controller": self.controller,
+                "duration": self.duration}  # fmt: skip

@@ -1,0 +1,346 @@
+"""Running a campaign: every point of a space on a scenario, locally or on a Dask cluster.
+
+Each run is reduced to its metrics inside the worker (full results only on request) and
+becomes one row of a tidy table (parameters, seed, metrics, versions). Rows are appended to
+``runs.csv`` as they finish, one complete line each, flushed and synced: an interrupted
+campaign loses at most the runs in flight, and :func:`campaign` on the same folder
+**resumes**, skipping finished runs (a torn last line is dropped). CSV rather than Parquet:
+one line per run can be appended and synced as it finishes, the file opens anywhere, and
+it needs no extra dependency. When every run is done, ``table.csv`` (sorted by run) is
+written atomically. The same scenario, space and seed give the same table.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import os
+import time
+import warnings
+from collections.abc import Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._optional import optional_import
+from ..analysis.metrics import gain_peaks, polyline_metrics
+from ..errors import ControllerError, FjmanipWarning, ParameterError, SimulationDiverged
+from ..io import atomic_write_text, ensure_directory, to_jsonable
+from ..loop.engine import run_loop
+from ..loop.trajectories import PolylineTrajectory
+from ..versions import versions
+from .progress import Progress
+from .scenario import Scenario
+from .space import ParameterSpace
+
+__all__ = ["EXECUTORS", "CampaignResult", "campaign", "run_point"]
+
+#: Where runs execute.
+EXECUTORS: tuple[str, ...] = ("local", "dask")
+
+_TABLE = "runs.csv"
+
+
+def _columns(space: ParameterSpace, n: int) -> list[str]:
+    metrics = ["status", "diverged_at_s", "diverged_quantity", "overshoot_1_m", "overshoot_2_m",
+               "overshoot_3_m", "rms_error", "max_error"]  # fmt: skip
+    metrics += [f"peak_torque_{i + 1}_Nm" for i in range(n)]
+    metrics += ["peak_deflection_rad", "gain_peak_K_e", "gain_peak_K_x", "gain_peak_K_u"]
+    metrics += ["warning", "wall_time_s", "fjmanip_version", "pinocchio_version"]
+    return ["run_id", *space.names, "seed", *metrics]
+
+
+def run_point(
+    scenario: Scenario, point: dict[str, Any], run_id: int, seed: int, keep: str | None = None
+) -> dict[str, Any]:
+    """One run, reduced to its row of metrics (executed by the workers).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base run.
+    point : dict
+        This run's parameters.
+    run_id : int
+        Its index in the space.
+    seed : int
+        Its seed.
+    keep : str, optional
+        A folder to save the full result in (``run_<id>.npz``).
+    """
+    t0 = time.perf_counter()
+    loop = scenario.build(point, seed)
+    quantity = ""
+    with warnings.catch_warnings(record=True) as caught:  # kept in the row, not printed
+        warnings.simplefilter("always", FjmanipWarning)
+        try:
+            result = run_loop(loop)
+        except SimulationDiverged as exc:
+            result, quantity = exc.result, exc.quantity
+        except ControllerError as exc:
+            result, quantity = exc.result, f"controller: {exc.reason}"
+    wall = time.perf_counter() - t0
+    row: dict[str, Any] = {"run_id": run_id, **point, "seed": seed, "status": result.status}
+    row["diverged_at_s"] = result.diverged_at
+    row["diverged_quantity"] = quantity
+    if isinstance(loop.trajectory, PolylineTrajectory) and len(result) > 1:
+        m = polyline_metrics(result, loop.trajectory)
+        over = list(m["overshoot_m"]) + [float("nan")] * 3
+        row.update({f"overshoot_{i + 1}_m": over[i] for i in range(3)})
+        row["rms_error"], row["max_error"] = m["rms_error_m"], m["max_error_m"]
+    elif len(result):
+        e = np.linalg.norm(result.x - result.u_m[:, : result.x.shape[1]], axis=1)
+        row["rms_error"], row["max_error"] = float(np.sqrt(np.mean(e**2))), float(e.max())
+    if len(result):
+        peaks = np.abs(result.tau).max(axis=0)
+        row.update({f"peak_torque_{i + 1}_Nm": float(p) for i, p in enumerate(peaks)})
+        row["peak_deflection_rad"] = float(np.abs(result.qm - result.q).max())
+    for k, v in gain_peaks(result.controller_log).items():
+        row[f"gain_peak_{k}"] = v
+    mine = [w for w in caught if issubclass(w.category, FjmanipWarning)]
+    row["warning"] = f"{mine[0].category.__name__}: {mine[0].message}"[:200] if mine else ""
+    row["wall_time_s"] = wall
+    ver = versions()
+    row["fjmanip_version"], row["pinocchio_version"] = ver["fjmanip"], ver["pinocchio"]
+    if keep is not None:
+        result.save(Path(keep) / f"run_{run_id}.npz")
+    return row
+
+
+@dataclass
+class CampaignResult:
+    """A campaign's table and how it was made.
+
+    Attributes
+    ----------
+    rows : list of dict
+        One row per run, sorted by ``run_id``.
+    columns : list of str
+        The table's columns.
+    computed : int
+        Runs computed by this call (the others were already in the folder).
+    skipped : int
+        Runs found finished and not recomputed.
+    wall_time_s : float
+        This call's wall time, s.
+    path : pathlib.Path or None
+        The table file, if the campaign had a folder.
+    """
+
+    rows: list[dict[str, Any]]
+    columns: list[str]
+    computed: int
+    skipped: int
+    wall_time_s: float
+    path: Path | None = None
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    def to_pandas(self) -> Any:
+        """The table as a pandas DataFrame (extra ``data``), ``attrs`` holding the metadata."""
+        pd = optional_import("pandas", "data")
+        frame = pd.DataFrame(self.rows, columns=self.columns)
+        frame.attrs = dict(self.metadata)
+        return frame
+
+
+def _fingerprint(scenario: Scenario, space: ParameterSpace, columns: Sequence[str]) -> str:
+    spec = {"scenario": scenario.describe(), "points": space.points(), "seed": space.seed,
+            "columns": list(columns)}  # fmt: skip
+    return hashlib.sha256(json.dumps(to_jsonable(spec), sort_keys=True).encode()).hexdigest()
+
+
+def _read_done(path: Path, columns: list[str]) -> dict[int, dict[str, Any]]:
+    """Finished rows of an interrupted campaign (a torn last line is dropped)."""
+    if not path.is_file():
+        return {}
+    text = path.read_text()
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+        atomic_write_text(path, text)  # keep only complete lines
+    reader = csv.DictReader(io.StringIO(text))
+    if reader.fieldnames is not None and list(reader.fieldnames) != columns:
+        raise ParameterError("out", str(path), "a folder of the same campaign (columns differ)")
+    return {int(r["run_id"]): dict(r) for r in reader}
+
+
+def _csv_line(columns: list[str], row: dict[str, Any]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, columns, extrasaction="ignore", lineterminator="\n")
+    writer.writerow({c: _cell(row.get(c)) for c in columns})
+    return buf.getvalue()
+
+
+def _cell(v: Any) -> Any:
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return ""
+    return v
+
+
+def _iter_local(
+    tasks: list[tuple[int, dict[str, Any]]], args: tuple[Any, ...], workers: int
+) -> Iterator[dict[str, Any]]:
+    scenario, seed0, keep = args
+    if workers <= 1:
+        for i, point in tasks:
+            yield run_point(scenario, point, i, seed0 + i, keep)
+        return
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        pending: set[Future[dict[str, Any]]] = set()
+        queue = list(tasks)
+        while queue or pending:
+            while queue and len(pending) < 2 * workers:  # a few in flight per worker
+                i, point = queue.pop(0)
+                pending.add(pool.submit(run_point, scenario, point, i, seed0 + i, keep))
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                yield f.result()
+
+
+def _iter_dask(
+    tasks: list[tuple[int, dict[str, Any]]],
+    args: tuple[Any, ...],
+    workers: int,
+    scheduler: str | None,
+) -> Iterator[dict[str, Any]]:
+    distributed = optional_import("distributed", "dask")
+    scenario, seed0, keep = args
+    if scheduler:
+        client = distributed.Client(scheduler)
+        cluster = None
+    else:
+        cluster = distributed.LocalCluster(
+            n_workers=max(1, workers), threads_per_worker=1, processes=True,
+            dashboard_address=None,
+        )  # fmt: skip
+        client = distributed.Client(cluster)
+    try:
+        futures = [
+            client.submit(run_point, scenario, p, i, seed0 + i, keep, pure=False) for i, p in tasks
+        ]
+        for f in distributed.as_completed(futures):
+            yield f.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def campaign(
+    scenario: Scenario,
+    space: ParameterSpace,
+    out: str | Path | None = None,
+    *,
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    keep_results: bool = False,
+    progress: bool = True,
+) -> CampaignResult:
+    """Run every point of ``space`` on ``scenario``; one row of metrics per run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base run (e.g. :class:`~fjmanip.campaign.PaperStudy`), picklable.
+    space : ParameterSpace
+        The points; names and ranges are checked against the scenario before any run.
+    out : str or pathlib.Path, optional
+        A folder for ``runs.csv`` (incremental), ``table.csv`` and ``campaign.json``; an
+        existing folder of the same campaign is resumed. ``None``: keep nothing on disk.
+    executor : {"local", "dask"}, optional
+        ``"local"``: processes on this machine (``workers`` of them; inline for one);
+        ``"dask"``: a Dask cluster (extra ``dask``), local unless ``scheduler`` is given.
+    workers : int, optional
+        Worker processes; the machine's cores by default.
+    scheduler : str, optional
+        An existing Dask scheduler's address, e.g. ``"tcp://HOST:8786"``.
+    keep_results : bool, optional
+        Also save every run's full result in ``out/results/``.
+    progress : bool, optional
+        Show a progress bar on standard error.
+    """
+    if executor not in EXECUTORS:
+        raise ParameterError("executor", executor, f"one of {', '.join(EXECUTORS)}")
+    if scheduler and executor != "dask":
+        raise ParameterError("scheduler", scheduler, "used with executor='dask'")
+    scenario.check(space)
+    points = space.points()
+    probe = scenario.build(points[0], space.seed)  # sizes for the columns; nothing runs
+    columns = _columns(space, probe.n)
+    t0 = time.perf_counter()
+    folder = None if out is None else ensure_directory(out)
+    done: dict[int, dict[str, Any]] = {}
+    meta = {"scenario": scenario.describe(), "space": {"grid": dict(space.grid), "random":
+            {k: repr(v) for k, v in space.random.items()}, "samples": space.samples,
+            "seed": space.seed}, "runs": len(points), "versions": versions(),
+            "fingerprint": _fingerprint(scenario, space, columns)}  # fmt: skip
+    keep = None
+    if folder is not None:
+        info = folder / "campaign.json"
+        if (
+            info.is_file()
+            and json.loads(info.read_text()).get("fingerprint") != meta["fingerprint"]
+        ):
+            raise ParameterError("out", str(folder), "a new folder: it holds a different campaign")
+        atomic_write_text(info, json.dumps(to_jsonable(meta), indent=2))
+        done = _read_done(folder / _TABLE, columns)
+        if keep_results:
+            keep = str(ensure_directory(folder / "results"))
+    tasks = [(i, p) for i, p in enumerate(points) if i not in done]
+    bar = Progress(len(points), len(points) - len(tasks), enabled=progress)
+    n_workers = workers or os.cpu_count() or 1
+    args = (scenario, space.seed, keep)
+    it = (
+        _iter_dask(tasks, args, n_workers, scheduler)
+        if executor == "dask"
+        else _iter_local(tasks, args, n_workers)
+    )
+    rows = dict(done)
+    handle = None
+    if folder is not None:
+        path = folder / _TABLE
+        fresh = not path.is_file() or path.stat().st_size == 0
+        handle = open(path, "a", newline="")
+        if fresh:
+            handle.write(",".join(columns) + "\n")
+    try:
+        for row in it:
+            rows[int(row["run_id"])] = row
+            if handle is not None:
+                handle.write(_csv_line(columns, row))
+                handle.flush()
+                os.fsync(handle.fileno())
+            bar.update()
+    finally:
+        if handle is not None:
+            handle.close()
+    ordered = [_normalise(rows[i], columns) for i in sorted(rows)]
+    table_path = None
+    if folder is not None:
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, columns, extrasaction="ignore", lineterminator="\n")
+        writer.writeheader()
+        writer.writerows({c: _cell(r.get(c)) for c in columns} for r in ordered)
+        table_path = folder / "table.csv"
+        atomic_write_text(table_path, buf.getvalue())
+    wall = time.perf_counter() - t0
+    return CampaignResult(ordered, columns, len(tasks), len(done), wall, table_path, meta)
+
+
+def _normalise(row: dict[str, Any], columns: list[str]) -> dict[str, Any]:
+    """A row as it reads back from the CSV: strings for text, floats for numbers."""
+    out: dict[str, Any] = {}
+    for c in columns:
+        v = row.get(c)
+        text = "" if v is None else str(_cell(v))
+        try:
+            out[c] = float(text) if text != "" else None
+        except ValueError:
+            out[c] = text
+    out["run_id"] = int(out["run_id"])
+    return out

@@ -1,0 +1,163 @@
+"""The paper's campaign studies, ready to run (``fjmanip campaign --study ...``).
+
+* ``paper-stiffness``: the stability boundary in k — the same stiffness on both joints,
+  50–2000 N·m/rad (11 values), × the controller's gain scale (0.5, 1, 2), for
+  DSAC, DMSAC and the fixed-gain composite, all designed on the nominal plant;
+* ``paper-montecarlo``: ±30 % joint stiffness and ±20 % link mass and inertia (uniform,
+  seeded), the same three controllers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..io import atomic_write_text, ensure_directory
+from ..paper.preset import PAPER
+from ..result.figures import save_figure
+from .figures import monte_carlo_curves, stability_map
+from .paper_study import PaperStudy
+from .runner import CampaignResult, campaign
+from .space import ParameterSpace, Uniform
+
+__all__ = ["STUDIES", "montecarlo_table", "run_study", "stiffness_table"]
+
+_LAWS = ["dsac", "dmsac", "fixed_gain"]
+#: The stiffness grid, N·m/rad (both joints), the paper's nominal 500 and soft 200 in it.
+_K = [50.0, 75.0, 100.0, 150.0, 200.0, 300.0, 500.0, 750.0, 1000.0, 1500.0, 2000.0]
+
+
+def _stiffness(duration: float, samples: int, seed: int) -> tuple[PaperStudy, ParameterSpace]:
+    grid: dict[str, list[Any]] = {
+        "controller": _LAWS,
+        "stiffness": _K,
+        "gain_scale": [0.5, 1.0, 2.0],
+    }
+    return PaperStudy(duration=duration), ParameterSpace(grid=grid, seed=seed)
+
+
+def _montecarlo(duration: float, samples: int, seed: int) -> tuple[PaperStudy, ParameterSpace]:
+    random = {"stiffness_scale": Uniform(0.7, 1.3), "link_mass_scale": Uniform(0.8, 1.2)}
+    space = ParameterSpace(grid={"controller": _LAWS}, random=random, samples=samples, seed=seed)
+    return PaperStudy(duration=duration), space
+
+
+#: The studies by name: (scenario, space) for (duration s, samples, seed).
+STUDIES: dict[str, Callable[[float, int, int], tuple[PaperStudy, ParameterSpace]]] = {
+    "paper-stiffness": _stiffness,
+    "paper-montecarlo": _montecarlo,
+}
+
+
+def _fmt(v: Any, nd: int = 3) -> str:
+    return "—" if v is None or not np.isfinite(v) else f"{v:.{nd}f}"
+
+
+def stiffness_table(result: CampaignResult) -> str:
+    """Per controller and gain scale: the softest stable k, and the RMS error at 500 N·m/rad.
+
+    Parameters
+    ----------
+    result : CampaignResult
+        The ``paper-stiffness`` campaign.
+    """
+    rows = [
+        "| controller | gain scale | stable for k ≥ (N·m/rad) | diverged runs "
+        "| RMS path error at k = 500 (m) |",
+        "|---|---|---|---|---|",
+    ]
+    for law in dict.fromkeys(r["controller"] for r in result.rows):
+        for g in sorted({r["gain_scale"] for r in result.rows}):
+            mine = [r for r in result.rows if r["controller"] == law and r["gain_scale"] == g]
+            sel = sorted(mine, key=lambda r: r["stiffness"])
+            stable_from = None
+            for r in reversed(sel):  # the softest k from which every stiffer run is stable
+                if r["status"] != "ok":
+                    break
+                stable_from = r["stiffness"]
+            nominal = [r for r in sel if r["stiffness"] == PAPER.k_nominal]
+            rms = nominal[0]["rms_error"] if nominal and nominal[0]["status"] == "ok" else None
+            bad = sum(r["status"] != "ok" for r in sel)
+            lo = "none" if stable_from is None else f"{stable_from:.0f}"
+            rows.append(f"| {law} | {g:g} | {lo} | {bad}/{len(sel)} | {_fmt(rms)} |")
+    return "\n".join(rows)
+
+
+def montecarlo_table(result: CampaignResult) -> str:
+    """Per controller: runs stable, and the median and 90th percentile of the RMS error.
+
+    Parameters
+    ----------
+    result : CampaignResult
+        The ``paper-montecarlo`` campaign.
+    """
+    rows = [
+        "| controller | stable runs | median RMS path error (m) | 90th percentile (m) "
+        "| worst (m) |",
+        "|---|---|---|---|---|",
+    ]
+    for law in dict.fromkeys(r["controller"] for r in result.rows):
+        sel = [r for r in result.rows if r["controller"] == law]
+        ok = np.array([r["rms_error"] for r in sel if r["status"] == "ok"], float)
+        q = np.quantile(ok, [0.5, 0.9]) if ok.size else [np.nan, np.nan]
+        worst = ok.max() if ok.size else np.nan
+        rows.append(
+            f"| {law} | {ok.size}/{len(sel)} | {_fmt(q[0])} | {_fmt(q[1])} | {_fmt(worst)} |"
+        )
+    return "\n".join(rows)
+
+
+def run_study(
+    name: str,
+    out: str | Path | None,
+    *,
+    duration: float | None = None,
+    samples: int = 30,
+    seed: int = 0,
+    figures: bool = True,
+    **campaign_kwargs: Any,
+) -> tuple[CampaignResult, str]:
+    """Run one of :data:`STUDIES`; write its table, figures and summary (``summary.md``).
+
+    Parameters
+    ----------
+    name : str
+        The study.
+    out : str or pathlib.Path or None
+        Its folder (resumed if it holds the same campaign); ``None`` keeps nothing.
+    duration : float, optional
+        Run length, s (the paper's 60 s).
+    samples : int, optional
+        Monte-Carlo samples per controller.
+    seed : int, optional
+        The campaign's seed.
+    figures : bool, optional
+        Write the PNG figures.
+    **campaign_kwargs
+        Passed to :func:`~fjmanip.campaign.campaign` (``executor``, ``workers``,
+        ``scheduler``, ``keep_results``, ``progress``).
+    """
+    if name not in STUDIES:
+        raise ParameterError("study", name, f"one of {', '.join(STUDIES)}")
+    scenario, space = STUDIES[name](PAPER.duration if duration is None else duration, samples, seed)
+    result = campaign(scenario.prepare(), space, out, **campaign_kwargs)
+    if name == "paper-stiffness":
+        table = stiffness_table(result)
+        figs = {"map": stability_map(result, "stiffness", "gain_scale")}
+        one = CampaignResult([r for r in result.rows if r["gain_scale"] == 1.0], result.columns,
+                             0, 0, 0.0)  # fmt: skip
+        figs["boundary"] = stability_map(one, "stiffness")
+    else:
+        table = montecarlo_table(result)
+        figs = {p: monte_carlo_curves(result, p) for p in ("stiffness_scale", "link_mass_scale")}
+    if out is not None:
+        folder = ensure_directory(out)
+        atomic_write_text(folder / "summary.md", table + "\n")
+        if figures:
+            for key, fig in figs.items():
+                save_figure(fig, folder / f"{name}_{key}.png")
+    return result, table

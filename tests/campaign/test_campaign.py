@@ -1,0 +1,147 @@
+"""Campaigns: spaces, checks before running, local and Dask execution, resume, tables."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from fjmanip.campaign import (
+    LogUniform,
+    Normal,
+    PaperStudy,
+    ParameterSpace,
+    Progress,
+    Uniform,
+    campaign,
+)
+from fjmanip.errors import ParameterError, UnknownNameError
+
+
+@pytest.fixture(scope="module")
+def study():
+    return PaperStudy(duration=1.0).prepare()
+
+
+SPACE = ParameterSpace(
+    grid={"controller": ["dsac", "fixed_gain"], "stiffness": [150.0, 500.0]},
+    random={"link_mass_scale": Uniform(0.8, 1.2)},
+    samples=2,
+    seed=3,
+)
+
+
+def _strip(rows):
+    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+
+
+def test_spaces_are_deterministic_and_checked():
+    assert len(SPACE) == 8 and SPACE.points() == SPACE.points()
+    assert SPACE.points() != ParameterSpace(SPACE.grid, SPACE.random, 2, seed=4).points()
+    pts = ParameterSpace(random={"x": LogUniform(1.0, 100.0)}, samples=200, seed=0).points()
+    v = np.array([p["x"] for p in pts])
+    assert v.min() >= 1.0 and v.max() <= 100.0 and 5 < np.median(v) < 20  # about 10
+    with pytest.raises(ParameterError, match="low < high"):
+        ParameterSpace(random={"x": Uniform(2.0, 1.0)})
+    with pytest.raises(ParameterError, match="grid or random"):
+        ParameterSpace(grid={"x": [1.0]}, random={"x": Uniform(0.0, 1.0)})
+
+
+@pytest.mark.parametrize(
+    ("space", "error", "match"),
+    [
+        (ParameterSpace(grid={"stifness": [1.0]}), UnknownNameError, "stifness.*stiffness"),
+        (ParameterSpace(grid={"stiffness": [-5.0]}), ParameterError, "positive"),
+        (ParameterSpace(random={"stiffness": Uniform(-1.0, 100.0)}), ParameterError, "positive"),
+        (ParameterSpace(random={"link_mass_scale": Normal(1.0, 0.1)}), ParameterError, "clipped"),
+        (ParameterSpace(grid={"controller": ["pid"]}), ParameterError, "dsac"),
+    ],
+)
+def test_a_bad_name_or_range_is_refused_before_anything_runs(study, tmp_path, space, error, match):
+    with pytest.raises(error, match=match):
+        campaign(study, space, tmp_path / "c", progress=False)
+    assert not (tmp_path / "c").exists()  # nothing was written, nothing ran
+
+
+def test_local_processes_and_a_dask_local_cluster_give_the_same_table(study):
+    pytest.importorskip("distributed")
+    inline = campaign(study, SPACE, None, workers=1, progress=False)
+    procs = campaign(study, SPACE, None, workers=2, progress=False)
+    dask = campaign(study, SPACE, None, executor="dask", workers=2, progress=False)
+    assert _strip(inline.rows) == _strip(procs.rows) == _strip(dask.rows)
+    assert [r["run_id"] for r in dask.rows] == list(range(8))
+    assert {r["controller"] for r in dask.rows} == {"dsac", "fixed_gain"}
+
+
+def test_a_diverging_run_is_recorded_not_fatal(study, tmp_path):
+    space = ParameterSpace(grid={"gain_scale": [1.0, 30.0]})
+    r = campaign(study, space, tmp_path, workers=1, progress=False)
+    ok, bad = r.rows
+    assert ok["status"] == "ok" and bad["status"] == "diverged"
+    assert bad["diverged_quantity"] == "tau" and 0 < bad["diverged_at_s"] < 1.0
+    with open(tmp_path / "table.csv") as fh:
+        assert [row["status"] for row in csv.DictReader(fh)] == ["ok", "diverged"]
+
+
+_KILLED = """
+import sys
+from fjmanip.campaign import PaperStudy, ParameterSpace, campaign
+K = [150.0, 200.0, 300.0, 400.0, 500.0, 600.0, 800.0, 1000.0]
+space = ParameterSpace(grid={"stiffness": K})
+campaign(PaperStudy(duration=2.0).prepare(), space, sys.argv[1], workers=1, progress=False)
+"""
+
+
+def test_a_killed_campaign_resumes_with_only_the_missing_runs(tmp_path):
+    out = tmp_path / "c"
+    proc = subprocess.Popen([sys.executable, "-c", _KILLED, str(out)])
+    runs = out / "runs.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline:  # wait for some finished rows, then kill it hard
+        if runs.is_file() and runs.read_text().count("\n") >= 3:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = runs.read_text().count("\n") - 1
+    assert 2 <= finished < 8
+    space = ParameterSpace(
+        grid={"stiffness": [150.0, 200.0, 300.0, 400.0, 500.0, 600.0, 800.0, 1000.0]}
+    )
+    study = PaperStudy(duration=2.0).prepare()
+    resumed = campaign(study, space, out, workers=1, progress=False)
+    assert resumed.skipped == finished and resumed.computed == 8 - finished
+    fresh = campaign(study, space, None, workers=1, progress=False)
+    assert _strip(resumed.rows) == _strip(fresh.rows)
+    again = campaign(study, space, out, workers=1, progress=False)
+    assert again.computed == 0 and again.skipped == 8
+
+
+def test_a_folder_of_another_campaign_is_refused(study, tmp_path):
+    campaign(study, ParameterSpace(grid={"stiffness": [500.0]}), tmp_path, progress=False)
+    with pytest.raises(ParameterError, match="different campaign"):
+        campaign(study, ParameterSpace(grid={"stiffness": [400.0]}), tmp_path, progress=False)
+
+
+def test_the_table_as_pandas(study):
+    pytest.importorskip("pandas")
+    r = campaign(study, ParameterSpace(grid={"stiffness": [300.0, 500.0]}), None, progress=False)
+    frame = r.to_pandas()
+    assert list(frame["stiffness"]) == [300.0, 500.0] and "rms_error" in frame
+    assert frame.attrs["runs"] == 2
+
+
+def test_progress_line():
+    import io
+
+    buf = io.StringIO()
+    bar = Progress(4, stream=buf)
+    for _ in range(4):
+        bar.update()
+    assert "4/4 runs" in buf.getvalue() and "runs/s" in buf.getvalue()
