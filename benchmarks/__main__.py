@@ -1,14 +1,19 @@
-"""Entry point: ``python -m benchmarks [paper|baselines|scaling|all] [--repeat N] [--out DIR]``."""
+"""Entry point: ``python -m benchmarks [paper|baselines|scaling|campaign|all] [--repeat N]``."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from . import baselines, paper_cases, scaling
+from . import baselines, campaign, paper_cases, scaling
 from .common import write_json
 
-SUITES = {"paper": paper_cases.run, "baselines": baselines.run, "scaling": scaling.run}
+SUITES = {
+    "paper": paper_cases.run,
+    "baselines": baselines.run,
+    "scaling": scaling.run,
+    "campaign": campaign.run,
+}
 
 
 def main() -> None:

@@ -194,3 +194,16 @@ def test_compare_command_writes_its_table_and_figures(tmp_path, capsys):
     assert (tmp_path / "compare.md").read_text().startswith("| scenario |")
     assert main(["compare", "--out", str(tmp_path), "--scenarios", "moon"]) == 2
     assert "scenarios" in capsys.readouterr().err
+
+
+def test_campaign_command_runs_and_resumes(tmp_path, capsys):
+    argv = ["campaign", "--study", "paper-montecarlo", "--out", str(tmp_path), "--duration", "1",
+            "--samples", "2", "--workers", "1"]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "| dsac | 2/2 |" in out and "6 runs computed, 0 already done" in out
+    folder = tmp_path / "paper-montecarlo"
+    for name in ("table.csv", "summary.md", "paper-montecarlo_stiffness_scale.png"):
+        assert (folder / name).is_file()
+    assert main(argv) == 0
+    assert "0 runs computed, 6 already done" in capsys.readouterr().out

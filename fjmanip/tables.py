@@ -1,10 +1,12 @@
 """The README's tables of the paper's benchmark, regenerated from runs.
 
-``python -m fjmanip.paper.tables`` runs the six cases with the paper's gains and with the
-``leaky`` variant, and the robustness comparison of :mod:`fjmanip.paper.compare` (about
-two minutes), and prints four Markdown tables: this implementation against the paper, the
-leaky variant, the boundary layer (16) closed by (19) at the square's first corner, and
-the comparison. The README carries them between ``<!-- table: NAME -->`` and
+``python -m fjmanip.tables`` runs the six cases with the paper's gains and with the
+``leaky`` variant, the robustness comparison of :mod:`fjmanip.paper.compare` and the two
+campaign studies of :mod:`fjmanip.campaign.studies` (about six minutes on two cores), and
+prints six Markdown tables: this implementation against the paper, the leaky variant, the
+boundary layer (16) closed by (19) at the square's first corner, the comparison, the
+stiffness sweep and the Monte-Carlo study. The README carries them between
+``<!-- table: NAME -->`` and
 ``<!-- /table -->`` markers, and a slow test checks that they are what this code prints.
 """
 
@@ -15,10 +17,11 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ..analysis.stability import boundary_layer
-from .benchmark import ALL_CASES, CaseOutcome, run_case
-from .compare import compare_table, run_compare
-from .preset import (
+from .analysis.stability import boundary_layer
+from .campaign.studies import run_study
+from .paper.benchmark import ALL_CASES, CaseOutcome, run_case
+from .paper.compare import compare_table, run_compare
+from .paper.preset import (
     PAPER,
     PAPER_REPORTED,
     paper_dmsac_gains,
@@ -135,6 +138,12 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "leaky": lambda d: leaky_table(_runs("leaky", d)),
     "boundary-layer": lambda d: boundary_layer_table(),
     "compare": lambda d: compare_table(run_compare(None, duration=d, log=lambda _: None)),
+    "campaign-stiffness": lambda d: run_study("paper-stiffness", None, duration=d, progress=False)[
+        1
+    ],
+    "campaign-montecarlo": lambda d: run_study(
+        "paper-montecarlo", None, duration=d, progress=False
+    )[1],
 }
 
 
@@ -157,7 +166,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv : sequence of str, optional
         ``[--duration S]``.
     """
-    parser = argparse.ArgumentParser(prog="python -m fjmanip.paper.tables", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m fjmanip.tables", description=__doc__)
     parser.add_argument("--duration", type=float, default=None, help="override the 60 s, s")
     args = parser.parse_args(argv)
     for name, text in tables(args.duration).items():

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from fjmanip.paper.tables import TABLES, tables
+from fjmanip.tables import TABLES, tables
 
-README = (Path(__file__).parents[2] / "README.md").read_text()
+README = (Path(__file__).parents[1] / "README.md").read_text()
 BLOCKS = dict(re.findall(r"<!-- table: (\S+) -->\n(.*?)\n<!-- /table -->", README, re.S))
 
 
