@@ -22,7 +22,7 @@ from ..loop.closed_loop import ClosedLoop, build_loop
 from ..loop.engine import run_loop
 from ..loop.events import Event, MeasurementNoise, PayloadCapture
 from ..motor.friction import TanhFriction
-from ..motor.stiffness import LinearStiffness
+from ..motor.stiffness import CubicSoftWindupStiffness, LinearStiffness
 from ..paper.compare import CONTROLLERS
 from ..paper.preset import (
     PAPER,
@@ -51,6 +51,10 @@ _PARAMETERS = {
     "link_mass_scale": Parameter("factor on every link's mass and inertia"),
     "payload_mass": Parameter("payload at the end effector from t = 0, kg", "nonnegative"),
     "friction_scale": Parameter("factor on the tanh friction's torque terms (nonlinear plant)"),
+    "a1": Parameter("cubic stiffness coefficient (A3), N·m/rad³ (nonlinear plant)", "nonnegative"),
+    "a2": Parameter("linear stiffness coefficient (A3), N·m/rad (nonlinear plant)"),
+    "k_sw": Parameter("soft-windup depth (A4), N·m/rad (nonlinear plant)", "nonnegative"),
+    "sigma_e": Parameter("σ-leakage of K_Ie (52), 1/s (DSAC, DMSAC)", "nonnegative"),
     "gain_scale": Parameter("factor on the controller's adaptation rates or gains"),
     "kv_scale": Parameter("factor on the fast-term damping K_v"),
     "noise_q": Parameter("encoder noise std, rad (seeded by the run)", "nonnegative"),
@@ -120,7 +124,7 @@ class PaperStudy(Scenario):
         return self.fixed_gains
 
     def prepare(self) -> PaperStudy:
-        """Freeze the fixed-gain baseline's gains now (in the parent), then return self."""
+        """Freeze the fixed-gain baseline's gains (one nominal DMSAC run), once."""
         self._fixed()
         return self
 
@@ -137,6 +141,13 @@ class PaperStudy(Scenario):
             stiffness = LinearStiffness(_per_joint(point, "stiffness", n, PAPER.k_nominal))
             if self.plant == "soft" and "stiffness" not in point:
                 stiffness = LinearStiffness(_per_joint(point, "stiffness", n, PAPER.k_soft))
+        coeffs = {k: float(point[k]) for k in ("a1", "a2", "k_sw") if k in point}
+        if coeffs:
+            if not isinstance(stiffness, CubicSoftWindupStiffness):
+                raise ParameterError(", ".join(coeffs), self.plant, "the nonlinear plant (A3)–(A4)")
+            c = {"a1": stiffness.a1, "a2": stiffness.a2, "k_sw": stiffness.k_sw}
+            c.update({k: np.full(n, v) for k, v in coeffs.items()})
+            stiffness = CubicSoftWindupStiffness(c["a1"], c["a2"], c["k_sw"], stiffness.a_sw)
         if "stiffness_scale" in point or any(k.startswith("stiffness_scale[") for k in point):
             stiffness = stiffness.scaled(_per_joint(point, "stiffness_scale", n, 1.0))
         friction = motor.friction

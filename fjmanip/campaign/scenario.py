@@ -106,6 +106,10 @@ class Scenario:
         """A JSON-serialisable description."""
         return {"type": type(self).__name__}
 
+    def prepare(self) -> Scenario:
+        """Work done once, in the parent, before the runs (e.g. a nominal design run)."""
+        return self
+
     def check(self, space: ParameterSpace) -> None:
         """Refuse unknown parameter names and impossible ranges, before anything runs.
 

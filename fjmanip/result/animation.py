@@ -1,0 +1,314 @@
+"""Animations of a run: the arm moving, the link lagging its motor, the path being traced.
+
+:func:`animate` writes MP4 (through the ``imageio-ffmpeg`` package's encoder, extra
+``animation``) or GIF (Pillow, always available) at a chosen speed-up. A planar arm is
+drawn in its plane, a spatial one in 3-D. Each frame shows the links at the link angles
+q, a dashed ghost at the motor angles q_m (where a rigid joint would hold the link: the
+joint deflection is the gap), the end-effector trace, the commanded path and the ideal
+model's path (planar x-y outputs), and time and torque readouts. Rendering happens after
+the run, so it never slows a simulation that did not ask for it.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+from .._optional import optional_import
+from ..errors import FjmanipWarning, ParameterError
+from ..io import ensure_directory
+from ..robot.link_model import LinkModel
+
+if TYPE_CHECKING:
+    from .result import SimulationResult
+
+__all__ = ["ArmFrames", "animate", "arm_frames", "frame_indices"]
+
+
+def frame_indices(result: SimulationResult, speed: float, fps: float) -> NDArray[np.intp]:
+    """Rows of the result shown by each frame at ``speed`` × real time and ``fps``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    speed : float
+        Speed-up (4 plays a 60 s run in 15 s), > 0.
+    fps : float
+        Frames per second of the video, > 0.
+    """
+    if not (speed > 0 and fps > 0):
+        raise ParameterError("speed/fps", (speed, fps), "both > 0")
+    t = result.t
+    if len(t) == 0:
+        raise ParameterError("result", "empty", "a run with at least one sample")
+    times = np.arange(t[0], t[-1] + 1e-12, speed / fps)
+    return np.clip(np.searchsorted(t, times), 0, len(t) - 1)
+
+
+def _chain(link: LinkModel, Q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Positions of the base, every joint and the end effector, shape (K, n + 2, 3)."""
+    model, data = link.model, link.model.createData()
+    fid = link.frame_id(link.end_effector)
+    out = np.empty((len(Q), model.njoints + 1, 3))
+    for k, q in enumerate(Q):
+        pin.forwardKinematics(model, data, q)
+        out[k, 0] = np.asarray(model.jointPlacements[1].translation)
+        for j in range(1, model.njoints):
+            out[k, j] = np.asarray(data.oMi[j].translation)
+        out[k, -1] = np.asarray(pin.updateFramePlacement(model, data, fid).translation)
+    return out
+
+
+def _plane(points: NDArray[np.float64]) -> NDArray[np.float64] | None:
+    """An orthonormal (2, 3) basis of the plane the arm moves in, or ``None`` if spatial."""
+    P = points.reshape(-1, 3)
+    P = P - P.mean(axis=0)
+    _, s, vt = np.linalg.svd(P, full_matrices=False)
+    if s[0] == 0 or s[2] > 1e-6 * s[0]:
+        return None
+    return np.asarray(vt[:2])
+
+
+@dataclass
+class ArmFrames:
+    """A figure and its per-frame update, for saving or inspecting an animation.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure.
+    update : callable
+        ``update(i)`` draws frame i.
+    frames : int
+        Number of frames.
+    planar : bool
+        Drawn in the arm's plane (2-D) or in 3-D.
+    artists : dict
+        The drawn elements by name (``links``, ``ghost``, ``trace``, ``time``, ``torque``).
+    """
+
+    figure: Figure
+    update: Callable[[int], Any]
+    frames: int
+    planar: bool
+    artists: dict[str, Any]
+
+
+def arm_frames(
+    result: SimulationResult,
+    link: LinkModel,
+    *,
+    speed: float = 4.0,
+    fps: float = 20.0,
+    trajectory: Any = None,
+    ghost: bool = True,
+    title: str = "",
+) -> ArmFrames:
+    """Build the animation's figure and update function (nothing is rendered yet).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    link : LinkModel
+        The arm it ran on (for the forward kinematics).
+    speed : float, optional
+        Speed-up over real time.
+    fps : float, optional
+        Frames per second.
+    trajectory : PolylineTrajectory, optional
+        Its vertices drawn as the desired path.
+    ghost : bool, optional
+        Draw the arm at the motor angles q_m as a dashed ghost.
+    title : str, optional
+        Figure title.
+    """
+    if result.q.shape[1] != link.n:
+        raise ParameterError(
+            "link", link.name, f"the arm of the result ({result.q.shape[1]} joints)"
+        )
+    idx = frame_indices(result, speed, fps)
+    arm = _chain(link, result.q[idx])
+    shadow = _chain(link, result.qm[idx]) if ghost else None
+    basis = _plane(arm)
+    planar = basis is not None
+    fig = Figure(figsize=(7.0, 6.2))
+    ax = fig.add_subplot(111) if planar else fig.add_subplot(111, projection="3d")
+    proj: Callable[[NDArray[np.float64]], NDArray[np.float64]]
+    if planar:
+        assert basis is not None
+        if abs(basis[0] @ [1, 0, 0]) > 0.9 and abs(basis[1] @ [0, 1, 0]) > 0.9:
+            basis = np.sign(np.diag(basis[:, :2]))[:, None] * np.eye(3)[:2]  # keep x, y
+        B = basis
+
+        def proj(p: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.asarray(p @ B.T)
+
+    else:
+
+        def proj(p: NDArray[np.float64]) -> NDArray[np.float64]:
+            return p
+
+    A = proj(arm)
+    everything = A.reshape(-1, A.shape[-1])
+    lo, hi = everything.min(axis=0), everything.max(axis=0)
+    pad = 0.1 * float(np.max(hi - lo)) + 1e-3
+    artists: dict[str, Any] = {}
+    comps = result.components("x")
+    xy = [comps.index("x"), comps.index("y")] if {"x", "y"} <= set(comps) else None
+    if planar:
+        if xy is not None:
+            if trajectory is not None and hasattr(trajectory, "vertices"):
+                V = np.asarray(trajectory.vertices)[:, xy]
+                ax.plot(V[:, 0], V[:, 1], "k--", lw=0.8, label="desired path")
+            if result.x_m.shape[1] == 2 * result.x.shape[1]:
+                ax.plot(result.x_m[:, xy[0]], result.x_m[:, xy[1]], color="tab:green", lw=0.8,
+                        label="ideal model")  # fmt: skip
+        (artists["trace"],) = ax.plot([], [], color="tab:blue", lw=1.0, label="end effector")
+        if shadow is not None:
+            (artists["ghost"],) = ax.plot(
+                [], [], "--", color="0.55", lw=2.0, label="at q_m (rigid)"
+            )
+        (artists["links"],) = ax.plot(
+            [], [], "o-", color="tab:orange", lw=3.0, ms=5, label="links (q)"
+        )
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim(lo[1] - pad, hi[1] + pad)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)" if xy else "in-plane axis 1 (m)")
+        ax.set_ylabel("y (m)" if xy else "in-plane axis 2 (m)")
+    else:
+        (artists["trace"],) = ax.plot([], [], [], color="tab:blue", lw=1.0, label="end effector")
+        if shadow is not None:
+            (artists["ghost"],) = ax.plot(
+                [], [], [], "--", color="0.55", lw=2.0, label="at q_m (rigid)"
+            )
+        (artists["links"],) = ax.plot(
+            [], [], [], "o-", color="tab:orange", lw=3.0, ms=4, label="links (q)"
+        )
+        for axis, a, b in zip("xyz", lo, hi, strict=True):
+            getattr(ax, f"set_{axis}lim")(a - pad, b + pad)
+            getattr(ax, f"set_{axis}label")(f"{axis} (m)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_title(title or "flexible-joint arm")
+    artists["time"] = fig.text(0.02, 0.02, "", fontsize=9, family="monospace")
+    artists["torque"] = fig.text(0.02, 0.055, "", fontsize=9, family="monospace")
+    S = proj(shadow) if shadow is not None else None
+    ee = A[:, -1]
+    t, tau = result.t, result.tau
+
+    def update(i: int) -> Any:
+        pts = A[i]
+        if planar:
+            artists["links"].set_data(pts[:, 0], pts[:, 1])
+            artists["trace"].set_data(ee[: i + 1, 0], ee[: i + 1, 1])
+            if S is not None:
+                artists["ghost"].set_data(S[i][:, 0], S[i][:, 1])
+        else:
+            artists["links"].set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
+            artists["trace"].set_data_3d(ee[: i + 1, 0], ee[: i + 1, 1], ee[: i + 1, 2])
+            if S is not None:
+                artists["ghost"].set_data_3d(S[i][:, 0], S[i][:, 1], S[i][:, 2])
+        k = idx[i]
+        artists["time"].set_text(f"t = {t[k]:7.2f} s  ({speed:g}x real time)")
+        artists["torque"].set_text("tau = [" + ", ".join(f"{v:7.2f}" for v in tau[k]) + "] N·m")
+        return list(artists.values())
+
+    return ArmFrames(fig, update, len(idx), planar, artists)
+
+
+def animate(
+    result: SimulationResult,
+    link: LinkModel,
+    path: str | Path,
+    *,
+    speed: float = 4.0,
+    fps: float = 20.0,
+    trajectory: Any = None,
+    ghost: bool = True,
+    title: str = "",
+    dpi: int = 90,
+    progress: bool = True,
+) -> Path:
+    """Write the run as a video: MP4 when an encoder is available, else GIF.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    link : LinkModel
+        The arm it ran on.
+    path : str or pathlib.Path
+        The file; ``.mp4`` (needs the extra ``animation``: imageio-ffmpeg) or ``.gif``.
+        Without an encoder an ``.mp4`` request writes a ``.gif`` beside it, with a warning.
+    speed : float, optional
+        Speed-up over real time.
+    fps : float, optional
+        Frames per second.
+    trajectory : PolylineTrajectory, optional
+        Its vertices drawn as the desired path.
+    ghost : bool, optional
+        Draw the arm at the motor angles as a dashed ghost.
+    title : str, optional
+        Figure title.
+    dpi : int, optional
+        Resolution.
+    progress : bool, optional
+        Print the rendering's progress (every 10 %) on standard error.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+
+    target = Path(path)
+    ensure_directory(target.parent if str(target.parent) else Path("."))
+    writer: Any
+    if target.suffix.lower() == ".mp4":
+        try:
+            ffmpeg = optional_import("imageio_ffmpeg", "animation").get_ffmpeg_exe()
+            import matplotlib as mpl
+
+            mpl.rcParams["animation.ffmpeg_path"] = ffmpeg
+            writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+        except ImportError as exc:
+            warnings.warn(f"{exc}; writing a GIF instead", FjmanipWarning, stacklevel=2)
+            target = target.with_suffix(".gif")
+            writer = PillowWriter(fps=fps)
+    elif target.suffix.lower() == ".gif":
+        writer = PillowWriter(fps=fps)
+    else:
+        raise ParameterError("path", str(target), "a .mp4 or .gif file")
+    frames = arm_frames(result, link, speed=speed, fps=fps, trajectory=trajectory, ghost=ghost,
+                        title=title)  # fmt: skip
+    anim = FuncAnimation(frames.figure, frames.update, frames=frames.frames, blit=False)
+    step = max(1, frames.frames // 10)
+
+    def report(i: int, n: int) -> None:
+        if progress and (i % step == 0 or i == n - 1):
+            print(f"rendering {target.name}: frame {i + 1}/{n}", file=sys.stderr, flush=True)
+
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent)
+    os.close(fd)
+    try:
+        anim.save(tmp, writer=writer, dpi=dpi, progress_callback=report)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, target)  # atomic: no half-written video
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return target
