@@ -39,6 +39,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         duration=args.duration,
         variant=args.gains,
         backend=args.backend,
+        animate=args.animate,
     )
     print(
         f"wrote {args.out}/summary.json ({len(summary['cases'])} cases, "
@@ -79,6 +80,26 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"{args.robot} {args.plant or 'default plant'} {args.controller}: {len(res)} samples, "
         f"max |tau| = {np.abs(res.tau).max(0).round(2).tolist()} N·m -> {path}"
     )
+    if args.animate:
+        print("wrote", res.animate(path.with_suffix(".mp4")))
+    if args.replay:
+        print("wrote", res.replay(path.with_suffix(".html")))
+    return 0
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from .result import SimulationResult
+    from .result.animation import link_from_metadata, save_frame
+
+    res = SimulationResult.load(args.result)
+    out = Path(args.output)
+    if out.suffix == ".png":
+        path = save_frame(res, link_from_metadata(res), out, args.at)
+    elif out.suffix == ".html":
+        path = res.replay(out, speed=args.speed)
+    else:
+        path = res.animate(out, speed=args.speed, fps=args.fps)
+    print("wrote", path)
     return 0
 
 
@@ -95,6 +116,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         duration=args.duration,
         figures=not args.no_figures,
         log=log,
+        animate=args.animate,
     )
     print(compare_table(summary))
     print(f"wrote {args.out}/compare.json, compare.md ({summary['wall_time_s']:.1f} s)")
@@ -183,6 +205,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_backend(pp)
     pp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     pp.add_argument(
+        "--animate", action="store_true", help="also write an MP4 (or GIF) of each case, at 4x"
+    )
+    pp.add_argument(
         "--gains",
         choices=("paper", "leaky"),
         default="paper",
@@ -221,7 +246,23 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument(
         "--output", default="result.npz", help="result file, .npz (default: %(default)s)"
     )
+    ps.add_argument("--animate", action="store_true", help="also write OUTPUT.mp4 (or .gif)")
+    ps.add_argument(
+        "--replay", action="store_true", help="also write OUTPUT.html, a 3-D replay (meshcat)"
+    )
     ps.set_defaults(func=_cmd_simulate)
+    pa = sub.add_parser(
+        "animate",
+        help="a saved result as a video, a frame or a 3-D HTML replay",
+        description="Render a saved result: OUTPUT .mp4 or .gif (video), .png (the frame "
+        "at --at) or .html (a self-contained 3-D replay).",
+    )
+    pa.add_argument("result", help="a result file (.npz) written by fjmanip")
+    pa.add_argument("output", help="the file to write: .mp4, .gif, .png or .html")
+    pa.add_argument("--speed", type=float, default=4.0, help="speed-up over real time (default: 4)")
+    pa.add_argument("--fps", type=float, default=20.0, help="frames per second (default: 20)")
+    pa.add_argument("--at", type=float, default=0.0, help="time of the .png frame, s (default: 0)")
+    pa.set_defaults(func=_cmd_animate)
     pc = sub.add_parser(
         "compare",
         help="every controller designed on the nominal plant, on off-nominal scenarios",
@@ -238,6 +279,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
     )
     pc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    pc.add_argument(
+        "--animate", action="store_true", help="also write an MP4 (or GIF) of every run"
+    )
     pc.set_defaults(func=_cmd_compare)
     pk = sub.add_parser(
         "campaign",

@@ -191,6 +191,7 @@ def run_paper(
     duration: float | None = None,
     variant: str = "paper",
     backend: str = "auto",
+    animate: bool = False,
 ) -> dict[str, Any]:
     """Run the cases, write results, figures and ``summary.json``; return the summary.
 
@@ -213,6 +214,8 @@ def run_paper(
         The gain set.
     backend : str, optional
         The plant stepper.
+    animate : bool, optional
+        Also write ``<case>.mp4`` (or ``.gif`` without an encoder) of each case, at 4×.
 
     Notes
     -----
@@ -225,8 +228,8 @@ def run_paper(
     t_all = time.perf_counter()
     try:
         for i, (plant, ctrl) in enumerate(cases, 1):
-            outcomes.append(_run_and_write(i, len(cases), plant, ctrl, out, figures, log,
-                                           substeps, duration, variant, backend))  # fmt: skip
+            args = (substeps, duration, variant, backend, animate)
+            outcomes.append(_run_and_write(i, len(cases), plant, ctrl, out, figures, log, *args))
     except KeyboardInterrupt:
         _write_summary(out, outcomes, t_all, substeps, variant, interrupted=True)
         raise
@@ -247,6 +250,7 @@ def _run_and_write(
     duration: float | None,
     variant: str,
     backend: str,
+    animate: bool = False,
 ) -> CaseOutcome:
     """One case of :func:`run_paper`: run, save the result and its figures, log a line."""
     tag = f"[{i}/{total}] {plant} {ctrl}"
@@ -260,6 +264,10 @@ def _run_and_write(
     o.result.save(out / f"{name}.npz")
     if figures:
         save_case_figures(o.result, paper_trajectory(), out, name, f"{ctrl.upper()}, {plant}")
+    if animate:
+        video = o.result.animate(out / f"{name}.mp4", paper_robot(), trajectory=paper_trajectory(),
+                                 progress=False)  # fmt: skip
+        log(f"{tag}: wrote {video}")
     status = "ok" if o.result.status == "ok" else f"diverged at {o.result.diverged_at:.2f} s"
     log(f"{tag}: {status} in {o.wall_time_s:.1f} s")
     return o

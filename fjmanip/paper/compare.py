@@ -221,6 +221,7 @@ def run_compare(
     duration: float | None = None,
     figures: bool = True,
     log: Callable[[str], None] = print,
+    animate: bool = False,
 ) -> dict[str, Any]:
     """Run every controller on every scenario; write ``compare.json`` and figures.
 
@@ -238,6 +239,8 @@ def run_compare(
         One PNG per scenario with every controller's path.
     log : callable, optional
         Where progress lines go.
+    animate : bool, optional
+        Also write ``compare_<scenario>_<controller>.mp4`` (or ``.gif``) of every run.
     """
     names = parse_names(scenarios, list(SCENARIOS), "scenarios")
     ctrls = parse_names(controllers, CONTROLLERS, "controllers")
@@ -255,6 +258,10 @@ def run_compare(
             rows.append(_row(sc, c, r, time.perf_counter() - t0))
             status = "ok" if r.status == "ok" else f"diverged at {r.diverged_at:.2f} s"
             log(f"{sc} {c}: {status}, RMS path error {rows[-1]['rms_error_m']:.4f} m")
+            if out is not None and animate:
+                video = r.animate(out / f"compare_{sc}_{c}.mp4", paper_robot(),
+                                  trajectory=paper_trajectory(), progress=False)  # fmt: skip
+                log(f"wrote {video}")
         if out is not None and figures:
             save_figure(_figure(sc, runs), out / f"compare_{sc}.png")
     summary = {

@@ -33,7 +33,14 @@ from ..robot.link_model import LinkModel
 if TYPE_CHECKING:
     from .result import SimulationResult
 
-__all__ = ["ArmFrames", "animate", "arm_frames", "frame_indices"]
+__all__ = [
+    "ArmFrames",
+    "animate",
+    "arm_frames",
+    "frame_indices",
+    "link_from_metadata",
+    "save_frame",
+]
 
 
 def frame_indices(result: SimulationResult, speed: float, fps: float) -> NDArray[np.intp]:
@@ -147,10 +154,15 @@ def arm_frames(
     fig = Figure(figsize=(7.0, 6.2))
     ax = fig.add_subplot(111) if planar else fig.add_subplot(111, projection="3d")
     proj: Callable[[NDArray[np.float64]], NDArray[np.float64]]
+    world_xy = False
     if planar:
         assert basis is not None
-        if abs(basis[0] @ [1, 0, 0]) > 0.9 and abs(basis[1] @ [0, 1, 0]) > 0.9:
-            basis = np.sign(np.diag(basis[:, :2]))[:, None] * np.eye(3)[:2]  # keep x, y
+        normal = np.cross(basis[0], basis[1])
+        axis = int(np.argmax(np.abs(normal)))
+        if abs(normal[axis]) > 0.999:  # a world plane: draw in its own coordinates
+            keep = [i for i in range(3) if i != axis]
+            basis = np.eye(3)[keep]
+            world_xy = axis == 2
         B = basis
 
         def proj(p: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -163,13 +175,15 @@ def arm_frames(
 
     A = proj(arm)
     everything = A.reshape(-1, A.shape[-1])
+    comps = result.components("x")
+    xy = [comps.index("x"), comps.index("y")] if {"x", "y"} <= set(comps) else None
+    if planar and world_xy and xy is not None:  # the commanded path stays in view too
+        everything = np.vstack([everything, result.u_m[:, xy]])
     lo, hi = everything.min(axis=0), everything.max(axis=0)
     pad = 0.1 * float(np.max(hi - lo)) + 1e-3
     artists: dict[str, Any] = {}
-    comps = result.components("x")
-    xy = [comps.index("x"), comps.index("y")] if {"x", "y"} <= set(comps) else None
     if planar:
-        if xy is not None:
+        if xy is not None and world_xy:
             if trajectory is not None and hasattr(trajectory, "vertices"):
                 V = np.asarray(trajectory.vertices)[:, xy]
                 ax.plot(V[:, 0], V[:, 1], "k--", lw=0.8, label="desired path")
@@ -187,8 +201,13 @@ def arm_frames(
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
         ax.set_ylim(lo[1] - pad, hi[1] + pad)
         ax.set_aspect("equal")
-        ax.set_xlabel("x (m)" if xy else "in-plane axis 1 (m)")
-        ax.set_ylabel("y (m)" if xy else "in-plane axis 2 (m)")
+        names = ["xyz"[i] for i in np.flatnonzero(np.abs(B).max(axis=0) > 0.999)]
+        if len(names) == 2:
+            ax.set_xlabel(f"{names[0]} (m)")
+            ax.set_ylabel(f"{names[1]} (m)")
+        else:
+            ax.set_xlabel("in-plane axis 1 (m)")
+            ax.set_ylabel("in-plane axis 2 (m)")
     else:
         (artists["trace"],) = ax.plot([], [], [], color="tab:blue", lw=1.0, label="end effector")
         if shadow is not None:
@@ -198,9 +217,9 @@ def arm_frames(
         (artists["links"],) = ax.plot(
             [], [], [], "o-", color="tab:orange", lw=3.0, ms=4, label="links (q)"
         )
-        for axis, a, b in zip("xyz", lo, hi, strict=True):
-            getattr(ax, f"set_{axis}lim")(a - pad, b + pad)
-            getattr(ax, f"set_{axis}label")(f"{axis} (m)")
+        for name, a, b in zip("xyz", lo, hi, strict=True):
+            getattr(ax, f"set_{name}lim")(a - pad, b + pad)
+            getattr(ax, f"set_{name}label")(f"{name} (m)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_title(title or "flexible-joint arm")
     artists["time"] = fig.text(0.02, 0.02, "", fontsize=9, family="monospace")
@@ -284,13 +303,15 @@ def animate(
             import matplotlib as mpl
 
             mpl.rcParams["animation.ffmpeg_path"] = ffmpeg
-            writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+            writer = FFMpegWriter(
+                fps=round(fps), codec="libx264", extra_args=["-pix_fmt", "yuv420p"]
+            )
         except ImportError as exc:
             warnings.warn(f"{exc}; writing a GIF instead", FjmanipWarning, stacklevel=2)
             target = target.with_suffix(".gif")
-            writer = PillowWriter(fps=fps)
+            writer = PillowWriter(fps=round(fps))
     elif target.suffix.lower() == ".gif":
-        writer = PillowWriter(fps=fps)
+        writer = PillowWriter(fps=round(fps))
     else:
         raise ParameterError("path", str(target), "a .mp4 or .gif file")
     frames = arm_frames(result, link, speed=speed, fps=fps, trajectory=trajectory, ghost=ghost,
@@ -312,3 +333,66 @@ def animate(
         if os.path.exists(tmp):
             os.unlink(tmp)
     return target
+
+
+def link_from_metadata(result: SimulationResult) -> LinkModel:
+    """The arm a result ran on, loaded again from its metadata (robot name and joints).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A result of a bundled or example-robot-data arm (or of a URDF path).
+
+    Raises
+    ------
+    ParameterError
+        If the metadata does not name a robot that can be loaded again (pass ``link``).
+    """
+    from ..robot.loading import load_robot
+
+    plant = result.metadata.get("plant", {})
+    name = plant.get("robot")
+    if not name:
+        raise ParameterError("link", None, "given: the result's metadata names no robot")
+    try:
+        return load_robot(name, actuated_joints=plant.get("joints"),
+                          end_effector=plant.get("end_effector"))  # fmt: skip
+    except Exception as exc:
+        raise ParameterError(
+            "link", name, "given (link=...): the result's robot cannot be loaded by name"
+        ) from exc
+
+
+def save_frame(
+    result: SimulationResult,
+    link: LinkModel,
+    path: str | Path,
+    time: float,
+    *,
+    trajectory: Any = None,
+    title: str = "",
+) -> Path:
+    """One frame of the animation, at the sample nearest ``time``, as PNG.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    link : LinkModel
+        The arm it ran on.
+    path : str or pathlib.Path
+        The PNG file.
+    time : float
+        The moment to show, s.
+    trajectory : PolylineTrajectory, optional
+        Its vertices drawn as the desired path.
+    title : str, optional
+        Figure title.
+    """
+    from .figures import save_figure
+
+    fps = 20.0
+    frames = arm_frames(result, link, speed=1.0, fps=fps, trajectory=trajectory, title=title)
+    i = int(np.clip(round((time - result.t[0]) * fps), 0, frames.frames - 1))
+    frames.update(i)
+    return save_figure(frames.figure, path)

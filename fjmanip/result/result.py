@@ -369,6 +369,49 @@ class SimulationResult:
 
         return [fig for _, fig in case_figures(self, trajectory, title)]
 
+    def animate(
+        self, path: str | Path, link: Any = None, *, speed: float = 4.0, fps: float = 20.0,
+        trajectory: Any = None, progress: bool = True,
+    ) -> Path:  # fmt: skip
+        """Write the run as an animation (MP4, or GIF; :mod:`fjmanip.result.animation`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            ``.mp4`` or ``.gif`` file.
+        link : LinkModel, optional
+            The arm; loaded again from the metadata's robot name when not given.
+        speed : float, optional
+            Speed-up over real time.
+        fps : float, optional
+            Frames per second.
+        trajectory : PolylineTrajectory, optional
+            Drawn as the desired path.
+        progress : bool, optional
+            Print the rendering's progress.
+        """
+        from .animation import animate, link_from_metadata
+
+        arm = link_from_metadata(self) if link is None else link
+        return animate(self, arm, path, speed=speed, fps=fps, trajectory=trajectory,
+                       progress=progress)  # fmt: skip
+
+    def replay(self, path: str | Path, link: Any = None, *, speed: float = 1.0) -> Path:
+        """Export a self-contained 3-D HTML replay (meshcat; :mod:`fjmanip.result.replay`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The ``.html`` file.
+        link : LinkModel, optional
+            The arm; loaded again from the metadata's robot name when not given.
+        speed : float, optional
+            Speed-up of the animation track.
+        """
+        from .replay import replay_html
+
+        return replay_html(self, path, link, speed=speed)
+
     # ------------------------------------------------------------------ files
     def _header(self) -> dict[str, Any]:
         return {

@@ -14,6 +14,7 @@ The rotor inertia of a flexible joint lives on the motor side of the spring
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -143,11 +144,18 @@ class LinkModel:
         self.end_effector = end_effector
         self._fid = model.getFrameId(end_effector)
         self._zero = np.zeros(model.nv)
+        #: Where the model came from, for visual models: ``{"urdf", "package_dirs",
+        #: "locked", "reference"}`` (set by :func:`~fjmanip.robot.load_robot`), or empty.
+        self.source: dict[str, Any] = {}
         _check_inertia(model, self._data)
 
-    def __reduce__(self) -> tuple[type[LinkModel], tuple[object, ...]]:
+    def __reduce__(self) -> tuple[Any, ...]:
         """Pickle as the constructor's arguments (the Pinocchio model pickles itself)."""
-        return (LinkModel, (self._model, self.end_effector, self.gravity.copy(), self.name))
+        args = (self._model, self.end_effector, self.gravity.copy(), self.name)
+        return (LinkModel, args, {"source": dict(self.source)})
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.source = dict(state.get("source", {}))
 
     # ------------------------------------------------------------------ structure
     @property

@@ -89,6 +89,7 @@ def load_robot(
     """
     default_locked: tuple[str, ...] = ()
     name = ""
+    urdf: Path | None = None
     if isinstance(source, pin.Model):
         model = source
         name = source.name
@@ -97,14 +98,16 @@ def load_robot(
         path = Path(text)
         if text.endswith(".urdf") or path.is_file() or "/" in text:
             model = _build_from_urdf(path)
-            name = path.stem
+            name, urdf = path.stem, path
         elif text in bundled_robot_names():
-            model = _build_from_urdf(bundled_urdf_path(text))
+            urdf = bundled_urdf_path(text)
+            model = _build_from_urdf(urdf)
             name = text
             end_effector = end_effector or bundled_end_effector(text)
         elif text in ERD_ROBOTS:
             p, spec = example_robot_urdf_path(text)
             model = _build_from_urdf(p)
+            urdf = p
             name = text
             end_effector = end_effector or spec.end_effector
             default_locked = spec.locked_joints
@@ -120,8 +123,8 @@ def load_robot(
             if j not in all_joints:
                 raise JointNotFoundError(j, all_joints)
     locked = [j for j in all_joints if j not in keep]
+    qref = np.array(pin.neutral(model))
     if locked:
-        qref = np.array(pin.neutral(model))
         for jname, val in (locked_configuration or {}).items():
             if jname not in all_joints:
                 raise JointNotFoundError(jname, all_joints)
@@ -133,7 +136,10 @@ def load_robot(
             qref[model.idx_qs[jid]] = float(val)
         ids = [model.getJointId(j) for j in locked]
         model = pin.buildReducedModel(model, ids, qref)
-    return LinkModel(model, end_effector=end_effector, gravity=gravity, name=name)
+    link = LinkModel(model, end_effector=end_effector, gravity=gravity, name=name)
+    if urdf is not None:
+        link.source = {"urdf": str(urdf), "locked": locked, "reference": qref.tolist()}
+    return link
 
 
 def as_link_model(robot: Any, **kwargs: Any) -> LinkModel:

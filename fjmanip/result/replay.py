@@ -1,0 +1,185 @@
+"""A 3-D replay of a run in the browser: one self-contained HTML file (meshcat).
+
+The arm is drawn with its URDF meshes through Pinocchio's visual model (a stick figure when
+the URDF has none), with an animation track of the run and meshcat's time slider, and
+exported with meshcat's static HTML (the viewer's JavaScript inlined): it opens without a
+server or a network. Needs the extra ``replay`` (meshcat); building the file starts
+meshcat's server for a moment on this machine (loopback only).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from .._optional import optional_import
+from ..errors import ParameterError
+from ..io import atomic_write_text
+from ..robot.link_model import LinkModel
+from .animation import frame_indices, link_from_metadata
+
+if TYPE_CHECKING:
+    from .result import SimulationResult
+
+__all__ = ["replay_html", "visual_model"]
+
+
+def visual_model(link: LinkModel) -> tuple[pin.Model, pin.GeometryModel] | None:
+    """The arm's model and visual geometry from its URDF (``None`` without meshes).
+
+    Locked joints are locked in both, as in the link model.
+
+    Parameters
+    ----------
+    link : LinkModel
+        An arm loaded by :func:`~fjmanip.robot.load_robot` (it remembers its URDF).
+    """
+    urdf = link.source.get("urdf")
+    if not urdf:
+        return None
+    from ..robot.resources import example_robot_data_dir
+
+    dirs = [str(Path(urdf).parent)]
+    try:
+        dirs.append(str(example_robot_data_dir().parent.parent))
+    except Exception:  # example-robot-data is optional for a user's URDF
+        pass
+    full, _, visual = pin.buildModelsFromUrdf(str(urdf), package_dirs=dirs)
+    if visual.ngeoms == 0:
+        return None
+    locked = [full.getJointId(j) for j in link.source.get("locked", [])]
+    if locked:
+        qref = np.asarray(link.source["reference"], float)
+        full, visual = pin.buildReducedModel(full, visual, locked, qref)
+    return full, visual
+
+
+def _segment(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The pose of a unit-length meshcat cylinder (axis y) spanning a → b, scaled."""
+    d = b - a
+    L = float(np.linalg.norm(d))
+    T = np.eye(4)
+    T[:3, 3] = 0.5 * (a + b)
+    if L < 1e-12:
+        return T
+    y = d / L
+    x = np.cross(y, [0.0, 0.0, 1.0])
+    if np.linalg.norm(x) < 1e-9:
+        x = np.cross(y, [1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    z = np.cross(x, y)
+    T[:3, :3] = np.column_stack([x, y * L, z])
+    return T
+
+
+def replay_html(
+    result: SimulationResult,
+    path: str | Path,
+    link: LinkModel | None = None,
+    *,
+    speed: float = 1.0,
+    fps: float = 30.0,
+) -> Path:
+    """Export the run as a self-contained HTML replay with a time slider.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    path : str or pathlib.Path
+        The ``.html`` file.
+    link : LinkModel, optional
+        The arm; loaded again from the metadata's robot name when not given.
+    speed : float, optional
+        Speed-up of the animation track over real time.
+    fps : float, optional
+        Frames per second of the track.
+    """
+    meshcat = optional_import("meshcat", "replay")
+    animation = optional_import("meshcat.animation", "replay")
+    g = optional_import("meshcat.geometry", "replay")
+    tf = optional_import("meshcat.transformations", "replay")
+
+    arm = link_from_metadata(result) if link is None else link
+    if result.q.shape[1] != arm.n:
+        raise ParameterError(
+            "link", arm.name, f"the arm of the result ({result.q.shape[1]} joints)"
+        )
+    idx = frame_indices(result, speed, fps)
+    with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its server's URL
+        vis = meshcat.Visualizer()
+    try:
+        anim = animation.Animation(default_framerate=round(fps))
+        models = visual_model(arm)
+        if models is not None:
+            from pinocchio.visualize import MeshcatVisualizer
+
+            model, visual = models
+            viz = MeshcatVisualizer(model, visual, visual)
+            viz.initViewer(viewer=vis)
+            viz.loadViewerModel(rootNodeName="arm")
+            data, gdata = model.createData(), visual.createData()
+            nodes = [
+                (viz.getViewerNodeName(o, pin.GeometryType.VISUAL), o)
+                for o in visual.geometryObjects
+            ]
+            viz.display(result.q[idx[0]])  # what the page shows before it plays
+            for i, k in enumerate(idx):
+                pin.forwardKinematics(model, data, result.q[k])
+                pin.updateGeometryPlacements(model, data, visual, gdata)
+                with anim.at_frame(vis, i) as frame:
+                    for (name, obj), M in zip(nodes, gdata.oMg, strict=True):
+                        S = np.diag(np.concatenate([np.asarray(obj.meshScale), [1.0]]))
+                        frame[name].set_transform(np.asarray(M.homogeneous) @ S)
+            from .animation import _chain
+
+            chain = _chain(arm, result.q[idx])
+        else:  # a stick figure: spheres at the joints, cylinders between them
+            from .animation import _chain
+
+            chain = _chain(arm, result.q[idx])
+            m = chain.shape[1]
+            for j in range(m):
+                vis[f"arm/joint_{j}"].set_object(g.Sphere(0.03 * _scale(chain)),
+                                                 g.MeshLambertMaterial(color=0x444444))  # fmt: skip
+            for j in range(m - 1):
+                vis[f"arm/link_{j}"].set_object(g.Cylinder(1.0, 0.015 * _scale(chain)),
+                                                g.MeshLambertMaterial(color=0xFF8800))  # fmt: skip
+            for j in range(m):  # what the page shows before it plays
+                vis[f"arm/joint_{j}"].set_transform(tf.translation_matrix(chain[0, j]))
+            for j in range(m - 1):
+                vis[f"arm/link_{j}"].set_transform(_segment(chain[0, j], chain[0, j + 1]))
+            for i in range(len(idx)):
+                with anim.at_frame(vis, i) as frame:
+                    for j in range(m):
+                        frame[f"arm/joint_{j}"].set_transform(tf.translation_matrix(chain[i, j]))
+                    for j in range(m - 1):
+                        frame[f"arm/link_{j}"].set_transform(_segment(chain[i, j], chain[i, j + 1]))
+        # the camera looks at the arm's workspace from 2.5 spans away
+        P = chain.reshape(-1, 3)
+        centre, span = 0.5 * (P.max(axis=0) + P.min(axis=0)), _scale(chain)
+        vis["/Cameras/default"].set_transform(tf.translation_matrix(centre))
+        vis["/Cameras/default/rotated/<object>"].set_property(
+            "position", [1.5 * span, 1.2 * span, 2.0 * span]
+        )
+        vis.set_animation(anim, play=False)
+        html = vis.static_html()
+    finally:
+        proc = getattr(vis.window, "server_proc", None)
+        if proc is not None:
+            proc.kill()
+            proc.wait()
+    target = Path(path)
+    atomic_write_text(target, html)
+    return target
+
+
+def _scale(chain: NDArray[np.float64]) -> float:
+    span = chain.reshape(-1, 3).max(axis=0) - chain.reshape(-1, 3).min(axis=0)
+    return max(float(np.max(span)), 1e-3)
