@@ -15,17 +15,17 @@ from fjmanip.loop.engine import run_loop
 from .common import stats, table
 
 RUNS = 24
-DURATION = 5.0  # s of simulated time per run (5000 samples)
+DURATION = 20.0  # s of simulated time per run (20 000 samples)
 
 
 def _space() -> ParameterSpace:
-    k = [150.0 + 50.0 * i for i in range(RUNS // 2)]
+    k = [300.0 + 50.0 * i for i in range(RUNS // 2)]  # all stable: every run is full length
     return ParameterSpace(grid={"controller": ["dsac", "dmsac"], "stiffness": k})
 
 
 def run(repeat: int) -> dict[str, Any]:
-    study = PaperStudy(duration=DURATION).prepare()
     space = _space()
+    study = PaperStudy(duration=DURATION).prepare(space)
     plain = []
     for _ in range(repeat):  # the same runs, one after the other, no campaign machinery
         t0 = time.perf_counter()

@@ -40,6 +40,7 @@ from ..plant.base import FlexibleJointPlant
 from ..plant.rigid import RigidPlant
 from ..robot.link_model import LinkModel
 from .scenario import Parameter, Scenario
+from .space import ParameterSpace
 
 __all__ = ["PaperStudy"]
 
@@ -123,9 +124,17 @@ class PaperStudy(Scenario):
                                 "K_x": None, "K_u": None}  # fmt: skip
         return self.fixed_gains
 
-    def prepare(self) -> PaperStudy:
-        """Freeze the fixed-gain baseline's gains (one nominal DMSAC run), once."""
-        self._fixed()
+    def prepare(self, space: ParameterSpace | None = None) -> PaperStudy:
+        """Freeze the fixed-gain baseline's gains (one nominal DMSAC run) if runs need them.
+
+        Parameters
+        ----------
+        space : ParameterSpace, optional
+            The campaign's space; without one the gains are frozen anyway.
+        """
+        laws = {self.controller} | set(space.grid.get("controller", ())) if space else None
+        if laws is None or "fixed_gain" in laws:
+            self._fixed()
         return self
 
     def _plant(self, point: Mapping[str, Any]) -> FlexibleJointPlant:

@@ -269,7 +269,7 @@ def campaign(
     if scheduler and executor != "dask":
         raise ParameterError("scheduler", scheduler, "used with executor='dask'")
     scenario.check(space)
-    scenario = scenario.prepare()
+    scenario = scenario.prepare(space)
     points = space.points()
     probe = scenario.build(points[0], space.seed)  # sizes for the columns; nothing runs
     columns = _columns(space, probe.n)

@@ -106,8 +106,14 @@ class Scenario:
         """A JSON-serialisable description."""
         return {"type": type(self).__name__}
 
-    def prepare(self) -> Scenario:
-        """Work done once, in the parent, before the runs (e.g. a nominal design run)."""
+    def prepare(self, space: ParameterSpace | None = None) -> Scenario:
+        """Work done once, in the parent, before the runs (e.g. a nominal design run).
+
+        Parameters
+        ----------
+        space : ParameterSpace, optional
+            The campaign's space (what the runs will need).
+        """
         return self
 
     def check(self, space: ParameterSpace) -> None:

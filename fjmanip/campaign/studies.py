@@ -144,7 +144,7 @@ def run_study(
     if name not in STUDIES:
         raise ParameterError("study", name, f"one of {', '.join(STUDIES)}")
     scenario, space = STUDIES[name](PAPER.duration if duration is None else duration, samples, seed)
-    result = campaign(scenario.prepare(), space, out, **campaign_kwargs)
+    result = campaign(scenario, space, out, **campaign_kwargs)
     if name == "paper-stiffness":
         table = stiffness_table(result)
         figs = {"map": stability_map(result, "stiffness", "gain_scale")}
