@@ -156,7 +156,7 @@ class UnsupportedJointError(FjmanipError, ValueError):
             f"joint {joint!r} has unsupported type {joint_type}; fjmanip supports single-axis "
             f"joints with one configuration coordinate: {', '.join(supported)}. Lock it "
             f"(pass actuated_joints=[...] without it) or change its type in the URDF "
-            f"(a 'continuous' joint can be written as 'revolute' with wide limits)."
+            f"(continuous joints are supported; floating, planar and spherical ones are not)."
         )
 
 

@@ -229,7 +229,11 @@ def run_paper(
     try:
         for i, (plant, ctrl) in enumerate(cases, 1):
             args = (substeps, duration, variant, backend, animate)
-            outcomes.append(_run_and_write(i, len(cases), plant, ctrl, out, figures, log, *args))
+            o = _run_and_write(i, len(cases), plant, ctrl, out, figures, log, *args)
+            outcomes.append(o)  # summarised from here on, even if interrupted next
+            r = o.result
+            status = "ok" if r.status == "ok" else f"diverged at {r.diverged_at:.2f} s"
+            log(f"[{i}/{len(cases)}] {plant} {ctrl}: {status} in {o.wall_time_s:.1f} s")
     except KeyboardInterrupt:
         _write_summary(out, outcomes, t_all, substeps, variant, interrupted=True)
         raise
@@ -252,7 +256,7 @@ def _run_and_write(
     backend: str,
     animate: bool = False,
 ) -> CaseOutcome:
-    """One case of :func:`run_paper`: run, save the result and its figures, log a line."""
+    """One case of :func:`run_paper`: run, save the result, its figures and animation."""
     tag = f"[{i}/{total}] {plant} {ctrl}"
 
     def progress(t: float, T: float) -> None:
@@ -268,8 +272,6 @@ def _run_and_write(
         video = o.result.animate(out / f"{name}.mp4", paper_robot(), trajectory=paper_trajectory(),
                                  progress=False)  # fmt: skip
         log(f"{tag}: wrote {video}")
-    status = "ok" if o.result.status == "ok" else f"diverged at {o.result.diverged_at:.2f} s"
-    log(f"{tag}: {status} in {o.wall_time_s:.1f} s")
     return o
 
 

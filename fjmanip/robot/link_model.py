@@ -24,6 +24,7 @@ from .._checks import as_vector
 from ..errors import FrameNotFoundError, ParameterError, UnsupportedJointError
 
 __all__ = [
+    "CONTINUOUS_JOINTS",
     "PRISMATIC_JOINTS",
     "REVOLUTE_JOINTS",
     "SUPPORTED_JOINTS",
@@ -48,6 +49,54 @@ PRISMATIC_JOINTS: tuple[str, ...] = (
 )
 #: Every joint type fjmanip can actuate through a flexible joint.
 SUPPORTED_JOINTS: tuple[str, ...] = REVOLUTE_JOINTS + PRISMATIC_JOINTS
+#: Continuous (unbounded revolute, nq = 2) joints, turned into revolute joints with
+#: unbounded limits: the same axis, placement and motion, one angle coordinate.
+CONTINUOUS_JOINTS: dict[str, str] = {
+    "JointModelRUBX": "JointModelRX",
+    "JointModelRUBY": "JointModelRY",
+    "JointModelRUBZ": "JointModelRZ",
+    "JointModelRevoluteUnboundedUnaligned": "JointModelRevoluteUnaligned",
+}
+
+
+def _angle_coordinates(model: pin.Model) -> tuple[pin.Model, list[str]]:
+    """``model`` with every continuous joint made a revolute one (angle coordinate).
+
+    A continuous joint's configuration is (cos θ, sin θ); a flexible joint's motor and
+    link angles are plain angles, so the joint is rebuilt as the revolute joint of the
+    same axis and placement, with limits ±∞. Returns the model and the joints changed.
+    """
+    kinds = [model.joints[j].shortname() for j in range(1, model.njoints)]
+    if not any(k in CONTINUOUS_JOINTS for k in kinds):
+        return model, []
+    out = pin.Model()
+    out.name = model.name
+    changed = []
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        kind = jm.shortname()
+        if kind in CONTINUOUS_JOINTS:
+            changed.append(str(model.names[j]))
+            if kind == "JointModelRevoluteUnboundedUnaligned":
+                new = pin.JointModelRevoluteUnaligned(np.asarray(jm.extract().axis))
+            else:
+                new = getattr(pin, CONTINUOUS_JOINTS[kind])()
+            lo, hi = np.array([-np.inf]), np.array([np.inf])
+        else:
+            new = jm
+            lo = np.asarray(model.lowerPositionLimit[jm.idx_q : jm.idx_q + jm.nq])
+            hi = np.asarray(model.upperPositionLimit[jm.idx_q : jm.idx_q + jm.nq])
+        effort = np.asarray(model.effortLimit[jm.idx_v : jm.idx_v + jm.nv])
+        velocity = np.asarray(model.velocityLimit[jm.idx_v : jm.idx_v + jm.nv])
+        name, place = str(model.names[j]), model.jointPlacements[j]
+        jid = out.addJoint(int(model.parents[j]), new, place, name, effort, velocity, lo, hi)
+        out.appendBodyToJoint(jid, model.inertias[j], pin.SE3.Identity())
+    for f in list(model.frames)[1:]:
+        frame = pin.Frame(f.name, f.parentJoint, f.parentFrame, f.placement, f.type, f.inertia)
+        out.addFrame(frame, False)  # its inertia is in the joint's body already
+    out.gravity = model.gravity
+    return out, changed
+
 
 _GRAVITY = np.array([0.0, 0.0, -9.81])
 
@@ -111,7 +160,7 @@ class LinkModel:
         gravity: bool | ArrayLike = False,
         name: str = "",
     ) -> None:
-        model = pin.Model(model)
+        model, self.continuous_joints = _angle_coordinates(pin.Model(model))
         for jid in range(1, model.njoints):
             jtype = model.joints[jid].shortname()
             if jtype not in SUPPORTED_JOINTS:

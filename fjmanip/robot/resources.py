@@ -60,6 +60,8 @@ ERD_ROBOTS: Mapping[str, BundledRobot] = MappingProxyType(
         "double_pendulum": BundledRobot(
             "double_pendulum_description/urdf/double_pendulum.urdf", "link2"
         ),
+        "kinova": BundledRobot("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector"),
+        "xarm7": BundledRobot("xarm_description/urdf/xarm7.urdf", "link_eef"),
     }
 )
 

@@ -167,13 +167,46 @@ def _urdf_with_joint(tmp_path, jtype: str) -> str:
     return str(p)
 
 
-@pytest.mark.parametrize("jtype", ["continuous", "floating", "planar"])
+@pytest.mark.parametrize("jtype", ["floating", "planar"])
 def test_unsupported_joint_types(tmp_path, jtype):
     with pytest.raises(UnsupportedJointError, match="JointModelRZ") as ei:
         load_robot(_urdf_with_joint(tmp_path, jtype))
     assert isinstance(ei.value, ValueError)
 
 
-@pytest.mark.parametrize("jtype", ["revolute", "prismatic"])
+@pytest.mark.parametrize("jtype", ["revolute", "prismatic", "continuous"])
 def test_supported_joint_types(tmp_path, jtype):
     assert load_robot(_urdf_with_joint(tmp_path, jtype)).n == 1
+
+
+def test_continuous_joints_become_angle_coordinates_with_the_same_dynamics(rng):
+    """Kinova's joints 1, 4 and 6 are continuous: (cos, sin) in Pinocchio, one angle here."""
+    import pinocchio as pin
+
+    from fjmanip.robot.resources import example_robot_urdf_path
+
+    path, _ = example_robot_urdf_path("kinova")
+    full = pin.buildModelFromUrdf(str(path))
+    full.gravity = pin.Motion.Zero()
+    link = load_robot("kinova")
+    assert link.n == 6 and link.continuous_joints == ["j2s6s200_joint_1", "j2s6s200_joint_4",
+                                                      "j2s6s200_joint_6"]  # fmt: skip
+    assert set(link.joint_types) == {"JointModelRZ"}
+    assert np.all(np.isinf(link.model.upperPositionLimit[[0, 3, 5]]))
+    data = full.createData()
+    for _ in range(5):
+        th, dth = rng.uniform(-3, 3, 6), rng.normal(size=6)
+        qf = np.concatenate(
+            [
+                [np.cos(a), np.sin(a)] if full.joints[j + 1].nq == 2 else [a]
+                for j, a in enumerate(th)
+            ]
+        )
+        M = pin.crba(full, data, qf)
+        np.testing.assert_allclose(np.triu(M) + np.triu(M, 1).T, link.mass_matrix(th), atol=1e-12)
+        nle = pin.rnea(full, data, qf, dth, np.zeros(6))
+        np.testing.assert_allclose(nle, link.nonlinear_effects(th, dth), atol=1e-12)
+        pin.forwardKinematics(full, data, qf)
+        fid = full.getFrameId(link.end_effector)
+        X = pin.updateFramePlacement(full, data, fid).translation
+        np.testing.assert_allclose(X, link.frame_position(th), atol=1e-12)
