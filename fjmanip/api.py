@@ -123,7 +123,7 @@ def simulate(
     output: Output | None = None,
     ideal_model: IdealModel | None = None,
     x_m0: ArrayLike | None = None,
-    substeps: int = 1,
+    substeps: int | str = "auto",
     backend: str = "auto",
     engine: str = "auto",
     sensors: str = "link",
@@ -168,9 +168,11 @@ def simulate(
         Eq. (7); required except on the paper's arm (ω_n = 10 rad/s, ζ = 0.9).
     x_m0 : array_like, optional
         Ideal-model initial state; [x_rd(0); ẋ_rd(0)] by default.
-    substeps : int, optional
-        RK4 steps per sample (h = dt / substeps). On the paper's six cases at 1 kHz one
-        step stays within 2.2e-8 rad of four over the whole run.
+    substeps : int or "auto", optional
+        RK4 steps per sample (h = dt / substeps); ``"auto"`` (default) from the plant's
+        fastest linearised mode (:func:`fjmanip.loop.closed_loop.auto_substeps`). It picks
+        one on the paper's six cases at 1 kHz, where one step stays within 2.2e-8 rad of
+        four over the whole run.
     backend : str, optional
         The plant stepper (:func:`fjmanip.steppers.make_stepper`): ``"auto"`` (the
         compiled one when built and covering the plant), ``"native"`` or ``"numpy"``;

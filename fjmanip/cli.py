@@ -169,6 +169,15 @@ def _add_backend(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _substeps(text: str) -> int | str:
+    if text == "auto":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number or 'auto'") from None
+
+
 def _version() -> str:
     from . import __version__
 
@@ -197,7 +206,10 @@ def build_parser() -> argparse.ArgumentParser:
         "limit). Default: the paper's six",
     )
     pp.add_argument(
-        "--substeps", type=int, default=1, help="RK4 steps per 1 ms sample (default: 1)"
+        "--substeps",
+        type=_substeps,
+        default="auto",
+        help="RK4 steps per 1 ms sample, or 'auto' (default: from the fastest plant mode)",
     )
     pp.add_argument(
         "--duration", type=float, default=None, help="simulated time per case, s (default: 60)"
@@ -240,7 +252,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--dt", type=float, default=1e-3, help="sample period, s (default: %(default)s)"
     )
     ps.add_argument(
-        "--substeps", type=int, default=1, help="RK4 steps per sample (default: %(default)s)"
+        "--substeps",
+        type=_substeps,
+        default="auto",
+        help="RK4 steps per sample, or 'auto' (default: from the fastest plant mode)",
     )
     _add_backend(ps)
     ps.add_argument(

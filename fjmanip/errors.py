@@ -17,6 +17,7 @@ __all__ = [
     "FjmanipError",
     "FjmanipWarning",
     "FrameNotFoundError",
+    "JointLimitWarning",
     "JointNotFoundError",
     "MemoryLimitError",
     "MotorConfigError",
@@ -26,6 +27,7 @@ __all__ = [
     "ParameterError",
     "ResultFileError",
     "RobotLoadError",
+    "SamplingWarning",
     "SignalNotFoundError",
     "SimulationDiverged",
     "SingularityWarning",
@@ -423,6 +425,14 @@ class FjmanipWarning(UserWarning):
 
 class SingularityWarning(FjmanipWarning):
     """The output Jacobian is near (or passes through) a singularity along a path."""
+
+
+class JointLimitWarning(FjmanipWarning):
+    """A run left a joint's position limits (read from the URDF)."""
+
+
+class SamplingWarning(FjmanipWarning):
+    """A plant mode is faster than the control rate can represent (beyond π/dt)."""
 
 
 def _bytes(n: float) -> str:

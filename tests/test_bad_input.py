@@ -181,3 +181,27 @@ def test_documented_error_attributes_are_set():
     with pytest.raises(errors.WorkspaceError) as ei:
         fjmanip.simulate("paper_two_link", paper_controller("dsac"), trajectory=big)
     assert "reach" in ei.value.reason and ei.value.point is not None
+
+
+def test_leaving_a_joint_limit_warns_with_the_joint_and_the_time(tmp_path):
+    """A prismatic joint pushed past its URDF limits (±0.5 m)."""
+    p = tmp_path / "slide.urdf"
+    p.write_text(
+        """<robot name="slide"><link name="base"/>
+        <joint name="slider" type="prismatic"><parent link="base"/><child link="cart"/>
+        <axis xyz="1 0 0"/><limit lower="-0.5" upper="0.5" effort="10" velocity="1"/></joint>
+        <link name="cart"><inertial><mass value="1"/>
+        <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"""
+    )
+    link = fjmanip.load_robot(p)
+    plant = fjmanip.FlexibleJointPlant(
+        link, fjmanip.MotorLayer([0.1], fjmanip.LinearStiffness([100.0]))
+    )
+    out = fjmanip.JointSpaceOutput(alpha=1.0)
+    traj = fjmanip.PolylineTrajectory([[0.0], [0.1]], durations=[1.0])
+    ideal = fjmanip.IdealModel.second_order(1, 5.0, 1.0, 1.0)
+    with pytest.warns(
+        errors.JointLimitWarning, match=r"'slider' leaves its limits \[-0.5, 0.5\] at t = "
+    ):
+        fjmanip.simulate(plant, lambda t, m: np.array([2.0]), output=out, trajectory=traj,
+                         ideal_model=ideal, duration=2.0, q0=[0.0])  # fmt: skip

@@ -32,8 +32,8 @@ def run_summary(
     plant, output : FlexibleJointPlant, Output
         What it ran on (for the stability checks along the achieved path).
     kv : array_like
-        The fast-term gains K_v used (for the boundary-layer check; ε is taken against
-        the run's ideal-model bandwidth).
+        The fast-term gains K_v used (for the boundary-layer check, sampled at the run's
+        control period; ε is taken against the run's ideal-model bandwidth).
     transient : float, optional
         Errors are taken over t > ``transient`` (s).
     path_samples : int, optional
@@ -58,7 +58,10 @@ def run_summary(
     omega_slow = float(np.abs(np.linalg.eigvals(A_m)).max())
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SingularityWarning)
-        path = asp_along_path(plant, output, result.q[idx], kv, omega_slow=omega_slow)
+        period = result.metadata.get("dt", None)
+        hold = result.metadata.get("controller_hold", 1)
+        dt = None if period is None else float(period) * int(hold)
+        path = asp_along_path(plant, output, result.q[idx], kv, omega_slow=omega_slow, dt=dt)
     for w in caught:
         warnings.warn(w.message, w.category, stacklevel=2)
     return {

@@ -21,10 +21,11 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_finite, as_vector
-from ..errors import DimensionError, SingularityWarning
+from ..errors import DimensionError, ParameterError, SingularityWarning
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
 
@@ -90,15 +91,40 @@ class BoundaryLayerReport:
         Eigenvalues of the closed boundary-layer model, shape (2n,), 1/s.
     epsilon : float
         Time-scale separation ω_slow / min |λ|.
+    sample_time : float or None
+        The control period the sampled check used, s (``None``: continuous only).
+    sampled_spectral_radius : float or None
+        Spectral radius of the boundary layer with the fast term (19) sampled and held
+        over each period (< 1: stable under sampling).
+    fastest_mode : float
+        max |λ| of the closed boundary layer, rad/s (compare with π/dt).
     """
 
     eigenvalues: NDArray[np.complex128]
     epsilon: float
+    sample_time: float | None = None
+    sampled_spectral_radius: float | None = None
+
+    @property
+    def fastest_mode(self) -> float:
+        """Max |λ|, rad/s."""
+        return float(np.max(np.abs(self.eigenvalues)))
+
+    @property
+    def continuous_stable(self) -> bool:
+        """All continuous-time eigenvalues in the open left half plane."""
+        return bool(np.all(self.eigenvalues.real < 0))
+
+    @property
+    def sampled_stable(self) -> bool | None:
+        """Stable with the fast term sampled at ``sample_time`` (``None`` if not checked)."""
+        r = self.sampled_spectral_radius
+        return None if r is None else bool(r < 1.0)
 
     @property
     def stable(self) -> bool:
-        """All eigenvalues in the open left half plane."""
-        return bool(np.all(self.eigenvalues.real < 0))
+        """Continuous-time stable, and stable under sampling when a sample time was given."""
+        return self.continuous_stable and self.sampled_stable is not False
 
     @property
     def slowest_decay(self) -> float:
@@ -136,6 +162,7 @@ def boundary_layer(
     deflection: ArrayLike | None = None,
     *,
     omega_slow: float,
+    dt: float | None = None,
 ) -> BoundaryLayerReport:
     """Eigenvalues of the boundary-layer model (16) with the fast term (19).
 
@@ -152,6 +179,10 @@ def boundary_layer(
     omega_slow : float
         The slow model's fastest natural frequency, rad/s, e.g. the ideal model's
         :attr:`~fjmanip.loop.IdealModel.bandwidth`.
+    dt : float, optional
+        The control period, s: the fast term is then applied sampled and held (zero-order
+        hold), as in a run, and the report's ``stable`` requires that sampled loop to be
+        stable too (a K_v that is stable in continuous time can be unstable at 1 kHz).
     """
     link = plant.link
     n = link.n
@@ -164,9 +195,21 @@ def boundary_layer(
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -kt @ (jm_inv + M_inv)
-    A[n:, n:] = -kt @ jm_inv @ np.diag(kvv) @ np.linalg.inv(kt)
-    lam = np.asarray(np.linalg.eigvals(A), complex)
-    return BoundaryLayerReport(lam, float(omega_slow / np.min(np.abs(lam))))
+    B = np.vstack([np.zeros((n, n)), kt @ jm_inv])  # τ_f enters η̈ = k_t δ̈ through J_m⁻¹
+    K = np.hstack([np.zeros((n, n)), -np.diag(kvv) @ np.linalg.inv(kt)])  # τ_f = −K_v δ̇
+    lam = np.asarray(np.linalg.eigvals(A + B @ K), complex)
+    radius = None
+    if dt is not None:
+        if not (np.isfinite(dt) and dt > 0):
+            raise ParameterError("dt", dt, "finite and > 0 (s)")
+        aug = np.zeros((3 * n, 3 * n))  # exact zero-order hold of the open fast model
+        aug[: 2 * n, : 2 * n], aug[: 2 * n, 2 * n :] = A, B
+        E = scipy.linalg.expm(aug * dt)
+        Phi, Gam = E[: 2 * n, : 2 * n], E[: 2 * n, 2 * n :]
+        radius = float(np.max(np.abs(np.linalg.eigvals(Phi + Gam @ K))))
+    return BoundaryLayerReport(
+        lam, float(omega_slow / np.min(np.abs(lam))), None if dt is None else float(dt), radius
+    )
 
 
 @dataclass(frozen=True)
@@ -214,6 +257,7 @@ def asp_along_path(
     *,
     omega_slow: float,
     condition_warning: float = 1e3,
+    dt: float | None = None,
 ) -> PathReport:
     """Run :func:`asp_check` and :func:`boundary_layer` at each row of ``qs``.
 
@@ -232,6 +276,8 @@ def asp_along_path(
         :attr:`~fjmanip.loop.IdealModel.bandwidth`).
     condition_warning : float, optional
         Warn with :class:`SingularityWarning` (and carry on) where cond(J_y) exceeds it.
+    dt : float, optional
+        The control period, s: the boundary layer is then also checked sampled.
     """
     Q = np.atleast_2d(as_finite("qs", qs))
     if Q.ndim != 2 or Q.shape[1] != plant.n:
@@ -240,10 +286,10 @@ def asp_along_path(
     cb, cond, decay, eps, ok_asp = [], [], [], [], True
     for q in Q:
         a = asp_check(plant, output, q)
-        b = boundary_layer(plant, q, kv, omega_slow=omega_slow)
+        b = boundary_layer(plant, q, kv, omega_slow=omega_slow, dt=dt)
         cb.append(a.cb_eigenvalues[0])
         cond.append(a.jacobian_condition)
-        decay.append(b.slowest_decay)
+        decay.append(b.slowest_decay if b.stable else max(b.slowest_decay, 0.0))
         eps.append(b.epsilon)
         ok_asp = ok_asp and a.asp
     cond_a = np.array(cond)

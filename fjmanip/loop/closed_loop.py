@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 import os
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -29,17 +30,25 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_vector
 from ..controllers.base import CallableController, Controller, LoopDimensions, Measurement
-from ..errors import DimensionError, MemoryLimitError, ParameterError
+from ..errors import DimensionError, MemoryLimitError, ParameterError, SamplingWarning
 from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
+from ..plant.linearization import fastest_mode
 from ..versions import versions
 from .events import Event
 from .ideal_model import DiscreteIdealModel, IdealModel
 from .trajectories import Trajectory
 from .workspace import check_workspace
 
-__all__ = ["SENSORS", "ClosedLoop", "build_loop", "check_memory"]
+__all__ = [
+    "AUTO_STEP_LIMIT",
+    "SENSORS",
+    "ClosedLoop",
+    "auto_substeps",
+    "build_loop",
+    "check_memory",
+]
 
 #: Where the output's angles can be measured.
 SENSORS: tuple[str, ...] = ("link", "motor")
@@ -173,6 +182,49 @@ def _as_controller(controller: Controller | Callable[..., Any]) -> Controller:
     raise ParameterError("controller", controller, "a Controller or callable(t, measurement)")
 
 
+#: The automatic rule keeps h |λ|max at most this (RK4's stability bound on the imaginary
+#: axis is 2√2 ≈ 2.83: a margin of about 2.8, and accurate oscillation of the mode).
+AUTO_STEP_LIMIT = 1.0
+
+
+def auto_substeps(
+    plant: FlexibleJointPlant, z0: NDArray[np.float64], dt: float
+) -> tuple[int, dict[str, Any]]:
+    """RK4 steps per sample from the plant's fastest linearised mode at the start.
+
+    substeps = max(1, ⌈|λ|max dt / AUTO_STEP_LIMIT⌉). Warns (:class:`SamplingWarning`)
+    when the mode is beyond π/dt, the fastest the control rate can represent.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The plant.
+    z0 : numpy.ndarray
+        The initial state.
+    dt : float
+        Sample period, s.
+    """
+    lam = fastest_mode(plant, z0)
+    n = max(1, int(np.ceil(lam * dt / AUTO_STEP_LIMIT)))
+    nyquist = np.pi / dt
+    info = {
+        "rule": f"max(1, ceil(|lambda|max dt / {AUTO_STEP_LIMIT})) at the initial state",
+        "fastest_mode_rad_s": lam,
+        "nyquist_rad_s": nyquist,
+        "h_times_lambda": lam * dt / n,
+    }
+    if lam > nyquist:
+        warnings.warn(
+            f"the plant's fastest mode, {lam:.4g} rad/s, is beyond pi/dt = {nyquist:.4g} "
+            f"rad/s, the fastest the {1 / dt:g} Hz control loop can represent: the "
+            f"controller cannot act on it ({n} RK4 steps per sample integrate it); raise "
+            "the control rate, or soften the springs or add rotor inertia",
+            SamplingWarning,
+            stacklevel=3,
+        )
+    return n, info
+
+
 def _positive_int(name: str, value: int) -> int:
     if int(value) != value or value < 1:
         raise ParameterError(name, value, "a positive integer")
@@ -285,7 +337,7 @@ def build_loop(
     qm0: ArrayLike | None = None,
     dqm0: ArrayLike | None = None,
     x_m0: ArrayLike | None = None,
-    substeps: int = 1,
+    substeps: int | str = "auto",
     backend: str = "auto",
     sensors: str = "link",
     log_every: int = 1,
@@ -318,8 +370,10 @@ def build_loop(
         the trajectory's start; ``qm0`` to ``q0`` (no spring deflection); rates to 0.
     x_m0 : array_like, optional
         Ideal-model initial state; [x_rd(0); ẋ_rd(0)] by default.
-    substeps : int, optional
-        Plant steps per sample (h = dt / substeps).
+    substeps : int or "auto", optional
+        Plant steps per sample (h = dt / substeps); ``"auto"`` (default) picks them
+        from the plant's fastest linearised mode at the start (:func:`auto_substeps`;
+        the rule and its numbers are in ``metadata["substeps_rule"]``).
     backend : str, optional
         The plant stepper (:func:`fjmanip.steppers.make_stepper`).
     sensors : {"link", "motor"}, optional
@@ -362,6 +416,12 @@ def build_loop(
     if q0 is None:
         q0 = inverse_kinematics(link, output, xd0)
     z0 = plant.initial_state(q0, dq0, qm0, dqm0)
+    notes = dict(notes or {})
+    if substeps == "auto":
+        substeps, notes["substeps_rule"] = auto_substeps(plant, z0, float(dt))
+    elif isinstance(substeps, str):
+        raise ParameterError("substeps", substeps, "a positive integer or 'auto'")
+    assert not isinstance(substeps, str)
     xm = np.concatenate([xd0, vd0]) if x_m0 is None else as_vector("x_m0", x_m0, ideal_model.n_m)
     if xm.shape[0] != ideal_model.n_m:
         raise DimensionError(
@@ -387,7 +447,7 @@ def build_loop(
         divergence_limit=float(divergence_limit),
         z0=z0,
         x_m0=xm,
-        notes=dict(notes or {}),
+        notes=notes,
         events=_events(events),
     )
 

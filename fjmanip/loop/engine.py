@@ -24,6 +24,7 @@ from ..steppers.registry import make_stepper
 from .closed_loop import ClosedLoop
 from .divergence import DivergenceCheck
 from .events import EventRunner
+from .limits import warn_on_joint_limits
 from .recorder import Recorder
 from .singularity import warn_on_singularities
 
@@ -176,6 +177,7 @@ class PythonEngine(Engine):
         meta["wall_time_s"] = time.perf_counter() - wall0
         result = rec.result(N, ctrl.log(), meta)
         warn_on_singularities(loop.output, loop.plant.link, result)
+        warn_on_joint_limits(loop.plant.link, result)
         return result
 
 

@@ -117,7 +117,7 @@ def parse_cases(specs: Sequence[str] | None) -> list[tuple[str, str]]:
 def run_case(
     plant: str,
     controller: str,
-    substeps: int = 1,
+    substeps: int | str = "auto",
     progress: Callable[[float, float], None] | None = None,
     duration: float | None = None,
     variant: str = "paper",
@@ -185,7 +185,7 @@ def format_table(outcomes: Sequence[CaseOutcome]) -> str:
 def run_paper(
     out_dir: str | Path,
     cases: Sequence[tuple[str, str]] | None = None,
-    substeps: int = 1,
+    substeps: int | str = "auto",
     figures: bool = True,
     log: Callable[[str], None] = print,
     duration: float | None = None,
@@ -202,8 +202,8 @@ def run_paper(
         runs if it cannot be written).
     cases : sequence of (str, str), optional
         (plant, controller) pairs; all six by default.
-    substeps : int, optional
-        RK4 steps per 1 ms sample.
+    substeps : int or "auto", optional
+        RK4 steps per 1 ms sample (``"auto"``: from the fastest plant mode; one here).
     figures : bool, optional
         Write the PNG figures.
     log : callable, optional
@@ -250,7 +250,7 @@ def _run_and_write(
     out: Path,
     figures: bool,
     log: Callable[[str], None],
-    substeps: int,
+    substeps: int | str,
     duration: float | None,
     variant: str,
     backend: str,
@@ -279,7 +279,7 @@ def _write_summary(
     out: Path,
     outcomes: Sequence[CaseOutcome],
     t_all: float,
-    substeps: int,
+    substeps: int | str,
     variant: str,
     interrupted: bool,
 ) -> dict[str, Any]:
@@ -290,6 +290,7 @@ def _write_summary(
         "wall_time_s": time.perf_counter() - t_all,
         "settings": {
             "substeps": substeps,
+            "substeps_used": sorted({int(o.result.metadata["substeps"]) for o in outcomes}),
             "backend": sorted({str(o.result.metadata.get("backend")) for o in outcomes}),
             "control_period_s": PAPER.control_period,
             "gains": variant,

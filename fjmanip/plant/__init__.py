@@ -10,6 +10,7 @@ arm with the motor layer stored beside its URDF.
 from .arms import arm_names, flexible_arm, motor_config
 from .base import AccelerationKernel, FlexibleJointPlant, PlantState
 from .constant import ConstantCouplingPlant
+from .linearization import fastest_mode, linearize
 from .reduced import ReducedPlant
 from .rigid import RigidPlant, rigid_limit
 from .rotor_bodies import RotorBodyPlant
@@ -23,7 +24,9 @@ __all__ = [
     "RigidPlant",
     "RotorBodyPlant",
     "arm_names",
+    "fastest_mode",
     "flexible_arm",
+    "linearize",
     "motor_config",
     "rigid_limit",
 ]
