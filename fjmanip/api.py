@@ -9,7 +9,9 @@ and runs it on an engine. Defaults by arm:
 * **an arm with a bundled motor layer** (``fjmanip.plant.arm_names()``): that motor layer
   (``result.metadata["defaults"]`` says so); output, ideal model and trajectory must be
   given;
-* **any other arm**: a clear error says how to give a motor layer.
+* **any other arm**: a representative motor layer sized from its own link inertias
+  (:func:`fjmanip.plant.representative_motor_layer`; the rule and its numbers are in the
+  metadata); output, ideal model and trajectory must be given.
 
 Generic code never applies the paper's numbers elsewhere.
 """
@@ -29,6 +31,7 @@ from .loop.engine import run_loop
 from .loop.events import Event
 from .loop.ideal_model import IdealModel
 from .loop.trajectories import Trajectory
+from .motor.layer import CouplingMode
 from .outputs.base import Output
 from .paper.preset import (
     PAPER,
@@ -39,6 +42,7 @@ from .paper.preset import (
 )
 from .plant.arms import arm_names, flexible_arm
 from .plant.base import FlexibleJointPlant
+from .plant.representative import representative_motor_layer
 from .plant.rigid import rigid_limit
 from .result.result import SimulationResult
 from .robot.link_model import LinkModel
@@ -55,24 +59,25 @@ def default_plant(link: LinkModel) -> tuple[FlexibleJointPlant, str]:
     link : LinkModel
         The arm.
 
-    Raises
-    ------
-    ParameterError
-        If fjmanip has no motor layer for this arm.
+    Returns
+    -------
+    plant : FlexibleJointPlant
+        The paper's nominal plant on its arm, a bundled motor layer where one exists, else
+        :func:`~fjmanip.plant.representative_motor_layer`'s.
+    source : str
+        Where it came from (goes into ``metadata["defaults"]``).
     """
     if link.name == PAPER.robot:
         return plant_from_name("nominal", link), "the paper's nominal plant (fjmanip.paper)"
     if link.name in arm_names():
-        return flexible_arm(
-            link.name, link=link
-        ), f"bundled motor layer urdf/{link.name}.motor.toml"
-    raise ParameterError(
-        "plant",
-        None,
-        f"given for {link.name!r}: fjmanip has no motor layer for this arm. Build one, e.g. "
-        "FlexibleJointPlant(link, MotorLayer(rotor_inertia=[...], "
-        "stiffness=LinearStiffness(k=[...]))), or read it from TOML with "
-        "fjmanip.load_motor_layer(path), and pass plant=...",
+        source = f"bundled motor layer urdf/{link.name}.motor.toml"
+        return flexible_arm(link.name, link=link), source
+    coupling: CouplingMode = "rotor_bodies" if link.all_revolute else "none"
+    plant = FlexibleJointPlant(link, representative_motor_layer(link, coupling=coupling))
+    return plant, (
+        "representative motor layer (fjmanip.plant.representative_motor_layer: J_m = 0.5 M_ii, "
+        "springs for a 60 rad/s locked-rotor frequency; the numbers are in "
+        "metadata['plant']['motor_source']); give plant=... with the arm's own data"
     )
 
 

@@ -9,7 +9,7 @@ import pytest
 
 import fjmanip
 from fjmanip import JointSpaceOutput, TaskSpaceOutput
-from fjmanip.errors import ParameterError
+from fjmanip.errors import JointNotFoundError, ParameterError
 from fjmanip.outputs import DEFAULT_ALPHA
 from fjmanip.paper import PAPER, paper_controller
 
@@ -47,12 +47,40 @@ def test_an_arm_with_a_bundled_motor_layer_uses_it_and_says_so():
     assert r.metadata["duration"] == pytest.approx(0.05)  # the trajectory's length
 
 
-def test_an_arm_without_a_motor_layer_is_asked_for_one(tmp_path):
+def test_an_arm_without_a_motor_layer_gets_a_representative_one_and_says_so(tmp_path):
+    import json
+
     urdf = fjmanip.write_planar_chain(tmp_path / "c.urdf", [1.0, 1.0], [1.0, 1.0])
-    with pytest.raises(ParameterError, match=r"no motor layer for this arm.*MotorLayer"):
-        fjmanip.simulate(urdf, lambda t, m: np.zeros(2), output=JointSpaceOutput())
+    q0 = np.array([0.3, 0.5])
+    r = fjmanip.simulate(
+        urdf, lambda t, m: np.zeros(2), output=JointSpaceOutput(),
+        trajectory=fjmanip.PolylineTrajectory([q0, q0 + 0.1], durations=[0.1]),
+        ideal_model=fjmanip.IdealModel.second_order(2, 5.0, 1.0, 1.0), q0=q0,
+    )  # fmt: skip
+    assert "representative motor layer" in r.metadata["defaults"]["plant"]
+    rule = json.loads(r.metadata["plant"]["motor_source"].split(" ", 3)[3])
+    M = np.array(rule["M_ii"])
+    np.testing.assert_allclose(rule["rotor_inertia"], 0.5 * M)
+    jm, k = np.array(rule["rotor_inertia"]), np.array(rule["stiffness"])
+    np.testing.assert_allclose(np.sqrt(k * (1 / jm + 1 / M)), 60.0)  # the locked-rotor rule
 
 
 def test_other_arms_are_asked_for_output_trajectory_and_ideal_model():
     with pytest.raises(ParameterError, match="output, trajectory, ideal_model, duration"):
         fjmanip.simulate("ur5", lambda t, m: np.zeros(6))
+
+
+def test_the_representative_rule_can_be_overridden_per_joint():
+    from fjmanip.plant import representative_motor_layer
+
+    link = fjmanip.load_robot("ur5")
+    over = {"wrist_3_joint": {"stiffness": 123.0}}
+    layer = representative_motor_layer(link, frequency=40.0, overrides=over)
+    assert layer.stiffness.k[-1] == 123.0 and layer.n == 6
+    M = np.diag(link.mass_matrix(link.neutral()))
+    k = layer.stiffness.k[:-1]
+    np.testing.assert_allclose(np.sqrt(k * (1 / layer.rotor_inertia[:-1] + 1 / M[:-1])), 40.0)
+    with pytest.raises(JointNotFoundError):
+        representative_motor_layer(link, overrides={"elbow": {"stiffness": 1.0}})
+    with pytest.raises(ParameterError, match="frequency"):
+        representative_motor_layer(link, frequency=-1.0)

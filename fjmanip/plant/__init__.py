@@ -12,6 +12,7 @@ from .base import AccelerationKernel, FlexibleJointPlant, PlantState
 from .constant import ConstantCouplingPlant
 from .linearization import fastest_mode, linearize
 from .reduced import ReducedPlant
+from .representative import representative_motor_layer
 from .rigid import RigidPlant, rigid_limit
 from .rotor_bodies import RotorBodyPlant
 
@@ -28,5 +29,6 @@ __all__ = [
     "flexible_arm",
     "linearize",
     "motor_config",
+    "representative_motor_layer",
     "rigid_limit",
 ]
