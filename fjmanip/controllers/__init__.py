@@ -7,7 +7,12 @@ with the decentralised adaptation (36)–(40), (52), and :mod:`~fjmanip.controll
 
 from .adaptation import DecentralisedGain, axis_mask, proportional_gain
 from .base import CallableController, Controller, LoopDimensions, Measurement
-from .baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
+from .baselines import (
+    FixedGainComposite,
+    GravityCompensation,
+    ModelBasedComposite,
+    MotorPDGravity,
+)
 from .composite import DMSAC, DSAC, CompositeAdaptiveController
 from .gains import DMSACGains, DSACGains
 from .tuning import effective_inertia, fast_damping, scaled_dmsac_gains, scaled_dsac_gains
@@ -22,6 +27,7 @@ __all__ = [
     "DSACGains",
     "DecentralisedGain",
     "FixedGainComposite",
+    "GravityCompensation",
     "LoopDimensions",
     "Measurement",
     "ModelBasedComposite",

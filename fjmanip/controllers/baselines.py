@@ -36,7 +36,7 @@ from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
 from .base import Controller, LoopDimensions, Measurement
 
-__all__ = ["FixedGainComposite", "ModelBasedComposite", "MotorPDGravity"]
+__all__ = ["FixedGainComposite", "GravityCompensation", "ModelBasedComposite", "MotorPDGravity"]
 
 
 def _second_order(dims: LoopDimensions, who: str) -> None:
@@ -372,3 +372,53 @@ class ModelBasedComposite(Controller):
             "kv": self.kv.tolist(),
             "model": self.plant.describe(),
         }
+
+
+class GravityCompensation(Controller):
+    """Adds the nominal gravity torque g(q) to any controller: τ = τ_inner + g(q).
+
+    Model-based (the nominal link model's g from Pinocchio's RNEA) and off by default: the
+    paper's arm is a space robot without gravity. At rest the link equation gives
+    L(δ) = g(q), so the springs hold the static deflection δ = K⁻¹ g(q) and the motors
+    settle at q + K⁻¹ g(q) by themselves; the inner law (DSAC, DMSAC, a baseline or any
+    callable) then only tracks, on a ground arm as in space.
+
+    Parameters
+    ----------
+    inner : Controller
+        The control law to compensate.
+    plant : FlexibleJointPlant
+        The nominal plant (its link model, gravity on, gives g).
+    """
+
+    name = "gravity_compensated"
+
+    def __init__(self, inner: Controller, plant: FlexibleJointPlant) -> None:
+        if not isinstance(inner, Controller):
+            raise ParameterError("inner", inner, "a Controller")
+        self.inner, self.plant = inner, plant
+        self.sample_time = inner.sample_time
+        self.name = f"{inner.name}+gravity"
+
+    def reset(self, dims: LoopDimensions) -> None:
+        """Reset the inner law.
+
+        Parameters
+        ----------
+        dims : LoopDimensions
+            The sizes of the run.
+        """
+        self.inner.reset(dims)
+
+    def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
+        """τ_inner + g(q) at the measured link angles."""
+        return np.asarray(self.inner(t, meas), float) + self.plant.link.gravity_torque(meas.q)
+
+    def log(self) -> dict[str, NDArray[np.float64]]:
+        """The inner law's logs."""
+        return self.inner.log()
+
+    def describe(self) -> dict[str, Any]:
+        """The inner law, and the compensation's model."""
+        return {**super().describe(), "inner": self.inner.describe(),
+                "gravity": self.plant.link.gravity.tolist()}  # fmt: skip

@@ -108,3 +108,32 @@ def test_baselines_need_a_second_order_ideal_model():
     odd = IdealModel(A, np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]), np.eye(2))
     with pytest.raises(DimensionError, match="second-order"):
         fjmanip.simulate("paper_two_link", c, ideal_model=odd, duration=0.1, x_m0=[0.0, 0.0])
+
+
+def test_gravity_compensation_holds_a_ground_arm_and_lets_dmsac_track(tmp_path):
+    from fjmanip.controllers import GravityCompensation
+    from fjmanip.controllers.tuning import scaled_dmsac_gains
+
+    urdf = fjmanip.write_planar_chain(tmp_path / "g.urdf", [0.5, 0.5], [2.0, 1.0])
+    link = fjmanip.load_robot(urdf, gravity=[0.0, -9.81, 0.0])  # in the chain's plane
+    plant = fjmanip.FlexibleJointPlant(
+        link, fjmanip.MotorLayer([0.05] * 2, fjmanip.LinearStiffness([400.0] * 2))
+    )
+    q0 = np.array([0.4, 0.6])
+    g0 = link.gravity_torque(q0)
+    assert np.abs(g0).max() > 10.0  # N·m: gravity matters on this arm
+    out, ideal = JointSpaceOutput(alpha=1.0), IdealModel.second_order(2, 4.0, 1.0, 1.0)
+    traj = PolylineTrajectory([q0, q0 + np.array([0.2, -0.2])], durations=[2.0])
+    kw = dict(output=out, trajectory=traj, ideal_model=ideal, q0=q0, qm0=q0 + g0 / 400.0)
+    # from the static equilibrium (motors at q + K^-1 g) the compensated arm stays put
+    hold = GravityCompensation(fjmanip.CallableController(lambda t, m: np.zeros(2)), plant)
+    r = fjmanip.simulate(plant, hold, duration=1.0, **kw)
+    assert np.abs(r.q - q0).max() < 1e-9
+    errors = {}
+    for comp in (False, True):
+        ctrl = DMSAC(scaled_dmsac_gains(plant, out, q0, 20.0, 50.0))
+        ctrl = GravityCompensation(ctrl, plant) if comp else ctrl
+        run = fjmanip.simulate(plant, ctrl, duration=4.0, **kw)
+        errors[comp] = np.abs(run.x - run.u_m[:, :2])[run.t > 2.5].max()
+    print("max error after 2.5 s (rad), without / with compensation:", errors)
+    assert errors[True] < 0.3 * errors[False]
