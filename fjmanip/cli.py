@@ -7,6 +7,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from .errors import FjmanipError
 
@@ -184,19 +185,16 @@ def _version() -> str:
     return f"fjmanip {__version__}"
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the ``fjmanip`` command."""
-    p = argparse.ArgumentParser(prog="fjmanip", description=_DESCRIPTION)
-    p.add_argument("--version", action="version", version=_version())
-    sub = p.add_subparsers(dest="command", required=True)
-    pp = sub.add_parser(
+def _add_paper(sub: Any) -> None:
+    """The ``fjmanip paper`` subcommand."""
+    p = sub.add_parser(
         "paper",
         help="run the paper's benchmark cases and compare with its figures",
         description="Run the paper's benchmark (Sec. VI) and write results, figures and "
         "summary.json. Ctrl-C keeps and summarises the finished cases.",
     )
-    pp.add_argument("--out", default="paper_results", help="output folder (default: %(default)s)")
-    pp.add_argument(
+    p.add_argument("--out", default="paper_results", help="output folder (default: %(default)s)")
+    p.add_argument(
         "--cases",
         nargs="*",
         default=None,
@@ -205,127 +203,148 @@ def build_parser() -> argparse.ArgumentParser:
         "nonlinear plant with the rotor inertia on M) or rigid (the nominal plant's rigid "
         "limit). Default: the paper's six",
     )
-    pp.add_argument(
+    p.add_argument(
         "--substeps",
         type=_substeps,
         default="auto",
         help="RK4 steps per 1 ms sample, or 'auto' (default: from the fastest plant mode)",
     )
-    pp.add_argument(
+    p.add_argument(
         "--duration", type=float, default=None, help="simulated time per case, s (default: 60)"
     )
-    _add_backend(pp)
-    pp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    pp.add_argument(
+    _add_backend(p)
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
         "--animate", action="store_true", help="also write an MP4 (or GIF) of each case, at 4x"
     )
-    pp.add_argument(
+    p.add_argument(
         "--gains",
         choices=("paper", "leaky"),
         default="paper",
         help="'paper': Sec. VI exactly (default); 'leaky': the retuned variant with "
         "sigma_e = 0.3 1/s (fjmanip.paper.leaky_gains)",
     )
-    pp.set_defaults(func=_cmd_paper)
-    ps = sub.add_parser(
+    p.set_defaults(func=_cmd_paper)
+
+
+def _add_simulate(sub: Any) -> None:
+    """The ``fjmanip simulate`` subcommand."""
+    p = sub.add_parser(
         "simulate",
         help="one closed-loop run on a robot",
         description="One closed-loop run with the paper's DSAC or DMSAC gains.",
     )
-    ps.add_argument("robot", help="a URDF path, or a bundled or example-robot-data name")
-    ps.add_argument(
+    p.add_argument("robot", help="a URDF path, or a bundled or example-robot-data name")
+    p.add_argument(
         "--controller",
         choices=("dsac", "dmsac"),
         default="dsac",
         help="the composite law: DSAC (23) or DMSAC (24) (default: %(default)s)",
     )
-    ps.add_argument(
+    p.add_argument(
         "--plant",
         default=None,
         help="the paper's nominal, soft or nonlinear plant on every joint; default: the "
         "arm's own (the paper's nominal plant on its arm, else a bundled motor layer)",
     )
-    ps.add_argument(
+    p.add_argument(
         "--duration", type=float, default=None, help="simulated time, s (default: the arm's)"
     )
-    ps.add_argument(
-        "--dt", type=float, default=1e-3, help="sample period, s (default: %(default)s)"
-    )
-    ps.add_argument(
+    p.add_argument("--dt", type=float, default=1e-3, help="sample period, s (default: %(default)s)")
+    p.add_argument(
         "--substeps",
         type=_substeps,
         default="auto",
         help="RK4 steps per sample, or 'auto' (default: from the fastest plant mode)",
     )
-    _add_backend(ps)
-    ps.add_argument(
+    _add_backend(p)
+    p.add_argument(
         "--output", default="result.npz", help="result file, .npz (default: %(default)s)"
     )
-    ps.add_argument("--animate", action="store_true", help="also write OUTPUT.mp4 (or .gif)")
-    ps.add_argument(
+    p.add_argument("--animate", action="store_true", help="also write OUTPUT.mp4 (or .gif)")
+    p.add_argument(
         "--replay", action="store_true", help="also write OUTPUT.html, a 3-D replay (meshcat)"
     )
-    ps.set_defaults(func=_cmd_simulate)
-    pa = sub.add_parser(
+    p.set_defaults(func=_cmd_simulate)
+
+
+def _add_animate(sub: Any) -> None:
+    """The ``fjmanip animate`` subcommand."""
+    p = sub.add_parser(
         "animate",
         help="a saved result as a video, a frame or a 3-D HTML replay",
         description="Render a saved result: OUTPUT .mp4 or .gif (video), .png (the frame "
         "at --at) or .html (a self-contained 3-D replay).",
     )
-    pa.add_argument("result", help="a result file (.npz) written by fjmanip")
-    pa.add_argument("output", help="the file to write: .mp4, .gif, .png or .html")
-    pa.add_argument("--speed", type=float, default=4.0, help="speed-up over real time (default: 4)")
-    pa.add_argument("--fps", type=float, default=20.0, help="frames per second (default: 20)")
-    pa.add_argument("--at", type=float, default=0.0, help="time of the .png frame, s (default: 0)")
-    pa.set_defaults(func=_cmd_animate)
-    pc = sub.add_parser(
+    p.add_argument("result", help="a result file (.npz) written by fjmanip")
+    p.add_argument("output", help="the file to write: .mp4, .gif, .png or .html")
+    p.add_argument("--speed", type=float, default=4.0, help="speed-up over real time (default: 4)")
+    p.add_argument("--fps", type=float, default=20.0, help="frames per second (default: 20)")
+    p.add_argument("--at", type=float, default=0.0, help="time of the .png frame, s (default: 0)")
+    p.set_defaults(func=_cmd_animate)
+
+
+def _add_compare(sub: Any) -> None:
+    """The ``fjmanip compare`` subcommand."""
+    p = sub.add_parser(
         "compare",
         help="every controller designed on the nominal plant, on off-nominal scenarios",
         description="Test the paper's robustness claim: DSAC, DMSAC and three baselines, "
         "all designed on the nominal plant of the paper's arm, on the soft, nonlinear and "
         "rigid plants, payload capture, stiffness degradation, torque saturation and noise.",
     )
-    pc.add_argument("--out", default="compare_results", help="output folder (default: %(default)s)")
-    pc.add_argument("--scenarios", nargs="*", default=None, help="scenario names (default: all)")
-    pc.add_argument(
-        "--controllers", nargs="*", default=None, help="controller names (default: all)"
-    )
-    pc.add_argument(
+    p.add_argument("--out", default="compare_results", help="output folder (default: %(default)s)")
+    p.add_argument("--scenarios", nargs="*", default=None, help="scenario names (default: all)")
+    p.add_argument("--controllers", nargs="*", default=None, help="controller names (default: all)")
+    p.add_argument(
         "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
     )
-    pc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    pc.add_argument(
-        "--animate", action="store_true", help="also write an MP4 (or GIF) of every run"
-    )
-    pc.set_defaults(func=_cmd_compare)
-    pk = sub.add_parser(
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--animate", action="store_true", help="also write an MP4 (or GIF) of every run")
+    p.set_defaults(func=_cmd_compare)
+
+
+def _add_campaign(sub: Any) -> None:
+    """The ``fjmanip campaign`` subcommand."""
+    p = sub.add_parser(
         "campaign",
         help="parameter sweeps and Monte-Carlo studies (local processes or Dask)",
         description="Run a campaign study; an interrupted one resumes from its folder.",
     )
-    pk.add_argument(
+    p.add_argument(
         "--study",
         choices=("paper", "paper-stiffness", "paper-montecarlo"),
         default="paper",
         help="paper-stiffness: k in 50-2000 N·m/rad x gain scale; paper-montecarlo: "
         "±30 %% stiffness, ±20 %% link mass; paper: both (default)",
     )
-    pk.add_argument(
-        "--out", default="campaign_results", help="output folder (default: %(default)s)"
-    )
-    pk.add_argument("--executor", choices=("local", "dask"), default="local",
+    p.add_argument("--out", default="campaign_results", help="output folder (default: %(default)s)")
+    p.add_argument("--executor", choices=("local", "dask"), default="local",
                     help="local processes (default) or a Dask cluster")  # fmt: skip
-    pk.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
-    pk.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://HOST:PORT")
-    pk.add_argument(
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://HOST:PORT")
+    p.add_argument(
         "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
     )
-    pk.add_argument("--samples", type=int, default=30, help="Monte-Carlo samples per controller")
-    pk.add_argument("--seed", type=int, default=0, help="the campaign's seed (default: 0)")
-    pk.add_argument("--keep-results", action="store_true", help="also save every run's result")
-    pk.set_defaults(func=_cmd_campaign)
-    pr = sub.add_parser("robots", help="list the robots known by name")
-    pr.set_defaults(func=_cmd_robots)
+    p.add_argument("--samples", type=int, default=30, help="Monte-Carlo samples per controller")
+    p.add_argument("--seed", type=int, default=0, help="the campaign's seed (default: 0)")
+    p.add_argument("--keep-results", action="store_true", help="also save every run's result")
+    p.set_defaults(func=_cmd_campaign)
+
+
+def _add_robots(sub: Any) -> None:
+    """The ``fjmanip robots`` subcommand."""
+    p = sub.add_parser("robots", help="list the robots known by name")
+    p.set_defaults(func=_cmd_robots)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``fjmanip`` command."""
+    p = argparse.ArgumentParser(prog="fjmanip", description=_DESCRIPTION)
+    p.add_argument("--version", action="version", version=_version())
+    sub = p.add_subparsers(dest="command", required=True)
+    for add in (_add_paper, _add_simulate, _add_animate, _add_compare, _add_campaign, _add_robots):
+        add(sub)
     return p
 
 

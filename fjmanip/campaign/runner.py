@@ -282,16 +282,8 @@ def campaign(
             "fingerprint": _fingerprint(scenario, space, columns)}  # fmt: skip
     keep = None
     if folder is not None:
-        info = folder / "campaign.json"
-        if (
-            info.is_file()
-            and json.loads(info.read_text()).get("fingerprint") != meta["fingerprint"]
-        ):
-            raise ParameterError("out", str(folder), "a new folder: it holds a different campaign")
-        atomic_write_text(info, json.dumps(to_jsonable(meta), indent=2))
-        done = _read_done(folder / _TABLE, columns)
-        if keep_results:
-            keep = str(ensure_directory(folder / "results"))
+        done = _open_folder(folder, meta, columns)
+        keep = str(ensure_directory(folder / "results")) if keep_results else None
     tasks = [(i, p) for i, p in enumerate(points) if i not in done]
     bar = Progress(len(points), len(points) - len(tasks), enabled=progress)
     n_workers = workers or os.cpu_count() or 1
@@ -321,16 +313,28 @@ def campaign(
         if handle is not None:
             handle.close()
     ordered = [_normalise(rows[i], columns) for i in sorted(rows)]
-    table_path = None
-    if folder is not None:
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, columns, extrasaction="ignore", lineterminator="\n")
-        writer.writeheader()
-        writer.writerows({c: _cell(r.get(c)) for c in columns} for r in ordered)
-        table_path = folder / "table.csv"
-        atomic_write_text(table_path, buf.getvalue())
+    table_path = None if folder is None else _write_table(folder / "table.csv", columns, ordered)
     wall = time.perf_counter() - t0
     return CampaignResult(ordered, columns, len(tasks), len(done), wall, table_path, meta)
+
+
+def _open_folder(folder: Path, meta: dict[str, Any], columns: list[str]) -> dict[int, Any]:
+    """Check the folder holds this campaign (or none), record it, return its finished rows."""
+    info = folder / "campaign.json"
+    if info.is_file() and json.loads(info.read_text()).get("fingerprint") != meta["fingerprint"]:
+        raise ParameterError("out", str(folder), "a new folder: it holds a different campaign")
+    atomic_write_text(info, json.dumps(to_jsonable(meta), indent=2))
+    return _read_done(folder / _TABLE, columns)
+
+
+def _write_table(path: Path, columns: list[str], rows: list[dict[str, Any]]) -> Path:
+    """The sorted table, written atomically."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, columns, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    writer.writerows({c: _cell(r.get(c)) for c in columns} for r in rows)
+    atomic_write_text(path, buf.getvalue())
+    return path
 
 
 def _normalise(row: dict[str, Any], columns: list[str]) -> dict[str, Any]:

@@ -114,6 +114,12 @@ class PythonEngine(Engine):
             meta["timing_s"] = timing  # filled in place, so partial results carry it too
         motor_side = loop.sensors == "motor"
         runner = EventRunner(loop.events, n, dt) if loop.events else None
+
+        def failed(k: int, t: float, exc: Exception) -> ControllerError:
+            meta["wall_time_s"] = time.perf_counter() - wall0
+            partial = rec.result(k, _safe_log(ctrl), meta, status="failed")
+            return ControllerError(t, ctrl.name, f"{type(exc).__name__}: {exc}", partial)
+
         if runner is not None:
             meta["event_log"] = runner.log  # filled in place, partial results carry it
         plant = loop.plant
@@ -141,16 +147,9 @@ class PythonEngine(Engine):
                 try:
                     tau = np.asarray(ctrl(t, meas), dtype=float)
                 except Exception as exc:  # the user's code: keep what ran, name when
-                    meta["wall_time_s"] = time.perf_counter() - wall0
-                    partial = rec.result(k, _safe_log(ctrl), meta, status="failed")
-                    why = f"{type(exc).__name__}: {exc}"
-                    raise ControllerError(t, ctrl.name, why, partial) from exc
+                    raise failed(k, t, exc) from exc
                 if tau.shape != (n,):
-                    raise DimensionError(
-                        f"torque returned by controller {ctrl.name!r} at t = {t:.4f} s",
-                        (n,),
-                        tau.shape,
-                    )
+                    raise _shape_error(ctrl.name, t, n, tau)
                 if runner is not None:
                     tau = runner.actuate(t, tau)
             c2 = clock() if profile else 0.0
@@ -162,8 +161,7 @@ class PythonEngine(Engine):
             bad = check(k, t, dt, tau, z_next)
             if bad is not None:
                 meta["wall_time_s"] = time.perf_counter() - wall0
-                partial = rec.result(bad.samples, ctrl.log(), meta, bad.time)
-                raise SimulationDiverged(bad.time, bad.quantity, bad.value, partial)
+                raise _diverged(bad, rec.result(bad.samples, ctrl.log(), meta, bad.time))
             z = z_next
             if profile:
                 c5 = clock()
@@ -179,6 +177,15 @@ class PythonEngine(Engine):
         warn_on_singularities(loop.output, loop.plant.link, result)
         warn_on_joint_limits(loop.plant.link, result)
         return result
+
+
+def _shape_error(name: str, t: float, n: int, tau: Any) -> DimensionError:
+    where = f"torque returned by controller {name!r} at t = {t:.4f} s"
+    return DimensionError(where, (n,), np.shape(tau))
+
+
+def _diverged(bad: Any, partial: SimulationResult) -> SimulationDiverged:
+    return SimulationDiverged(bad.time, bad.quantity, bad.value, partial)
 
 
 def _safe_log(ctrl: Any) -> dict[str, Any]:

@@ -88,6 +88,66 @@ def _plane(points: NDArray[np.float64]) -> NDArray[np.float64] | None:
     return np.asarray(vt[:2])
 
 
+def _view(arm: NDArray[np.float64]) -> tuple[NDArray[np.float64] | None, bool]:
+    """The (2, 3) drawing basis of a planar motion (None: spatial), and whether it is x-y."""
+    basis = _plane(arm)
+    if basis is None:
+        return None, False
+    normal = np.cross(basis[0], basis[1])
+    axis = int(np.argmax(np.abs(normal)))
+    if abs(normal[axis]) > 0.999:  # a world plane: draw in its own coordinates
+        return np.eye(3)[[i for i in range(3) if i != axis]], axis == 2
+    return basis, False
+
+
+def _paths(ax: Any, result: SimulationResult, trajectory: Any, xy: list[int]) -> None:
+    """The desired and ideal-model paths of a planar x-y output."""
+    if trajectory is not None and hasattr(trajectory, "vertices"):
+        V = np.asarray(trajectory.vertices)[:, xy]
+        ax.plot(V[:, 0], V[:, 1], "k--", lw=0.8, label="desired path")
+    if result.x_m.shape[1] == 2 * result.x.shape[1]:
+        xm = result.x_m[:, xy]
+        ax.plot(xm[:, 0], xm[:, 1], color="tab:green", lw=0.8, label="ideal model")
+
+
+def _artists(ax: Any, dims: int, ghost: bool) -> dict[str, Any]:
+    """The moving lines: trace, ghost at q_m, links at q (in 2-D or 3-D)."""
+    empty: list[list[float]] = [[]] * dims
+    out: dict[str, Any] = {}
+    (out["trace"],) = ax.plot(*empty, color="tab:blue", lw=1.0, label="end effector")
+    if ghost:
+        (out["ghost"],) = ax.plot(*empty, "--", color="0.55", lw=2.0, label="at q_m (rigid)")
+    (out["links"],) = ax.plot(*empty, "o-", color="tab:orange", lw=3.0, ms=5, label="links (q)")
+    return out
+
+
+def _frame_axes(ax: Any, pts: NDArray[np.float64], basis: NDArray[np.float64] | None) -> None:
+    """Limits around everything drawn, equal scales, labelled axes."""
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pad = 0.1 * float(np.max(hi - lo)) + 1e-3
+    if basis is None:
+        for name, a, b in zip("xyz", lo, hi, strict=True):
+            getattr(ax, f"set_{name}lim")(a - pad, b + pad)
+            getattr(ax, f"set_{name}label")(f"{name} (m)")
+        return
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_aspect("equal")
+    names = ["xyz"[i] for i in np.flatnonzero(np.abs(basis).max(axis=0) > 0.999)]
+    labels = (
+        [f"{c} (m)" for c in names] if len(names) == 2 else ["in-plane 1 (m)", "in-plane 2 (m)"]
+    )
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+
+
+def _put(line: Any, pts: NDArray[np.float64]) -> None:
+    if pts.shape[-1] == 2:
+        line.set_data(pts[:, 0], pts[:, 1])
+    else:
+        line.set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
+
+
 @dataclass
 class ArmFrames:
     """A figure and its per-frame update, for saving or inspecting an animation.
@@ -149,97 +209,31 @@ def arm_frames(
     idx = frame_indices(result, speed, fps)
     arm = _chain(link, result.q[idx])
     shadow = _chain(link, result.qm[idx]) if ghost else None
-    basis = _plane(arm)
-    planar = basis is not None
+    B, world_xy = _view(arm)
+    planar = B is not None
     fig = Figure(figsize=(7.0, 6.2))
     ax = fig.add_subplot(111) if planar else fig.add_subplot(111, projection="3d")
-    proj: Callable[[NDArray[np.float64]], NDArray[np.float64]]
-    world_xy = False
-    if planar:
-        assert basis is not None
-        normal = np.cross(basis[0], basis[1])
-        axis = int(np.argmax(np.abs(normal)))
-        if abs(normal[axis]) > 0.999:  # a world plane: draw in its own coordinates
-            keep = [i for i in range(3) if i != axis]
-            basis = np.eye(3)[keep]
-            world_xy = axis == 2
-        B = basis
-
-        def proj(p: NDArray[np.float64]) -> NDArray[np.float64]:
-            return np.asarray(p @ B.T)
-
-    else:
-
-        def proj(p: NDArray[np.float64]) -> NDArray[np.float64]:
-            return p
-
-    A = proj(arm)
-    everything = A.reshape(-1, A.shape[-1])
+    A = arm @ B.T if B is not None else arm
+    S = None if shadow is None else (shadow @ B.T if B is not None else shadow)
     comps = result.components("x")
     xy = [comps.index("x"), comps.index("y")] if {"x", "y"} <= set(comps) else None
-    if planar and world_xy and xy is not None:  # the commanded path stays in view too
-        everything = np.vstack([everything, result.u_m[:, xy]])
-    lo, hi = everything.min(axis=0), everything.max(axis=0)
-    pad = 0.1 * float(np.max(hi - lo)) + 1e-3
-    artists: dict[str, Any] = {}
-    if planar:
-        if xy is not None and world_xy:
-            if trajectory is not None and hasattr(trajectory, "vertices"):
-                V = np.asarray(trajectory.vertices)[:, xy]
-                ax.plot(V[:, 0], V[:, 1], "k--", lw=0.8, label="desired path")
-            if result.x_m.shape[1] == 2 * result.x.shape[1]:
-                ax.plot(result.x_m[:, xy[0]], result.x_m[:, xy[1]], color="tab:green", lw=0.8,
-                        label="ideal model")  # fmt: skip
-        (artists["trace"],) = ax.plot([], [], color="tab:blue", lw=1.0, label="end effector")
-        if shadow is not None:
-            (artists["ghost"],) = ax.plot(
-                [], [], "--", color="0.55", lw=2.0, label="at q_m (rigid)"
-            )
-        (artists["links"],) = ax.plot(
-            [], [], "o-", color="tab:orange", lw=3.0, ms=5, label="links (q)"
-        )
-        ax.set_xlim(lo[0] - pad, hi[0] + pad)
-        ax.set_ylim(lo[1] - pad, hi[1] + pad)
-        ax.set_aspect("equal")
-        names = ["xyz"[i] for i in np.flatnonzero(np.abs(B).max(axis=0) > 0.999)]
-        if len(names) == 2:
-            ax.set_xlabel(f"{names[0]} (m)")
-            ax.set_ylabel(f"{names[1]} (m)")
-        else:
-            ax.set_xlabel("in-plane axis 1 (m)")
-            ax.set_ylabel("in-plane axis 2 (m)")
-    else:
-        (artists["trace"],) = ax.plot([], [], [], color="tab:blue", lw=1.0, label="end effector")
-        if shadow is not None:
-            (artists["ghost"],) = ax.plot(
-                [], [], [], "--", color="0.55", lw=2.0, label="at q_m (rigid)"
-            )
-        (artists["links"],) = ax.plot(
-            [], [], [], "o-", color="tab:orange", lw=3.0, ms=4, label="links (q)"
-        )
-        for name, a, b in zip("xyz", lo, hi, strict=True):
-            getattr(ax, f"set_{name}lim")(a - pad, b + pad)
-            getattr(ax, f"set_{name}label")(f"{name} (m)")
+    pts = A.reshape(-1, A.shape[-1])
+    if planar and world_xy and xy is not None:  # the paths, and the commanded one in view
+        _paths(ax, result, trajectory, xy)
+        pts = np.vstack([pts, result.u_m[:, xy]])
+    artists = _artists(ax, A.shape[-1], S is not None)
+    _frame_axes(ax, pts, B)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_title(title or "flexible-joint arm")
     artists["time"] = fig.text(0.02, 0.02, "", fontsize=9, family="monospace")
     artists["torque"] = fig.text(0.02, 0.055, "", fontsize=9, family="monospace")
-    S = proj(shadow) if shadow is not None else None
-    ee = A[:, -1]
-    t, tau = result.t, result.tau
+    ee, t, tau = A[:, -1], result.t, result.tau
 
     def update(i: int) -> Any:
-        pts = A[i]
-        if planar:
-            artists["links"].set_data(pts[:, 0], pts[:, 1])
-            artists["trace"].set_data(ee[: i + 1, 0], ee[: i + 1, 1])
-            if S is not None:
-                artists["ghost"].set_data(S[i][:, 0], S[i][:, 1])
-        else:
-            artists["links"].set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
-            artists["trace"].set_data_3d(ee[: i + 1, 0], ee[: i + 1, 1], ee[: i + 1, 2])
-            if S is not None:
-                artists["ghost"].set_data_3d(S[i][:, 0], S[i][:, 1], S[i][:, 2])
+        _put(artists["links"], A[i])
+        _put(artists["trace"], ee[: i + 1])
+        if S is not None:
+            _put(artists["ghost"], S[i])
         k = idx[i]
         artists["time"].set_text(f"t = {t[k]:7.2f} s  ({speed:g}x real time)")
         artists["torque"].set_text("tau = [" + ", ".join(f"{v:7.2f}" for v in tau[k]) + "] N·m")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import io
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -22,7 +22,7 @@ from .._optional import optional_import
 from ..errors import ParameterError
 from ..io import atomic_write_text
 from ..robot.link_model import LinkModel
-from .animation import frame_indices, link_from_metadata
+from .animation import _chain, frame_indices, link_from_metadata
 
 if TYPE_CHECKING:
     from .result import SimulationResult
@@ -117,50 +117,11 @@ def replay_html(
     try:
         anim = animation.Animation(default_framerate=round(fps))
         models = visual_model(arm)
+        chain = _chain(arm, result.q[idx])
         if models is not None:
-            from pinocchio.visualize import MeshcatVisualizer
-
-            model, visual = models
-            viz = MeshcatVisualizer(model, visual, visual)
-            viz.initViewer(viewer=vis)
-            viz.loadViewerModel(rootNodeName="arm")
-            data, gdata = model.createData(), visual.createData()
-            nodes = [
-                (viz.getViewerNodeName(o, pin.GeometryType.VISUAL), o)
-                for o in visual.geometryObjects
-            ]
-            viz.display(result.q[idx[0]])  # what the page shows before it plays
-            for i, k in enumerate(idx):
-                pin.forwardKinematics(model, data, result.q[k])
-                pin.updateGeometryPlacements(model, data, visual, gdata)
-                with anim.at_frame(vis, i) as frame:
-                    for (name, obj), M in zip(nodes, gdata.oMg, strict=True):
-                        S = np.diag(np.concatenate([np.asarray(obj.meshScale), [1.0]]))
-                        frame[name].set_transform(np.asarray(M.homogeneous) @ S)
-            from .animation import _chain
-
-            chain = _chain(arm, result.q[idx])
+            _mesh_track(vis, anim, models, result.q[idx])
         else:  # a stick figure: spheres at the joints, cylinders between them
-            from .animation import _chain
-
-            chain = _chain(arm, result.q[idx])
-            m = chain.shape[1]
-            for j in range(m):
-                vis[f"arm/joint_{j}"].set_object(g.Sphere(0.03 * _scale(chain)),
-                                                 g.MeshLambertMaterial(color=0x444444))  # fmt: skip
-            for j in range(m - 1):
-                vis[f"arm/link_{j}"].set_object(g.Cylinder(1.0, 0.015 * _scale(chain)),
-                                                g.MeshLambertMaterial(color=0xFF8800))  # fmt: skip
-            for j in range(m):  # what the page shows before it plays
-                vis[f"arm/joint_{j}"].set_transform(tf.translation_matrix(chain[0, j]))
-            for j in range(m - 1):
-                vis[f"arm/link_{j}"].set_transform(_segment(chain[0, j], chain[0, j + 1]))
-            for i in range(len(idx)):
-                with anim.at_frame(vis, i) as frame:
-                    for j in range(m):
-                        frame[f"arm/joint_{j}"].set_transform(tf.translation_matrix(chain[i, j]))
-                    for j in range(m - 1):
-                        frame[f"arm/link_{j}"].set_transform(_segment(chain[i, j], chain[i, j + 1]))
+            _stick_track(vis, anim, chain, g, tf)
         # the camera looks at the arm's workspace from 2.5 spans away
         P = chain.reshape(-1, 3)
         centre, span = 0.5 * (P.max(axis=0) + P.min(axis=0)), _scale(chain)
@@ -178,6 +139,52 @@ def replay_html(
     target = Path(path)
     atomic_write_text(target, html)
     return target
+
+
+def _mesh_track(
+    vis: Any, anim: Any, models: tuple[pin.Model, pin.GeometryModel], Q: NDArray[np.float64]
+) -> None:
+    """The URDF's meshes through Pinocchio's meshcat visualiser, one keyframe per row of Q."""
+    from pinocchio.visualize import MeshcatVisualizer
+
+    model, visual = models
+    viz = MeshcatVisualizer(model, visual, visual)
+    viz.initViewer(viewer=vis)
+    viz.loadViewerModel(rootNodeName="arm")
+    data, gdata = model.createData(), visual.createData()
+    nodes = [(viz.getViewerNodeName(o, pin.GeometryType.VISUAL), o) for o in visual.geometryObjects]
+    viz.display(Q[0])  # what the page shows before it plays
+    for i, q in enumerate(Q):
+        pin.forwardKinematics(model, data, q)
+        pin.updateGeometryPlacements(model, data, visual, gdata)
+        with anim.at_frame(vis, i) as frame:
+            for (name, obj), M in zip(nodes, gdata.oMg, strict=True):
+                S = np.diag(np.concatenate([np.asarray(obj.meshScale), [1.0]]))
+                frame[name].set_transform(np.asarray(M.homogeneous) @ S)
+
+
+def _stick_track(vis: Any, anim: Any, chain: NDArray[np.float64], g: Any, tf: Any) -> None:
+    """Spheres at the joints and cylinders between them, one keyframe per row of chain."""
+    m, size = chain.shape[1], _scale(chain)
+    for j in range(m):
+        vis[f"arm/joint_{j}"].set_object(
+            g.Sphere(0.03 * size), g.MeshLambertMaterial(color=0x444444)
+        )
+    for j in range(m - 1):
+        vis[f"arm/link_{j}"].set_object(
+            g.Cylinder(1.0, 0.015 * size), g.MeshLambertMaterial(color=0xFF8800)
+        )
+
+    def pose(target: Any, c: NDArray[np.float64]) -> None:
+        for j in range(m):
+            target[f"arm/joint_{j}"].set_transform(tf.translation_matrix(c[j]))
+        for j in range(m - 1):
+            target[f"arm/link_{j}"].set_transform(_segment(c[j], c[j + 1]))
+
+    pose(vis, chain[0])  # what the page shows before it plays
+    for i in range(len(chain)):
+        with anim.at_frame(vis, i) as frame:
+            pose(frame, chain[i])
 
 
 def _scale(chain: NDArray[np.float64]) -> float:
