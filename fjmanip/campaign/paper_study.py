@@ -71,9 +71,12 @@ def _scaled_link(link: LinkModel, s: float) -> LinkModel:
     return LinkModel(model, link.end_effector, link.gravity, link.name)
 
 
-def _per_joint(point: Mapping[str, Any], name: str, n: int, default: float) -> np.ndarray:
-    out = np.full(n, float(point.get(name, default)))
-    for i in range(n):
+def _per_joint(point: Mapping[str, Any], name: str, base: np.ndarray) -> np.ndarray:
+    """``base`` (one entry per joint), replaced by ``point[name]`` and ``point[name[i]]``."""
+    out = np.array(base, dtype=float)
+    if name in point:
+        out[:] = float(point[name])
+    for i in range(len(out)):
         if f"{name}[{i}]" in point:
             out[i] = float(point[f"{name}[{i}]"])
     return out
@@ -145,11 +148,10 @@ class PaperStudy(Scenario):
         motor, n = base.motor, base.n
         stiffness = motor.stiffness
         if "stiffness" in point or any(k.startswith("stiffness[") for k in point):
-            if stiffness.linear_coefficients is None:
+            k = stiffness.linear_coefficients
+            if k is None:
                 raise ParameterError("stiffness", self.plant, "a plant with linear springs")
-            stiffness = LinearStiffness(_per_joint(point, "stiffness", n, PAPER.k_nominal))
-            if self.plant == "soft" and "stiffness" not in point:
-                stiffness = LinearStiffness(_per_joint(point, "stiffness", n, PAPER.k_soft))
+            stiffness = LinearStiffness(_per_joint(point, "stiffness", k))
         coeffs = {k: float(point[k]) for k in ("a1", "a2", "k_sw") if k in point}
         if coeffs:
             if not isinstance(stiffness, CubicSoftWindupStiffness):
@@ -158,7 +160,7 @@ class PaperStudy(Scenario):
             c.update({k: np.full(n, v) for k, v in coeffs.items()})
             stiffness = CubicSoftWindupStiffness(c["a1"], c["a2"], c["k_sw"], stiffness.a_sw)
         if "stiffness_scale" in point or any(k.startswith("stiffness_scale[") for k in point):
-            stiffness = stiffness.scaled(_per_joint(point, "stiffness_scale", n, 1.0))
+            stiffness = stiffness.scaled(_per_joint(point, "stiffness_scale", np.ones(n)))
         friction = motor.friction
         if "friction_scale" in point:
             if not isinstance(friction, TanhFriction):
