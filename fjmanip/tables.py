@@ -15,12 +15,10 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
 from .analysis.stability import boundary_layer
 from .campaign.studies import run_study
 from .paper.benchmark import ALL_CASES, CaseOutcome, run_case
-from .paper.compare import compare_table, run_compare
+from .paper.compare import compare_table, number_cell, run_compare
 from .paper.preset import (
     PAPER,
     PAPER_REPORTED,
@@ -31,15 +29,6 @@ from .paper.preset import (
 )
 
 __all__ = ["TABLES", "boundary_layer_table", "comparison_table", "leaky_table", "main", "tables"]
-
-
-def _nums(v: object, nd: int) -> str:
-    if v is None:
-        return "—"
-    vals = np.atleast_1d(np.asarray(v, dtype=float))
-    if not np.all(np.isfinite(vals)):
-        return "—"
-    return ", ".join(f"{x:.{nd}f}" for x in vals)
 
 
 def _case(o: CaseOutcome) -> str:
@@ -63,15 +52,15 @@ def comparison_table(outcomes: Sequence[CaseOutcome]) -> str:
         s = o.summary()
         p = PAPER_REPORTED.get((o.plant.split(":")[0], o.controller), {})
         paper = (
-            _nums(p.get("overshoot_m"), 3),
-            _nums(p.get("peak_torque_Nm"), 1),
-            _nums(p.get("peak_torque_after_1s_Nm"), 1),
+            number_cell(p.get("overshoot_m"), 3),
+            number_cell(p.get("peak_torque_Nm"), 1),
+            number_cell(p.get("peak_torque_after_1s_Nm"), 1),
         )
         if s["status"] == "ok":
             ours = (
-                _nums(s["overshoot_m"], 3),
-                _nums(s["peak_torque_Nm"], 1),
-                _nums(s["peak_torque_after_1s_Nm"], 1),
+                number_cell(s["overshoot_m"], 3),
+                number_cell(s["peak_torque_Nm"], 1),
+                number_cell(s["peak_torque_after_1s_Nm"], 1),
                 f"{s['rms_error_m']:.3f}",
             )
         else:
@@ -99,8 +88,8 @@ def leaky_table(outcomes: Sequence[CaseOutcome]) -> str:
         s = o.summary()
         if s["status"] == "ok":
             rows.append(
-                f"| {_case(o)} | {_nums(s['overshoot_m'], 3)} "
-                f"| {_nums(s['peak_torque_after_1s_Nm'], 1)} | {s['rms_error_m']:.3f} |"
+                f"| {_case(o)} | {number_cell(s['overshoot_m'], 3)} "
+                f"| {number_cell(s['peak_torque_after_1s_Nm'], 1)} | {s['rms_error_m']:.3f} |"
             )
         else:
             rows.append(f"| {_case(o)} | diverges at {s['diverged_at_s']:.2f} s | — | — |")

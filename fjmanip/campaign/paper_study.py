@@ -19,14 +19,12 @@ from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, Mot
 from ..controllers.composite import DMSAC, DSAC
 from ..errors import ParameterError
 from ..loop.closed_loop import ClosedLoop, build_loop
-from ..loop.engine import run_loop
 from ..loop.events import Event, MeasurementNoise, PayloadCapture
 from ..motor.friction import TanhFriction
 from ..motor.stiffness import CubicSoftWindupStiffness, LinearStiffness
-from ..paper.compare import CONTROLLERS
+from ..paper.compare import CONTROLLERS, frozen_fixed_gain
 from ..paper.preset import (
     PAPER,
-    paper_controller,
     paper_dmsac_gains,
     paper_dsac_gains,
     paper_ideal_model,
@@ -114,15 +112,7 @@ class PaperStudy(Scenario):
 
     def _fixed(self) -> dict[str, Any]:
         if self.fixed_gains is None:
-            nominal = plant_from_name("nominal", paper_robot())
-            run = run_loop(
-                build_loop(
-                    nominal, paper_controller("dmsac"), output=paper_output(),
-                    trajectory=paper_trajectory(), ideal_model=paper_ideal_model(),
-                    duration=self.duration, q0=paper_initial_configuration(),
-                )
-            )  # fmt: skip
-            f = FixedGainComposite.frozen_from(run)
+            f = frozen_fixed_gain(self.duration)
             self.fixed_gains = {"K_e": f.K_e.tolist(), "kv": f.kv.tolist(),
                                 "K_x": None, "K_u": None}  # fmt: skip
         return self.fixed_gains
@@ -177,7 +167,6 @@ class PaperStudy(Scenario):
     def _controller(self, point: Mapping[str, Any]) -> Controller:
         name = point.get("controller", self.controller)
         g, kvs = float(point.get("gain_scale", 1.0)), float(point.get("kv_scale", 1.0))
-        nominal = plant_from_name("nominal", paper_robot())
         out, ideal, dt = paper_output(), paper_ideal_model(), PAPER.control_period
         if name in ("dsac", "dmsac"):
             gains = paper_dsac_gains() if name == "dsac" else paper_dmsac_gains()
@@ -193,6 +182,7 @@ class PaperStudy(Scenario):
             return FixedGainComposite(
                 np.asarray(f["K_e"]) * g, np.asarray(f["kv"]) * kvs, sample_time=dt
             )
+        nominal = plant_from_name("nominal", paper_robot())  # the baselines' model
         if name == "motor_pd":
             pd = MotorPDGravity.design(nominal, out, paper_initial_configuration(), ideal.bandwidth)
             return MotorPDGravity(nominal, out, pd.kp * g, pd.kd * g, dt)

@@ -148,8 +148,10 @@ class CampaignResult:
         return frame
 
 
-def _fingerprint(scenario: Scenario, space: ParameterSpace, columns: Sequence[str]) -> str:
-    spec = {"scenario": scenario.describe(), "points": space.points(), "seed": space.seed,
+def _fingerprint(
+    scenario: Scenario, space: ParameterSpace, points: list[dict[str, Any]], columns: Sequence[str]
+) -> str:
+    spec = {"scenario": scenario.describe(), "points": points, "seed": space.seed,
             "columns": list(columns)}  # fmt: skip
     return hashlib.sha256(json.dumps(to_jsonable(spec), sort_keys=True).encode()).hexdigest()
 
@@ -279,7 +281,7 @@ def campaign(
     meta = {"scenario": scenario.describe(), "space": {"grid": dict(space.grid), "random":
             {k: repr(v) for k, v in space.random.items()}, "samples": space.samples,
             "seed": space.seed}, "runs": len(points), "versions": versions(),
-            "fingerprint": _fingerprint(scenario, space, columns)}  # fmt: skip
+            "fingerprint": _fingerprint(scenario, space, points, columns)}  # fmt: skip
     keep = None
     if folder is not None:
         done = _open_folder(folder, meta, columns)

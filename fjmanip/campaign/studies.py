@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..io import atomic_write_text, ensure_directory
+from ..paper.compare import number_cell
 from ..paper.preset import PAPER
 from ..result.figures import save_figure
 from .figures import monte_carlo_curves, stability_map
@@ -53,10 +54,6 @@ STUDIES: dict[str, Callable[[float, int, int], tuple[PaperStudy, ParameterSpace]
 }
 
 
-def _fmt(v: Any, nd: int = 3) -> str:
-    return "—" if v is None or not np.isfinite(v) else f"{v:.{nd}f}"
-
-
 def stiffness_table(result: CampaignResult) -> str:
     """Per controller and gain scale: the softest stable k, and the RMS error at 500 N·m/rad.
 
@@ -83,7 +80,7 @@ def stiffness_table(result: CampaignResult) -> str:
             rms = nominal[0]["rms_error"] if nominal and nominal[0]["status"] == "ok" else None
             bad = sum(r["status"] != "ok" for r in sel)
             lo = "none" if stable_from is None else f"{stable_from:.0f}"
-            rows.append(f"| {law} | {g:g} | {lo} | {bad}/{len(sel)} | {_fmt(rms)} |")
+            rows.append(f"| {law} | {g:g} | {lo} | {bad}/{len(sel)} | {number_cell(rms, 3)} |")
     return "\n".join(rows)
 
 
@@ -105,9 +102,8 @@ def montecarlo_table(result: CampaignResult) -> str:
         ok = np.array([r["rms_error"] for r in sel if r["status"] == "ok"], float)
         q = np.quantile(ok, [0.5, 0.9]) if ok.size else [np.nan, np.nan]
         worst = ok.max() if ok.size else np.nan
-        rows.append(
-            f"| {law} | {ok.size}/{len(sel)} | {_fmt(q[0])} | {_fmt(q[1])} | {_fmt(worst)} |"
-        )
+        cells = [law, f"{ok.size}/{len(sel)}", *(number_cell(v, 3) for v in (q[0], q[1], worst))]
+        rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows)
 
 

@@ -61,6 +61,8 @@ __all__ = [
     "Scenario",
     "compare_table",
     "design_controllers",
+    "frozen_fixed_gain",
+    "number_cell",
     "parse_names",
     "run_compare",
 ]
@@ -130,13 +132,7 @@ def design_controllers(duration: float | None = None) -> dict[str, Callable[[], 
     nominal = plant_from_name("nominal", paper_robot())
     q0 = paper_initial_configuration()
     out, ideal, dt = paper_output(), paper_ideal_model(), PAPER.control_period
-    run = run_loop(
-        build_loop(
-            nominal, paper_controller("dmsac"), output=out, trajectory=paper_trajectory(),
-            ideal_model=ideal, duration=duration or PAPER.duration, q0=q0,
-        )
-    )  # fmt: skip
-    fixed = FixedGainComposite.frozen_from(run, sample_time=dt)
+    fixed = frozen_fixed_gain(duration, sample_time=dt)
     kv = float(paper_dmsac_gains().kv[0])
     return {
         "dsac": lambda: paper_controller("dsac"),
@@ -147,6 +143,28 @@ def design_controllers(duration: float | None = None) -> dict[str, Callable[[], 
         ),
         "model_based": lambda: ModelBasedComposite.design(nominal, out, ideal, kv, sample_time=dt),
     }
+
+
+def frozen_fixed_gain(
+    duration: float | None = None, sample_time: float | None = None
+) -> FixedGainComposite:
+    """The fixed-gain baseline: the gains a nominal DMSAC run of the paper settles to.
+
+    Parameters
+    ----------
+    duration : float, optional
+        Length of that nominal run, s (the paper's 60 s).
+    sample_time : float, optional
+        The baseline's control period, s.
+    """
+    run = run_loop(
+        build_loop(
+            plant_from_name("nominal", paper_robot()), paper_controller("dmsac"),
+            output=paper_output(), trajectory=paper_trajectory(), ideal_model=paper_ideal_model(),
+            duration=duration or PAPER.duration, q0=paper_initial_configuration(),
+        )
+    )  # fmt: skip
+    return FixedGainComposite.frozen_from(run, sample_time=sample_time)
 
 
 def parse_names(given: Sequence[str] | None, known: Sequence[str], what: str) -> list[str]:
@@ -279,8 +297,17 @@ def run_compare(
     return summary
 
 
-def _nums(v: Any, nd: int) -> str:
-    a = np.atleast_1d(np.asarray(v, dtype=float))
+def number_cell(v: Any, nd: int) -> str:
+    """A number or a list of numbers for a Markdown table; ``—`` where any is missing.
+
+    Parameters
+    ----------
+    v : float, sequence of float or None
+        The value(s).
+    nd : int
+        Decimals.
+    """
+    a = np.atleast_1d(np.asarray(v, dtype=float))  # None becomes NaN
     return "—" if not np.all(np.isfinite(a)) else ", ".join(f"{x:.{nd}f}" for x in a)
 
 
@@ -301,10 +328,10 @@ def compare_table(summary: dict[str, Any]) -> str:
         if r["status"] == "ok":
             cells = [
                 "ok",
-                _nums(r["overshoot_m"], 3),
+                number_cell(r["overshoot_m"], 3),
                 f"{r['rms_error_m']:.3f}",
-                _nums(r["peak_torque_Nm"], 1),
-                _nums(r["peak_torque_after_1s_Nm"], 1),
+                number_cell(r["peak_torque_Nm"], 1),
+                number_cell(r["peak_torque_after_1s_Nm"], 1),
             ]
         else:
             cells = [f"diverged at {r['diverged_at_s']:.2f} s", "—", "—", "—", "—"]
