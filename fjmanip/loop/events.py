@@ -350,10 +350,12 @@ class EventRunner:
         active = [e for e in self._stiff if e.active(t, self.dt)]
         if not (changed or active):
             return None
+        base = self._base
+        if not self._stiff:  # a capture alone: the plant it made is the one in effect
+            return base
         f = np.ones(self.n)
         for sc in self._stiff:
             f = f * sc.factors(self.n, t)
-        base = self._base
         motor = base.motor.replace(stiffness=base.motor.stiffness.scaled(f))
         if active:
             self.log.append({"t": t, "event": "StiffnessChange", "factors": f.tolist()})

@@ -142,3 +142,22 @@ def test_events_compose_and_refuse_bad_parameters(nominal):
         TorqueSaturation(limit=1.0, time=-1.0)
     with pytest.raises(ParameterError, match="events"):
         _run(["not an event"])
+
+
+def test_a_capture_needs_no_scalable_spring():
+    """A user's spring without ``scaled`` still takes a payload (only degradation scales)."""
+    from fjmanip.loop import EventRunner
+
+    base = paper_plant("nominal")
+
+    class Plain(fjmanip.LinearStiffness):
+        def scaled(self, factors):  # a model that cannot be scaled
+            raise AssertionError("not asked for")
+
+    plant = fjmanip.FlexibleJointPlant(
+        base.link, base.motor.replace(stiffness=Plain([500.0, 500.0]))
+    )
+    runner = EventRunner([PayloadCapture(time=0.0, mass=1.0)], 2, 1e-3)
+    after = runner.plant_at(0, 0.0, plant)
+    assert after is not None and after.link.model.nbodies == plant.link.model.nbodies + 1
+    assert runner.plant_at(1, 1e-3, after) is None
