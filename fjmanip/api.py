@@ -31,7 +31,6 @@ from .loop.engine import run_loop
 from .loop.events import Event
 from .loop.ideal_model import IdealModel
 from .loop.trajectories import Trajectory
-from .motor.layer import CouplingMode
 from .outputs.base import Output
 from .paper.preset import (
     PAPER,
@@ -72,12 +71,12 @@ def default_plant(link: LinkModel) -> tuple[FlexibleJointPlant, str]:
     if link.name in arm_names():
         source = f"bundled motor layer urdf/{link.name}.motor.toml"
         return flexible_arm(link.name, link=link), source
-    coupling: CouplingMode = "rotor_bodies" if link.all_revolute else "none"
-    plant = FlexibleJointPlant(link, representative_motor_layer(link, coupling=coupling))
+    plant = FlexibleJointPlant(link, representative_motor_layer(link))
     return plant, (
         "representative motor layer (fjmanip.plant.representative_motor_layer: J_m = 0.5 M_ii, "
-        "springs for a 60 rad/s locked-rotor frequency; the numbers are in "
-        "metadata['plant']['motor_source']); give plant=... with the arm's own data"
+        "springs for a 60 rad/s locked-rotor frequency, geared rotors without rotor-link "
+        "coupling; the numbers are in metadata['plant']['motor_source']); give plant=... "
+        "with the arm's own data"
     )
 
 

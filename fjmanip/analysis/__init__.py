@@ -6,6 +6,7 @@
 (:mod:`fjmanip.result.figures`, ``SimulationResult.plot``).
 """
 
+from .frozen_loop import FrozenLoopReport, frozen_gain_loop
 from .linearization import linearize, plant_to_control
 from .metrics import polyline_metrics
 from .report import format_summary, run_summary
@@ -22,12 +23,14 @@ from .stability import (
 __all__ = [
     "ASPReport",
     "BoundaryLayerReport",
+    "FrozenLoopReport",
     "PathReport",
     "SingularityWarning",
     "asp_along_path",
     "asp_check",
     "boundary_layer",
     "format_summary",
+    "frozen_gain_loop",
     "linearize",
     "plant_to_control",
     "polyline_metrics",

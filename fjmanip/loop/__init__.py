@@ -22,7 +22,13 @@ from .events import (
 from .ideal_model import DiscreteIdealModel, IdealModel
 from .recorder import Recorder
 from .singularity import warn_on_singularities
-from .trajectories import CallableTrajectory, PolylineTrajectory, SquareTrajectory, Trajectory
+from .trajectories import (
+    CallableTrajectory,
+    HarmonicTrajectory,
+    PolylineTrajectory,
+    SquareTrajectory,
+    Trajectory,
+)
 from .workspace import check_workspace
 
 __all__ = [
@@ -38,6 +44,7 @@ __all__ = [
     "Engine",
     "Event",
     "EventRunner",
+    "HarmonicTrajectory",
     "IdealModel",
     "MeasurementNoise",
     "PayloadCapture",

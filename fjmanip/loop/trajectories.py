@@ -17,7 +17,13 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_matrix, as_vector, readonly
 from ..errors import DimensionError, ParameterError
 
-__all__ = ["CallableTrajectory", "PolylineTrajectory", "SquareTrajectory", "Trajectory"]
+__all__ = [
+    "CallableTrajectory",
+    "HarmonicTrajectory",
+    "PolylineTrajectory",
+    "SquareTrajectory",
+    "Trajectory",
+]
 
 
 class Trajectory(ABC):
@@ -227,6 +233,93 @@ def SquareTrajectory(
     h = 0.5 * side
     pts = np.array([c + h * np.array(_CORNERS[s], float) for s in seq])
     return PolylineTrajectory(pts, speed=speed, closed=True)
+
+
+@dataclass(frozen=True, init=False, eq=False)
+class HarmonicTrajectory(Trajectory):
+    """Smooth excursions from a start point, at rest at t = 0: a closed Lissajous figure.
+
+    x_rd,j(t) = c_j + a_j s_j(t)² with s_j = (1 − cos(ω_j t)) / 2 and ω_j = 2π h_j / T, so
+    every component starts at c_j with zero velocity and zero acceleration (a controller
+    whose gains start at zero is not asked for a jump), reaches c_j + a_j and comes back
+    once per T / h_j, and the whole path repeats every T. Its travel (max − min) is |a_j|
+    per component.
+
+    Parameters
+    ----------
+    center : array_like
+        Start point c, shape (m,), output units (m, rad).
+    amplitude : array_like
+        Signed excursions a, shape (m,), output units.
+    period : float
+        T, s, > 0.
+    harmonics : array_like of int, optional
+        h_j ≥ 1 per component; 1 for even and 2 for odd components by default (so two
+        components trace a figure, not a line).
+    """
+
+    center: NDArray[np.float64]
+    amplitude: NDArray[np.float64]
+    period: float
+    harmonics: NDArray[np.float64]
+
+    def __init__(
+        self,
+        center: ArrayLike,
+        amplitude: ArrayLike,
+        period: float,
+        harmonics: ArrayLike | None = None,
+    ) -> None:
+        c = as_vector("center", center)
+        a = as_vector("amplitude", amplitude, c.shape[0])
+        if not (np.isfinite(period) and period > 0):
+            raise ParameterError("period", period, "finite and > 0 (s)")
+        h: NDArray[np.float64] = (
+            1.0 + (np.arange(c.shape[0]) % 2).astype(float)
+            if harmonics is None
+            else as_vector("harmonics", harmonics, c.shape[0])
+        )
+        if np.any(h < 1) or np.any(h != np.round(h)):
+            raise ParameterError("harmonics", h.tolist(), "integers >= 1")
+        object.__setattr__(self, "center", readonly(c))
+        object.__setattr__(self, "amplitude", readonly(a))
+        object.__setattr__(self, "period", float(period))
+        object.__setattr__(self, "harmonics", readonly(h))
+
+    @property
+    def dim(self) -> int:
+        """Dimension m."""
+        return int(self.center.shape[0])
+
+    @property
+    def travel(self) -> NDArray[np.float64]:
+        """Travel (max − min) of each component over a period, shape (m,)."""
+        return np.abs(self.amplitude)
+
+    def __call__(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Commanded position and velocity at time t (s); at rest at c before t = 0."""
+        X, V = self.evaluate_many([t])
+        return X[0], V[0]
+
+    def evaluate_many(self, times: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Vectorised :meth:`__call__` over many times."""
+        ts = np.maximum(np.asarray(times, float), 0.0)[:, None]
+        w = 2.0 * np.pi * self.harmonics / self.period
+        s = 0.5 * (1.0 - np.cos(w * ts))
+        X = self.center + self.amplitude * s**2
+        V = self.amplitude * s * w * np.sin(w * ts)
+        return X, V
+
+    def describe(self) -> dict[str, object]:
+        """Start point, amplitudes, period and harmonics."""
+        return {
+            "type": type(self).__name__,
+            "dim": self.dim,
+            "center": self.center.tolist(),
+            "amplitude": self.amplitude.tolist(),
+            "period": self.period,
+            "harmonics": self.harmonics.tolist(),
+        }
 
 
 class CallableTrajectory(Trajectory):

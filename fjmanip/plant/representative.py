@@ -10,9 +10,21 @@ inertia it moves, M_ii(q) (CRBA at a reference configuration), by a documented r
   ω_k² = k_i (1/J_m,i + 1/M_ii), so k_i = ω_k² J_m,i M_ii / (J_m,i + M_ii).
 
 Every joint then has the same elastic frequency, whatever its size, and each number can be
-overridden per joint. The rule and its numbers go into ``MotorLayer.source`` and so into every
-result's ``metadata["plant"]["motor_source"]``. Representative, not measured: replace it with
-the arm's own data when you have them.
+overridden per joint.
+
+The coupling mode defaults to ``"none"`` (Spong's reduced model (1)–(2)): a reflected rotor
+inertia of half the link's is a highly geared motor (J_m = N² J_rotor), whose inertial
+coupling with the links scales with N J_rotor = J_m / N and is negligible for the gear
+ratios of 50–160 of such arms. The motor layer's exact rotor bodies
+(``coupling="rotor_bodies"``) model a rotor of gear ratio 1; with rotors this large they
+couple the rotors to the links so strongly that the fast term (19) alone destabilises a
+5-link chain (its linearisation has an eigenvalue beyond +500 1/s with K_v for a damping
+ratio of 0.7, ``tests/plant/test_representative.py``). Choose them for direct-drive arms
+with their real, small rotors.
+
+The rule and its numbers go into ``MotorLayer.source`` and so into every result's
+``metadata["plant"]["motor_source"]``. Representative, not measured: replace it with the
+arm's own data when you have them.
 """
 
 from __future__ import annotations

@@ -1,0 +1,214 @@
+"""A demo that fits any arm: a start configuration and a smooth path around it.
+
+* **Joint space**: every joint leaves its start (the neutral configuration moved inside
+  its URDF limits) by a few tenths of a radian (``joint_amplitude``, 0.3 rad; 5 cm for a
+  prismatic joint) toward the side with more room, and comes back, each within its limits.
+* **Task space**: the start is the best-conditioned of a deterministic set of candidate
+  configurations near the neutral one (largest smallest singular value of the output
+  Jacobian, position rows scaled by the arm's reach); each position component moves by
+  ``workspace_share`` of the reach (8 %) and each angle by ``angle_amplitude`` (0.2 rad),
+  checked reachable by inverse kinematics along the path (halved until it is).
+
+The shape is :class:`~fjmanip.loop.HarmonicTrajectory`: at rest at the start, a closed
+figure repeating every ``period``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector
+from ..errors import WorkspaceError
+from ..loop.trajectories import HarmonicTrajectory
+from ..outputs.base import Output
+from ..outputs.joint_space import JointSpaceOutput
+from ..outputs.kinematics import inverse_kinematics
+from ..robot.link_model import LinkModel, reach
+from .gains import predicted_errors
+
+__all__ = [
+    "DEMO_PERIOD",
+    "DEMO_PERIODS",
+    "demo_trajectory",
+    "fitted_demo",
+    "joint_limits",
+    "start_configuration",
+]
+
+#: Period of the demo figure, s.
+DEMO_PERIOD = 8.0
+#: Periods :func:`fitted_demo` tries, shortest first, s.
+DEMO_PERIODS = (8.0, 12.0, 16.0, 24.0, 32.0, 48.0, 64.0)
+#: Candidate start configurations tried in task space (the first is the joint-space one).
+_CANDIDATES = 64
+
+
+def joint_limits(link: LinkModel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Lower and upper position limits, shape (n,) each; ±inf where the URDF gives none."""
+    lo = np.asarray(link.model.lowerPositionLimit, float).copy()
+    hi = np.asarray(link.model.upperPositionLimit, float).copy()
+    lo[~np.isfinite(lo) | (lo < -1e10)] = -np.inf
+    hi[~np.isfinite(hi) | (hi > 1e10)] = np.inf
+    bad = lo >= hi  # a URDF with limits 0, 0 means "none given"
+    lo[bad], hi[bad] = -np.inf, np.inf
+    return lo, hi
+
+
+def _joint_start(link: LinkModel) -> NDArray[np.float64]:
+    lo, hi = joint_limits(link)
+    margin = np.where(np.isfinite(hi - lo), 0.1 * (hi - lo), 0.0)
+    return np.clip(link.neutral(), lo + margin, hi - margin)
+
+
+def _scaled_jacobian(link: LinkModel, output: Output, q: NDArray[np.float64]) -> float:
+    J = output.evaluate(link, q, np.zeros(link.n)).jacobian.copy()
+    labels = output.labels
+    r = max(reach(link), 1e-3)
+    for i, lab in enumerate(labels):
+        if lab.endswith("(m)"):
+            J[i] /= r
+    return float(np.linalg.svd(J, compute_uv=False).min())
+
+
+def start_configuration(link: LinkModel, output: Output) -> NDArray[np.float64]:
+    """The demo's start configuration, shape (n,), rad (m for prismatic joints).
+
+    Parameters
+    ----------
+    link : LinkModel
+        The arm.
+    output : Output
+        The output; in joint space the start is the neutral configuration moved 10 % of
+        each finite range inside its limits, in task space the best-conditioned candidate
+        (module docstring).
+    """
+    q_js = _joint_start(link)
+    if isinstance(output, JointSpaceOutput):
+        return q_js
+    lo, hi = joint_limits(link)
+    rng = np.random.default_rng(0)
+    candidates = [q_js] + [
+        np.clip(q_js + rng.uniform(-1.0, 1.0, link.n), lo, hi) for _ in range(_CANDIDATES - 1)
+    ]
+    scores = [_scaled_jacobian(link, output, q) for q in candidates]
+    return np.asarray(candidates[int(np.argmax(scores))], float)
+
+
+def _joint_amplitudes(
+    link: LinkModel, q0: NDArray[np.float64], angle: float, length: float
+) -> NDArray[np.float64]:
+    lo, hi = joint_limits(link)
+    up, down = hi - q0, q0 - lo
+    size = np.where(np.array(link.joint_types) == "prismatic", length, angle)
+    room = 0.8 * np.maximum(up, down)
+    sign = np.where(up >= down, 1.0, -1.0)
+    return sign * np.minimum(size, room)
+
+
+def _reachable(
+    link: LinkModel, output: Output, traj: HarmonicTrajectory, q0: NDArray[np.float64]
+) -> bool:
+    q = q0.copy()
+    for x in traj.sample(np.linspace(0.0, traj.period, 41)):
+        try:
+            q = inverse_kinematics(link, output, x, q, tol=1e-9)
+        except WorkspaceError:
+            return False
+    return True
+
+
+def demo_trajectory(
+    link: LinkModel,
+    output: Output,
+    q0: ArrayLike,
+    *,
+    period: float = DEMO_PERIOD,
+    joint_amplitude: float = 0.3,
+    prismatic_amplitude: float = 0.05,
+    workspace_share: float = 0.08,
+    angle_amplitude: float = 0.2,
+) -> HarmonicTrajectory:
+    """A smooth path around the output at ``q0`` that fits the arm (module docstring).
+
+    Parameters
+    ----------
+    link : LinkModel
+        The arm.
+    output : Output
+        Joint-space or task-space output.
+    q0 : array_like
+        The start configuration, shape (n,); the path starts at the output there.
+    period : float, optional
+        Period of the figure, s.
+    joint_amplitude, prismatic_amplitude : float, optional
+        Excursion of a revolute (rad) or prismatic (m) joint in joint space, capped at 80 %
+        of the room to its farther limit.
+    workspace_share : float, optional
+        Excursion of a task-space position component as a share of the arm's reach.
+    angle_amplitude : float, optional
+        Excursion of a task-space angle component, rad.
+
+    Raises
+    ------
+    WorkspaceError
+        If no path down to 1/8 of the size is reachable from ``q0``.
+    """
+    qv = as_vector("q0", q0, link.n)
+    x0 = output.position(link, qv)
+    if isinstance(output, JointSpaceOutput):
+        amp = _joint_amplitudes(link, qv, joint_amplitude, prismatic_amplitude)
+        return HarmonicTrajectory(x0, amp, period)
+    r = reach(link)
+    amp = np.array(
+        [workspace_share * r if lab.endswith("(m)") else angle_amplitude for lab in output.labels]
+    )
+    for _ in range(4):
+        traj = HarmonicTrajectory(x0, amp, period)
+        if _reachable(link, output, traj, qv):
+            return traj
+        amp = 0.5 * amp
+    raise WorkspaceError(
+        np.round(x0, 4).tolist(),
+        f"no demo path around this start pose is reachable on {link.name!r} (tried "
+        f"excursions down to {np.round(2 * amp, 4).tolist()}); give a trajectory",
+        reach=r,
+    )
+
+
+def fitted_demo(
+    link: LinkModel,
+    output: Output,
+    q0: ArrayLike,
+    kappa: float,
+    *,
+    share: float = 0.015,
+    periods: tuple[float, ...] = DEMO_PERIODS,
+) -> HarmonicTrajectory:
+    """The demo path at the shortest period the arm's slow loop can follow closely.
+
+    The slow loop of bandwidth κ (:func:`~fjmanip.design.gains.slow_loop`) lags a path
+    by about ẍ / (κ α) (:func:`~fjmanip.design.gains.predicted_errors`): the demo takes
+    the first of ``periods`` whose predicted RMS error is at most ``share`` of every
+    component's travel over 1.5 periods, or the longest.
+
+    Parameters
+    ----------
+    link, output : LinkModel, Output
+        The arm and its output.
+    q0 : array_like
+        The start configuration, shape (n,).
+    kappa : float
+        The slow-loop bandwidth, 1/s.
+    share : float, optional
+        Predicted RMS error as a share of the travel, at most.
+    periods : tuple of float, optional
+        Candidate periods, s.
+    """
+    traj = demo_trajectory(link, output, q0, period=periods[0])
+    for T in periods:
+        traj = demo_trajectory(link, output, q0, period=T)
+        pred = predicted_errors(traj, kappa, output.alpha, 1.5 * T)["e_x_rms_share"]
+        if np.all(pred[traj.travel > 0] <= share):
+            break
+    return traj
