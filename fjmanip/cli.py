@@ -49,43 +49,84 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    import numpy as np
+def _paper_defaults(args: argparse.Namespace) -> bool:
+    """The paper's own case: its arm, no output or trajectory or motor chosen."""
+    from .paper.preset import PAPER
 
+    chosen = (args.output, args.trajectory, args.motor, args.lock, args.end_effector)
+    return args.robot == PAPER.robot and not any(chosen) and not args.gravity
+
+
+def _run_paper_arm(args: argparse.Namespace, out: Path) -> tuple[Any, float | None, dict[str, Any]]:
+    """The paper's arm with the paper's plant, gains, square and 60 s."""
     from .api import simulate
     from .controllers import DMSAC, DSAC
     from .errors import SimulationDiverged
-    from .io import ensure_directory
     from .paper.preset import paper_dmsac_gains, paper_dsac_gains
 
-    out = Path(args.output)
-    ensure_directory(out.parent if str(out.parent) else Path("."))  # before simulating
-    # the paper's gains: the only gain set this command offers so far
     ctrl = DSAC(paper_dsac_gains()) if args.controller == "dsac" else DMSAC(paper_dmsac_gains())
     try:
         res = simulate(
-            args.robot,
-            ctrl,
-            plant=args.plant,
-            duration=args.duration,
-            dt=args.dt,
-            substeps=args.substeps,
-            backend=args.backend,
-        )
+            args.robot, ctrl, plant=args.plant, duration=args.duration, dt=args.dt,
+            substeps=args.substeps, backend=args.backend, progress=_progress(args),
+        )  # fmt: skip
+        return res, None, {"gains": "the paper's (Sec. VI)"}
     except SimulationDiverged as exc:
-        path = exc.result.save(out)
-        print(f"fjmanip: {exc}; partial result -> {path}", file=sys.stderr)
-        return 1
-    path = res.save(out)
-    print(
-        f"{args.robot} {args.plant or 'default plant'} {args.controller}: {len(res)} samples, "
-        f"max |tau| = {np.abs(res.tau).max(0).round(2).tolist()} N·m -> {path}"
-    )
+        return exc.result, exc.time, {"gains": "the paper's (Sec. VI)"}
+
+
+def _progress(args: argparse.Namespace) -> Any:
+    if args.quiet:
+        return None
+
+    def show(t: float, total: float) -> None:
+        print(f"\r  t = {t:6.1f} / {total:.1f} s", end="", file=sys.stderr, flush=True)
+        if t >= total - 1e-9:
+            print(file=sys.stderr)
+
+    return show
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .arm_run import arm_summary, prepare_arm, run_arm
+    from .io import atomic_write_text, ensure_directory, to_jsonable
+    from .result.figures import save_case_figures
+
+    out = ensure_directory(Path(args.out))  # before simulating
+    say = (lambda _m: None) if args.quiet else (lambda m: print(m, flush=True))
+    if _paper_defaults(args):
+        res, diverged, summary = _run_paper_arm(args, out)
+        summary.update({"status": res.status, "diverged_at_s": diverged})
+    else:
+        run = prepare_arm(
+            args.robot, output=args.output or "joint", law=args.controller, lock=args.lock,
+            end_effector=args.end_effector, gravity=args.gravity, motor=args.motor,
+            trajectory=args.trajectory or "demo", duration=args.duration, dt=args.dt,
+            alpha=args.alpha, log=say,
+        )  # fmt: skip
+        say(f"running {run.duration:g} s ...")
+        res, diverged = run_arm(run, _progress(args))
+        summary = arm_summary(run, res, diverged)
+    path = res.save(out / "result.npz")
+    figures = [] if args.no_figures else save_case_figures(res, None, out, "run", args.robot)
+    summary["files"] = [str(path)] + [str(f) for f in figures]
+    atomic_write_text(out / "summary.json", json.dumps(to_jsonable(summary), indent=2))
+    peak = np.abs(res.tau).max(0).round(2).tolist() if len(res) else []
+    if diverged is not None:
+        print(f"fjmanip: simulation diverged at t = {diverged:.4f} s; partial result -> {path}",
+              file=sys.stderr)  # fmt: skip
+    else:
+        rms = summary.get("rms_error_share_of_travel")
+        worst = f", worst RMS error {100 * max(rms.values()):.2f} % of travel" if rms else ""
+        print(f"{args.robot} {args.controller}: {len(res)} samples, max |tau| = {peak} N·m"
+              f"{worst} -> {out}/summary.json")  # fmt: skip
     if args.animate:
-        print("wrote", res.animate(path.with_suffix(".mp4")))
+        print("wrote", res.animate(out / "result.mp4"))
     if args.replay:
-        print("wrote", res.replay(path.with_suffix(".html")))
-    return 0
+        print("wrote", res.replay(out / "result.html"))
+    return 1 if diverged is not None else 0
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
@@ -231,8 +272,13 @@ def _add_simulate(sub: Any) -> None:
     """The ``fjmanip simulate`` subcommand."""
     p = sub.add_parser(
         "simulate",
-        help="one closed-loop run on a robot",
-        description="One closed-loop run with the paper's DSAC or DMSAC gains.",
+        help="one closed-loop run on any arm, with gains designed for it",
+        description="One closed-loop run. On the paper's arm with no other choice: the "
+        "paper's case (its plant, gains, square, 60 s). On any other arm, or with an output, "
+        "trajectory or motor file: a flexible model of the arm (its bundled or a "
+        "representative motor layer), a demo path fitted to it, and DSAC/DMSAC gains "
+        "designed from the nominal model and verified in closed loop. Writes "
+        "DIR/result.npz, figures and DIR/summary.json.",
     )
     p.add_argument("robot", help="a URDF path, or a bundled or example-robot-data name")
     p.add_argument(
@@ -242,10 +288,30 @@ def _add_simulate(sub: Any) -> None:
         help="the composite law: DSAC (23) or DMSAC (24) (default: %(default)s)",
     )
     p.add_argument(
+        "--output",
+        default=None,
+        help="'joint' (default) or 'task:x,y,z,rx,ry,rz' (any subset, as many as joints)",
+    )
+    p.add_argument("--lock", nargs="+", default=[], metavar="JOINT", help="joints to lock")
+    p.add_argument("--end-effector", default=None, metavar="FRAME", help="end-effector frame")
+    p.add_argument(
+        "--gravity",
+        action="store_true",
+        help="gravity on (-z) with model-based compensation g(q) (off: space, as the paper)",
+    )
+    p.add_argument(
+        "--trajectory",
+        default=None,
+        help="'demo' (default: a smooth path fitted to the arm) or a CSV of rows t, x1..xm",
+    )
+    p.add_argument("--motor", default=None, metavar="FILE.toml", help="motor-layer file")
+    p.add_argument(
+        "--alpha", type=float, default=1.0, help="output gain alpha, 1/s (default: %(default)s)"
+    )
+    p.add_argument(
         "--plant",
         default=None,
-        help="the paper's nominal, soft or nonlinear plant on every joint; default: the "
-        "arm's own (the paper's nominal plant on its arm, else a bundled motor layer)",
+        help="on the paper's arm: its nominal, soft or nonlinear plant (default: nominal)",
     )
     p.add_argument(
         "--duration", type=float, default=None, help="simulated time, s (default: the arm's)"
@@ -258,12 +324,12 @@ def _add_simulate(sub: Any) -> None:
         help="RK4 steps per sample, or 'auto' (default: from the fastest plant mode)",
     )
     _add_backend(p)
+    p.add_argument("--out", default="fjmanip_run", help="output folder (default: %(default)s)")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--animate", action="store_true", help="also write DIR/result.mp4")
     p.add_argument(
-        "--output", default="result.npz", help="result file, .npz (default: %(default)s)"
-    )
-    p.add_argument("--animate", action="store_true", help="also write OUTPUT.mp4 (or .gif)")
-    p.add_argument(
-        "--replay", action="store_true", help="also write OUTPUT.html, a 3-D replay (meshcat)"
+        "--replay", action="store_true", help="also write DIR/result.html, a 3-D replay (meshcat)"
     )
     p.set_defaults(func=_cmd_simulate)
 

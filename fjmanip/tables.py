@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from .analysis.stability import boundary_layer
+from .arm_run import BATTERY, OTHER_ARMS, run_battery
 from .campaign.studies import run_study
 from .paper.benchmark import ALL_CASES, CaseOutcome, run_case
 from .paper.compare import compare_table, number_cell, run_compare
@@ -28,7 +30,16 @@ from .paper.preset import (
     paper_plant,
 )
 
-__all__ = ["TABLES", "boundary_layer_table", "comparison_table", "leaky_table", "main", "tables"]
+__all__ = [
+    "TABLES",
+    "VOLATILE_COLUMN",
+    "arm_table",
+    "boundary_layer_table",
+    "comparison_table",
+    "leaky_table",
+    "main",
+    "tables",
+]
 
 
 def _case(o: CaseOutcome) -> str:
@@ -117,6 +128,39 @@ def boundary_layer_table() -> str:
     return "\n".join(rows)
 
 
+def arm_table(rows: Sequence[dict[str, Any]]) -> str:
+    """One row per arm and law of :func:`fjmanip.arm_run.run_battery`.
+
+    The worst component's RMS error after the transient as a share of its travel, peak
+    torque, ε, the frozen loop's gain margin, sub-steps, the design's verification runs,
+    the demo's duration and the wall time of the run (the last column varies by machine).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The battery's rows.
+    """
+    out = [
+        "| arm | joints | output | law | status | worst RMS error / travel | peak τ (N·m) "
+        "| ε | gain margin | sub-steps | design runs | simulated (s) | wall (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        c = r["checks"]
+        out.append(
+            f"| {r['label']} | {r['joints']} | {r['output']} | "
+            f"{r['law'].upper()} | {r['status']} | {100 * r['worst_rms_share']:.2f} % | "
+            f"{max(r['peak_torque_Nm']):.3g} | {c['epsilon']:.3f} | "
+            f"{c['frozen_loop_gain_margin']:g} | {r['substeps']} | {len(r['refinement'])} | "
+            f"{r['duration_s']:g} | {r['wall_time_s']:.2f} |"
+        )
+    return "\n".join(out)
+
+
+#: Per table, the column that varies from machine to machine (wall time), by index.
+VOLATILE_COLUMN: dict[str, int] = {"any-arm": -1, "other-arms": -1}
+
+
 def _runs(variant: str, duration: float | None) -> list[CaseOutcome]:
     return [run_case(p, c, duration=duration, variant=variant) for p, c in ALL_CASES]
 
@@ -133,6 +177,8 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "campaign-montecarlo": lambda d: run_study(
         "paper-montecarlo", None, duration=d, progress=False
     )[1],
+    "any-arm": lambda d: arm_table(run_battery(BATTERY)),
+    "other-arms": lambda d: arm_table(run_battery(OTHER_ARMS)),
 }
 
 

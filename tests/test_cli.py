@@ -8,6 +8,7 @@ import sys
 
 import pytest
 
+import fjmanip
 from fjmanip.cli import main
 from fjmanip.paper.benchmark import ALL_CASES, parse_cases
 
@@ -67,26 +68,54 @@ def test_console_script_entry_point():
 
 
 def test_simulate_command_writes_a_result(tmp_path, capsys):
-    out = tmp_path / "run.npz"
-    assert (
-        main(
-            [
-                "simulate",
-                "paper_two_link",
-                "--controller",
-                "dmsac",
-                "--duration",
-                "0.2",
-                "--output",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    out = tmp_path / "run"
+    args = ["simulate", "paper_two_link", "--controller", "dmsac", "--duration", "0.2"]
+    assert main([*args, "--out", str(out), "--quiet", "--no-figures"]) == 0
     assert "max |tau|" in capsys.readouterr().out
     from fjmanip import SimulationResult
 
-    assert len(SimulationResult.load(out)) == 200
+    assert len(SimulationResult.load(out / "result.npz")) == 200
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok" and "paper" in summary["gains"]
+
+
+def test_simulate_any_arm_designs_runs_and_summarises(tmp_path, capsys):
+    urdf = fjmanip.write_planar_chain(tmp_path / "c3.urdf", [0.5, 0.4, 0.3], [2.0, 1.5, 1.0])
+    out = tmp_path / "c3"
+    argv = ["simulate", str(urdf), "--out", str(out), "--duration", "4", "--quiet"]
+    assert main([*argv, "--controller", "dmsac", "--gravity"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("status", "diverged_at_s", "rms_error_after_transient",
+                "max_error_after_transient", "travel", "units", "peak_torque_Nm",
+                "substeps", "gains", "checks"):  # fmt: skip
+        assert key in s, key
+    assert s["status"] == "ok" and s["diverged_at_s"] is None
+    assert set(s["units"].values()) == {"rad"} and list(s["travel"]) == ["q1", "q2", "q3"]
+    assert {"epsilon", "fastest_mode_rad_s", "nyquist_rad_s"} <= set(s["checks"])
+    assert s["law"] == "dmsac" and "gamma_ie" in s["gains"]
+    assert (out / "run_components.png").exists() and (out / "result.npz").exists()
+
+
+def test_simulate_task_space_output_must_be_square(tmp_path, capsys):
+    argv = ["simulate", "ur5", "--output", "task:x,y", "--out", str(tmp_path / "u")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "m = 2, expected m = 6" in err and "lock joints" in err
+    assert main(["simulate", "ur5", "--output", "cartesian", "--out", str(tmp_path)]) == 2
+    assert "'joint' or 'task:'" in capsys.readouterr().err
+
+
+def test_simulate_reads_a_waypoint_file(tmp_path):
+    urdf = fjmanip.write_planar_chain(tmp_path / "c2.urdf", [0.5, 0.5], [2.0, 1.0])
+    csv = tmp_path / "path.csv"
+    csv.write_text("t,q1,q2\n0,0.3,0.5\n2,0.5,0.3\n4,0.3,0.5\n")
+    out = tmp_path / "w"
+    argv = ["simulate", str(urdf), "--trajectory", str(csv), "--out", str(out), "--quiet",
+            "--no-figures"]  # fmt: skip
+    assert main(argv) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["duration_s"] == pytest.approx(6.0)  # the path's 4 s + 2 s
+    assert s["travel"]["q1"] == pytest.approx(0.2)
 
 
 def test_leaky_variant_is_named_and_differs_only_in_sigma_e():
@@ -127,7 +156,7 @@ def test_unwritable_output_is_one_clean_line_before_running(tmp_path, capsys, wh
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("fjmanip: error: cannot write to")
     res = str(target / "r.npz") if where == "file" else "/proc/r.npz"
-    assert main(["simulate", "paper_two_link", "--output", res, "--duration", "0.1"]) == 2
+    assert main(["simulate", "paper_two_link", "--out", res, "--duration", "0.1"]) == 2
     assert "cannot write to" in capsys.readouterr().err
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from fjmanip.tables import TABLES, tables
+from fjmanip.tables import TABLES, VOLATILE_COLUMN, tables
 
 README = (Path(__file__).parents[1] / "README.md").read_text()
 BLOCKS = dict(re.findall(r"<!-- table: (\S+) -->\n(.*?)\n<!-- /table -->", README, re.S))
@@ -21,6 +21,19 @@ def test_the_readme_carries_every_generated_table():
 def test_readme_tables_are_regenerated_exactly():
     fresh = tables()
     for name in TABLES:
-        assert fresh[name] == BLOCKS[name], (
+        assert _mask(name, fresh[name]) == _mask(name, BLOCKS[name]), (
             f"README table {name!r} differs from the code's:\n{fresh[name]}"
         )
+
+
+def _mask(name: str, table: str) -> str:
+    """The table without its machine-dependent column (wall time), if it has one."""
+    col = VOLATILE_COLUMN.get(name)
+    if col is None:
+        return table
+    rows = []
+    for line in table.splitlines():
+        cells = line.strip("|").split("|")
+        cells[col] = " * "
+        rows.append("|".join(cells))
+    return "\n".join(rows)

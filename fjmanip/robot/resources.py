@@ -62,6 +62,11 @@ ERD_ROBOTS: Mapping[str, BundledRobot] = MappingProxyType(
         ),
         "kinova": BundledRobot("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector"),
         "xarm7": BundledRobot("xarm_description/urdf/xarm7.urdf", "link_eef"),
+        "z1": BundledRobot("z1_description/urdf/z1.urdf", "link06", ("jointGripper",)),
+        "so101": BundledRobot(
+            "so_arm_description/urdf/so101.urdf", "gripper_frame_link", ("gripper",)
+        ),
+        "asr_twodof": BundledRobot("asr_twodof_description/urdf/TwoDofs.urdf", "Tip"),
     }
 )
 

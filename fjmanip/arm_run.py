@@ -1,0 +1,392 @@
+"""Any arm, out of the box: build, design and run one closed loop, and summarise it.
+
+:func:`prepare_arm` turns a robot (bundled name, ``example-robot-data`` name or URDF path)
+and a few choices into everything a run needs: the link model (joints locked, end
+effector, gravity), the flexible plant (a motor file, the arm's bundled motor layer, or
+the representative one), the output, its start configuration, a trajectory (the demo
+fitted to the arm, or waypoints from a file), the ideal model and DSAC/DMSAC gains from
+:func:`fjmanip.design.design_gains`. :func:`run_arm` runs it and :func:`arm_summary` gives
+the numbers ``fjmanip simulate`` writes to ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, cast
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .api import default_plant
+from .controllers.base import Controller
+from .design import (
+    GainDesign,
+    Law,
+    controller_for,
+    design_gains,
+    fitted_demo,
+    slow_loop,
+    start_configuration,
+    tracking_errors,
+)
+from .errors import ParameterError, SimulationDiverged
+from .loop.closed_loop import build_loop
+from .loop.engine import run_loop
+from .loop.ideal_model import IdealModel
+from .loop.trajectories import PolylineTrajectory, Trajectory
+from .motor.config import load_motor_layer
+from .outputs.base import DEFAULT_ALPHA, Output
+from .outputs.joint_space import JointSpaceOutput
+from .outputs.kinematics import inverse_kinematics
+from .outputs.task_space import COMPONENTS, TaskSpaceOutput
+from .plant.base import FlexibleJointPlant
+from .result.result import SimulationResult
+from .robot.loading import load_robot
+
+__all__ = ["ArmRun", "arm_summary", "parse_output", "prepare_arm", "run_arm"]
+
+#: The ideal model of arm runs: ω_n = 10 rad/s (capped at ω_f / 8), ζ = 0.9.
+IDEAL_OMEGA_N, IDEAL_ZETA = 10.0, 0.9
+
+
+@dataclass(frozen=True)
+class ArmRun:
+    """Everything one run of an arm needs, resolved and designed.
+
+    Attributes
+    ----------
+    plant : FlexibleJointPlant
+        The (nominal) flexible plant.
+    plant_source : str
+        Where its motor data came from.
+    output : Output
+        The square output.
+    trajectory : Trajectory
+        The commanded path.
+    ideal_model : IdealModel
+        Eq. (7).
+    q0, qm0 : numpy.ndarray
+        Initial link and motor positions, shape (n,) (motors at the static equilibrium
+        under gravity compensation).
+    duration, dt : float
+        Simulated time and control period, s.
+    design : GainDesign
+        The gains, their predictions and the verification runs.
+    controller : Controller
+        DSAC or DMSAC with those gains (gravity-compensated if asked).
+    """
+
+    plant: FlexibleJointPlant
+    plant_source: str
+    output: Output
+    trajectory: Trajectory
+    ideal_model: IdealModel
+    q0: NDArray[np.float64]
+    qm0: NDArray[np.float64]
+    duration: float
+    dt: float
+    design: GainDesign
+    controller: Controller
+
+
+def parse_output(spec: str, alpha: float = DEFAULT_ALPHA) -> Output:
+    """``"joint"`` or ``"task:x,y,z,rx,ry,rz"`` (any subset) → an output.
+
+    Parameters
+    ----------
+    spec : str
+        The choice.
+    alpha : float, optional
+        Output gain α, 1/s.
+    """
+    if spec == "joint":
+        return JointSpaceOutput(alpha=alpha)
+    kind, _, comps = spec.partition(":")
+    names = [c.strip() for c in comps.split(",") if c.strip()]
+    if kind != "task" or not names:
+        raise ParameterError(
+            "output",
+            spec,
+            f"'joint' or 'task:' followed by components among {', '.join(COMPONENTS)}",
+        )
+    return TaskSpaceOutput(names, alpha=alpha)
+
+
+def _waypoints(path: str | Path, m: int) -> PolylineTrajectory:
+    """A CSV of rows ``t, x_1, ..., x_m`` (a header row is skipped) → a polyline."""
+    rows: list[list[float]] = []
+    with open(path, newline="") as fh:
+        for row in csv.reader(fh):
+            try:
+                rows.append([float(v) for v in row])
+            except ValueError:
+                if rows:
+                    raise ParameterError(
+                        "waypoints", row, "numbers in every row after the header"
+                    ) from None
+    data = np.array(rows, float)
+    if data.ndim != 2 or data.shape[1] != m + 1 or data.shape[0] < 2:
+        raise ParameterError(
+            "waypoints",
+            f"{path}: shape {data.shape}",
+            f"rows of t and {m} output values, two or more",
+        )
+    t = data[:, 0]
+    if t[0] != 0.0 or np.any(np.diff(t) <= 0):
+        raise ParameterError("waypoints", t.tolist(), "times starting at 0 and increasing (s)")
+    return PolylineTrajectory(data[:, 1:], durations=np.diff(t))
+
+
+def _plant(link: Any, motor: str | Path | None) -> tuple[FlexibleJointPlant, str]:
+    if motor is not None:
+        return FlexibleJointPlant(link, load_motor_layer(motor)), f"motor file {motor}"
+    return default_plant(link)
+
+
+def prepare_arm(
+    robot: str | Path,
+    *,
+    output: str | Output = "joint",
+    law: str = "dsac",
+    lock: Sequence[str] = (),
+    end_effector: str | None = None,
+    gravity: bool | Sequence[float] = False,
+    motor: str | Path | None = None,
+    trajectory: str | Path | Trajectory = "demo",
+    duration: float | None = None,
+    dt: float = 1e-3,
+    alpha: float = DEFAULT_ALPHA,
+    q0: Sequence[float] | None = None,
+    log: Callable[[str], None] | None = None,
+) -> ArmRun:
+    """Resolve and design one run of any arm (module docstring).
+
+    Parameters
+    ----------
+    robot : str or pathlib.Path
+        A bundled or ``example-robot-data`` name, or a URDF path.
+    output : str or Output, optional
+        ``"joint"``, ``"task:x,y,..."`` (:func:`parse_output`), or an output.
+    law : {"dsac", "dmsac"}, optional
+        The composite law.
+    lock : sequence of str, optional
+        Joints to lock at their neutral position.
+    end_effector : str, optional
+        The end-effector frame.
+    gravity : bool or sequence of float, optional
+        Gravity on (``True``: −z, 9.81 m/s²; or a vector, m/s²) with the model-based
+        compensation g(q) (:class:`~fjmanip.controllers.GravityCompensation`); off
+        (space, as in the paper) by default.
+    motor : str or pathlib.Path, optional
+        A motor-layer TOML file (:func:`fjmanip.motor.load_motor_layer`).
+    trajectory : "demo", str, pathlib.Path or Trajectory, optional
+        The demo fitted to the arm (:func:`fjmanip.design.fitted_demo`), a CSV of
+        waypoints (``t, x_1..x_m`` rows), or a trajectory.
+    duration : float, optional
+        Simulated time, s; 1.5 periods of the demo, or the trajectory's length + 2 s.
+    dt : float, optional
+        Control period, s.
+    alpha : float, optional
+        Output gain α, 1/s.
+    q0 : sequence of float, optional
+        Start configuration; the demo's (:func:`fjmanip.design.start_configuration`) or
+        the inverse kinematics of the first waypoint by default.
+    log : callable, optional
+        Called with progress lines.
+    """
+    say = log or (lambda _msg: None)
+    base = load_robot(robot)
+    keep = [j for j in base.joint_names if j not in set(lock)]
+    unknown = sorted(set(lock) - set(base.joint_names))
+    if unknown:
+        raise ParameterError("lock", unknown, f"joint names among {base.joint_names}")
+    g_on = (
+        bool(np.any(np.asarray(gravity, float) != 0)) if not isinstance(gravity, bool) else gravity
+    )
+    link = load_robot(
+        robot, end_effector=end_effector, actuated_joints=keep if lock else None,
+        gravity=gravity,
+    )  # fmt: skip
+    plant, source = _plant(link, motor)
+    out = parse_output(output, alpha) if isinstance(output, str) else output
+    out.check_square(link)
+    start = np.asarray(q0, float) if q0 is not None else start_configuration(link, out)
+    if isinstance(out, TaskSpaceOutput) and any(c.startswith("r") for c in out.components):
+        rot = link.frame_kinematics(start, np.zeros(link.n), out.frame).rotation
+        out = TaskSpaceOutput(out.components, out.frame, out.alpha, reference_rotation=rot)
+    omega = IDEAL_OMEGA_N
+    ideal = IdealModel.second_order(out.dim, omega, IDEAL_ZETA, out.alpha)
+    slow = slow_loop(plant, out, start, dt=dt, ideal_model=ideal, gravity_compensation=g_on)
+    if omega > slow["boundary_layer_slowest_rad_s"] / 8.0:
+        omega = slow["boundary_layer_slowest_rad_s"] / 8.0
+        ideal = IdealModel.second_order(out.dim, omega, IDEAL_ZETA, out.alpha)
+    if isinstance(trajectory, Trajectory):
+        traj = trajectory
+    elif str(trajectory) == "demo":
+        traj = fitted_demo(link, out, start, slow["kappa_1_s"])
+    else:
+        traj = _waypoints(trajectory, out.dim)
+        if q0 is None:
+            start = inverse_kinematics(link, out, traj(0.0)[0], start)
+    if duration is None:
+        period = getattr(traj, "period", None)
+        duration = 1.5 * period if period else float(getattr(traj, "duration", 10.0)) + 2.0
+    qm0 = start.copy()
+    if g_on:
+        k = plant.motor.stiffness.tangent_stiffness(np.zeros(plant.n))
+        qm0 = start + link.gravity_torque(start) / k
+    if law not in ("dsac", "dmsac"):
+        raise ParameterError("law", law, "'dsac' or 'dmsac'")
+    say(f"designing {law.upper()} gains for {link.name} ({link.n} joints, {duration:g} s) ...")
+    design = design_gains(
+        plant, out, traj, ideal, cast(Law, law), q0=start, qm0=qm0, duration=float(duration), dt=dt,
+        gravity_compensation=g_on,
+    )  # fmt: skip
+    steps = design.refinement
+    say(f"  {len(steps)} verification run(s); verified: {design.predicted['verified']}")
+    return ArmRun(
+        plant, source, out, traj, ideal, start, qm0, float(duration), dt, design,
+        controller_for(design, plant),
+    )  # fmt: skip
+
+
+def run_arm(
+    run: ArmRun, progress: Callable[[float, float], None] | None = None
+) -> tuple[SimulationResult, float | None]:
+    """Run a prepared arm; return the result (partial if it diverged) and the divergence time."""
+    loop = build_loop(
+        run.plant, run.controller, output=run.output, trajectory=run.trajectory,
+        ideal_model=run.ideal_model, duration=run.duration, dt=run.dt, q0=run.q0,
+        qm0=run.qm0, notes={"defaults": {"plant": run.plant_source},
+                            "design": run.design.to_dict()},
+    )  # fmt: skip
+    try:
+        return run_loop(loop, "auto", progress=progress), None
+    except SimulationDiverged as exc:
+        return exc.result, float(exc.time)
+
+
+def arm_summary(run: ArmRun, result: SimulationResult, diverged_at: float | None) -> dict[str, Any]:
+    """The numbers of one arm run (the fields of ``fjmanip simulate``'s summary.json).
+
+    Errors are per output component against the ideal model's path x_rm after the
+    transient (:func:`fjmanip.design.tracking_errors`), in the output's units.
+    """
+    labels = result.output_labels
+    names = [lab.partition(" (")[0] for lab in labels]
+    units = {n: lab.partition(" (")[2].rstrip(")") for n, lab in zip(names, labels, strict=True)}
+    err = tracking_errors(result)
+
+    def per(values: Any) -> dict[str, float]:
+        return {n: float(v) for n, v in zip(names, np.asarray(values), strict=True)}
+
+    p = run.design.predicted
+    return {
+        "robot": run.plant.link.name,
+        "joints": run.plant.n,
+        "law": run.design.law,
+        "output": (
+            "joint"
+            if isinstance(run.output, JointSpaceOutput)
+            else "task:" + ",".join(getattr(run.output, "components", ()))
+        ),
+        "status": result.status,
+        "diverged_at_s": diverged_at,
+        "transient_s": err["transient_s"],
+        "rms_error_after_transient": per(err["rms"]),
+        "max_error_after_transient": per(err["max"]),
+        "rms_error_share_of_travel": per(err["rms_share"]),
+        "travel": per(err["travel"]),
+        "units": units,
+        "peak_torque_Nm": np.abs(result.tau).max(axis=0).tolist() if len(result) else [],
+        "substeps": result.metadata.get("substeps"),
+        "wall_time_s": result.metadata.get("wall_time_s"),
+        "duration_s": run.duration,
+        "plant": run.plant_source,
+        "gains": run.design.gains.to_dict(),
+        "checks": {
+            "epsilon": p["epsilon"],
+            "fastest_mode_rad_s": p["fastest_mode_rad_s"],
+            "nyquist_rad_s": p["nyquist_rad_s"],
+            "boundary_layer_damping": p["boundary_layer_damping"],
+            "frozen_loop_gain_margin": p["frozen_loop_gain_margin"],
+            "kappa_1_s": p["kappa_1_s"],
+            "verified": p["verified"],
+            "flags": p["flags"],
+        },
+        "refinement": run.design.refinement,
+    }
+
+
+#: The arms of the any-arm battery: (label, robot, options of :func:`prepare_arm`).
+#: ``chain5`` and ``chain2`` are generated planar chains (:func:`battery_robot`).
+BATTERY: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("xarm7", "xarm7", {}),
+    ("5-link planar chain", "chain5", {}),
+    ("UR10", "ur10", {}),
+    ("Panda (7 joints)", "panda", {}),
+    ("planar three-link", "planar_three_link", {}),
+    ("2-link chain, gravity", "chain2", {"gravity": (0.0, -9.81, 0.0)}),
+    ("Kinova (continuous joints)", "kinova", {}),
+    ("UR5, 6-D pose", "ur5", {"output": "task:x,y,z,rx,ry,rz"}),
+)
+#: Arms of example-robot-data beyond the battery's, run the same way.
+OTHER_ARMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("UR3", "ur3", {}),
+    ("Unitree Z1 (gripper locked)", "z1", {}),
+    ("SO-101 (gripper locked)", "so101", {}),
+    ("ASR two-DOF", "asr_twodof", {}),
+)
+
+
+def battery_robot(name: str, folder: str | Path) -> str:
+    """The robot argument for a battery name: generated chains are written to ``folder``."""
+    from .robot.chain import write_planar_chain
+
+    if name == "chain5":
+        path = Path(folder) / "chain5.urdf"
+        return str(write_planar_chain(path, [0.4] * 5, [2.0, 1.6, 1.2, 0.8, 0.5]))
+    if name == "chain2":
+        return str(write_planar_chain(Path(folder) / "chain2.urdf", [0.5, 0.5], [2.0, 1.0]))
+    return name
+
+
+def run_battery(
+    arms: Sequence[tuple[str, str, dict[str, Any]]] = BATTERY,
+    laws: Sequence[str] = ("dsac", "dmsac"),
+    folder: str | Path | None = None,
+) -> list[dict[str, Any]]:
+    """Prepare, design and run every arm with every law; one summary row per run.
+
+    Parameters
+    ----------
+    arms : sequence, optional
+        (label, robot, options) triples; :data:`BATTERY` by default.
+    laws : sequence of str, optional
+        The laws.
+    folder : str or pathlib.Path, optional
+        Where generated URDFs go; a temporary folder by default.
+
+    Returns
+    -------
+    list of dict
+        :func:`arm_summary` of each run plus ``label`` and ``worst_rms_share``.
+    """
+    import tempfile
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        where = Path(folder) if folder is not None else Path(tmp)
+        for label, name, options in arms:
+            robot = battery_robot(name, where)
+            for law in laws:
+                run = prepare_arm(robot, law=law, **options)
+                result, diverged = run_arm(run)
+                row = arm_summary(run, result, diverged)
+                shares = list(row["rms_error_share_of_travel"].values())
+                row.update({"label": label, "worst_rms_share": float(np.nanmax(shares))})
+                rows.append(row)
+    return rows
