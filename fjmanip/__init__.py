@@ -2,7 +2,8 @@
 
 The package is laid out by stage, each importing only from the stages before it:
 robot → motor → plant → steppers → outputs → controllers → result → loop → analysis →
-paper, with :mod:`fjmanip.api` (:func:`simulate`) and :mod:`fjmanip.cli` on top.
+paper and design → campaign, with :mod:`fjmanip.api` (:func:`simulate`),
+:mod:`fjmanip.arm_run` (any arm out of the box) and :mod:`fjmanip.cli` on top.
 
 Link dynamics from Pinocchio on any URDF, a separate motor layer (rotors, joint
 springs, friction, rotor–link coupling), the composite DSAC and DMSAC controllers of
