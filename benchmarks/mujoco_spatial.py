@@ -55,6 +55,12 @@ def with_rotor_shells(link: LinkModel, rotor_inertia: NDArray[np.float64]) -> Li
     return load_robot(model, end_effector=link.end_effector, gravity=link.gravity)
 
 
+def _six(inertia: NDArray[np.float64]) -> list[float]:
+    """MuJoCo's fullinertia order: ixx iyy izz ixy ixz iyz."""
+    t = inertia
+    return [t[0, 0], t[1, 1], t[2, 2], t[0, 1], t[0, 2], t[1, 2]]
+
+
 def _fmt(v: Any) -> str:
     return " ".join(f"{float(x):.17g}" for x in np.ravel(v))
 
@@ -73,11 +79,9 @@ def spatial_mjcf(link: LinkModel, motor: MotorLayer, h: float) -> str:
         M = model.jointPlacements[j]
         quat = pin.Quaternion(M.rotation)
         Y = model.inertias[j]
-        I = Y.inertia
-        full = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        full = _six(Y.inertia)
         a = _axis(model.joints[j])
-        rotor_of = [c for c in children.get(j, [])]
-        inner = "".join(rotor(c, indent + "  ") for c in rotor_of)
+        inner = "".join(rotor(c, indent + "  ") for c in children.get(j, []))
         inner += "".join(body(c, indent + "  ") for c in children.get(j, []))
         return (
             f'{indent}<body name="link{j}" pos="{_fmt(M.translation)}" '
@@ -92,8 +96,7 @@ def spatial_mjcf(link: LinkModel, motor: MotorLayer, h: float) -> str:
         quat = pin.Quaternion(M.rotation)
         a = _axis(model.joints[j])
         jm = float(motor.rotor_inertia[j - 1])
-        I = 0.5 * jm * (np.eye(3) - np.outer(a, a)) + jm * np.outer(a, a)
-        full = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        full = _six(0.5 * jm * (np.eye(3) - np.outer(a, a)) + jm * np.outer(a, a))
         return (
             f'{indent}<body name="rotor{j}" pos="{_fmt(M.translation)}" '
             f'quat="{_fmt([quat.w, quat.x, quat.y, quat.z])}">\n'
