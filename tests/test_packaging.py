@@ -1,0 +1,26 @@
+"""Every subpackage is listed in pyproject.toml, so a non-editable install ships it."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+ROOT = Path(__file__).parent.parent
+
+
+def test_every_subpackage_is_listed():
+    listed = set(
+        tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    found = {
+        ".".join(p.parent.relative_to(ROOT).parts)
+        for p in (ROOT / "fjmanip").rglob("__init__.py")
+        if "_native" not in p.parts
+    }
+    assert found <= listed, sorted(found - listed)
+    assert all(name.replace(".", "").replace("_", "").isalnum() for name in listed)
