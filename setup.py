@@ -36,7 +36,8 @@ def _extensions() -> list[Extension]:
     return [
         Extension(
             "fjmanip.steppers._native_stepper",
-            sources=["fjmanip/steppers/_native/stepper.cpp"],
+            sources=["fjmanip/steppers/_native/stepper.cpp", "fjmanip/steppers/_native/loop.cpp"],
+            depends=["fjmanip/steppers/_native/plant.hpp"],
             include_dirs=dirs,
             define_macros=[
                 ("NDEBUG", None),

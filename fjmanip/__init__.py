@@ -15,7 +15,7 @@ benchmark. Typical use::
 """
 
 from .analysis import asp_along_path, asp_check, boundary_layer, polyline_metrics
-from .api import simulate
+from .api import simulate, simulate_many
 from .controllers import (
     DMSAC,
     DSAC,
@@ -164,5 +164,6 @@ __all__ = [
     "polyline_metrics",
     "rigid_limit",
     "simulate",
+    "simulate_many",
     "write_planar_chain",
 ]

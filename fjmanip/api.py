@@ -25,11 +25,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .controllers.base import Controller, Measurement
-from .errors import ParameterError
+from .errors import FjmanipError, ParameterError
 from .loop.closed_loop import ClosedLoop, build_loop
 from .loop.engine import run_loop
 from .loop.events import Event
 from .loop.ideal_model import IdealModel
+from .loop.many import run_loops
 from .loop.trajectories import Trajectory
 from .outputs.base import Output
 from .paper.preset import (
@@ -47,7 +48,7 @@ from .result.result import SimulationResult
 from .robot.link_model import LinkModel
 from .robot.loading import RobotSource, as_link_model
 
-__all__ = ["default_plant", "simulate"]
+__all__ = ["default_plant", "simulate", "simulate_many"]
 
 
 def default_plant(link: LinkModel) -> tuple[FlexibleJointPlant, str]:
@@ -261,3 +262,31 @@ def simulate(
         events=events,
     )
     return run_loop(loop, engine, profile=profile, progress=progress)
+
+
+def simulate_many(
+    loops: Sequence[ClosedLoop],
+    *,
+    engine: str = "auto",
+    workers: int = 2,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[SimulationResult | FjmanipError]:
+    """Run many closed loops at once on a thread pool (:func:`fjmanip.loop.run_loops`).
+
+    Build each loop with :func:`fjmanip.build_loop`. On the compiled engine the runs
+    proceed in parallel (it releases the GIL). Results come in order; a run that failed
+    gives its exception instead (a :class:`SimulationDiverged` carries its partial
+    result), without stopping the others.
+
+    Parameters
+    ----------
+    loops : sequence of ClosedLoop
+        The loops.
+    engine : str, optional
+        The loop engine; ``"auto"`` by default.
+    workers : int, optional
+        Threads.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each run.
+    """
+    return run_loops(loops, engine, workers=workers, progress=progress)

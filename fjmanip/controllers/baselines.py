@@ -145,6 +145,26 @@ class FixedGainComposite(Controller):
             u = u + self.K_u @ meas.u_m
         return meas.jacobian.T @ u + self._kv * (meas.dq - meas.dqm)
 
+    def native_law(self) -> dict[str, Any]:
+        """What the compiled loop needs to run this law (after :meth:`reset`)."""
+        return {
+            "law": "fixed",
+            "K_e": np.ascontiguousarray(self.K_e, float),
+            "K_x": None if self.K_x is None else np.ascontiguousarray(self.K_x, float),
+            "K_u": None if self.K_u is None else np.ascontiguousarray(self.K_u, float),
+            "kv": np.ascontiguousarray(self._kv, float),
+            "gravity": None,
+        }
+
+    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
+        """Nothing to restore: the gains are constant.
+
+        Parameters
+        ----------
+        calls, K_I_c, er_prev : Any
+            The compiled run's state (unused).
+        """
+
     def describe(self) -> dict[str, Any]:
         """The constant gains."""
         out: dict[str, Any] = {**super().describe(), "K_e": self.K_e.tolist()}
@@ -417,6 +437,23 @@ class GravityCompensation(Controller):
     def log(self) -> dict[str, NDArray[np.float64]]:
         """The inner law's logs."""
         return self.inner.log()
+
+    def native_law(self) -> dict[str, Any]:
+        """The inner law's compiled form, with g(q) of this plant's link model added."""
+        inner = getattr(self.inner, "native_law", None)
+        if inner is None:
+            raise ParameterError("inner", self.inner.name, "a law the compiled loop runs")
+        return {**inner(), "gravity": self.plant.link}
+
+    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
+        """Hand the compiled run's state to the inner law.
+
+        Parameters
+        ----------
+        calls, K_I_c, er_prev : Any
+            As in :meth:`fjmanip.controllers.DSAC.native_restore`.
+        """
+        self.inner.native_restore(calls, K_I_c, er_prev)  # type: ignore[attr-defined]
 
     def describe(self) -> dict[str, Any]:
         """The inner law, and the compensation's model."""

@@ -118,6 +118,48 @@ class CompositeAdaptiveController(Controller):
             out["K_Ix"], out["K_Iu"] = parts["K_x"], parts["K_u"]
         return out
 
+    # ---------------------------------------------------------------- compiled
+    def native_law(self) -> dict[str, Any]:
+        """What the compiled loop needs to run this law (after :meth:`reset`).
+
+        The adaptive law in compact form (m × blocks, row-major): Γ_P, Tustin's lead and
+        gain factors; K_v; and this controller's own log buffers, which the compiled loop
+        fills in place (:meth:`native_restore` then sets the call count and K_I).
+        """
+        if self._dims is None:
+            raise ParameterError("state", None, f"initialised: call {self.name}.reset(dims) first")
+        K = self.K
+        return {
+            "law": "adaptive",
+            "blocks": K.blocks,
+            "gamma_p": np.ascontiguousarray(K.gamma_p),
+            "lead": np.ascontiguousarray(np.broadcast_to(K._lead, K.gamma_p.shape)),
+            "gain": np.ascontiguousarray(np.broadcast_to(K._gain, K.gamma_p.shape)),
+            "kv": np.ascontiguousarray(self._kv),
+            "log_every": self.log_every,
+            "K_log": self._logs["K"],
+            "u_log": self._logs["u"],
+            "gravity": None,
+        }
+
+    def native_restore(
+        self, calls: int, K_I_c: NDArray[np.float64], er_prev: NDArray[np.float64] | None
+    ) -> None:
+        """Take the state a compiled run left: calls made, K_I and the last e rᵀ product.
+
+        Parameters
+        ----------
+        calls : int
+            Controller calls made.
+        K_I_c : numpy.ndarray
+            The integral gain in compact form, shape (m, blocks).
+        er_prev : numpy.ndarray or None
+            The last regressor product (None before the first call).
+        """
+        self._k = int(calls)
+        self.K.K_I_c = np.array(K_I_c, float).reshape(self.K.K_I_c.shape)
+        self.K._er_prev = None if er_prev is None else np.array(er_prev, float)
+
     # ---------------------------------------------------------------- law
     def slow_force(self, meas: Measurement) -> NDArray[np.float64]:
         """The slow-term control force u of eq. (21) or (22), shape (m,)."""

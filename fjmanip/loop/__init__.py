@@ -7,6 +7,7 @@ and checks every piece of a run into a :class:`ClosedLoop` value, which an engin
 """
 
 from .closed_loop import SENSORS, ClosedLoop, build_loop
+from .compiled import CompiledEngine
 from .divergence import Divergence, DivergenceCheck
 from .engine import ENGINES, Engine, PythonEngine, run_loop
 from .events import (
@@ -20,6 +21,7 @@ from .events import (
     TorqueSaturation,
 )
 from .ideal_model import DiscreteIdealModel, IdealModel
+from .many import run_loops
 from .recorder import Recorder
 from .singularity import warn_on_singularities
 from .trajectories import (
@@ -36,6 +38,7 @@ __all__ = [
     "SENSORS",
     "CallableTrajectory",
     "ClosedLoop",
+    "CompiledEngine",
     "ComputationDelay",
     "DiscreteIdealModel",
     "Divergence",
@@ -58,5 +61,6 @@ __all__ = [
     "build_loop",
     "check_workspace",
     "run_loop",
+    "run_loops",
     "warn_on_singularities",
 ]

@@ -1,7 +1,9 @@
 """Engines run a :class:`~fjmanip.loop.closed_loop.ClosedLoop`: one description, several engines.
 
 :class:`PythonEngine` runs any loop (any controller, any plant model) sample by sample in
-Python around a plant stepper (:mod:`fjmanip.steppers`). A new engine is an
+Python around a plant stepper (:mod:`fjmanip.steppers`);
+:class:`~fjmanip.loop.compiled.CompiledEngine` runs the built-in pieces in C++ and is
+tried first. A new engine is an
 :class:`Engine` subclass with a ``name``, :meth:`Engine.run` and, when it covers only some
 loops, :meth:`Engine.unsupported_reason`, plus one entry in :data:`ENGINES`; ``"auto"``
 takes the first engine that supports the loop.
@@ -10,8 +12,6 @@ takes the first engine that supports the loop.
 from __future__ import annotations
 
 import time
-from abc import ABC, abstractmethod
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -22,49 +22,15 @@ from ..registry import Registry
 from ..result.result import SimulationResult
 from ..steppers.registry import make_stepper
 from .closed_loop import ClosedLoop
+from .compiled import CompiledEngine
 from .divergence import DivergenceCheck
+from .engine_base import Engine, Progress
 from .events import EventRunner
 from .limits import warn_on_joint_limits
 from .recorder import Recorder
 from .singularity import warn_on_singularities
 
 __all__ = ["ENGINES", "Engine", "PythonEngine", "run_loop"]
-
-Progress = Callable[[float, float], None]
-
-
-class Engine(ABC):
-    """Family base of the engines that run a closed loop."""
-
-    #: The name :data:`ENGINES` knows this engine by.
-    name: str = ""
-
-    @classmethod
-    def unsupported_reason(cls, loop: ClosedLoop) -> str | None:
-        """Why this engine cannot run ``loop`` (``None`` when it can).
-
-        Parameters
-        ----------
-        loop : ClosedLoop
-            The loop to run.
-        """
-        return None
-
-    @abstractmethod
-    def run(
-        self, loop: ClosedLoop, *, profile: bool = False, progress: Progress | None = None
-    ) -> SimulationResult:
-        """Run the loop from its initial state; the result, or :class:`SimulationDiverged`.
-
-        Parameters
-        ----------
-        loop : ClosedLoop
-            The loop.
-        profile : bool, optional
-            Record the wall time of each part of the loop in ``metadata["timing_s"]``.
-        progress : callable, optional
-            Called as ``progress(t, duration)`` about every simulated second.
-        """
 
 
 class PythonEngine(Engine):
@@ -197,7 +163,9 @@ def _safe_log(ctrl: Any) -> dict[str, Any]:
 
 
 #: The engines by name, in the order ``"auto"`` tries them.
-ENGINES: Registry[type[Engine]] = Registry("engine", {"python": PythonEngine})
+ENGINES: Registry[type[Engine]] = Registry(
+    "engine", {"compiled": CompiledEngine, "python": PythonEngine}
+)
 
 
 def run_loop(
@@ -225,12 +193,30 @@ def run_loop(
         The engines to choose from.
     """
     if engine == "auto":
-        for cls in engines.values():
-            if cls.unsupported_reason(loop) is None:
-                return cls().run(loop, profile=profile, progress=progress)
+        skipped: dict[str, str] = {}
+        for name, cls in engines.items():
+            reason = cls.unsupported_reason(loop)
+            if reason is None:
+                why = "; ".join(f"not {k}: {v}" for k, v in skipped.items()) or "first choice"
+                return _with_reason(cls(), loop, why, profile, progress)
+            skipped[name] = reason
         raise ParameterError("engine", engine, f"one of {', '.join(engines)} for this loop")
     cls = engines[engine]
     reason = cls.unsupported_reason(loop)
     if reason is not None:
         raise ParameterError("engine", engine, f"an engine that can run this loop ({reason})")
     return cls().run(loop, profile=profile, progress=progress)
+
+
+def _with_reason(
+    engine: Engine, loop: ClosedLoop, why: str, profile: bool, progress: Progress | None
+) -> SimulationResult:
+    """Run and record why "auto" chose this engine (on a diverged run's partial result too)."""
+    try:
+        result = engine.run(loop, profile=profile, progress=progress)
+    except SimulationDiverged as exc:
+        if exc.result is not None:
+            exc.result.metadata["engine_reason"] = why
+        raise
+    result.metadata["engine_reason"] = why
+    return result

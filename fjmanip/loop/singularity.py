@@ -51,11 +51,10 @@ def warn_on_singularities(
     idx = np.unique(np.linspace(0, N - 1, min(samples, N)).astype(int))
     q, t = result.q[idx], result.t[idx]
     zero = np.zeros(link.n)
-    dets, conds = np.empty(len(idx)), np.empty(len(idx))
-    for i, qi in enumerate(q):
-        J = output.evaluate(link, qi, zero).jacobian
-        dets[i] = np.linalg.det(J)
-        conds[i] = np.linalg.cond(J)
+    Js = np.array([output.evaluate(link, qi, zero).jacobian for qi in q])
+    dets = np.linalg.det(Js)
+    with np.errstate(all="ignore"):
+        conds = np.linalg.cond(Js)
     flips = np.flatnonzero(np.sign(dets[1:]) * np.sign(dets[:-1]) < 0)
     if flips.size:
         k = int(flips[0])

@@ -81,6 +81,11 @@ class TaskSpaceOutput(Output):
         return len(self.components)
 
     @property
+    def rows(self) -> NDArray[np.int_]:
+        """Index of each component in (x, y, z, rx, ry, rz), shape (m,)."""
+        return self._rows.copy()
+
+    @property
     def labels(self) -> list[str]:
         """Component labels with units."""
         return [f"{c} ({'rad' if c.startswith('r') else 'm'})" for c in self.components]

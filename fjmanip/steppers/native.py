@@ -47,12 +47,14 @@ __all__ = [
     "NATIVE_PLANTS",
     "NATIVE_STIFFNESS",
     "NativeStepper",
+    "model_arrays",
     "native_available",
+    "native_library",
     "native_unsupported_reason",
 ]
 
 _LIBRARY = "_native_stepper"
-_ABI = 1
+_ABI = 2
 # the joint-type codes of make_joint() in stepper.cpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
@@ -106,8 +108,23 @@ def _library() -> ctypes.CDLL | None:
             lib.fjm_free.argtypes = [p]
             lib.fjm_step.argtypes = [p, p, p, p]
             lib.fjm_acc.argtypes = [p, p, p, p]
+            lib.fjm_step_many.argtypes = [p, p, p, i, p]
+            lib.fjm_kin_create.restype = p
+            lib.fjm_kin_create.argtypes = [i, p, p, p, p, p, p, i, p]
+            lib.fjm_kin_free.argtypes = [p]
+            lib.fjm_loop_create.restype = p
+            lib.fjm_loop_create.argtypes = [p] * 24
+            lib.fjm_loop_free.argtypes = [p]
+            lib.fjm_loop_advance.restype = i
+            lib.fjm_loop_advance.argtypes = [p, i]
+            lib.fjm_loop_state.argtypes = [p, p, p, p, p]
             return lib
     return None
+
+
+def native_library() -> ctypes.CDLL | None:
+    """The compiled library (for the compiled loop), or ``None`` when it was not built."""
+    return _library()
 
 
 def native_available() -> bool:
@@ -135,7 +152,7 @@ def native_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
     return None
 
 
-def _model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:
+def model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:
     """Parents, joint codes, axes, placements, inertias and gravity of a Pinocchio model."""
     nj = model.njoints - 1
     parents = np.array([model.parents[j] for j in range(1, nj + 1)], dtype=np.int32)
@@ -224,7 +241,7 @@ class NativeStepper(Stepper):
         model = plant.solver_model()
         li, ri = plant.rotor_indices()
         keep = [
-            *_model_arrays(model),
+            *model_arrays(model),
             np.ascontiguousarray(li, dtype=np.int32),
             np.ascontiguousarray(ri, dtype=np.int32),
             np.ascontiguousarray(plant.coupling_matrix, dtype=float),
@@ -259,6 +276,26 @@ class NativeStepper(Stepper):
         self._zin[:] = z
         self._tau[:] = tau
         self._step(*self._ptr, self._pout)
+        return self._zout.copy()
+
+    def step_many(
+        self, z: NDArray[np.float64], tau: NDArray[np.float64], count: int
+    ) -> NDArray[np.float64]:
+        """``count`` periods with τ held, in one compiled call (the stepper's own cost).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            State [q, q_m, q̇, q̇_m], shape (4n,).
+        tau : numpy.ndarray
+            Held torque, shape (n,), N·m.
+        count : int
+            Periods.
+        """
+        self._zin[:] = z
+        self._tau[:] = tau
+        self._lib.fjm_step_many(self._handle, self._zin.ctypes.data, self._tau.ctypes.data,
+                                int(count), self._pout)  # fmt: skip
         return self._zout.copy()
 
     def accelerations(

@@ -19,6 +19,7 @@ from fjmanip.paper import (
     paper_trajectory,
 )
 from fjmanip.registry import Registry
+from fjmanip.steppers import native_available
 
 
 def _loop(duration=0.3, **kw):
@@ -54,7 +55,7 @@ def test_running_a_loop_twice_gives_the_same_run():
     a, b = run_loop(loop), run_loop(loop)
     for key in ("q", "qm", "tau", "x"):
         np.testing.assert_array_equal(a.signals[key], b.signals[key])
-    assert a.metadata["engine"] == "python"
+    assert a.metadata["engine"] == ("compiled" if native_available() else "python")
 
 
 def test_a_pickled_or_copied_loop_runs_the_same(tmp_path):

@@ -28,7 +28,8 @@ def _run(events=(), ctrl="dsac", duration=0.4, **kw):
 
 @pytest.fixture(scope="module")
 def nominal():
-    return _run()
+    """The run without events, on the engine that runs events (the Python one)."""
+    return _run(engine="python")
 
 
 def _split(a, b, t_event):

@@ -163,15 +163,26 @@ def test_joint_space_output_on_paper_arm():
     assert np.max(err[r.t > 1.0]) < 0.05
 
 
-def test_profile_splits_the_loop_and_survives_divergence():
-    r = _paper_run("dsac", duration=0.2, profile=True)
+@pytest.mark.parametrize(
+    ("engine", "parts"),
+    [
+        ("python", {"reference", "output", "controller", "plant", "logging_and_checks"}),
+        ("compiled", {"reference", "compiled_loop"}),
+    ],
+)
+def test_profile_splits_the_loop_and_survives_divergence(engine, parts):
+    from fjmanip.steppers import native_available
+
+    if engine == "compiled" and not native_available():
+        pytest.skip("compiled extension not built")
+    r = _paper_run("dsac", duration=0.2, profile=True, engine=engine)
     timing = r.metadata["timing_s"]
-    assert set(timing) == {"reference", "output", "controller", "plant", "logging_and_checks"}
+    assert set(timing) == parts
     assert all(v > 0 for v in timing.values())
-    assert sum(timing.values()) <= r.metadata["wall_time_s"]
+    assert sum(timing.values()) <= r.metadata["wall_time_s"] + 1e-9
     with pytest.raises(SimulationDiverged) as ei:
-        _paper_run("dsac", duration=0.2, profile=True, divergence_limit=1e-3)
-    assert "plant" in ei.value.result.metadata["timing_s"]
+        _paper_run("dsac", duration=0.2, profile=True, divergence_limit=1e-3, engine=engine)
+    assert set(ei.value.result.metadata["timing_s"]) == parts
 
 
 def test_decimated_logging_keeps_every_kth_sample():

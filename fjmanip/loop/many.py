@@ -1,0 +1,77 @@
+"""Many closed loops at once, on a thread pool over the GIL-free compiled engine."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+
+from ..errors import FjmanipError, ParameterError
+from ..result.result import SimulationResult
+from .closed_loop import ClosedLoop
+from .engine import run_loop
+
+__all__ = ["run_loops"]
+
+Outcome = SimulationResult | FjmanipError
+
+
+def run_loops(
+    loops: Sequence[ClosedLoop],
+    engine: str = "auto",
+    *,
+    workers: int = 2,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[Outcome]:
+    """Run loops on ``workers`` threads; results in the order of ``loops``.
+
+    Each run's failure is its own: its entry is the exception it raised (a
+    :class:`~fjmanip.errors.SimulationDiverged` carries its partial result in ``.result``)
+    and the others go on. Threads run in parallel where the engine releases the GIL (the
+    compiled engine does; the Python engine mostly holds it).
+
+    Parameters
+    ----------
+    loops : sequence of ClosedLoop
+        The loops, each with its own controller (a loop given twice is run on a copy).
+    engine : str, optional
+        As in :func:`~fjmanip.loop.run_loop`.
+    workers : int, optional
+        Threads, ≥ 1.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each run, from the worker threads.
+
+    Returns
+    -------
+    list
+        One :class:`~fjmanip.result.SimulationResult` or :class:`~fjmanip.errors.FjmanipError`
+        per loop.
+    """
+    if int(workers) != workers or workers < 1:
+        raise ParameterError("workers", workers, "a positive integer")
+    seen: set[int] = set()
+    todo = []
+    for loop in loops:
+        if not isinstance(loop, ClosedLoop):
+            raise ParameterError("loops", type(loop).__name__, "ClosedLoop values (build_loop)")
+        shared = id(loop) in seen or id(loop.controller) in seen
+        todo.append(loop.copy() if shared else loop)
+        seen.update((id(loop), id(loop.controller)))
+    done, lock = [0], threading.Lock()
+
+    def one(loop: ClosedLoop) -> Outcome:
+        try:
+            out: Outcome = run_loop(loop, engine)
+        except FjmanipError as exc:
+            out = exc
+        with lock:
+            done[0] += 1
+            count = done[0]
+        if progress is not None:
+            progress(count, len(todo))
+        return out
+
+    if workers == 1:
+        return [one(loop) for loop in todo]
+    with ThreadPoolExecutor(max_workers=int(workers)) as pool:
+        return list(pool.map(one, todo))

@@ -1,0 +1,335 @@
+// The whole closed loop of fjmanip in compiled code (optional; see fjmanip/loop/compiled.py).
+//
+// Sample by sample, as fjmanip.loop.engine.PythonEngine: the output (joint space, or task
+// space x, y, z and the SO(3) log rx, ry, rz with its exact rate, through Pinocchio's frame
+// kinematics on the link model), the composite law (19)-(24) with the decentralised
+// adaptive gain (41)-(44), (52) integrated by Tustin's rule (or constant gains), optional
+// gravity compensation g(q), the precomputed ideal-model sequence, the RK4 plant step of
+// plant.hpp, logging into the caller's preallocated arrays and the divergence check. It
+// runs in chunks (advance to a sample index) so Python can report progress between them;
+// ctypes releases the GIL during each call, so loops run in parallel on threads.
+
+#include "plant.hpp"
+
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/spatial.hpp>
+
+#include <limits>
+
+using namespace fjm;
+
+namespace {
+
+using Mat = Eigen::MatrixXd;
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct Kin {
+  pinocchio::Model model;
+  pinocchio::Data data;
+  pinocchio::FrameIndex fid = 0;
+};
+
+struct Loop {
+  Plant* plant = nullptr;
+  Kin* kin = nullptr;
+  int n = 0, m = 0, nm = 0, pm = 0, N = 0, hold = 1, every = 1, ctrl_every = 1;
+  double dt = 1e-3, alpha = 1.0, limit = 1e6, limit2 = 1e12;
+  int out_kind = 0;  // 0 joint space, 1 task space
+  std::vector<int> rows;
+  bool has_rot = false;
+  Eigen::Matrix3d Rref = Eigen::Matrix3d::Identity();
+  int motor_side = 0;
+  int law = 0;  // 0 adaptive composite, 1 constant gains
+  int blocks = 1;
+  Mat gp, lead, gain, KI, er, er_prev, Kc, Rc;  // m x blocks
+  bool have_prev = false;
+  Mat Ke, Kx, Ku;  // law 1
+  bool has_kx = false, has_ku = false;
+  Vec kv;
+  int gravity = 0;
+  const double *U = nullptr, *XM = nullptr, *YM = nullptr;
+  double *Z = nullptr, *TAU = nullptr, *X = nullptr, *XD = nullptr, *EE = nullptr;
+  double *KLOG = nullptr, *ULOG = nullptr;
+  Vec z, znext, tau, x, xdot, y, e, u, r, ee, qv, qmv, dqv, dqmv;
+  Mat J, J6, Jrot;
+  int k = 0, calls = 0;
+  // divergence: kind 0 none, 1 tau NaN, 2 tau beyond the limit, 3 state entry
+  double div_time = 0.0, div_value = 0.0;
+  int div_samples = 0, div_kind = 0, div_index = -1;
+
+  // x, xdot, J (task space) and, when `logged`, the frame position ee.
+  void output(const Vec& q, const Vec& dq, bool logged) {
+    if (out_kind == 0) {
+      if (logged) {  // the frame position is only logged in joint space
+        pinocchio::forwardKinematics(kin->model, kin->data, q);
+        ee = pinocchio::updateFramePlacement(kin->model, kin->data, kin->fid).translation();
+      }
+      x = q;
+      xdot = dq;
+      return;
+    }
+    pinocchio::computeJointJacobians(kin->model, kin->data, q);
+    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(kin->model, kin->data, kin->fid);
+    J6.setZero();
+    pinocchio::getFrameJacobian(kin->model, kin->data, kin->fid, pinocchio::LOCAL_WORLD_ALIGNED,
+                                J6);
+    ee = oMf.translation();
+    Eigen::Matrix<double, 6, 1> full_x;
+    full_x.head<3>() = oMf.translation();
+    if (has_rot) {
+      const Eigen::Matrix3d Re = Rref.transpose() * oMf.rotation();
+      full_x.tail<3>() = pinocchio::log3(Re);
+      Eigen::Matrix3d Jl;
+      pinocchio::Jlog3(Re, Jl);
+      const Eigen::Matrix3d A = Jl * oMf.rotation().transpose();
+      Jrot.noalias() = A * J6.bottomRows(3);
+      J6.bottomRows(3) = Jrot;
+    } else {
+      full_x.tail<3>().setZero();
+    }
+    for (int i = 0; i < m; ++i) {
+      x[i] = full_x[rows[i]];
+      J.row(i) = J6.row(rows[i]);
+    }
+    xdot.noalias() = J * dq;
+  }
+
+  void control(double t, int kk, const Vec& q, const Vec& dq, const Vec& qm, const Vec& dqm) {
+    (void)t;
+    for (int i = 0; i < m; ++i) {
+      y[i] = alpha * x[i] + xdot[i];
+      e[i] = YM[static_cast<long>(kk) * m + i] - y[i];
+    }
+    if (law == 0) {
+      // regressor r = [e; x_m; u_m] (or e alone), compact by axis: R_c(a, j) = r[j m + a]
+      for (int i = 0; i < m; ++i) r[i] = e[i];
+      if (blocks > 1) {
+        for (int i = 0; i < nm; ++i) r[m + i] = XM[static_cast<long>(kk) * nm + i];
+        for (int i = 0; i < pm; ++i) r[m + nm + i] = U[static_cast<long>(kk) * pm + i];
+      }
+      for (int a = 0; a < m; ++a)
+        for (int j = 0; j < blocks; ++j) {
+          Rc(a, j) = r[j * m + a];
+          er(a, j) = e[a] * Rc(a, j);
+        }
+      if (have_prev)
+        for (int a = 0; a < m; ++a)
+          for (int j = 0; j < blocks; ++j)
+            KI(a, j) = lead(a, j) * KI(a, j) + gain(a, j) * (er(a, j) + er_prev(a, j));
+      er_prev = er;
+      have_prev = true;
+      for (int a = 0; a < m; ++a) {
+        double s = 0.0;
+        for (int j = 0; j < blocks; ++j) {
+          Kc(a, j) = er(a, j) * gp(a, j) + KI(a, j);
+          s = j == 0 ? Kc(a, j) * Rc(a, j) : s + Kc(a, j) * Rc(a, j);
+        }
+        u[a] = s;
+      }
+      if (calls % ctrl_every == 0) {
+        const long row = calls / ctrl_every;
+        for (int a = 0; a < m; ++a) {
+          ULOG[row * m + a] = u[a];
+          for (int j = 0; j < blocks; ++j) KLOG[(row * m + a) * blocks + j] = Kc(a, j);
+        }
+      }
+    } else {
+      u.noalias() = Ke * e;
+      if (has_kx) u.noalias() += Kx * Eigen::Map<const Vec>(XM + static_cast<long>(kk) * nm, nm);
+      if (has_ku) u.noalias() += Ku * Eigen::Map<const Vec>(U + static_cast<long>(kk) * pm, pm);
+    }
+    if (out_kind == 0)
+      tau = u;
+    else
+      tau.noalias() = J.transpose() * u;
+    for (int i = 0; i < n; ++i) tau[i] = tau[i] + kv[i] * (dq[i] - dqm[i]);
+    if (gravity) {
+      const Vec& g = pinocchio::computeGeneralizedGravity(kin->model, kin->data, q);
+      for (int i = 0; i < n; ++i) tau[i] = tau[i] + g[i];
+    }
+    (void)qm;
+    ++calls;
+  }
+
+  // 0: reached k_end; 1: diverged (div_* set).
+  int advance(int k_end) {
+    const int n4 = 4 * n;
+    for (; k < k_end; ++k) {
+      const double t = k * dt;
+      qv = z.segment(0, n), qmv = z.segment(n, n), dqv = z.segment(2 * n, n);
+      dqmv = z.segment(3 * n, n);
+      const bool logged = k % every == 0;
+      if (motor_side)
+        output(qmv, dqmv, logged);
+      else
+        output(qv, dqv, logged);
+      if (k % hold == 0) control(t, k, qv, dqv, qmv, dqmv);
+      if (logged) {
+        const long row = k / every;
+        Eigen::Map<Vec>(Z + row * n4, n4) = z;
+        Eigen::Map<Vec>(TAU + row * n, n) = tau;
+        Eigen::Map<Vec>(X + row * m, m) = x;
+        Eigen::Map<Vec>(XD + row * m, m) = xdot;
+        Eigen::Map<Vec>(EE + row * 3, 3) = ee;
+      }
+      plant->step(z.data(), tau.data(), znext.data());
+      const double size2 = tau.squaredNorm() + znext.squaredNorm();
+      if (!(size2 < limit2) && check(k, t)) return 1;  // NaN fails the test too
+      z = znext;
+    }
+    return 0;
+  }
+
+  bool check(int kk, double t) {
+    double peak = 0.0;
+    bool nan = false;
+    for (int i = 0; i < n; ++i) {
+      const double a = std::abs(tau[i]);
+      if (a != a) nan = true;
+      if (a > peak) peak = a;
+    }
+    if (nan) {
+      div_time = t, div_value = std::numeric_limits<double>::quiet_NaN();
+      div_samples = kk, div_kind = 1;
+      return true;
+    }
+    if (peak > limit) {
+      div_time = t, div_value = peak, div_samples = kk + 1, div_kind = 2;
+      return true;
+    }
+    for (int i = 0; i < 4 * n; ++i) {
+      const double v = znext[i];
+      if (!std::isfinite(v) || std::abs(v) >= limit) {
+        div_time = t + dt, div_value = v, div_samples = kk + 1, div_kind = 3, div_index = i;
+        return true;
+      }
+    }
+    return false;
+  }
+};
+
+}  // namespace
+
+extern "C" {
+
+// The link model (the arrays of fjm_create) with one frame: the output's, on joint
+// frame_parent at frame_placement (rotation row-major 9, translation 3).
+void* fjm_kin_create(int nj, const int* parents, const int* types, const double* axes,
+                     const double* placements, const double* inertias, const double* gravity,
+                     int frame_parent, const double* frame_placement) {
+  try {
+    auto* k = new Kin();
+    k->model = build_model(nj, parents, types, axes, placements, inertias, gravity);
+    Eigen::Matrix3d R;
+    const double* P = frame_placement;
+    R << P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8];
+    const pinocchio::SE3 M(R, Eigen::Vector3d(P[9], P[10], P[11]));
+    k->fid = k->model.addFrame(pinocchio::Frame("output", static_cast<pinocchio::JointIndex>(frame_parent),
+                                                M, pinocchio::OP_FRAME));
+    k->data = pinocchio::Data(k->model);
+    return k;
+  } catch (const std::exception& e) {
+    last_error() = e.what();
+    return nullptr;
+  }
+}
+
+void fjm_kin_free(void* kin) { delete static_cast<Kin*>(kin); }
+
+// dims: n, m, nm, pm, N, hold, every, ctrl_every, out_kind, motor_side, law, blocks,
+//       has_kx, has_ku, gravity, has_rot
+// reals: dt, alpha, limit
+// rows (m), Rref (9, row-major), gains: law 0: gp, lead, gain (m x blocks, row-major);
+// law 1: Ke (m x m), Kx (m x nm), Ku (m x pm) row-major; kv (n); z0 (4n);
+// reference U (N x pm), XM (N x nm), YM (N x m); logs Z, TAU, X, XD, EE, KLOG, ULOG.
+void* fjm_loop_create(void* plant, void* kin, const int* dims, const double* reals,
+                      const int* rows, const double* Rref, const double* gp, const double* lead,
+                      const double* gain, const double* Ke, const double* Kx, const double* Ku,
+                      const double* kv, const double* z0, const double* U, const double* XM,
+                      const double* YM, double* Z, double* TAU, double* X, double* XD,
+                      double* EE, double* KLOG, double* ULOG) {
+  try {
+    auto* L = new Loop();
+    L->plant = static_cast<Plant*>(plant);
+    L->kin = static_cast<Kin*>(kin);
+    L->n = dims[0], L->m = dims[1], L->nm = dims[2], L->pm = dims[3], L->N = dims[4];
+    L->hold = dims[5], L->every = dims[6], L->ctrl_every = dims[7], L->out_kind = dims[8];
+    L->motor_side = dims[9], L->law = dims[10], L->blocks = dims[11];
+    L->has_kx = dims[12] != 0, L->has_ku = dims[13] != 0, L->gravity = dims[14];
+    L->has_rot = dims[15] != 0;
+    L->dt = reals[0], L->alpha = reals[1], L->limit = reals[2];
+    L->limit2 = L->limit * L->limit;
+    const int n = L->n, m = L->m, b = L->blocks;
+    L->rows.assign(rows, rows + m);
+    L->Rref = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(Rref);
+    if (L->law == 0) {
+      L->gp = Eigen::Map<const RowMat>(gp, m, b);
+      L->lead = Eigen::Map<const RowMat>(lead, m, b);
+      L->gain = Eigen::Map<const RowMat>(gain, m, b);
+      L->KI.setZero(m, b);
+      L->er.setZero(m, b);
+      L->er_prev.setZero(m, b);
+      L->Kc.setZero(m, b);
+      L->Rc.setZero(m, b);
+    } else {
+      L->Ke = Eigen::Map<const RowMat>(Ke, m, m);
+      if (L->has_kx) L->Kx = Eigen::Map<const RowMat>(Kx, m, L->nm);
+      if (L->has_ku) L->Ku = Eigen::Map<const RowMat>(Ku, m, L->pm);
+    }
+    L->kv = copy_vec(kv, n);
+    L->z = copy_vec(z0, 4 * n);
+    L->znext.setZero(4 * n);
+    L->tau.setZero(n);
+    L->x.setZero(m);
+    L->xdot.setZero(m);
+    L->y.setZero(m);
+    L->e.setZero(m);
+    L->u.setZero(m);
+    L->r.setZero(m * b);
+    L->ee.setZero(3);
+    L->qv.setZero(n);
+    L->qmv.setZero(n);
+    L->dqv.setZero(n);
+    L->dqmv.setZero(n);
+    L->J.setZero(m, n);
+    L->J6.setZero(6, n);
+    L->Jrot.setZero(3, n);
+    L->U = U, L->XM = XM, L->YM = YM;
+    L->Z = Z, L->TAU = TAU, L->X = X, L->XD = XD, L->EE = EE, L->KLOG = KLOG, L->ULOG = ULOG;
+    return L;
+  } catch (const std::exception& e) {
+    last_error() = e.what();
+    return nullptr;
+  }
+}
+
+void fjm_loop_free(void* loop) { delete static_cast<Loop*>(loop); }
+
+// Advance to sample k_end (exclusive); 0: reached, 1: diverged, -1: error (fjm_last_error).
+int fjm_loop_advance(void* loop, int k_end) {
+  try {
+    return static_cast<Loop*>(loop)->advance(k_end);
+  } catch (const std::exception& e) {
+    last_error() = e.what();
+    return -1;
+  }
+}
+
+// State after the run: ints (k, calls, div_samples, div_kind, div_index), reals
+// (div_time, div_value), the integral gain K_I (m x blocks, row-major), the last
+// regressor product (m x blocks) and whether there is one (ints[5]).
+void fjm_loop_state(void* loop, int* ints, double* reals, double* KI, double* er_prev) {
+  auto* L = static_cast<Loop*>(loop);
+  ints[0] = L->k, ints[1] = L->calls, ints[2] = L->div_samples, ints[3] = L->div_kind;
+  ints[4] = L->div_index, ints[5] = L->have_prev ? 1 : 0;
+  reals[0] = L->div_time, reals[1] = L->div_value;
+  if (L->law == 0) {
+    Eigen::Map<RowMat>(KI, L->m, L->blocks) = L->KI;
+    Eigen::Map<RowMat>(er_prev, L->m, L->blocks) = L->er_prev;
+  }
+}
+
+}  // extern "C"

@@ -1,0 +1,161 @@
+// Shared pieces of fjmanip's compiled code: the flexible-joint plant and its RK4 step
+// (stepper.cpp), used by the compiled closed loop too (loop.cpp).
+#pragma once
+
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/algorithm/aba.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fjm {
+
+inline std::string& last_error() {
+  static thread_local std::string e;
+  return e;
+}
+
+
+
+using Vec = Eigen::VectorXd;
+
+struct Plant {
+  pinocchio::Model model;
+  pinocchio::Data data;
+  int n = 0;
+  int coupling = 0;
+  std::vector<int> li, ri;
+  Eigen::MatrixXd S, ST, SJ;  // S, S^T and S J_m^-1 (coupling 1)
+  Vec inv_jm;
+  int stiffness_kind = 0;  // 0 linear k; 1 cubic soft windup (A3)-(A4)
+  Vec k, a1, a2, ksw, asw;
+  int friction_kind = 0;  // 0 none; 1 viscous b; 2 tanh (A5)
+  Vec b;
+  Eigen::MatrixXd gamma;  // 6 x n
+  double h = 1e-3;
+  int substeps = 1;
+  // work buffers
+  Vec L, tl, b2, rhs, qa, va, ta, z, zs;
+  Eigen::MatrixXd K;  // 4n x 4, one column per stage
+
+  double spring(int i, double d) const {
+    if (stiffness_kind == 0) return k[i] * d;
+    const double d2 = d * d;
+    return (a1[i] * d2 + a2[i] - ksw[i] * std::exp(-asw[i] * d2)) * d;
+  }
+
+  double friction(int i, double w) const {
+    if (friction_kind == 0) return 0.0;
+    if (friction_kind == 1) return b[i] * w;
+    const double t1 = std::tanh(gamma(1, i) * w), t2 = std::tanh(gamma(2, i) * w);
+    const double t3 = std::tanh(gamma(4, i) * w);
+    return gamma(0, i) * t1 + (-gamma(0, i)) * t2 + gamma(3, i) * t3 + gamma(5, i) * w;
+  }
+
+  // [q''; q_m''] at the state z (4n) into out (2n).
+  void acc(const double* z, const double* tau, double* out) {
+    const Eigen::Map<const Vec> q(z, n), qm(z + n, n), dq(z + 2 * n, n), dqm(z + 3 * n, n);
+    for (int i = 0; i < n; ++i) {
+      L[i] = spring(i, qm[i] - q[i]);
+      tl[i] = friction_kind == 0 ? L[i] : L[i] - friction(i, dq[i]);
+    }
+    if (coupling == 0) {
+      const Vec& ddq = pinocchio::aba(model, data, q, dq, tl);
+      for (int i = 0; i < n; ++i) {
+        out[i] = ddq[i];
+        out[n + i] = (tau[i] - L[i]) * inv_jm[i];
+      }
+    } else if (coupling == 1) {
+      for (int i = 0; i < n; ++i) b2[i] = tau[i] - L[i];
+      rhs.noalias() = tl - SJ * b2;
+      const Vec& ddq = pinocchio::aba(model, data, q, dq, rhs);
+      for (int i = 0; i < n; ++i) out[i] = ddq[i];
+      for (int i = 0; i < n; ++i) out[n + i] = (b2[i] - ST.row(i).dot(ddq)) * inv_jm[i];
+    } else {
+      for (int i = 0; i < n; ++i) {
+        qa[li[i]] = q[i];
+        qa[ri[i]] = qm[i];
+        va[li[i]] = dq[i];
+        va[ri[i]] = dqm[i];
+        ta[li[i]] = tl[i];
+        ta[ri[i]] = tau[i] - L[i];
+      }
+      const Vec& a = pinocchio::aba(model, data, qa, va, ta);
+      for (int i = 0; i < n; ++i) {
+        out[i] = a[li[i]];
+        out[n + i] = a[ri[i]];
+      }
+    }
+  }
+
+  // One period: `substeps` classical RK4 steps of size h, tau held.
+  void step(const double* z_in, const double* tau, double* z_out) {
+    const int N = 4 * n, n2 = 2 * n;
+    z = Eigen::Map<const Vec>(z_in, N);  // the buffers keep their size: no allocation
+    const double hh = 0.5 * h;
+    const double c[3] = {hh, hh, h};
+    const double w[4] = {h / 6.0, 2.0 * h / 6.0, 2.0 * h / 6.0, h / 6.0};
+    for (int s = 0; s < substeps; ++s) {
+      zs = z;
+      for (int i = 0; i < 4; ++i) {
+        double* Ki = K.col(i).data();
+        for (int j = 0; j < n2; ++j) Ki[j] = zs[n2 + j];
+        acc(zs.data(), tau, Ki + n2);
+        if (i < 3)
+          for (int j = 0; j < N; ++j) zs[j] = Ki[j] * c[i] + z[j];
+      }
+      for (int j = 0; j < N; ++j)
+        z[j] += w[0] * K(j, 0) + w[1] * K(j, 1) + w[2] * K(j, 2) + w[3] * K(j, 3);
+    }
+    Eigen::Map<Vec>(z_out, N) = z;
+  }
+};
+
+inline pinocchio::JointModel make_joint(int type, const double* axis) {
+  const Eigen::Vector3d a(axis[0], axis[1], axis[2]);
+  switch (type) {
+    case 0: return pinocchio::JointModelRX();
+    case 1: return pinocchio::JointModelRY();
+    case 2: return pinocchio::JointModelRZ();
+    case 3: return pinocchio::JointModelRevoluteUnaligned(a);
+    case 4: return pinocchio::JointModelPX();
+    case 5: return pinocchio::JointModelPY();
+    case 6: return pinocchio::JointModelPZ();
+    case 7: return pinocchio::JointModelPrismaticUnaligned(a);
+    default: throw std::invalid_argument("unsupported joint type code " + std::to_string(type));
+  }
+}
+
+inline Vec copy_vec(const double* p, int n) { return Eigen::Map<const Vec>(p, n); }
+
+
+// A Pinocchio model from the arrays Python passes: joints 1..nj (the universe is implicit):
+// parent index, type code, axis (3), placement (rotation row-major 9, translation 3),
+// inertia (mass, lever 3, rotational inertia row-major 9), gravity (3).
+inline pinocchio::Model build_model(int nj, const int* parents, const int* types,
+                                    const double* axes, const double* placements,
+                                    const double* inertias, const double* gravity) {
+  pinocchio::Model model;
+  for (int j = 0; j < nj; ++j) {
+    const double* P = placements + 12 * j;
+    Eigen::Matrix3d R;
+    R << P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8];
+    const pinocchio::SE3 M(R, Eigen::Vector3d(P[9], P[10], P[11]));
+    const auto jid = model.addJoint(static_cast<pinocchio::JointIndex>(parents[j]),
+                                    make_joint(types[j], axes + 3 * j), M,
+                                    "j" + std::to_string(j + 1));
+    const double* Y = inertias + 13 * j;
+    Eigen::Matrix3d I;
+    I << Y[4], Y[5], Y[6], Y[7], Y[8], Y[9], Y[10], Y[11], Y[12];
+    model.appendBodyToJoint(jid, pinocchio::Inertia(Y[0], Eigen::Vector3d(Y[1], Y[2], Y[3]), I),
+                            pinocchio::SE3::Identity());
+  }
+  model.gravity.linear(Eigen::Vector3d(gravity[0], gravity[1], gravity[2]));
+  return model;
+}
+
+}  // namespace fjm

@@ -1,0 +1,203 @@
+"""The compiled engine computes the Python engine's trajectory, on every built-in piece."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fjmanip
+from fjmanip.controllers import GravityCompensation
+from fjmanip.loop import PolylineTrajectory, build_loop, run_loop, run_loops
+from fjmanip.loop.compiled import compiled_unsupported_reason
+from fjmanip.motor import ViscousFriction
+from fjmanip.outputs import JointSpaceOutput, TaskSpaceOutput
+from fjmanip.paper import (
+    paper_controller,
+    paper_ideal_model,
+    paper_initial_configuration,
+    paper_output,
+    paper_trajectory,
+    plant_from_name,
+)
+from fjmanip.paper.preset import paper_robot
+from fjmanip.steppers import native_available
+
+pytestmark = pytest.mark.skipif(not native_available(), reason="compiled extension not built")
+
+
+def _paper_loop(plant="nominal", law="dsac", duration=3.0, **kw):
+    robot = paper_robot()
+    defaults = dict(
+        output=paper_output(), trajectory=paper_trajectory(), ideal_model=paper_ideal_model(),
+        duration=duration, q0=paper_initial_configuration(),
+    )  # fmt: skip
+    defaults.update(kw)
+    return build_loop(plant_from_name(plant, robot), paper_controller(law), **defaults)
+
+
+def _both(make):
+    """Run the loop ``make()`` builds on both engines; (python, compiled) results or errors."""
+    out = []
+    for engine in ("python", "compiled"):
+        try:
+            out.append(run_loop(make(), engine))
+        except fjmanip.SimulationDiverged as exc:
+            out.append(exc)
+    return out
+
+
+def _same(a, b, tol=1e-12, tol_torque=1e-9):
+    """States and outputs to ``tol``; torques and gains, which the adaptive laws' high gains
+    amplify rounding into, to ``tol_torque`` of their scale."""
+    assert a.metadata["engine"] == "python" and b.metadata["engine"] == "compiled"
+    assert len(a) == len(b) and a.status == b.status
+    for key in ("q", "qm", "dq", "dqm", "x", "xdot", "y", "e_y"):
+        assert np.abs(a.signal(key) - b.signal(key)).max() <= tol, key
+    scale = max(1.0, np.abs(a.tau).max())
+    assert np.abs(a.tau - b.tau).max() <= tol_torque * scale
+    assert set(a.controller_log) == set(b.controller_log)
+    for key, v in a.controller_log.items():
+        w = b.controller_log[key]
+        assert np.shape(v) == np.shape(w), key
+        big = max(1.0, np.abs(v).max())
+        assert np.abs(np.asarray(v) - np.asarray(w)).max() <= tol_torque * big, key
+
+
+@pytest.mark.parametrize("plant", ["nominal", "soft", "nonlinear", "nonlinear:consistent"])
+@pytest.mark.parametrize("law", ["dsac", "dmsac"])
+def test_paper_plants_and_laws(plant, law):
+    a, b = _both(lambda: _paper_loop(plant, law))
+    _same(a, b)
+
+
+@pytest.mark.parametrize(("sensors", "sample_time"), [("motor", 1e-3), ("link", 2e-3)])
+def test_motor_side_sensors_controller_hold_and_log_decimation(sensors, sample_time):
+    def make():
+        ctrl = fjmanip.DMSAC(paper_controller("dmsac").gains, sample_time=sample_time,
+                             log_every=3)  # fmt: skip
+        loop = _paper_loop(law="dmsac")
+        return build_loop(loop.plant, ctrl, output=loop.output, trajectory=loop.trajectory,
+                          ideal_model=loop.ideal_model, duration=3.0, q0=loop.z0[:2],
+                          sensors=sensors, log_every=5)  # fmt: skip
+
+    a, b = _both(make)
+    assert a.metadata["controller_hold"] == round(sample_time / 1e-3)
+    _same(a, b)
+
+
+def test_fixed_gain_baseline_with_feedforward():
+    m = 2
+    K_x = np.full((m, 4), 0.3)
+    K_u = np.array([[0.2, -0.1, 0.0, 0.05], [0.1, 0.0, -0.2, 0.0]])
+
+    def make():
+        ctrl = fjmanip.FixedGainComposite([40.0, 30.0], 120.0, K_x, K_u)
+        loop = _paper_loop()
+        return build_loop(loop.plant, ctrl, output=loop.output, trajectory=loop.trajectory,
+                          ideal_model=loop.ideal_model, duration=3.0, q0=loop.z0[:2])  # fmt: skip
+
+    _same(*_both(make))
+
+
+def test_spatial_arm_six_d_pose_rotor_bodies_viscous_friction():
+    plant = fjmanip.flexible_arm("ur5")
+    motor = plant.motor
+    plant = fjmanip.FlexibleJointPlant(
+        plant.link,
+        fjmanip.MotorLayer(motor.rotor_inertia, motor.stiffness, ViscousFriction(np.full(6, 0.3)),
+                           coupling="rotor_bodies"),
+    )  # fmt: skip
+    q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
+    start = plant.link.frame_kinematics(q0, np.zeros(6))
+    out = TaskSpaceOutput(("x", "y", "z", "rx", "ry", "rz"), reference_rotation=start.rotation)
+    x0 = np.concatenate([start.position, np.zeros(3)])
+    step = np.array([0.0, 0.05, 0.05, 0.05, 0.0, -0.05])
+    traj = PolylineTrajectory([x0, x0 + step], durations=[1.5])
+    from fjmanip.controllers.tuning import scaled_dsac_gains
+
+    def make():
+        ctrl = fjmanip.DSAC(scaled_dsac_gains(plant, out, q0, 2000.0, 5000.0, 2.0, 5.0))
+        ideal = fjmanip.IdealModel.second_order(6, 10.0, 0.9, out.alpha)
+        return build_loop(plant, ctrl, output=out, trajectory=traj, ideal_model=ideal,
+                          duration=2.0, q0=q0)  # fmt: skip
+
+    _same(*_both(make))
+
+
+def test_gravity_compensated_dmsac_in_joint_space(tmp_path):
+    urdf = fjmanip.write_planar_chain(tmp_path / "g.urdf", [0.5, 0.5], [2.0, 1.0])
+    link = fjmanip.load_robot(urdf, gravity=[0.0, -9.81, 0.0])
+    plant = fjmanip.FlexibleJointPlant(
+        link, fjmanip.MotorLayer([0.05] * 2, fjmanip.LinearStiffness([400.0] * 2))
+    )
+    q0 = np.array([0.4, 0.6])
+    out = JointSpaceOutput(alpha=1.0)
+    qm0 = q0 + link.gravity_torque(q0) / 400.0
+
+    def make():
+        inner = fjmanip.DMSAC(fjmanip.DMSACGains(200.0, 500.0, 0.5, 2.0))
+        return build_loop(plant, GravityCompensation(inner, plant), output=out,
+                          trajectory=PolylineTrajectory([q0, q0 + 0.2], durations=[1.0]),
+                          ideal_model=fjmanip.IdealModel.second_order(2, 4.0, 1.0, 1.0),
+                          duration=2.0, q0=q0, qm0=qm0)  # fmt: skip
+
+    _same(*_both(make))
+
+
+def _diverging(rate_factor=100.0, duration=5.0, limit=1e6, zero=False):
+    from fjmanip.paper import paper_dsac_gains
+
+    g = paper_dsac_gains().to_dict()
+    for key in ("gamma_pe", "gamma_ie"):
+        g[key] = [v * rate_factor for v in g[key]]
+    ctrl = (
+        fjmanip.FixedGainComposite([0.0, 0.0], 0.0)
+        if zero
+        else fjmanip.DSAC(fjmanip.DSACGains(**g))
+    )
+    loop = _paper_loop(duration=duration)
+    return build_loop(loop.plant, ctrl, output=loop.output, trajectory=loop.trajectory,
+                      ideal_model=loop.ideal_model, duration=duration, q0=loop.z0[:2],
+                      divergence_limit=limit)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("kw", "quantity"),
+    [({}, "tau"), ({"zero": True, "limit": 0.5}, "q[")],  # the torque, or a state entry
+)
+def test_a_diverging_run_stops_at_the_same_sample_with_the_same_partial_result(kw, quantity):
+    a, b = _both(lambda: _diverging(**kw))
+    assert isinstance(a, fjmanip.SimulationDiverged) and isinstance(b, fjmanip.SimulationDiverged)
+    assert a.time == b.time and a.quantity == b.quantity and a.quantity.startswith(quantity)
+    assert a.value == pytest.approx(b.value, rel=1e-9)
+    assert len(a.result) == len(b.result) > 0
+    _same(a.result, b.result, tol=1e-9, tol_torque=1e-6)
+    assert b.result.status == "diverged" and b.result.metadata["engine"] == "compiled"
+
+
+def test_auto_picks_compiled_and_says_why_not_otherwise():
+    r = run_loop(_paper_loop(duration=0.5))
+    assert r.metadata["engine"] == "compiled" and r.metadata["engine_reason"] == "first choice"
+    loop = _paper_loop(duration=0.5)
+    user = build_loop(loop.plant, lambda t, m: np.zeros(2), output=loop.output,
+                      trajectory=loop.trajectory, ideal_model=loop.ideal_model, duration=0.5,
+                      q0=loop.z0[:2])  # fmt: skip
+    assert "not built in" in compiled_unsupported_reason(user)
+    r = run_loop(user)
+    assert r.metadata["engine"] == "python"
+    assert r.metadata["engine_reason"].startswith("not compiled: controller")
+    numpy = _paper_loop(duration=0.5, backend="numpy")
+    assert run_loop(numpy).metadata["engine"] == "python"
+
+
+def test_run_loops_in_order_with_each_failure_its_own():
+    bad = _diverging(duration=2.0)
+    loops = [_paper_loop(duration=1.0, law=law) for law in ("dsac", "dmsac")]
+    out = run_loops([loops[0], bad, loops[1]], workers=2)
+    assert isinstance(out[1], fjmanip.SimulationDiverged) and out[1].result is not None
+    for got, law in zip((out[0], out[2]), ("dsac", "dmsac"), strict=True):
+        alone = run_loop(_paper_loop(duration=1.0, law=law))
+        assert np.array_equal(got.q, alone.q)
+    twice = run_loops([loops[0], loops[0]], workers=2)  # the same loop twice runs on a copy
+    assert np.array_equal(twice[0].q, twice[1].q)
+    assert fjmanip.simulate_many([_paper_loop(duration=0.2)])[0].status == "ok"
