@@ -1,16 +1,17 @@
-"""Entry point: ``python -m benchmarks [paper|baselines|scaling|campaign|all] [--repeat N]``."""
+"""Entry point: ``python -m benchmarks [SUITE|all] [--repeat N]`` (suites: :data:`SUITES`)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from . import baselines, campaign, paper_cases, scaling
+from . import baselines, campaign, engines, paper_cases, scaling
 from .common import write_json
 
 SUITES = {
     "paper": paper_cases.run,
     "baselines": baselines.run,
+    "engines": engines.run,
     "scaling": scaling.run,
     "campaign": campaign.run,
 }

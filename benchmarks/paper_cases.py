@@ -35,7 +35,7 @@ print(json.dumps({"peak_bytes": peak, "logged_bytes": logged, "samples": len(r)}
 """
 
 
-def _run(plant: str, ctrl: str, profile: bool = False) -> Any:
+def _run(plant: str, ctrl: str, profile: bool = False, engine: str = "auto") -> Any:
     try:
         return simulate(
             paper_robot(),
@@ -44,6 +44,7 @@ def _run(plant: str, ctrl: str, profile: bool = False) -> Any:
             duration=PAPER.duration,
             q0=paper_initial_configuration(),
             profile=profile,
+            engine=engine,
         )
     except SimulationDiverged as exc:
         return exc.result
@@ -64,7 +65,8 @@ def run(repeat: int) -> dict[str, Any]:
     rows, cases = [], []
     for plant, ctrl in ALL_CASES:
         wall, res = time_call(lambda p=plant, c=ctrl: _run(p, c), repeat)
-        prof = _run(plant, ctrl, profile=True).metadata["timing_s"]
+        # the split of a sample's cost by part comes from the Python engine's profile
+        prof = _run(plant, ctrl, profile=True, engine="python").metadata["timing_s"]
         steps = len(res)
         split_us = {k: 1e6 * v / steps for k, v in prof.items()}
         full = _memory(plant, ctrl, PAPER.duration)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = [
+    "CompiledModuleWarning",
     "ControllerError",
     "DimensionError",
     "FjmanipError",
@@ -433,6 +434,10 @@ class JointLimitWarning(FjmanipWarning):
 
 class SamplingWarning(FjmanipWarning):
     """A plant mode is faster than the control rate can represent (beyond π/dt)."""
+
+
+class CompiledModuleWarning(FjmanipWarning):
+    """The compiled module is present but cannot be used; the NumPy/Python paths run."""
 
 
 def _bytes(n: float) -> str:

@@ -35,6 +35,7 @@ from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
 from ..plant.linearization import fastest_mode
+from ..steppers.native import native_ideal_states
 from ..versions import versions
 from .events import Event
 from .ideal_model import DiscreteIdealModel, IdealModel
@@ -138,11 +139,17 @@ class ClosedLoop:
         """(t, u_m, x_m, y_m) at every sample, shapes (N,), (N, p_m), (N, n_m), (N, m).
 
         The reference does not depend on the plant: the command u_m = [x_rd; ẋ_rd], the
-        ideal model's state sequence by its exact discretisation, and y_m = C_m x_m.
+        ideal model's state sequence by its exact discretisation (the compiled recursion
+        when the extension is built, else the blocked NumPy evaluation of
+        :meth:`DiscreteIdealModel.states`; they agree to rounding), and y_m = C_m x_m.
+        Every engine runs on this same reference.
         """
         t: NDArray[np.float64] = np.arange(self.samples, dtype=float) * self.dt
         U = np.hstack(self.trajectory.evaluate_many(t))
-        XM = self.discrete_ideal_model.states(self.x_m0, U)
+        disc = self.discrete_ideal_model
+        XM = native_ideal_states(disc.Phi, disc.Gamma, self.x_m0, U)
+        if XM is None:
+            XM = disc.states(self.x_m0, U)
         return t, U, XM, XM @ self.ideal_model.C.T
 
     def copy(self) -> ClosedLoop:

@@ -162,6 +162,9 @@ class CompiledEngine(Engine):
             if status < 0:
                 raise ParameterError("loop", self.name, lib.fjm_last_error().decode())
             state = self._state(lib, handle, law, m)
+            if status == 0:  # the check needs the compiled output, so before it is freed
+                jac = self._jacobians(lib, handle, loop)
+                warn_on_singularities(loop.output, link, rec.result(N, {}, meta), jacobians=jac)
         finally:
             if handle is not None:
                 lib.fjm_loop_free(handle)
@@ -179,7 +182,6 @@ class CompiledEngine(Engine):
             partial = rec.result(state["div_samples"], ctrl.log(), meta, state["div_time"])
             raise SimulationDiverged(state["div_time"], quantity, state["div_value"], partial)
         result = rec.result(N, ctrl.log(), meta)
-        warn_on_singularities(loop.output, link, result)
         warn_on_joint_limits(link, result)
         return result
 
@@ -232,6 +234,21 @@ class CompiledEngine(Engine):
         if not handle:
             raise ParameterError("loop", "compiled", lib.fjm_last_error().decode())
         return int(handle), [stepper, *keep]
+
+    @staticmethod
+    def _jacobians(lib: ctypes.CDLL, handle: int, loop: ClosedLoop) -> Any:
+        """J_y at many configurations through the compiled output (task space), or None."""
+        if not isinstance(loop.output, TaskSpaceOutput):
+            return None
+        n, m = loop.n, loop.output.dim
+
+        def jac(Q: NDArray[np.float64]) -> NDArray[np.float64]:
+            Q = _c(Q)
+            J = np.empty((Q.shape[0], m, n))
+            lib.fjm_loop_jacobians(handle, Q.shape[0], Q.ctypes.data, J.ctypes.data)
+            return J
+
+        return jac
 
     @staticmethod
     def _state(lib: ctypes.CDLL, handle: int, law: dict[str, Any], m: int) -> dict[str, Any]:

@@ -267,10 +267,9 @@ class DiscreteIdealModel:
         G = np.zeros((nb * B, nm))
         G[:N] = U @ Gamma.T
         # T[i, :, j, :] = Φ^{i-1-j} for j < i: the input sum at offset i = 0..B
-        T = np.zeros((B + 1, nm, B, nm))
-        for i in range(1, B + 1):
-            for j in range(i):
-                T[i, :, j, :] = P[i - 1 - j]
+        row, col = np.meshgrid(np.arange(B + 1), np.arange(B), indexing="ij")
+        below = (col < row)[:, :, None, None]
+        T = np.where(below, P[np.clip(row - 1 - col, 0, B)], 0.0).transpose(0, 2, 1, 3)
         conv = (G.reshape(nb, B * nm) @ T.reshape((B + 1) * nm, B * nm).T).reshape(nb, B + 1, nm)
         starts = np.empty((nb, nm))
         s = x0

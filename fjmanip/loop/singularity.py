@@ -9,8 +9,10 @@ may look fine while tracking another branch, so :func:`warn_on_singularities` sa
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import SingularityWarning
 from ..outputs.base import Output
@@ -29,6 +31,7 @@ def warn_on_singularities(
     result: SimulationResult,
     samples: int = 400,
     condition_warning: float = CONDITION_WARNING,
+    jacobians: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
 ) -> None:
     """Warn (:class:`SingularityWarning`) with the time if J_y is singular along the run.
 
@@ -44,6 +47,9 @@ def warn_on_singularities(
         How many evenly spaced logged samples to check.
     condition_warning : float, optional
         cond(J_y) beyond which to warn.
+    jacobians : callable, optional
+        ``jacobians(q)`` → J_y at each row of q, shape (K, m, n): a faster evaluation
+        (the compiled engine's); ``output.evaluate`` at each row by default.
     """
     N = len(result)
     if N < 2 or output.dim != link.n:
@@ -51,7 +57,10 @@ def warn_on_singularities(
     idx = np.unique(np.linspace(0, N - 1, min(samples, N)).astype(int))
     q, t = result.q[idx], result.t[idx]
     zero = np.zeros(link.n)
-    Js = np.array([output.evaluate(link, qi, zero).jacobian for qi in q])
+    if jacobians is not None:
+        Js = jacobians(np.ascontiguousarray(q))
+    else:
+        Js = np.array([output.evaluate(link, qi, zero).jacobian for qi in q])
     dets = np.linalg.det(Js)
     with np.errstate(all="ignore"):
         conds = np.linalg.cond(Js)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import importlib.machinery
+import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import MappingProxyType
@@ -32,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..errors import OptionalDependencyError, ParameterError
+from ..errors import CompiledModuleWarning, OptionalDependencyError, ParameterError
 from ..motor.friction import FrictionModel, NoFriction, TanhFriction, ViscousFriction
 from ..motor.stiffness import CubicSoftWindupStiffness, LinearStiffness, StiffnessModel
 from ..plant.base import FlexibleJointPlant
@@ -47,8 +48,10 @@ __all__ = [
     "NATIVE_PLANTS",
     "NATIVE_STIFFNESS",
     "NativeStepper",
+    "load_library",
     "model_arrays",
     "native_available",
+    "native_ideal_states",
     "native_library",
     "native_unsupported_reason",
 ]
@@ -91,40 +94,99 @@ NATIVE_FRICTION: Mapping[type[FrictionModel], tuple[int, Packer]] = MappingProxy
 
 @functools.lru_cache(maxsize=1)
 def _library() -> ctypes.CDLL | None:
-    """The compiled library next to this module, or ``None`` when it was not built."""
+    """The compiled library next to this module, or ``None`` when it was not built.
+
+    A library that is there but cannot be loaded (a broken or foreign build, a missing
+    symbol, another interface version) warns with :class:`CompiledModuleWarning` and
+    counts as absent: the NumPy stepper and the Python engine run instead.
+    """
     here = Path(__file__).parent
     for suffix in importlib.machinery.EXTENSION_SUFFIXES:
         path = here / f"{_LIBRARY}{suffix}"
         if path.is_file():
-            lib = ctypes.CDLL(str(path))
-            lib.fjm_abi_version.restype = ctypes.c_int
-            if lib.fjm_abi_version() != _ABI:
-                return None  # a stale build of another interface version
-            p, i = ctypes.c_void_p, ctypes.c_int
-            lib.fjm_create.restype = p
-            lib.fjm_create.argtypes = [i, p, p, p, p, p, p, i, i, p, p, p, p, i, p, i, p]
-            lib.fjm_create.argtypes += [ctypes.c_double, i]
-            lib.fjm_last_error.restype = ctypes.c_char_p
-            lib.fjm_free.argtypes = [p]
-            lib.fjm_step.argtypes = [p, p, p, p]
-            lib.fjm_acc.argtypes = [p, p, p, p]
-            lib.fjm_step_many.argtypes = [p, p, p, i, p]
-            lib.fjm_kin_create.restype = p
-            lib.fjm_kin_create.argtypes = [i, p, p, p, p, p, p, i, p]
-            lib.fjm_kin_free.argtypes = [p]
-            lib.fjm_loop_create.restype = p
-            lib.fjm_loop_create.argtypes = [p] * 24
-            lib.fjm_loop_free.argtypes = [p]
-            lib.fjm_loop_advance.restype = i
-            lib.fjm_loop_advance.argtypes = [p, i]
-            lib.fjm_loop_state.argtypes = [p, p, p, p, p]
-            return lib
+            return load_library(path)
     return None
+
+
+def load_library(path: Path) -> ctypes.CDLL | None:
+    """Load and bind the compiled library at ``path``; ``None`` (with a warning) if unusable.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The shared library.
+    """
+    try:
+        lib = ctypes.CDLL(str(path))
+        lib.fjm_abi_version.restype = ctypes.c_int
+        if lib.fjm_abi_version() != _ABI:
+            raise OSError(f"interface version {lib.fjm_abi_version()}, expected {_ABI}")
+        _bind(lib)
+    except (OSError, AttributeError) as exc:
+        warnings.warn(
+            f"the compiled module {path} cannot be used ({exc}); running on the NumPy "
+            "stepper and the Python engine. Reinstall fjmanip (pip install -e .) to rebuild it",
+            CompiledModuleWarning,
+            stacklevel=3,
+        )
+        return None
+    return lib
+
+
+def _bind(lib: ctypes.CDLL) -> None:
+    """Argument and result types of every exported function."""
+    p, i = ctypes.c_void_p, ctypes.c_int
+    lib.fjm_create.restype = p
+    lib.fjm_create.argtypes = [i, p, p, p, p, p, p, i, i, p, p, p, p, i, p, i, p]
+    lib.fjm_create.argtypes += [ctypes.c_double, i]
+    lib.fjm_last_error.restype = ctypes.c_char_p
+    lib.fjm_free.argtypes = [p]
+    lib.fjm_step.argtypes = [p, p, p, p]
+    lib.fjm_acc.argtypes = [p, p, p, p]
+    lib.fjm_step_many.argtypes = [p, p, p, i, p]
+    lib.fjm_kin_create.restype = p
+    lib.fjm_kin_create.argtypes = [i, p, p, p, p, p, p, i, p]
+    lib.fjm_kin_free.argtypes = [p]
+    lib.fjm_loop_create.restype = p
+    lib.fjm_loop_create.argtypes = [p] * 24
+    lib.fjm_loop_free.argtypes = [p]
+    lib.fjm_loop_advance.restype = i
+    lib.fjm_loop_advance.argtypes = [p, i]
+    lib.fjm_loop_state.argtypes = [p, p, p, p, p]
+    lib.fjm_loop_jacobians.argtypes = [p, i, p, p]
+    lib.fjm_ideal_states.argtypes = [i, i, p, p, p, i, p, p]
 
 
 def native_library() -> ctypes.CDLL | None:
     """The compiled library (for the compiled loop), or ``None`` when it was not built."""
     return _library()
+
+
+def native_ideal_states(
+    Phi: NDArray[np.float64], Gamma: NDArray[np.float64], x0: NDArray[np.float64], U: Any
+) -> NDArray[np.float64] | None:
+    """x_m[k+1] = Φ x_m[k] + Γ u_m[k] from x0 over the rows of U, shape (N, n_m), compiled.
+
+    ``None`` when the library was not built.
+
+    Parameters
+    ----------
+    Phi, Gamma : numpy.ndarray
+        The discretised ideal model, shapes (n_m, n_m) and (n_m, p_m).
+    x0 : numpy.ndarray
+        Initial state, shape (n_m,).
+    U : array_like
+        Held inputs, shape (N, p_m).
+    """
+    lib = _library()
+    if lib is None:
+        return None
+    P, G = np.ascontiguousarray(Phi, float), np.ascontiguousarray(Gamma, float)
+    x, Uc = np.ascontiguousarray(x0, float), np.ascontiguousarray(U, float)
+    X = np.empty((Uc.shape[0], P.shape[0]))
+    lib.fjm_ideal_states(P.shape[0], G.shape[1], P.ctypes.data, G.ctypes.data, x.ctypes.data,
+                         Uc.shape[0], Uc.ctypes.data, X.ctypes.data)  # fmt: skip
+    return X
 
 
 def native_available() -> bool:

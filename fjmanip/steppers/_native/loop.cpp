@@ -306,6 +306,20 @@ void* fjm_loop_create(void* plant, void* kin, const int* dims, const double* rea
   }
 }
 
+// The ideal model's exact discretisation (7) over a run: x_m[0] = x0,
+// x_m[k+1] = Phi x_m[k] + Gamma u_m[k] (row-major arrays; XM is N x nm).
+void fjm_ideal_states(int nm, int pm, const double* Phi, const double* Gamma, const double* x0,
+                      int N, const double* U, double* XM) {
+  const Eigen::Map<const RowMat> P(Phi, nm, nm), G(Gamma, nm, pm);
+  Vec x = Eigen::Map<const Vec>(x0, nm), nx(nm);
+  for (int k = 0; k < N; ++k) {
+    Eigen::Map<Vec>(XM + static_cast<long>(k) * nm, nm) = x;
+    nx.noalias() = P * x;
+    nx.noalias() += G * Eigen::Map<const Vec>(U + static_cast<long>(k) * pm, pm);
+    x.swap(nx);
+  }
+}
+
 void fjm_loop_free(void* loop) { delete static_cast<Loop*>(loop); }
 
 // Advance to sample k_end (exclusive); 0: reached, 1: diverged, -1: error (fjm_last_error).
@@ -315,6 +329,19 @@ int fjm_loop_advance(void* loop, int k_end) {
   } catch (const std::exception& e) {
     last_error() = e.what();
     return -1;
+  }
+}
+
+// The output Jacobian J_y at K link configurations Q (K x n), into J (K x m x n), row-major
+// (task space only; the joint-space one is the identity).
+void fjm_loop_jacobians(void* loop, int K, const double* Q, double* J) {
+  auto* L = static_cast<Loop*>(loop);
+  const int n = L->n, m = L->m;
+  Vec q(n), zero = Vec::Zero(n);
+  for (int k = 0; k < K; ++k) {
+    q = Eigen::Map<const Vec>(Q + static_cast<long>(k) * n, n);
+    L->output(q, zero, false);
+    Eigen::Map<RowMat>(J + static_cast<long>(k) * m * n, m, n) = L->J;
   }
 }
 
