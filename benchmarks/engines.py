@@ -41,7 +41,9 @@ from . import naive
 from .common import stats, table
 
 CHAIN_SIZES = (2, 4, 8, 16, 32, 64)
-MANY_RUNS, MANY_DURATION = 100, 1.0  # runs and their length (s) for simulate_many
+#: simulate_many: how many runs, and their lengths (s): 5 s is the target's "short"; 1 s
+#: shows where the per-run Python work (about 1.5 ms, GIL held) starts to dominate
+MANY_RUNS, MANY_DURATIONS = 100, (5.0, 1.0)
 
 
 def _paper_loop(duration: float = PAPER.duration) -> Any:
@@ -115,12 +117,12 @@ def _per_step(repeat: int) -> dict[str, Any]:
     return {"loop_us": a, "stepper_us": b, "ratio": a["median"] / b["median"]}
 
 
-def _many(repeat: int) -> dict[str, Any]:
+def _many(repeat: int, duration: float) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for workers in (1, 2):
         walls = []
         for _ in range(repeat):
-            loops = [_paper_loop(MANY_DURATION) for _ in range(MANY_RUNS)]
+            loops = [_paper_loop(duration) for _ in range(MANY_RUNS)]
             t0 = time.perf_counter()
             results = fjmanip.simulate_many(loops, workers=workers)
             walls.append(time.perf_counter() - t0)
@@ -202,11 +204,14 @@ def run(repeat: int) -> dict[str, Any]:
          f"{step['stepper_us']['min']:.2f}-{step['stepper_us']['max']:.2f}"],
         ["ratio loop / stepper", step["ratio"], ""],
     ]))  # fmt: skip
-    many = _many(repeat)
+    many = {f"{d:g} s": _many(repeat, d) for d in MANY_DURATIONS}
+    mrows = []
+    for label, m in many.items():
+        for k in ("1 thread", "2 threads"):
+            mrows.append([f"{label} runs, {k}", m[k]["wall_time_s"]["median"], m[k]["runs_per_s"]])
+        mrows.append([f"{label} runs, speed-up 2 threads / 1", "", m["speed-up"]])
     print()
-    print(table(["simulate_many, 100 runs of 1 s", "wall s", "runs / s"], [
-        [k, v["wall_time_s"]["median"], v["runs_per_s"]] for k, v in many.items() if k != "speed-up"
-    ] + [["speed-up, 2 threads / 1", "", many["speed-up"]]]))  # fmt: skip
+    print(table([f"simulate_many, {MANY_RUNS} runs", "wall s", "runs / s"], mrows))
     srows, scaling = _scaling(repeat)
     print()
     print("compiled loop, µs per control sample (DMSAC, RK4, reduced model)")
@@ -220,5 +225,5 @@ def run(repeat: int) -> dict[str, Any]:
         "scaling": scaling,
         "notes": "all runs RK4 at h = 1 ms; per-step costs from the compiled engine's profile "
         "(the loop alone, reference and result assembly excluded); simulate_many runs "
-        f"{MANY_RUNS} independent {MANY_DURATION:g} s nominal DSAC loops",
+        f"{MANY_RUNS} independent nominal DSAC loops of each length",
     }

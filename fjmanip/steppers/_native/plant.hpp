@@ -56,7 +56,8 @@ struct Plant {
     return gamma(0, i) * t1 + (-gamma(0, i)) * t2 + gamma(3, i) * t3 + gamma(5, i) * w;
   }
 
-  // [q''; q_m''] at the state z (4n) into out (2n).
+  // [q''; q_m''] at the state z (4n) into out (2n). ABA in Pinocchio's WORLD convention:
+  // the same accelerations as LOCAL to rounding, and faster on these small trees.
   void acc(const double* z, const double* tau, double* out) {
     const Eigen::Map<const Vec> q(z, n), qm(z + n, n), dq(z + 2 * n, n), dqm(z + 3 * n, n);
     for (int i = 0; i < n; ++i) {
@@ -64,7 +65,7 @@ struct Plant {
       tl[i] = friction_kind == 0 ? L[i] : L[i] - friction(i, dq[i]);
     }
     if (coupling == 0) {
-      const Vec& ddq = pinocchio::aba(model, data, q, dq, tl);
+      const Vec& ddq = pinocchio::aba(model, data, q, dq, tl, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) {
         out[i] = ddq[i];
         out[n + i] = (tau[i] - L[i]) * inv_jm[i];
@@ -72,7 +73,7 @@ struct Plant {
     } else if (coupling == 1) {
       for (int i = 0; i < n; ++i) b2[i] = tau[i] - L[i];
       rhs.noalias() = tl - SJ * b2;
-      const Vec& ddq = pinocchio::aba(model, data, q, dq, rhs);
+      const Vec& ddq = pinocchio::aba(model, data, q, dq, rhs, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) out[i] = ddq[i];
       for (int i = 0; i < n; ++i) out[n + i] = (b2[i] - ST.row(i).dot(ddq)) * inv_jm[i];
     } else {
@@ -84,7 +85,7 @@ struct Plant {
         ta[li[i]] = tl[i];
         ta[ri[i]] = tau[i] - L[i];
       }
-      const Vec& a = pinocchio::aba(model, data, qa, va, ta);
+      const Vec& a = pinocchio::aba(model, data, qa, va, ta, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) {
         out[i] = a[li[i]];
         out[n + i] = a[ri[i]];
