@@ -281,6 +281,34 @@ class MotorPDGravity(Controller):
         q_md = q_d + g / self._k
         return self.kp * (q_md - meas.qm) + self.kd * (dq_d - meas.dqm) + g
 
+    def native_law(self) -> dict[str, Any]:
+        """What the compiled loop needs to run this law (after :meth:`reset`)."""
+        return {
+            "law": "motor_pd",
+            "nominal": self.plant.link,
+            "output": self.output,
+            "kp": np.ascontiguousarray(self.kp, float),
+            "kd": np.ascontiguousarray(self.kd, float),
+            "stiffness": np.ascontiguousarray(self._k, float),
+            "ik": (1e-10, 1e-6, 50),  # tol, damping, iterations: as _JointReference
+            "kv": np.zeros(self.plant.n),
+            "gravity": None,
+        }
+
+    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
+        """Keep the inverse kinematics' warm start the compiled run ended with.
+
+        Parameters
+        ----------
+        calls : int
+            Controller calls made (unused).
+        K_I_c : numpy.ndarray
+            The last q_d, shape (n, 1) (the compiled loop's state slot).
+        er_prev : Any
+            ``None`` before the first call (then no warm start), else anything.
+        """
+        self._ref._q = None if er_prev is None else np.array(K_I_c, float).ravel()
+
     def describe(self) -> dict[str, Any]:
         """The gains."""
         return {**super().describe(), "kp": self.kp.tolist(), "kd": self.kd.tolist()}
@@ -382,6 +410,31 @@ class ModelBasedComposite(Controller):
         H = link.mass_matrix(meas.q) + self._jm
         tau_s = H @ v + link.nonlinear_effects(meas.q, meas.dq)
         return tau_s + self.kv * (meas.dq - meas.dqm)
+
+    def native_law(self) -> dict[str, Any]:
+        """What the compiled loop needs to run this law (after :meth:`reset`)."""
+        m, im = self.output.dim, self.ideal_model
+        return {
+            "law": "model_based",
+            "nominal": self.plant.link,
+            "output": self.output,
+            "kp": self.kp,
+            "kd": self.kd,
+            "rotor_inertia": np.ascontiguousarray(np.diag(self._jm), float),
+            "A": np.ascontiguousarray(im.A[m : 2 * m], float),
+            "B": np.ascontiguousarray(im.B[m : 2 * m], float),
+            "kv": np.ascontiguousarray(self.kv, float),
+            "gravity": None,
+        }
+
+    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
+        """Nothing to restore: the law keeps no state.
+
+        Parameters
+        ----------
+        calls, K_I_c, er_prev : Any
+            The compiled run's state (unused).
+        """
 
     def describe(self) -> dict[str, Any]:
         """The gains and the model's origin."""

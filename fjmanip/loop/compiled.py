@@ -25,9 +25,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..controllers.baselines import FixedGainComposite, GravityCompensation
+from ..controllers.baselines import (
+    FixedGainComposite,
+    GravityCompensation,
+    ModelBasedComposite,
+    MotorPDGravity,
+)
 from ..controllers.composite import DMSAC, DSAC
-from ..errors import ParameterError, SimulationDiverged
+from ..errors import ControllerError, ParameterError, SimulationDiverged
 from ..outputs.joint_space import JointSpaceOutput
 from ..outputs.task_space import TaskSpaceOutput
 from ..result.result import SimulationResult
@@ -43,7 +48,14 @@ __all__ = ["COMPILED_CONTROLLERS", "CompiledEngine", "compiled_unsupported_reaso
 
 #: Controller classes the compiled loop implements (exact types: a subclass may change
 #: the law); :class:`GravityCompensation` of any of them, too.
-COMPILED_CONTROLLERS: tuple[type, ...] = (DSAC, DMSAC, FixedGainComposite)
+COMPILED_CONTROLLERS: tuple[type, ...] = (
+    DSAC,
+    DMSAC,
+    FixedGainComposite,
+    ModelBasedComposite,
+    MotorPDGravity,
+)
+_LAW_CODES = {"adaptive": 0, "fixed": 1, "model_based": 2, "motor_pd": 3}
 _PARTS = ("q", "qm", "dq", "dqm")
 _CHUNK_S = 1.0  # progress is reported (and Ctrl-C seen) about every simulated second
 
@@ -75,14 +87,19 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
         return f"controller {type(inner).__name__} is not built in (a Python law)"
     if type(ctrl) is GravityCompensation and not _same_link(ctrl.plant.link, loop.plant.link):
         return "gravity compensation from a link model other than the plant's"
+    if isinstance(inner, ModelBasedComposite | MotorPDGravity):
+        if inner.output is not loop.output and inner.output.describe() != loop.output.describe():
+            return "a baseline whose output differs from the loop's"
+        if inner.plant.link.n != loop.plant.link.n:
+            return "a baseline on a model of another size"
     if type(loop.output) not in (JointSpaceOutput, TaskSpaceOutput):
         return f"output {type(loop.output).__name__} is not built in"
     return None
 
 
-def _frame(loop: ClosedLoop) -> tuple[int, NDArray[np.float64]]:
+def _frame(loop: ClosedLoop, link: LinkModel | None = None) -> tuple[int, NDArray[np.float64]]:
     """Parent joint and placement (rotation row-major 9, translation 3) of the output frame."""
-    link = loop.plant.link
+    link = loop.plant.link if link is None else link
     name = getattr(loop.output, "frame", None) or link.end_effector
     frame = link.model.frames[link.frame_id(name)]
     M = frame.placement
@@ -91,6 +108,19 @@ def _frame(loop: ClosedLoop) -> tuple[int, NDArray[np.float64]]:
 
 def _c(a: Any) -> NDArray[np.float64]:
     return np.ascontiguousarray(a, dtype=float)
+
+
+def _kinematics(lib: ctypes.CDLL, loop: ClosedLoop, link: LinkModel) -> int:
+    """The compiled kinematics of ``link`` with the loop output's frame."""
+    parent, placement = _frame(loop, link)
+    arrays = [*model_arrays(link.model), np.ascontiguousarray(placement, float)]
+    kin = lib.fjm_kin_create(
+        link.model.njoints - 1, *[a.ctypes.data for a in arrays[:6]], parent,
+        arrays[6].ctypes.data,
+    )  # fmt: skip
+    if not kin:
+        raise ParameterError("output", loop.output.describe(), lib.fjm_last_error().decode())
+    return int(kin)
 
 
 class CompiledEngine(Engine):
@@ -141,18 +171,14 @@ class CompiledEngine(Engine):
         rec = Recorder(n, m, N, loop.log_every, loop.output.alpha, reference)
         stepper = NativeStepper(loop.plant, loop.dt, loop.substeps)
         link = loop.plant.link
-        parent, placement = _frame(loop)
-        arrays = [*model_arrays(link.model), np.ascontiguousarray(placement, float)]
-        kin = lib.fjm_kin_create(
-            link.model.njoints - 1, *[a.ctypes.data for a in arrays[:6]], parent,
-            arrays[6].ctypes.data,
-        )  # fmt: skip
-        if not kin:
-            raise ParameterError("output", loop.output.describe(), lib.fjm_last_error().decode())
+        kin = _kinematics(lib, loop, link)
+        nominal = _kinematics(lib, loop, law["nominal"]) if "nominal" in law else None
         meta: dict[str, Any] = {**loop.describe(), "backend": "native", "engine": self.name}
         handle = None
         try:
             handle, keep = self._create(lib, loop, law, stepper, kin, reference, rec)
+            if nominal is not None:
+                keep += self._baseline(lib, handle, law, nominal)
             status, k, chunk = 0, 0, max(1, round(_CHUNK_S / loop.dt))
             while k < N and status == 0:
                 k = min(N, k + chunk)
@@ -161,6 +187,7 @@ class CompiledEngine(Engine):
                     progress(k * loop.dt, loop.duration)
             if status < 0:
                 raise ParameterError("loop", self.name, lib.fjm_last_error().decode())
+            failure = lib.fjm_loop_error(handle).decode() if status == 2 else ""
             state = self._state(lib, handle, law, m)
             if status == 0:  # the check needs the compiled output, so before it is freed
                 jac = self._jacobians(lib, handle, loop)
@@ -169,11 +196,17 @@ class CompiledEngine(Engine):
             if handle is not None:
                 lib.fjm_loop_free(handle)
             lib.fjm_kin_free(kin)
+            if nominal is not None:
+                lib.fjm_kin_free(nominal)
         ctrl.native_restore(state["calls"], state["K_I"], state["er_prev"])  # type: ignore[attr-defined]
         meta["wall_time_s"] = time.perf_counter() - wall0
         if profile:
             meta["timing_s"] = {"reference": t_ref, "compiled_loop": meta["wall_time_s"] - t_ref}
         del keep
+        if status == 2:  # the law failed (e.g. its inverse kinematics): as the Python engine
+            t = state["div_time"]
+            partial = rec.result(state["div_samples"], ctrl.log(), meta, status="failed")
+            raise ControllerError(t, ctrl.name, failure, partial)
         if status == 1:
             kind, i = state["div_kind"], state["div_index"]
             quantity = {1: "tau (controller output)", 2: "tau"}.get(
@@ -199,6 +232,7 @@ class CompiledEngine(Engine):
         n, m = loop.n, loop.output.dim
         im = loop.ideal_model
         adaptive = law["law"] == "adaptive"
+        code = _LAW_CODES[law["law"]]
         out = loop.output
         task = isinstance(out, TaskSpaceOutput)
         rows = np.arange(m, dtype=np.int32)
@@ -211,19 +245,20 @@ class CompiledEngine(Engine):
         dims = np.array(
             [n, m, im.n_m, im.p_m, loop.samples, loop.controller_hold, loop.log_every,
              int(law.get("log_every", 1)), int(task), int(loop.sensors == "motor"),
-             0 if adaptive else 1, blocks, int(Kx is not None), int(Ku is not None),
+             code, blocks, int(Kx is not None), int(Ku is not None),
              int(law["gravity"] is not None), int(has_rot)],
             dtype=np.int32,
         )  # fmt: skip
         reals = np.array([loop.dt, out.alpha, loop.divergence_limit])
         dummy = np.zeros(1)
         _, U, XM, YM = (_c(a) for a in reference)
-        gains = (
-            [law["gamma_p"], law["lead"], law["gain"], dummy, dummy, dummy]
-            if adaptive
-            else [dummy, dummy, dummy, law["K_e"], dummy if Kx is None else Kx,
-                  dummy if Ku is None else Ku]
-        )  # fmt: skip
+        if adaptive:
+            gains = [law["gamma_p"], law["lead"], law["gain"], dummy, dummy, dummy]
+        elif code == 1:
+            gains = [dummy, dummy, dummy, law["K_e"], dummy if Kx is None else Kx,
+                     dummy if Ku is None else Ku]  # fmt: skip
+        else:
+            gains = [dummy] * 6
         gains = [_c(g) for g in gains]
         logs = [law["K_log"], law["u_log"]] if adaptive else [dummy, dummy]
         keep = [dims, reals, rows, rref, *gains, _c(law["kv"]), _c(loop.z0), U, XM, YM,
@@ -234,6 +269,21 @@ class CompiledEngine(Engine):
         if not handle:
             raise ParameterError("loop", "compiled", lib.fjm_last_error().decode())
         return int(handle), [stepper, *keep]
+
+    @staticmethod
+    def _baseline(lib: ctypes.CDLL, handle: int, law: dict[str, Any], nominal: int) -> list[Any]:
+        """Hand a model-based baseline's nominal model and parameters to the loop."""
+        n = law["kv"].shape[0]
+        dummy = np.zeros(1)
+        if law["law"] == "model_based":
+            reals = np.array([law["kp"], law["kd"]])
+            arrays = [reals, _c(law["rotor_inertia"]), dummy, dummy, _c(law["A"]), _c(law["B"])]
+        else:
+            reals = np.array(law["ik"], float)
+            arrays = [reals, _c(law["kp"]), _c(law["kd"]), _c(law["stiffness"]), dummy, dummy]
+        assert all(a.size >= 1 for a in arrays) and n > 0
+        lib.fjm_loop_set_baseline(handle, nominal, *[a.ctypes.data for a in arrays])
+        return arrays
 
     @staticmethod
     def _jacobians(lib: ctypes.CDLL, handle: int, loop: ClosedLoop) -> Any:

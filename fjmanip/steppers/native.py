@@ -155,6 +155,9 @@ def _bind(lib: ctypes.CDLL) -> None:
     lib.fjm_loop_state.argtypes = [p, p, p, p, p]
     lib.fjm_loop_jacobians.argtypes = [p, i, p, p]
     lib.fjm_ideal_states.argtypes = [i, i, p, p, p, i, p, p]
+    lib.fjm_loop_set_baseline.argtypes = [p] * 8
+    lib.fjm_loop_error.restype = ctypes.c_char_p
+    lib.fjm_loop_error.argtypes = [p]
 
 
 def native_library() -> ctypes.CDLL | None:

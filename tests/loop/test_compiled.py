@@ -201,3 +201,39 @@ def test_run_loops_in_order_with_each_failure_its_own():
     twice = run_loops([loops[0], loops[0]], workers=2)  # the same loop twice runs on a copy
     assert np.array_equal(twice[0].q, twice[1].q)
     assert fjmanip.simulate_many([_paper_loop(duration=0.2)])[0].status == "ok"
+
+
+@pytest.mark.parametrize("which", ["model_based", "motor_pd"])
+@pytest.mark.parametrize("output", ["task", "joint"])
+def test_model_based_baselines(which, output):
+    from fjmanip.controllers import ModelBasedComposite, MotorPDGravity
+
+    robot = paper_robot()
+    plant = plant_from_name("nominal", robot)
+    q0 = paper_initial_configuration()
+    out = paper_output() if output == "task" else JointSpaceOutput(alpha=0.5).bind(robot)
+    ideal = (
+        paper_ideal_model()
+        if output == "task"
+        else fjmanip.IdealModel.second_order(2, 10.0, 0.9, 0.5)
+    )
+    x0 = out.position(robot, q0)
+    traj = (
+        paper_trajectory()
+        if output == "task"
+        else PolylineTrajectory([x0, x0 + np.array([0.2, -0.1])], durations=[1.5])
+    )
+
+    def make():
+        if which == "model_based":
+            ctrl = ModelBasedComposite.design(plant, out, ideal, kv=120.0)
+        else:
+            ctrl = MotorPDGravity.design(plant, out, q0, omega_c=10.0)
+        return build_loop(plant, ctrl, output=out, trajectory=traj, ideal_model=ideal,
+                          duration=2.0, q0=q0)  # fmt: skip
+
+    a, b = _both(make)
+    # the model-based law's J̇q̇ is a forward difference (h = 1e-7) that turns 1e-16
+    # differences in J into 1e-9 in J̇q̇: its states agree to 1e-9, the others' to 1e-12
+    noisy = (which, output) == ("model_based", "task")
+    _same(a, b, tol=1e-9 if noisy else 1e-12, tol_torque=1e-8 if noisy else 1e-9)

@@ -17,6 +17,9 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/spatial.hpp>
 
+#include <pinocchio/algorithm/crba.hpp>
+
+#include <algorithm>
 #include <limits>
 
 using namespace fjm;
@@ -42,7 +45,15 @@ struct Loop {
   bool has_rot = false;
   Eigen::Matrix3d Rref = Eigen::Matrix3d::Identity();
   int motor_side = 0;
-  int law = 0;  // 0 adaptive composite, 1 constant gains
+  int law = 0;  // 0 adaptive composite, 1 constant gains, 2 model-based, 3 motor PD
+  // laws 2 and 3: the controller's nominal link model and parameters
+  Kin* nom = nullptr;
+  double mb_kp = 0.0, mb_kd = 0.0, ik_tol = 1e-10, ik_damping = 1e-6;
+  int ik_iter = 50;
+  Vec pd_kp, pd_kd, pd_k, jm, qd, xb, xdb, eeb, dqd, gq;
+  Mat Am, Bm, Jb;
+  bool have_qd = false;
+  std::string ctrl_error;
   int blocks = 1;
   Mat gp, lead, gain, KI, er, er_prev, Kc, Rc;  // m x blocks
   bool have_prev = false;
@@ -60,23 +71,25 @@ struct Loop {
   double div_time = 0.0, div_value = 0.0;
   int div_samples = 0, div_kind = 0, div_index = -1;
 
-  // x, xdot, J (task space) and, when `logged`, the frame position ee.
-  void output(const Vec& q, const Vec& dq, bool logged) {
+  // x, xdot, J (task space) and, when `logged`, the frame position ee, on kinematics `k`.
+  void eval(Kin* kk_, const Vec& q, const Vec& dq, bool logged, Vec& xo, Vec& xdo, Mat& Jo,
+            Vec& eeo) {
     if (out_kind == 0) {
       if (logged) {  // the frame position is only logged in joint space
-        pinocchio::forwardKinematics(kin->model, kin->data, q);
-        ee = pinocchio::updateFramePlacement(kin->model, kin->data, kin->fid).translation();
+        pinocchio::forwardKinematics(kk_->model, kk_->data, q);
+        eeo = pinocchio::updateFramePlacement(kk_->model, kk_->data, kk_->fid).translation();
       }
-      x = q;
-      xdot = dq;
+      xo = q;
+      xdo = dq;
+      Jo.setIdentity();  // J_y = I (the baselines' inverse kinematics iterate with it)
       return;
     }
-    pinocchio::computeJointJacobians(kin->model, kin->data, q);
-    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(kin->model, kin->data, kin->fid);
+    pinocchio::computeJointJacobians(kk_->model, kk_->data, q);
+    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(kk_->model, kk_->data, kk_->fid);
     J6.setZero();
-    pinocchio::getFrameJacobian(kin->model, kin->data, kin->fid, pinocchio::LOCAL_WORLD_ALIGNED,
+    pinocchio::getFrameJacobian(kk_->model, kk_->data, kk_->fid, pinocchio::LOCAL_WORLD_ALIGNED,
                                 J6);
-    ee = oMf.translation();
+    eeo = oMf.translation();
     Eigen::Matrix<double, 6, 1> full_x;
     full_x.head<3>() = oMf.translation();
     if (has_rot) {
@@ -91,13 +104,18 @@ struct Loop {
       full_x.tail<3>().setZero();
     }
     for (int i = 0; i < m; ++i) {
-      x[i] = full_x[rows[i]];
-      J.row(i) = J6.row(rows[i]);
+      xo[i] = full_x[rows[i]];
+      Jo.row(i) = J6.row(rows[i]);
     }
-    xdot.noalias() = J * dq;
+    xdo.noalias() = Jo * dq;
   }
 
-  void control(double t, int kk, const Vec& q, const Vec& dq, const Vec& qm, const Vec& dqm) {
+  void output(const Vec& q, const Vec& dq, bool logged) {
+    eval(kin, q, dq, logged, x, xdot, J, ee);
+  }
+
+  // false: the law failed (ctrl_error says why)
+  bool control(double t, int kk, const Vec& q, const Vec& dq, const Vec& qm, const Vec& dqm) {
     (void)t;
     for (int i = 0; i < m; ++i) {
       y[i] = alpha * x[i] + xdot[i];
@@ -136,6 +154,11 @@ struct Loop {
           for (int j = 0; j < blocks; ++j) KLOG[(row * m + a) * blocks + j] = Kc(a, j);
         }
       }
+    } else if (law == 2 || law == 3) {
+      if (!baseline(kk, q, dq, qm, dqm)) return false;
+      add_gravity(q);
+      ++calls;
+      return true;
     } else {
       u.noalias() = Ke * e;
       if (has_kx) u.noalias() += Kx * Eigen::Map<const Vec>(XM + static_cast<long>(kk) * nm, nm);
@@ -146,15 +169,91 @@ struct Loop {
     else
       tau.noalias() = J.transpose() * u;
     for (int i = 0; i < n; ++i) tau[i] = tau[i] + kv[i] * (dq[i] - dqm[i]);
-    if (gravity) {
-      const Vec& g = pinocchio::computeGeneralizedGravity(kin->model, kin->data, q);
-      for (int i = 0; i < n; ++i) tau[i] = tau[i] + g[i];
-    }
+    add_gravity(q);
     (void)qm;
     ++calls;
+    return true;
   }
 
-  // 0: reached k_end; 1: diverged (div_* set).
+  // GravityCompensation: tau += g(q) of the loop's link model (checked equal on the Python side).
+  void add_gravity(const Vec& q) {
+    if (!gravity) return;
+    const Vec& g = pinocchio::computeGeneralizedGravity(kin->model, kin->data, q);
+    for (int i = 0; i < n; ++i) tau[i] = tau[i] + g[i];
+  }
+
+  // Inverse kinematics of x_t from qd (damped least squares, fjmanip.outputs.inverse_kinematics).
+  bool ik(const double* x_t) {
+    const Eigen::Map<const Vec> xt(x_t, m);
+    double lam = ik_damping, err = 0.0;
+    Vec zero = Vec::Zero(n), r(m), dqv(n), qn(n);
+    Mat A(m, m);
+    for (int it = 0; it < ik_iter; ++it) {
+      eval(nom, qd, zero, false, xb, xdb, Jb, eeb);
+      r = xt - xb;
+      err = r.norm();
+      if (err < ik_tol) return true;
+      A.noalias() = Jb * Jb.transpose();
+      A.diagonal().array() += lam;
+      dqv.noalias() = Jb.transpose() * A.partialPivLu().solve(r);
+      qn = qd + dqv;
+      eval(nom, qn, zero, false, xb, xdb, Jb, eeb);
+      if ((xt - xb).norm() < err) {
+        qd = qn;
+        lam = std::max(lam * 0.1, 1e-14);
+      } else {
+        lam *= 10.0;
+      }
+    }
+    ctrl_error = "WorkspaceError: inverse kinematics did not converge (residual " +
+                 std::to_string(err) + " after " + std::to_string(ik_iter) +
+                 " iterations); the point is out of reach or at a singularity";
+    return false;
+  }
+
+  bool baseline(int kk, const Vec& q, const Vec& dq, const Vec& qm, const Vec& dqm) {
+    const double* xm = XM + static_cast<long>(kk) * nm;
+    const Eigen::Map<const Vec> x_rm(xm, m), v_rm(xm + m, m);
+    if (law == 3) {  // MotorPDGravity: tau = Kp (q_d + K^-1 g(q_d) - q_m) + Kd (dq_d - dq_m) + g(q_d)
+      if (!have_qd) qd = q;
+      if (!ik(xm)) return false;
+      have_qd = true;
+      Vec zero = Vec::Zero(n);
+      eval(nom, qd, zero, false, xb, xdb, Jb, eeb);
+      dqd = out_kind == 0 ? Vec(v_rm) : Vec(Jb.partialPivLu().solve(v_rm));
+      gq = pinocchio::computeGeneralizedGravity(nom->model, nom->data, qd);
+      for (int i = 0; i < n; ++i) {
+        const double qmd = qd[i] + gq[i] / pd_k[i];
+        tau[i] = pd_kp[i] * (qmd - qm[i]) + pd_kd[i] * (dqd[i] - dqm[i]) + gq[i];
+      }
+      return true;
+    }
+    // ModelBasedComposite: tau = H v + n(q, dq) + K_v (dq - dq_m) on the nominal model
+    const Eigen::Map<const Vec> xmv(xm, nm), umv(U + static_cast<long>(kk) * pm, pm);
+    Vec a_rm = Am * xmv;
+    a_rm.noalias() += Bm * umv;
+    Vec bias = Vec::Zero(m);
+    if (out_kind != 0) {
+      const double h = 1e-7;
+      Vec q2 = q + h * dq;
+      eval(nom, q2, dq, false, xb, xdb, Jb, eeb);
+      bias = ((Jb - J) * dq) / h;
+    }
+    Vec a_ref(m);
+    for (int i = 0; i < m; ++i)
+      a_ref[i] = a_rm[i] + mb_kd * (v_rm[i] - xdot[i]) + mb_kp * (x_rm[i] - x[i]);
+    const Vec v = out_kind == 0 ? Vec(a_ref - bias) : Vec(J.partialPivLu().solve(a_ref - bias));
+    pinocchio::crba(nom->model, nom->data, q);
+    Mat H = nom->data.M.triangularView<Eigen::Upper>();
+    H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
+    H.diagonal() += jm;
+    const Vec nle = pinocchio::rnea(nom->model, nom->data, q, dq, Vec::Zero(n));
+    Vec ts = H * v;
+    for (int i = 0; i < n; ++i) tau[i] = (ts[i] + nle[i]) + kv[i] * (dq[i] - dqm[i]);
+    return true;
+  }
+
+  // 0: reached k_end; 1: diverged (div_* set); 2: the law failed (ctrl_error).
   int advance(int k_end) {
     const int n4 = 4 * n;
     for (; k < k_end; ++k) {
@@ -166,7 +265,10 @@ struct Loop {
         output(qmv, dqmv, logged);
       else
         output(qv, dqv, logged);
-      if (k % hold == 0) control(t, k, qv, dqv, qmv, dqmv);
+      if (k % hold == 0 && !control(t, k, qv, dqv, qmv, dqmv)) {
+        div_time = t, div_samples = k, div_kind = 4;  // the law failed at sample k
+        return 2;
+      }
       if (logged) {
         const long row = k / every;
         Eigen::Map<Vec>(Z + row * n4, n4) = z;
@@ -274,7 +376,7 @@ void* fjm_loop_create(void* plant, void* kin, const int* dims, const double* rea
       L->er_prev.setZero(m, b);
       L->Kc.setZero(m, b);
       L->Rc.setZero(m, b);
-    } else {
+    } else if (L->law == 1) {
       L->Ke = Eigen::Map<const RowMat>(Ke, m, m);
       if (L->has_kx) L->Kx = Eigen::Map<const RowMat>(Kx, m, L->nm);
       if (L->has_ku) L->Ku = Eigen::Map<const RowMat>(Ku, m, L->pm);
@@ -320,6 +422,31 @@ void fjm_ideal_states(int nm, int pm, const double* Phi, const double* Gamma, co
   }
 }
 
+// Laws 2 (model-based composite) and 3 (motor PD with gravity): the nominal link model's
+// kinematics `nom` (with the output's frame) and, law 2: reals (kp, kd), vec1 = J_m (n),
+// A (m x nm) and B (m x pm) rows m..2m-1 of the ideal model; law 3: reals (tol, damping,
+// iterations), vec1 = kp, vec2 = kd, vec3 = the nominal spring stiffness (n each).
+void fjm_loop_set_baseline(void* loop, void* nom, const double* reals, const double* vec1,
+                           const double* vec2, const double* vec3, const double* A,
+                           const double* B) {
+  auto* L = static_cast<Loop*>(loop);
+  const int n = L->n, m = L->m;
+  L->nom = static_cast<Kin*>(nom);
+  L->xb.setZero(m), L->xdb.setZero(m), L->eeb.setZero(3), L->Jb.setZero(m, n);
+  L->qd.setZero(n), L->dqd.setZero(n), L->gq.setZero(n);
+  if (L->law == 2) {
+    L->mb_kp = reals[0], L->mb_kd = reals[1];
+    L->jm = copy_vec(vec1, n);
+    L->Am = Eigen::Map<const RowMat>(A, m, L->nm);
+    L->Bm = Eigen::Map<const RowMat>(B, m, L->pm);
+  } else {
+    L->ik_tol = reals[0], L->ik_damping = reals[1], L->ik_iter = static_cast<int>(reals[2]);
+    L->pd_kp = copy_vec(vec1, n), L->pd_kd = copy_vec(vec2, n), L->pd_k = copy_vec(vec3, n);
+  }
+}
+
+const char* fjm_loop_error(void* loop) { return static_cast<Loop*>(loop)->ctrl_error.c_str(); }
+
 void fjm_loop_free(void* loop) { delete static_cast<Loop*>(loop); }
 
 // Advance to sample k_end (exclusive); 0: reached, 1: diverged, -1: error (fjm_last_error).
@@ -356,6 +483,9 @@ void fjm_loop_state(void* loop, int* ints, double* reals, double* KI, double* er
   if (L->law == 0) {
     Eigen::Map<RowMat>(KI, L->m, L->blocks) = L->KI;
     Eigen::Map<RowMat>(er_prev, L->m, L->blocks) = L->er_prev;
+  } else if (L->law == 3) {  // the inverse kinematics' warm start, for the controller
+    Eigen::Map<Vec>(KI, L->n) = L->qd;
+    ints[5] = L->have_qd ? 1 : 0;
   }
 }
 
