@@ -3,8 +3,9 @@
 For the built-in pieces — the plants the compiled stepper covers (every coupling mode,
 stiffness and friction model of :data:`fjmanip.steppers.native.NATIVE_PLANTS` and its
 tables), joint-space and task-space outputs (x, y, z and the SO(3) log with its exact
-rate, through Pinocchio's frame kinematics in C++), DSAC, DMSAC, the fixed-gain composite
-baseline, and gravity compensation of any of them — the loop runs sample by sample in
+rate, through Pinocchio's frame kinematics in C++), DSAC, DMSAC, the baselines (the
+fixed-gain and model-based composites, the motor PD with gravity and its inverse
+kinematics), and gravity compensation of any of them — the loop runs sample by sample in
 compiled code, writing straight into the result's preallocated arrays and the
 controller's own logs, with the same divergence check and partial result as
 :class:`~fjmanip.loop.engine.PythonEngine`, and computes the same trajectory (to
