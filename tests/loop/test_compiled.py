@@ -7,6 +7,7 @@ import pytest
 
 import fjmanip
 from fjmanip.controllers import GravityCompensation
+from fjmanip.errors import ControllerError
 from fjmanip.loop import PolylineTrajectory, build_loop, run_loop, run_loops
 from fjmanip.loop.compiled import compiled_unsupported_reason
 from fjmanip.motor import ViscousFriction
@@ -237,3 +238,35 @@ def test_model_based_baselines(which, output):
     # differences in J into 1e-9 in J̇q̇: its states agree to 1e-9, the others' to 1e-12
     noisy = (which, output) == ("model_based", "task")
     _same(a, b, tol=1e-9 if noisy else 1e-12, tol_torque=1e-8 if noisy else 1e-9)
+
+
+def test_a_failing_law_stops_both_engines_at_the_same_sample():
+    """MotorPD's inverse kinematics fails where a lightly damped ideal model leaves the reach."""
+    from fjmanip.controllers import MotorPDGravity
+
+    robot = paper_robot()
+    plant, q0, out = (
+        plant_from_name("nominal", robot),
+        paper_initial_configuration(),
+        paper_output(),
+    )
+    x0 = out.position(robot, q0)
+    traj = PolylineTrajectory([x0, [8.95, 0.0]], durations=[1.0])  # the reach is 9 m
+    ideal = fjmanip.IdealModel.second_order(2, 10.0, 0.1, out.alpha)  # overshoots past it
+
+    def make():
+        return build_loop(plant, MotorPDGravity.design(plant, out, q0, omega_c=10.0), output=out,
+                          trajectory=traj, ideal_model=ideal, duration=2.0, q0=q0)  # fmt: skip
+
+    errors = []
+    for engine in ("python", "compiled"):
+        with pytest.raises(ControllerError, match="inverse kinematics did not converge"):
+            try:
+                run_loop(make(), engine)
+            except ControllerError as exc:
+                errors.append(exc)
+                raise
+    a, b = errors
+    assert a.time == b.time and len(a.result) == len(b.result) > 0
+    assert b.result.status == "failed" and b.result.metadata["engine"] == "compiled"
+    _same(a.result, b.result)
