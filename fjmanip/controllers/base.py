@@ -131,6 +131,23 @@ class Controller(ABC):
         """Logged internal signals, one row per call (after a run)."""
         return {}
 
+    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
+        """Take the state a run of the compiled engine left; a stateless law keeps none.
+
+        The laws the compiled engine runs (:mod:`fjmanip.loop.compiled`) also give
+        ``native_law()``; those with internal state override this.
+
+        Parameters
+        ----------
+        calls : int
+            Controller calls made.
+        K_I_c : Any
+            The compiled loop's state slot (the integral gains, or the law's own state).
+        er_prev : Any
+            Its second slot (``None`` when the law has not run yet).
+        """
+        return None
+
     def describe(self) -> dict[str, Any]:
         """A JSON-serialisable description of the controller and its parameters."""
         return {"type": type(self).__name__, "name": self.name}

@@ -156,15 +156,6 @@ class FixedGainComposite(Controller):
             "gravity": None,
         }
 
-    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
-        """Nothing to restore: the gains are constant.
-
-        Parameters
-        ----------
-        calls, K_I_c, er_prev : Any
-            The compiled run's state (unused).
-        """
-
     def describe(self) -> dict[str, Any]:
         """The constant gains."""
         out: dict[str, Any] = {**super().describe(), "K_e": self.K_e.tolist()}
@@ -427,15 +418,6 @@ class ModelBasedComposite(Controller):
             "gravity": None,
         }
 
-    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
-        """Nothing to restore: the law keeps no state.
-
-        Parameters
-        ----------
-        calls, K_I_c, er_prev : Any
-            The compiled run's state (unused).
-        """
-
     def describe(self) -> dict[str, Any]:
         """The gains and the model's origin."""
         return {
@@ -506,7 +488,7 @@ class GravityCompensation(Controller):
         calls, K_I_c, er_prev : Any
             As in :meth:`fjmanip.controllers.DSAC.native_restore`.
         """
-        self.inner.native_restore(calls, K_I_c, er_prev)  # type: ignore[attr-defined]
+        self.inner.native_restore(calls, K_I_c, er_prev)
 
     def describe(self) -> dict[str, Any]:
         """The inner law, and the compensation's model."""

@@ -190,16 +190,17 @@ class CompiledEngine(Engine):
                 raise ParameterError("loop", self.name, lib.fjm_last_error().decode())
             failure = lib.fjm_loop_error(handle).decode() if status == 2 else ""
             state = self._state(lib, handle, law, m)
+            ctrl.native_restore(state["calls"], state["K_I"], state["er_prev"])
             if status == 0:  # the check needs the compiled output, so before it is freed
+                result = rec.result(N, ctrl.log(), meta)  # meta is filled in below, in place
                 jac = self._jacobians(lib, handle, loop)
-                warn_on_singularities(loop.output, link, rec.result(N, {}, meta), jacobians=jac)
+                warn_on_singularities(loop.output, link, result, jacobians=jac)
         finally:
             if handle is not None:
                 lib.fjm_loop_free(handle)
             lib.fjm_kin_free(kin)
             if nominal is not None:
                 lib.fjm_kin_free(nominal)
-        ctrl.native_restore(state["calls"], state["K_I"], state["er_prev"])  # type: ignore[attr-defined]
         meta["wall_time_s"] = time.perf_counter() - wall0
         if profile:
             meta["timing_s"] = {"reference": t_ref, "compiled_loop": meta["wall_time_s"] - t_ref}
@@ -215,7 +216,6 @@ class CompiledEngine(Engine):
             )
             partial = rec.result(state["div_samples"], ctrl.log(), meta, state["div_time"])
             raise SimulationDiverged(state["div_time"], quantity, state["div_value"], partial)
-        result = rec.result(N, ctrl.log(), meta)
         warn_on_joint_limits(link, result)
         return result
 
