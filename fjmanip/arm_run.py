@@ -234,10 +234,7 @@ def prepare_arm(
     if duration is None:
         period = getattr(traj, "period", None)
         duration = 1.5 * period if period else float(getattr(traj, "duration", 10.0)) + 2.0
-    qm0 = start.copy()
-    if g_on:
-        k = plant.motor.stiffness.tangent_stiffness(np.zeros(plant.n))
-        qm0 = start + link.gravity_torque(start) / k
+    qm0 = plant.holding_motor_positions(start) if g_on else start.copy()
     if law not in ("dsac", "dmsac"):
         raise ParameterError("law", law, "'dsac' or 'dmsac'")
     say(f"designing {law.upper()} gains for {link.name} ({link.n} joints, {duration:g} s) ...")

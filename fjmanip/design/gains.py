@@ -211,9 +211,8 @@ def _rest(plant: FlexibleJointPlant, q: NDArray[np.float64], gravity: bool) -> d
     """The rest state the loop is linearised at: motors at q + K⁻¹ g(q) under gravity."""
     if not gravity:
         return {"qm": q, "tau": None, "gravity_compensation": False}
-    g = plant.link.gravity_torque(q)
-    k = plant.motor.stiffness.tangent_stiffness(np.zeros(plant.n))
-    return {"qm": q + g / k, "tau": g, "gravity_compensation": True}
+    tau = plant.link.gravity_torque(q)
+    return {"qm": plant.holding_motor_positions(q), "tau": tau, "gravity_compensation": True}
 
 
 def _frozen_margin(
@@ -308,17 +307,34 @@ def predicted_errors(
     }
 
 
-def _error_reference(predicted: NDArray[np.float64], labels: list[str]) -> Any:
-    """e_ref per axis: the predicted e_y, at least 0.2 of its unit group's largest.
+def unit_group_floor(
+    values: NDArray[np.float64], labels: list[str], share: float = 0.2
+) -> NDArray[np.float64]:
+    """Each entry, or ``share`` of the largest entry with the same unit where it is less.
 
-    An axis the path barely moves is still moved by the others through the coupling.
+    A component the path barely moves (an orientation held still) is still moved by the
+    others through the coupling, so it is sized by its unit group rather than by ~0.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        One value per output component, shape (m,).
+    labels : list of str
+        The output's labels, ``"name (unit)"``.
+    share : float, optional
+        The share of the group's largest value.
     """
     units = [lab.rpartition("(")[2] for lab in labels]
-    ref = predicted.copy()
+    out = np.asarray(values, float).copy()
     for a, u in enumerate(units):
-        group = max(predicted[b] for b in range(len(units)) if units[b] == u)
-        ref[a] = max(ref[a], 0.2 * group, 1e-6 * max(predicted.max(), 1e-12), 1e-12)
-    return ref
+        group = max(values[b] for b in range(len(units)) if units[b] == u)
+        out[a] = max(out[a], share * group)
+    return out
+
+
+def _error_reference(predicted: NDArray[np.float64], labels: list[str]) -> Any:
+    """e_ref per axis: the predicted e_y, floored by its unit group (:func:`unit_group_floor`)."""
+    return np.maximum(unit_group_floor(predicted, labels), max(1e-6 * predicted.max(), 1e-12))
 
 
 def slow_loop(

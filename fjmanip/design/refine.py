@@ -37,7 +37,7 @@ from ..loop.trajectories import Trajectory
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
 from ..result.result import SimulationResult
-from .gains import DesignRules, GainDesign, Law, predict_gains
+from .gains import DesignRules, GainDesign, Law, predict_gains, unit_group_floor
 
 __all__ = ["DEFAULT_TRANSIENT", "controller_for", "design_gains", "tracking_errors"]
 
@@ -72,12 +72,7 @@ def reference_travel(travel: NDArray[np.float64], labels: list[str]) -> NDArray[
     A component the path holds still (an orientation kept constant) is judged against the
     motion of its kind rather than against zero.
     """
-    units = [lab.rpartition("(")[2] for lab in labels]
-    out = travel.astype(float).copy()
-    for a, u in enumerate(units):
-        group = max(travel[b] for b in range(len(units)) if units[b] == u)
-        out[a] = max(out[a], 0.2 * group, 1e-12)
-    return out
+    return np.maximum(unit_group_floor(travel, labels), 1e-12)
 
 
 def tracking_errors(result: SimulationResult, transient: float | None = None) -> dict[str, Any]:
@@ -190,10 +185,7 @@ def design_gains(
     if not (np.isfinite(target) and target > 0):
         raise ParameterError("target", target, "finite and > 0 (a share of the travel)")
     q = np.asarray(q0, float)
-    rest_qm = qm0
-    if rest_qm is None and gravity_compensation:
-        k = plant.motor.stiffness.tangent_stiffness(np.zeros(plant.n))
-        rest_qm = q + plant.link.gravity_torque(q) / k
+    rest_qm = plant.holding_motor_positions(q) if qm0 is None and gravity_compensation else qm0
     loop_args = dict(
         output=output, trajectory=trajectory, ideal_model=ideal_model, duration=duration,
         dt=dt, q0=q, qm0=rest_qm,

@@ -149,6 +149,21 @@ class FlexibleJointPlant:
         n = self._n
         return PlantState(z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :])
 
+    def holding_motor_positions(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Motor angles that hold the links at rest at q against gravity, shape (n,), rad.
+
+        q_m = q + K⁻¹ g(q) with K the springs' tangent stiffness at zero deflection (exact
+        for linear springs, the first-order value otherwise); q itself without gravity.
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles, shape (n,), rad.
+        """
+        qv = as_vector("q", q, self._n)
+        k = self.motor.stiffness.tangent_stiffness(np.zeros(self._n))
+        return qv + self.link.gravity_torque(qv) / k
+
     def initial_state(
         self,
         q0: ArrayLike,
