@@ -198,18 +198,16 @@ def prepare_arm(
         Called with progress lines.
     """
     say = log or (lambda _msg: None)
-    base = load_robot(robot)
-    keep = [j for j in base.joint_names if j not in set(lock)]
-    unknown = sorted(set(lock) - set(base.joint_names))
-    if unknown:
-        raise ParameterError("lock", unknown, f"joint names among {base.joint_names}")
     g_on = (
         bool(np.any(np.asarray(gravity, float) != 0)) if not isinstance(gravity, bool) else gravity
     )
-    link = load_robot(
-        robot, end_effector=end_effector, actuated_joints=keep if lock else None,
-        gravity=gravity,
-    )  # fmt: skip
+    link = load_robot(robot, end_effector=end_effector, gravity=gravity)
+    if lock:  # the robot's joints as loaded, less the locked ones: loaded once more
+        unknown = sorted(set(lock) - set(link.joint_names))
+        if unknown:
+            raise ParameterError("lock", unknown, f"joint names among {link.joint_names}")
+        keep = [j for j in link.joint_names if j not in set(lock)]
+        link = load_robot(robot, end_effector=end_effector, actuated_joints=keep, gravity=gravity)
     plant, source = _plant(link, motor)
     out = parse_output(output, alpha) if isinstance(output, str) else output
     out.check_square(link)

@@ -57,7 +57,7 @@ def _paper_defaults(args: argparse.Namespace) -> bool:
     return args.robot == PAPER.robot and not any(chosen) and not args.gravity
 
 
-def _run_paper_arm(args: argparse.Namespace, out: Path) -> tuple[Any, float | None, dict[str, Any]]:
+def _run_paper_arm(args: argparse.Namespace) -> tuple[Any, float | None, dict[str, Any]]:
     """The paper's arm with the paper's plant, gains, square and 60 s."""
     from .api import simulate
     from .controllers import DMSAC, DSAC
@@ -97,7 +97,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     out = ensure_directory(Path(args.out))  # before simulating
     say = (lambda _m: None) if args.quiet else (lambda m: print(m, flush=True))
     if _paper_defaults(args):
-        res, diverged, summary = _run_paper_arm(args, out)
+        res, diverged, summary = _run_paper_arm(args)
         summary.update({"status": res.status, "diverged_at_s": diverged})
     else:
         run = prepare_arm(
