@@ -37,12 +37,11 @@ def expand_compact(K_c: NDArray[np.float64]) -> NDArray[np.float64]:
     Entry (a, j) of the compact form is entry (a, a + j m) of the full one; all other
     entries are zero (the decentralised structure).
     """
-    m, b = K_c.shape[-2:]
-    out = np.zeros((*K_c.shape[:-2], m, m * b))
-    rows = np.arange(m)
-    for j in range(b):
-        out[..., rows, rows + j * m] = K_c[..., j]
-    return out
+    lead, (m, b) = K_c.shape[:-2], K_c.shape[-2:]
+    out = np.zeros((*lead, m, b, m))  # entry (a, j, a) is column a + j m of row a
+    for a in range(m):
+        out[..., a, :, a] = K_c[..., a, :]
+    return out.reshape(*lead, m, m * b)
 
 
 def proportional_gain(

@@ -60,6 +60,7 @@ class CompositeAdaptiveController(Controller):
         self.log_every = max(1, int(log_every))
         self._dims: LoopDimensions | None = None
         self._logs: dict[str, NDArray[np.float64]] = {}
+        self._full_logs: dict[str, NDArray[np.float64]] | None = None
         self._k = 0
 
     # ---------------------------------------------------------------- state
@@ -98,6 +99,7 @@ class CompositeAdaptiveController(Controller):
             "K": np.zeros((rows, m, size // m)),
             "u": np.zeros((rows, m)),
         }
+        self._full_logs = None
         self._dims = dims
         self._k = 0
 
@@ -123,12 +125,18 @@ class CompositeAdaptiveController(Controller):
         """What the compiled loop needs to run this law (after :meth:`reset`).
 
         The adaptive law in compact form (m × blocks, row-major): Γ_P, Tustin's lead and
-        gain factors; K_v; and this controller's own log buffers, which the compiled loop
-        fills in place (:meth:`native_restore` then sets the call count and K_I).
+        gain factors; K_v; and log buffers in the layout of :meth:`log` (diag K_e, the full
+        K_x and K_u, u), zero-filled, which the compiled loop fills in place and
+        :meth:`log` then returns (:meth:`native_restore` sets the call count and K_I).
         """
         if self._dims is None:
             raise ParameterError("state", None, f"initialised: call {self.name}.reset(dims) first")
         K = self.K
+        rows, (m, _), d = self._logs["u"].shape[0], self.K.gamma_p.shape, self._dims
+        full = {"K_e": np.zeros((rows, m))}
+        if self.feedforward:
+            full["K_x"], full["K_u"] = np.zeros((rows, m, d.n_m)), np.zeros((rows, m, d.p_m))
+        self._full_logs = {**full, "u": self._logs["u"]}
         return {
             "law": "adaptive",
             "blocks": K.blocks,
@@ -137,7 +145,9 @@ class CompositeAdaptiveController(Controller):
             "gain": np.ascontiguousarray(np.broadcast_to(K._gain, K.gamma_p.shape)),
             "kv": np.ascontiguousarray(self._kv),
             "log_every": self.log_every,
-            "K_log": self._logs["K"],
+            "K_e_log": full["K_e"],
+            "K_x_log": full.get("K_x"),
+            "K_u_log": full.get("K_u"),
             "u_log": self._logs["u"],
             "gravity": None,
         }
@@ -192,6 +202,8 @@ class CompositeAdaptiveController(Controller):
         and τ_s = τ − τ_f.
         """
         rows = (self._k + self.log_every - 1) // self.log_every
+        if self._full_logs is not None:  # a compiled run filled them (see native_law)
+            return {k: v[:rows] for k, v in self._full_logs.items()}
         out = {k: v[:rows].copy() for k, v in self._logs.items() if k != "K"}
         out.update(self._split(self._logs["K"][:rows]))
         return out

@@ -145,12 +145,13 @@ class ClosedLoop:
         Every engine runs on this same reference.
         """
         t: NDArray[np.float64] = np.arange(self.samples, dtype=float) * self.dt
-        U = np.hstack(self.trajectory.evaluate_many(t))
-        disc = self.discrete_ideal_model
-        XM = native_ideal_states(disc.Phi, disc.Gamma, self.x_m0, U)
-        if XM is None:
-            XM = disc.states(self.x_m0, U)
-        return t, U, XM, XM @ self.ideal_model.C.T
+        U = self.trajectory.command_many(t)
+        disc, C = self.discrete_ideal_model, self.ideal_model.C
+        compiled = native_ideal_states(disc.Phi, disc.Gamma, C, self.x_m0, U)
+        if compiled is not None:
+            return t, U, *compiled
+        XM = disc.states(self.x_m0, U)
+        return t, U, XM, XM @ C.T
 
     def copy(self) -> ClosedLoop:
         """A deep copy (its own controller state, plant and buffers)."""

@@ -261,7 +261,10 @@ class CompiledEngine(Engine):
         else:
             gains = [dummy] * 6
         gains = [_c(g) for g in gains]
-        logs = [law["K_log"], law["u_log"]] if adaptive else [dummy, dummy]
+        logs = [dummy] * 4
+        if adaptive:
+            logs = [law["K_e_log"], law["K_x_log"], law["K_u_log"], law["u_log"]]
+            logs = [dummy if a is None else a for a in logs]
         keep = [dims, reals, rows, rref, *gains, _c(law["kv"]), _c(loop.z0), U, XM, YM,
                 rec.z, rec.tau, rec.x, rec.xdot, rec.ee, *logs]  # fmt: skip
         for a in (rec.z, rec.tau, rec.x, rec.xdot, rec.ee, *logs):

@@ -29,9 +29,13 @@ def warn_on_joint_limits(link: LinkModel, result: SimulationResult) -> None:
     hi = np.asarray(link.model.upperPositionLimit, float)
     q = result.q
     finite_lo, finite_hi = np.isfinite(lo) & (lo > -1e10), np.isfinite(hi) & (hi < 1e10)
-    out = (finite_lo & (q < lo - 1e-9)) | (finite_hi & (q > hi + 1e-9))
-    if not out.any():
+    # the common case first: every column within its limits (a column at a time is
+    # several times faster than one reduction over the strided log's first axis)
+    low, high = np.where(finite_lo, lo - 1e-9, -np.inf), np.where(finite_hi, hi + 1e-9, np.inf)
+    bounded = np.flatnonzero(finite_lo | finite_hi)
+    if all(low[j] <= q[:, j].min() and q[:, j].max() <= high[j] for j in bounded):
         return
+    out = (finite_lo & (q < lo - 1e-9)) | (finite_hi & (q > hi + 1e-9))
     k, j = np.argwhere(out)[0]
     excess = np.zeros_like(q)
     excess = np.where(finite_lo, np.maximum(excess, lo - q), excess)

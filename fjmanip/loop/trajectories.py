@@ -48,6 +48,16 @@ class Trajectory(ABC):
         """
         return self.evaluate_many(times)[0]
 
+    def command_many(self, times: ArrayLike) -> NDArray[np.float64]:
+        """The ideal model's input u_m = [x_rd; ẋ_rd] at many times, shape (len(times), 2m).
+
+        Parameters
+        ----------
+        times : array_like
+            Times, shape (K,), s.
+        """
+        return np.hstack(self.evaluate_many(times))
+
     def evaluate_many(self, times: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Positions and velocities at many times, each of shape (len(times), m).
 
@@ -165,9 +175,16 @@ class PolylineTrajectory(Trajectory):
         return w[i] + v * (t - T[i]), v
 
     def evaluate_many(self, times: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Vectorised :meth:`__call__` over many times."""
+        """Vectorised :meth:`__call__` over many times.
+
+        Increasing times (a run's samples) are filled segment by segment; any others by
+        a search per time. Both give :meth:`__call__`'s values.
+        """
         ts = np.asarray(times, float)
         T, w = self._times, self.waypoints
+        if ts.ndim == 1 and np.all(ts[1:] >= ts[:-1]):
+            U = self._command_sorted(ts)
+            return U[:, : self.dim], U[:, self.dim :]
         i = np.clip(np.searchsorted(T, ts, side="right") - 1, 0, len(T) - 2)
         v = (w[i + 1] - w[i]) / (T[i + 1] - T[i])[:, None]
         X = w[i] + v * (ts - T[i])[:, None]
@@ -175,6 +192,28 @@ class PolylineTrajectory(Trajectory):
         X[before], X[after] = w[0], w[-1]
         v[before | after] = 0.0
         return X, v
+
+    def command_many(self, times: ArrayLike) -> NDArray[np.float64]:
+        """u_m = [x_rd; ẋ_rd] at many times, shape (len(times), 2m), filled in place."""
+        ts = np.asarray(times, float)
+        if ts.ndim == 1 and np.all(ts[1:] >= ts[:-1]):
+            return self._command_sorted(ts)
+        return super().command_many(ts)
+
+    def _command_sorted(self, ts: NDArray[np.float64]) -> NDArray[np.float64]:
+        """[x_rd, ẋ_rd] for non-decreasing times, shape (N, 2m): one slice a segment."""
+        T, w, m = self._times, self.waypoints, self.dim
+        U = np.zeros((ts.size, 2 * m))
+        X, V = U[:, :m], U[:, m:]
+        cuts = np.searchsorted(ts, T, side="left")  # T[0] = 0: before it, at rest at w[0]
+        X[: cuts[0]] = w[0]
+        for i in range(len(T) - 1):
+            a, b = cuts[i], cuts[i + 1]
+            if a < b:
+                V[a:b] = (w[i + 1] - w[i]) / (T[i + 1] - T[i])
+                X[a:b] = w[i] + (ts[a:b] - T[i])[:, None] * V[a]
+        X[cuts[-1] :] = w[-1]
+        return U
 
     def describe(self) -> dict[str, object]:
         """Waypoints and timing."""

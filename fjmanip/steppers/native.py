@@ -57,7 +57,7 @@ __all__ = [
 ]
 
 _LIBRARY = "_native_stepper"
-_ABI = 2
+_ABI = 3
 # the joint-type codes of make_joint() in stepper.cpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
@@ -148,13 +148,13 @@ def _bind(lib: ctypes.CDLL) -> None:
     lib.fjm_kin_create.argtypes = [i, p, p, p, p, p, p, i, p]
     lib.fjm_kin_free.argtypes = [p]
     lib.fjm_loop_create.restype = p
-    lib.fjm_loop_create.argtypes = [p] * 24
+    lib.fjm_loop_create.argtypes = [p] * 26
     lib.fjm_loop_free.argtypes = [p]
     lib.fjm_loop_advance.restype = i
     lib.fjm_loop_advance.argtypes = [p, i]
     lib.fjm_loop_state.argtypes = [p, p, p, p, p]
     lib.fjm_loop_jacobians.argtypes = [p, i, p, p]
-    lib.fjm_ideal_states.argtypes = [i, i, p, p, p, i, p, p]
+    lib.fjm_ideal_states.argtypes = [i, i, i, p, p, p, p, i, p, p, p]
     lib.fjm_loop_set_baseline.argtypes = [p] * 8
     lib.fjm_loop_error.restype = ctypes.c_char_p
     lib.fjm_loop_error.argtypes = [p]
@@ -166,30 +166,41 @@ def native_library() -> ctypes.CDLL | None:
 
 
 def native_ideal_states(
-    Phi: NDArray[np.float64], Gamma: NDArray[np.float64], x0: NDArray[np.float64], U: Any
-) -> NDArray[np.float64] | None:
-    """x_m[k+1] = Φ x_m[k] + Γ u_m[k] from x0 over the rows of U, shape (N, n_m), compiled.
+    Phi: NDArray[np.float64],
+    Gamma: NDArray[np.float64],
+    C: NDArray[np.float64],
+    x0: NDArray[np.float64],
+    U: Any,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """x_m[k+1] = Φ x_m[k] + Γ u_m[k] from x0 over the rows of U, and y_m = C_m x_m, compiled.
 
     ``None`` when the library was not built.
 
     Parameters
     ----------
-    Phi, Gamma : numpy.ndarray
-        The discretised ideal model, shapes (n_m, n_m) and (n_m, p_m).
+    Phi, Gamma, C : numpy.ndarray
+        The discretised ideal model and its output matrix, shapes (n_m, n_m), (n_m, p_m)
+        and (m, n_m).
     x0 : numpy.ndarray
         Initial state, shape (n_m,).
     U : array_like
         Held inputs, shape (N, p_m).
+
+    Returns
+    -------
+    tuple of numpy.ndarray or None
+        The states, shape (N, n_m), and outputs, shape (N, m).
     """
     lib = _library()
     if lib is None:
         return None
     P, G = np.ascontiguousarray(Phi, float), np.ascontiguousarray(Gamma, float)
-    x, Uc = np.ascontiguousarray(x0, float), np.ascontiguousarray(U, float)
-    X = np.empty((Uc.shape[0], P.shape[0]))
-    lib.fjm_ideal_states(P.shape[0], G.shape[1], P.ctypes.data, G.ctypes.data, x.ctypes.data,
-                         Uc.shape[0], Uc.ctypes.data, X.ctypes.data)  # fmt: skip
-    return X
+    Cc, x, Uc = (np.ascontiguousarray(a, float) for a in (C, x0, U))
+    X, Y = np.empty((Uc.shape[0], P.shape[0])), np.empty((Uc.shape[0], Cc.shape[0]))
+    lib.fjm_ideal_states(P.shape[0], G.shape[1], Cc.shape[0], P.ctypes.data, G.ctypes.data,
+                         Cc.ctypes.data, x.ctypes.data, Uc.shape[0], Uc.ctypes.data,
+                         X.ctypes.data, Y.ctypes.data)  # fmt: skip
+    return X, Y
 
 
 def native_available() -> bool:

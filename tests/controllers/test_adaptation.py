@@ -6,12 +6,27 @@ import numpy as np
 import pytest
 
 from fjmanip.controllers import DecentralisedGain, axis_mask, proportional_gain
+from fjmanip.controllers.adaptation import expand_compact
 
 
 def test_axis_mask_assigns_each_entry_to_one_axis():
     np.testing.assert_array_equal(axis_mask(2, 4), [[1, 0, 1, 0], [0, 1, 0, 1]])
     np.testing.assert_array_equal(axis_mask(3, 3), np.eye(3))
     np.testing.assert_array_equal(axis_mask(3, 6).sum(axis=0), np.ones(6))
+
+
+@pytest.mark.parametrize("m, b", [(1, 1), (2, 2), (3, 4)])
+def test_expand_compact_puts_entry_a_j_at_column_a_plus_j_m(m, b):
+    """The full gain of eq. (40) from its compact form, entry by entry, with leading axes."""
+    K_c = np.random.default_rng(m + b).normal(size=(5, 3, m, b))
+    full = expand_compact(K_c)
+    assert full.shape == (5, 3, m, m * b)
+    want = np.zeros_like(full)
+    for a in range(m):
+        for j in range(b):
+            want[..., a, a + j * m] = K_c[..., a, j]
+    np.testing.assert_array_equal(full, want)
+    np.testing.assert_array_equal(full * (1 - axis_mask(m, m * b)), 0.0)
 
 
 def test_proportional_law_matches_R_transpose_diag_formula():

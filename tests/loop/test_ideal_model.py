@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from fjmanip import IdealModel
 from fjmanip.errors import DimensionError, ParameterError
 from fjmanip.paper import paper_ideal_model
+from fjmanip.steppers.native import native_ideal_states
 
 
 def test_paper_matrices_as_printed():
@@ -86,6 +87,11 @@ def test_block_states_equal_the_step_recursion(N, m, rng):
     np.testing.assert_allclose(X, np.array(ref), rtol=0, atol=1e-12)
     # another block length gives the same sequence
     np.testing.assert_allclose(d.states(x0, U, block=5), X, rtol=0, atol=1e-12)
+    # and so does the compiled recursion, with y_m = C_m x_m
+    compiled = native_ideal_states(d.Phi, d.Gamma, d.C, x0, U)
+    if compiled is not None:
+        np.testing.assert_allclose(compiled[0], X, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(compiled[1], X @ d.C.T, rtol=0, atol=1e-12)
 
 
 def test_block_states_refuse_mismatched_shapes():

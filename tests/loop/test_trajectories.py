@@ -54,3 +54,18 @@ def test_bad_input():
         PolylineTrajectory([[0, 0]], speed=1.0)
     with pytest.raises(ParameterError):
         SquareTrajectory(-1.0, 1.0)
+
+
+@pytest.mark.parametrize("order", ["increasing", "shuffled"])
+def test_polyline_evaluate_many_matches_single_calls(order):
+    """Both paths of evaluate_many (by segment for a run's times, by search otherwise)
+    give __call__'s values, at the vertices, before t = 0 and after the last waypoint."""
+    tr = PolylineTrajectory([[0, 0], [1, 0], [1, 2], [3, 2]], durations=[0.5, 2.0, 1.25])
+    ts = np.concatenate([[-1.0, -0.25, 0.0], np.linspace(0, 4, 401), tr.vertex_times, [9.0]])
+    ts = np.sort(ts) if order == "increasing" else np.random.default_rng(3).permutation(ts)
+    X, V = tr.evaluate_many(ts)
+    np.testing.assert_array_equal(tr.command_many(ts), np.hstack([X, V]))
+    for t, x, v in zip(ts, X, V, strict=True):
+        x1, v1 = tr(float(t))
+        np.testing.assert_allclose(x, x1, rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(v, v1)

@@ -63,7 +63,7 @@ struct Loop {
   int gravity = 0;
   const double *U = nullptr, *XM = nullptr, *YM = nullptr;
   double *Z = nullptr, *TAU = nullptr, *X = nullptr, *XD = nullptr, *EE = nullptr;
-  double *KLOG = nullptr, *ULOG = nullptr;
+  double *KELOG = nullptr, *KXLOG = nullptr, *KULOG = nullptr, *ULOG = nullptr;
   Vec z, znext, tau, x, xdot, y, e, u, r, ee, qv, qmv, dqv, dqmv;
   Mat J, J6, Jrot;
   int k = 0, calls = 0;
@@ -107,7 +107,7 @@ struct Loop {
       xo[i] = full_x[rows[i]];
       Jo.row(i) = J6.row(rows[i]);
     }
-    xdo.noalias() = Jo * dq;
+    matvec(Jo, dq.data(), xdo.data());
   }
 
   void output(const Vec& q, const Vec& dq, bool logged) {
@@ -149,9 +149,14 @@ struct Loop {
       }
       if (calls % ctrl_every == 0) {
         const long row = calls / ctrl_every;
+        // straight into the result's layout: diag K_e (m), and K_x (m x nm), K_u (m x pm)
+        // whose only non-zero entries are (a, a + j m), eq. (40)
+        const int nb = blocks > 1 ? nm / m : 0, pb = blocks > 1 ? pm / m : 0;
         for (int a = 0; a < m; ++a) {
           ULOG[row * m + a] = u[a];
-          for (int j = 0; j < blocks; ++j) KLOG[(row * m + a) * blocks + j] = Kc(a, j);
+          KELOG[row * m + a] = Kc(a, 0);
+          for (int j = 0; j < nb; ++j) KXLOG[(row * m + a) * nm + a + j * m] = Kc(a, 1 + j);
+          for (int j = 0; j < pb; ++j) KULOG[(row * m + a) * pm + a + j * m] = Kc(a, 1 + nb + j);
         }
       }
     } else if (law == 2 || law == 3) {
@@ -167,7 +172,7 @@ struct Loop {
     if (out_kind == 0)
       tau = u;
     else
-      tau.noalias() = J.transpose() * u;
+      matTvec(J, u.data(), tau.data());
     for (int i = 0; i < n; ++i) tau[i] = tau[i] + kv[i] * (dq[i] - dqm[i]);
     add_gravity(q);
     (void)qm;
@@ -346,13 +351,16 @@ void fjm_kin_free(void* kin) { delete static_cast<Kin*>(kin); }
 // reals: dt, alpha, limit
 // rows (m), Rref (9, row-major), gains: law 0: gp, lead, gain (m x blocks, row-major);
 // law 1: Ke (m x m), Kx (m x nm), Ku (m x pm) row-major; kv (n); z0 (4n);
-// reference U (N x pm), XM (N x nm), YM (N x m); logs Z, TAU, X, XD, EE, KLOG, ULOG.
+// reference U (N x pm), XM (N x nm), YM (N x m); logs Z, TAU, X, XD, EE, KELOG (rows x m),
+// KXLOG (rows x m x nm), KULOG (rows x m x pm), zero-filled (law 0 writes their non-zero
+// entries), ULOG (rows x m).
 void* fjm_loop_create(void* plant, void* kin, const int* dims, const double* reals,
                       const int* rows, const double* Rref, const double* gp, const double* lead,
                       const double* gain, const double* Ke, const double* Kx, const double* Ku,
                       const double* kv, const double* z0, const double* U, const double* XM,
                       const double* YM, double* Z, double* TAU, double* X, double* XD,
-                      double* EE, double* KLOG, double* ULOG) {
+                      double* EE, double* KELOG, double* KXLOG, double* KULOG,
+                      double* ULOG) {
   try {
     auto* L = new Loop();
     L->plant = static_cast<Plant*>(plant);
@@ -400,7 +408,8 @@ void* fjm_loop_create(void* plant, void* kin, const int* dims, const double* rea
     L->J6.setZero(6, n);
     L->Jrot.setZero(3, n);
     L->U = U, L->XM = XM, L->YM = YM;
-    L->Z = Z, L->TAU = TAU, L->X = X, L->XD = XD, L->EE = EE, L->KLOG = KLOG, L->ULOG = ULOG;
+    L->Z = Z, L->TAU = TAU, L->X = X, L->XD = XD, L->EE = EE, L->ULOG = ULOG;
+    L->KELOG = KELOG, L->KXLOG = KXLOG, L->KULOG = KULOG;
     return L;
   } catch (const std::exception& e) {
     last_error() = e.what();
@@ -409,15 +418,23 @@ void* fjm_loop_create(void* plant, void* kin, const int* dims, const double* rea
 }
 
 // The ideal model's exact discretisation (7) over a run: x_m[0] = x0,
-// x_m[k+1] = Phi x_m[k] + Gamma u_m[k] (row-major arrays; XM is N x nm).
-void fjm_ideal_states(int nm, int pm, const double* Phi, const double* Gamma, const double* x0,
-                      int N, const double* U, double* XM) {
-  const Eigen::Map<const RowMat> P(Phi, nm, nm), G(Gamma, nm, pm);
+// x_m[k+1] = Phi x_m[k] + Gamma u_m[k], and y_m[k] = C_m x_m[k] (row-major arrays; XM is
+// N x nm, YM N x m).
+void fjm_ideal_states(int nm, int pm, int m, const double* Phi, const double* Gamma,
+                      const double* Cm, const double* x0, int N, const double* U, double* XM,
+                      double* YM) {
+  const Eigen::Map<const RowMat> P(Phi, nm, nm), G(Gamma, nm, pm), C(Cm, m, nm);
   Vec x = Eigen::Map<const Vec>(x0, nm), nx(nm);
   for (int k = 0; k < N; ++k) {
     Eigen::Map<Vec>(XM + static_cast<long>(k) * nm, nm) = x;
-    nx.noalias() = P * x;
-    nx.noalias() += G * Eigen::Map<const Vec>(U + static_cast<long>(k) * pm, pm);
+    matvec(C, x.data(), YM + static_cast<long>(k) * m);
+    const double* uk = U + static_cast<long>(k) * pm;
+    for (int i = 0; i < nm; ++i) {
+      double s = 0.0;
+      for (int j = 0; j < nm; ++j) s += P(i, j) * x[j];
+      for (int j = 0; j < pm; ++j) s += G(i, j) * uk[j];
+      nx[i] = s;
+    }
     x.swap(nx);
   }
 }

@@ -23,6 +23,27 @@ inline std::string& last_error() {
 
 using Vec = Eigen::VectorXd;
 
+// y = A x and y = A^T x for the small dynamic matrices of the per-sample paths: a plain
+// loop, which the compiler inlines (Eigen's dynamic-size product calls its general kernel,
+// whose overhead dominates at these sizes).
+template <class M>
+inline void matvec(const M& A, const double* x, double* y) {
+  const int r = static_cast<int>(A.rows()), c = static_cast<int>(A.cols());
+  for (int i = 0; i < r; ++i) {
+    double s = 0.0;
+    for (int j = 0; j < c; ++j) s += A(i, j) * x[j];
+    y[i] = s;
+  }
+}
+
+template <class M>
+inline void matTvec(const M& A, const double* x, double* y) {
+  const int r = static_cast<int>(A.rows()), c = static_cast<int>(A.cols());
+  for (int j = 0; j < c; ++j) y[j] = 0.0;
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < c; ++j) y[j] += A(i, j) * x[i];
+}
+
 struct Plant {
   pinocchio::Model model;
   pinocchio::Data data;
@@ -72,10 +93,15 @@ struct Plant {
       }
     } else if (coupling == 1) {
       for (int i = 0; i < n; ++i) b2[i] = tau[i] - L[i];
-      rhs.noalias() = tl - SJ * b2;
+      matvec(SJ, b2.data(), rhs.data());
+      for (int i = 0; i < n; ++i) rhs[i] = tl[i] - rhs[i];
       const Vec& ddq = pinocchio::aba(model, data, q, dq, rhs, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) out[i] = ddq[i];
-      for (int i = 0; i < n; ++i) out[n + i] = (b2[i] - ST.row(i).dot(ddq)) * inv_jm[i];
+      for (int i = 0; i < n; ++i) {
+        double s = 0.0;
+        for (int j = 0; j < n; ++j) s += ST(i, j) * ddq[j];
+        out[n + i] = (b2[i] - s) * inv_jm[i];
+      }
     } else {
       for (int i = 0; i < n; ++i) {
         qa[li[i]] = q[i];
