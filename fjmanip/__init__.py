@@ -82,7 +82,14 @@ from .paper import (
     paper_robot,
     paper_trajectory,
 )
-from .plant import FlexibleJointPlant, RigidPlant, flexible_arm, rigid_limit
+from .plant import (
+    FlexibleJointPlant,
+    FreeFloatingPlant,
+    RigidPlant,
+    Spacecraft,
+    flexible_arm,
+    rigid_limit,
+)
 from .result import SimulationResult
 from .robot import LinkModel, load_robot, planar_chain_urdf, write_planar_chain
 from .steppers import native_available
@@ -108,6 +115,7 @@ __all__ = [
     "FjmanipError",
     "FlexibleJointPlant",
     "FrameNotFoundError",
+    "FreeFloatingPlant",
     "FrictionModel",
     "IdealModel",
     "JointNotFoundError",
@@ -132,6 +140,7 @@ __all__ = [
     "RobotLoadError",
     "SimulationDiverged",
     "SimulationResult",
+    "Spacecraft",
     "SquareTrajectory",
     "StiffnessChange",
     "StiffnessModel",

@@ -42,8 +42,10 @@ from .paper.preset import (
 )
 from .plant.arms import arm_names, flexible_arm
 from .plant.base import FlexibleJointPlant
+from .plant.floating import FreeFloatingPlant
 from .plant.representative import representative_motor_layer
 from .plant.rigid import rigid_limit
+from .plant.spacecraft import Spacecraft, parse_base
 from .result.result import SimulationResult
 from .robot.link_model import LinkModel
 from .robot.loading import RobotSource, as_link_model
@@ -132,6 +134,7 @@ def simulate(
     backend: str = "auto",
     engine: str = "auto",
     sensors: str = "link",
+    base: str | Spacecraft | None = None,
     profile: bool = False,
     log_every: int = 1,
     divergence_limit: float = 1e6,
@@ -188,6 +191,11 @@ def simulate(
         Where the output's angles are measured: ``"link"`` (default, Sec. II.B and
         BENCHMARK.md: x_r, ẋ_r and J from q, q̇) or ``"motor"`` (collocated encoders).
         The fast term (19) always uses q̇ − q̇_m.
+    base : str or Spacecraft, optional
+        ``"fixed"`` (default: the paper's stabilised platform), ``"free-floating"`` (the
+        arm on :func:`~fjmanip.plant.representative_spacecraft`), ``"free-floating:MASS"``
+        (that cube with MASS kg) or a :class:`~fjmanip.plant.Spacecraft`; the free base
+        runs on the Python engine with the Lie-group stepper.
     profile : bool, optional
         Record the wall time spent in each part of the loop in
         ``result.metadata["timing_s"]``.
@@ -217,6 +225,9 @@ def simulate(
     if controller is None:
         raise ParameterError("controller", None, "a Controller or callable(t, measurement)")
     fjp, source = _resolve_plant(robot, plant)
+    spacecraft = parse_base(base, fjp.link)
+    if spacecraft is not None and not fjp.floating:
+        fjp = FreeFloatingPlant(fjp.link, fjp.motor, spacecraft, fjp.name)
     notes: dict[str, Any] = {"defaults": {"plant": source}} if source else {}
     if output is not None:
         output.check_square(fjp.link)  # binds a JointSpaceOutput to the arm, too

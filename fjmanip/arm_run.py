@@ -43,6 +43,8 @@ from .outputs.joint_space import JointSpaceOutput
 from .outputs.kinematics import inverse_kinematics
 from .outputs.task_space import COMPONENTS, TaskSpaceOutput
 from .plant.base import FlexibleJointPlant
+from .plant.floating import FreeFloatingPlant
+from .plant.spacecraft import Spacecraft, parse_base
 from .result.result import SimulationResult
 from .robot.loading import load_robot
 
@@ -160,6 +162,7 @@ def prepare_arm(
     dt: float = 1e-3,
     alpha: float = DEFAULT_ALPHA,
     q0: Sequence[float] | None = None,
+    base: str | Spacecraft | None = None,
     log: Callable[[str], None] | None = None,
 ) -> ArmRun:
     """Resolve and design one run of any arm (module docstring).
@@ -194,6 +197,10 @@ def prepare_arm(
     q0 : sequence of float, optional
         Start configuration; the demo's (:func:`fjmanip.design.start_configuration`) or
         the inverse kinematics of the first waypoint by default.
+    base : str or Spacecraft, optional
+        ``"fixed"`` (default) or a free-floating base (:func:`fjmanip.plant.parse_base`):
+        the gains are then designed and verified on the free-floating plant (the
+        generalised inertia and Jacobian).
     log : callable, optional
         Called with progress lines.
     """
@@ -209,6 +216,10 @@ def prepare_arm(
         keep = [j for j in link.joint_names if j not in set(lock)]
         link = load_robot(robot, end_effector=end_effector, actuated_joints=keep, gravity=gravity)
     plant, source = _plant(link, motor)
+    spacecraft = parse_base(base, link)
+    if spacecraft is not None:
+        plant = FreeFloatingPlant(link, plant.motor, spacecraft, plant.name)
+        source += f", on a free-floating {spacecraft.name} of {spacecraft.mass:.4g} kg"
     out = parse_output(output, alpha) if isinstance(output, str) else output
     out.check_square(link)
     start = np.asarray(q0, float) if q0 is not None else start_configuration(link, out)

@@ -69,6 +69,7 @@ def _run_paper_arm(args: argparse.Namespace) -> tuple[Any, float | None, dict[st
         res = simulate(
             args.robot, ctrl, plant=args.plant, duration=args.duration, dt=args.dt,
             substeps=args.substeps, backend=args.backend, progress=_progress(args),
+            base=args.base,
         )  # fmt: skip
         return res, None, {"gains": "the paper's (Sec. VI)"}
     except SimulationDiverged as exc:
@@ -104,7 +105,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             args.robot, output=args.output or "joint", law=args.controller, lock=args.lock,
             end_effector=args.end_effector, gravity=args.gravity, motor=args.motor,
             trajectory=args.trajectory or "demo", duration=args.duration, dt=args.dt,
-            alpha=args.alpha, log=say,
+            alpha=args.alpha, base=args.base, log=say,
         )  # fmt: skip
         say(f"running {run.duration:g} s ...")
         res, diverged = run_arm(run, _progress(args))
@@ -293,6 +294,11 @@ def _add_simulate(sub: Any) -> None:
         help="'joint' (default) or 'task:x,y,z,rx,ry,rz' (any subset, as many as joints)",
     )
     p.add_argument("--lock", nargs="+", default=[], metavar="JOINT", help="joints to lock")
+    p.add_argument(
+        "--base", default="fixed", metavar="fixed|free-floating[:MASS]",
+        help="the arm's base: fixed (default), or free-floating on a representative "
+        "spacecraft (a cube of 10x the arm's mass, or MASS kg)",
+    )  # fmt: skip
     p.add_argument("--end-effector", default=None, metavar="FRAME", help="end-effector frame")
     p.add_argument(
         "--gravity",

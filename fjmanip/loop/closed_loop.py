@@ -456,12 +456,17 @@ def build_loop(
         z0=z0,
         x_m0=xm,
         notes=notes,
-        events=_events(events),
+        events=_events(events, plant),
     )
 
 
-def _events(events: Sequence[Event]) -> tuple[Event, ...]:
+def _events(events: Sequence[Event], plant: FlexibleJointPlant) -> tuple[Event, ...]:
     out = tuple(events)
+    if out and plant.floating:
+        raise ParameterError(
+            "events", [type(e).__name__ for e in out],
+            "none on a free-floating base (the off-nominal events rebuild fixed-base plants)",
+        )  # fmt: skip
     for e in out:
         if not isinstance(e, Event):
             raise ParameterError("events", e, "fjmanip.loop.events.Event instances")

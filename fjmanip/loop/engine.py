@@ -72,7 +72,7 @@ class PythonEngine(Engine):
         n, N, dt, hold, every = loop.n, loop.samples, loop.dt, loop.controller_hold, loop.log_every
         _, U, XM, YM = reference
         alpha, evaluate, link = loop.output.alpha, loop.output.evaluate, loop.plant.link
-        rec = Recorder(n, loop.output.dim, N, every, alpha, reference)
+        rec = Recorder(n, loop.output.dim, N, every, alpha, reference, loop.plant.state_size)
         stepper = make_stepper(loop.plant, dt, loop.substeps, loop.backend)
         check = DivergenceCheck(loop.divergence_limit, n)
         meta: dict[str, Any] = {**loop.describe(), "backend": stepper.backend, "engine": self.name}
@@ -89,15 +89,17 @@ class PythonEngine(Engine):
         if runner is not None:
             meta["event_log"] = runner.log  # filled in place, partial results carry it
         plant = loop.plant
+        floating = plant.floating
         z, tau, next_report = loop.z0.copy(), np.zeros(n), 1.0
         for k in range(N):
             t = k * dt
             if runner is not None and (new := runner.plant_at(k, t, plant)) is not None:
                 plant, link = new, new.link
                 stepper = make_stepper(plant, dt, loop.substeps, loop.backend)
-            q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
+            q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n : 4 * n]
             c0 = clock() if profile else 0.0
-            s = evaluate(link, qm, dqm) if motor_side else evaluate(link, q, dq)
+            kin = plant.kinematics(z) if floating else link  # the base pose, when free
+            s = evaluate(kin, qm, dqm) if motor_side else evaluate(kin, q, dq)
             c1 = clock() if profile else 0.0
             if k % hold == 0:
                 sm = s
@@ -140,7 +142,10 @@ class PythonEngine(Engine):
                 next_report += 1.0
         meta["wall_time_s"] = time.perf_counter() - wall0
         result = rec.result(N, ctrl.log(), meta)
-        warn_on_singularities(loop.output, loop.plant.link, result)
+        warn_on_singularities(
+            loop.output, loop.plant.link, result,
+            kinematics=(lambda i: plant.kinematics(rec.z[i])) if floating else None,
+        )  # fmt: skip
         warn_on_joint_limits(loop.plant.link, result)
         return result
 

@@ -28,6 +28,9 @@ class Recorder:
         The output's α (y = α x + ẋ is derived from the logged x, ẋ).
     reference : tuple of numpy.ndarray
         (t, u_m, x_m, y_m) of every sample, shapes (N,), (N, p_m), (N, n_m), (N, m).
+    state_size : int, optional
+        Size of the plant state: 4n (default), 4n + 13 for a free-floating base, whose
+        pose and twist are then logged as ``base_pose`` and ``base_twist``.
     """
 
     def __init__(
@@ -38,13 +41,14 @@ class Recorder:
         log_every: int,
         alpha: float,
         reference: tuple[NDArray[np.float64], ...],
+        state_size: int | None = None,
     ) -> None:
         rows = -(-samples // log_every)
         self.log_every = log_every
         self._n = n
         self._alpha = alpha
         self._t, self._U, self._XM, self._YM = reference
-        self.z = np.zeros((rows, 4 * n))  # states [q, q_m, q̇, q̇_m]
+        self.z = np.zeros((rows, state_size or 4 * n))  # states [q, q_m, q̇, q̇_m(, base)]
         self.tau = np.zeros((rows, n))
         self.x = np.zeros((rows, m))  # output position part
         self.xdot = np.zeros((rows, m))  # and its rate
@@ -68,12 +72,16 @@ class Recorder:
         y: NDArray[np.float64] = np.asarray(self._alpha * xp + xd, float)
         ref = slice(0, k * every, every)
         Z = self.z
+        base = {}
+        if Z.shape[1] > 4 * n:  # a free base: its pose [p, quaternion] and body twist
+            base = {"base_pose": Z[:k, 4 * n : 4 * n + 7], "base_twist": Z[:k, 4 * n + 7 :]}
         return {
+            **base,
             "t": self._t[ref],
             "q": Z[:k, :n],
             "dq": Z[:k, 2 * n : 3 * n],
             "qm": Z[:k, n : 2 * n],
-            "dqm": Z[:k, 3 * n :],
+            "dqm": Z[:k, 3 * n : 4 * n],
             "tau": self.tau[:k],
             "x": xp,
             "xdot": xd,

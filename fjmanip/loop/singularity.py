@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +33,7 @@ def warn_on_singularities(
     samples: int = 400,
     condition_warning: float = CONDITION_WARNING,
     jacobians: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
+    kinematics: Callable[[int], Any] | None = None,
 ) -> None:
     """Warn (:class:`SingularityWarning`) with the time if J_y is singular along the run.
 
@@ -50,6 +52,9 @@ def warn_on_singularities(
     jacobians : callable, optional
         ``jacobians(q)`` → J_y at each row of q, shape (K, m, n): a faster evaluation
         (the compiled engine's); ``output.evaluate`` at each row by default.
+    kinematics : callable, optional
+        ``kinematics(i)`` → what ``output.evaluate`` takes at logged sample i in place of
+        ``link`` (a free-floating plant's kinematics at that sample's base pose).
     """
     N = len(result)
     if N < 2 or output.dim != link.n:
@@ -60,7 +65,10 @@ def warn_on_singularities(
     if jacobians is not None:
         Js = jacobians(np.ascontiguousarray(q))
     else:
-        Js = np.array([output.evaluate(link, qi, zero).jacobian for qi in q])
+        kin = kinematics or (lambda i: link)
+        Js = np.array(
+            [output.evaluate(kin(i), qi, zero).jacobian for i, qi in zip(idx, q, strict=True)]
+        )
     dets = np.linalg.det(Js)
     with np.errstate(all="ignore"):
         conds = np.linalg.cond(Js)

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import DimensionError, ParameterError
-from ..robot.link_model import LinkModel
+from ..robot.link_model import Kinematics, LinkModel
 
 __all__ = ["DEFAULT_ALPHA", "Output", "OutputSample"]
 
@@ -76,7 +76,7 @@ class Output(ABC):
 
     @abstractmethod
     def evaluate(
-        self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
+        self, link: Kinematics, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> OutputSample:
         """Evaluate x, ẋ and J_y at (q, q̇).
 

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ParameterError
-from ..robot.link_model import LinkModel
+from ..robot.link_model import Kinematics, LinkModel
 from .base import DEFAULT_ALPHA, Output, OutputSample
 
 __all__ = ["JointSpaceOutput"]
@@ -51,7 +51,7 @@ class JointSpaceOutput(Output):
         return [f"q{i + 1} (rad)" for i in range(self.dim)]
 
     def evaluate(
-        self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
+        self, link: Kinematics, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> OutputSample:
         """X = q, ẋ = q̇, J_y = I."""
         return OutputSample(np.array(q), np.array(dq), np.eye(link.n), link.frame_position(q))

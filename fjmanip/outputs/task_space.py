@@ -9,7 +9,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ..errors import ParameterError
-from ..robot.link_model import LinkModel
+from ..robot.link_model import Kinematics
 from .base import DEFAULT_ALPHA, Output, OutputSample
 
 __all__ = ["COMPONENTS", "TaskSpaceOutput"]
@@ -91,7 +91,7 @@ class TaskSpaceOutput(Output):
         return [f"{c} ({'rad' if c.startswith('r') else 'm'})" for c in self.components]
 
     def evaluate(
-        self, link: LinkModel, q: NDArray[np.float64], dq: NDArray[np.float64]
+        self, link: Kinematics, q: NDArray[np.float64], dq: NDArray[np.float64]
     ) -> OutputSample:
         """x, ẋ and J_y of the selected components at (q, q̇)."""
         pos, rot, jac = link.frame_jacobian(q, self.frame)

@@ -3,32 +3,41 @@
 ``FlexibleJointPlant(link, motor)`` builds the plant of ``motor.coupling``:
 :class:`ReducedPlant` (eqs. (1)–(2)), :class:`ConstantCouplingPlant` (eqs. (A1)–(A2))
 or :class:`RotorBodyPlant` (exact rotor bodies); :class:`RigidPlant` is their rigid limit
-(13)–(14). :func:`flexible_arm` loads a bundled
+(13)–(14); :class:`FreeFloatingPlant` puts the arm on a free-floating
+:class:`Spacecraft`. :func:`flexible_arm` loads a bundled
 arm with the motor layer stored beside its URDF.
 """
 
 from .arms import arm_names, flexible_arm, motor_config
 from .base import AccelerationKernel, FlexibleJointPlant, PlantState
 from .constant import ConstantCouplingPlant
+from .floating import FloatingKinematics, FreeFloatingPlant, floating_model
 from .linearization import fastest_mode, linearize
 from .reduced import ReducedPlant
 from .representative import representative_motor_layer
 from .rigid import RigidPlant, rigid_limit
 from .rotor_bodies import RotorBodyPlant
+from .spacecraft import DEFAULT_MASS_RATIO, Spacecraft, representative_spacecraft
 
 __all__ = [
+    "DEFAULT_MASS_RATIO",
     "AccelerationKernel",
     "ConstantCouplingPlant",
     "FlexibleJointPlant",
+    "FloatingKinematics",
+    "FreeFloatingPlant",
     "PlantState",
     "ReducedPlant",
     "RigidPlant",
     "RotorBodyPlant",
+    "Spacecraft",
     "arm_names",
     "fastest_mode",
     "flexible_arm",
+    "floating_model",
     "linearize",
     "motor_config",
     "representative_motor_layer",
+    "representative_spacecraft",
     "rigid_limit",
 ]

@@ -26,7 +26,7 @@ from .._checks import as_vector
 from ..errors import DimensionError, ParameterError
 from ..motor.layer import MotorLayer
 from ..registry import Registry
-from ..robot.link_model import LinkModel
+from ..robot.link_model import Kinematics, LinkModel
 
 __all__ = ["AccelerationKernel", "FlexibleJointPlant", "PlantState"]
 
@@ -129,6 +129,21 @@ class FlexibleJointPlant:
     def state_size(self) -> int:
         """Size of the state vector, 4n."""
         return 4 * self._n
+
+    @property
+    def floating(self) -> bool:
+        """Whether the base is free (:class:`~fjmanip.plant.floating.FreeFloatingPlant`)."""
+        return False
+
+    def kinematics(self, z: NDArray[np.float64]) -> Kinematics:
+        """The frame kinematics outputs evaluate at state z: the link model (fixed base).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            State, shape (state_size,).
+        """
+        return self.link
 
     @property
     def coupling_matrix(self) -> NDArray[np.float64]:

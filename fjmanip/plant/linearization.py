@@ -44,7 +44,7 @@ def linearize(
         ∂ż/∂τ, shape (4n, n).
     """
     n = plant.n
-    z0 = plant.check_state(z)
+    z0 = plant.check_state(z)[: 4 * n]  # free-floating: the zero-momentum joint dynamics
     t0 = np.zeros(n) if tau is None else as_vector("tau", tau, n)
     if not (np.isfinite(step) and step > 0):
         raise ParameterError("step", step, "finite and > 0")

@@ -53,10 +53,16 @@ SIGNALS: dict[str, str] = {
     "e_y": "(N, m) output error y_m − y (8)",
     "x_m": "(N, n_m) ideal-model state",
     "u_m": "(N, p_m) ideal-model input [x_rd; ẋ_rd]",
+    "base_pose": "(N, 7) free-floating base only: position (m) and quaternion (x, y, z, w)",
+    "base_twist": "(N, 6) free-floating base only: body-frame linear (m/s), angular (rad/s)",
 }
 
 _JOINT_SIGNALS = ("q", "dq", "qm", "dqm", "tau")
 _OUTPUT_SIGNALS = ("x", "xdot", "y", "y_m", "e_y")
+_BASE_COMPONENTS = {
+    "base_pose": ("x", "y", "z", "qx", "qy", "qz", "qw"),
+    "base_twist": ("vx", "vy", "vz", "wx", "wy", "wz"),
+}
 _META_KEY = "__metadata__"
 
 
@@ -225,6 +231,8 @@ class SimulationResult:
             return [lab.split(" (")[0] for lab in self.output_labels]
         if name == "ee_position":
             return ["x", "y", "z"]
+        if name in _BASE_COMPONENTS:
+            return list(_BASE_COMPONENTS[name])
         return [str(i) for i in range(a.shape[1])] if a.ndim == 2 else []
 
     def units(self, name: str) -> list[str]:
@@ -254,6 +262,10 @@ class SimulationResult:
             return pos if name == "x" else [_rate(u) for u in pos]
         if name == "ee_position":
             return ["m"] * 3
+        if name == "base_pose":
+            return ["m"] * 3 + [""] * 4
+        if name == "base_twist":
+            return ["m/s"] * 3 + ["rad/s"] * 3
         return [""] * len(comps)
 
     # ------------------------------------------------------------------ conversions

@@ -14,7 +14,7 @@ The rotor inertia of a flexible joint lives on the motor side of the spring
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -29,6 +29,7 @@ __all__ = [
     "REVOLUTE_JOINTS",
     "SUPPORTED_JOINTS",
     "FrameKinematics",
+    "Kinematics",
     "LinkModel",
     "reach",
 ]
@@ -99,6 +100,30 @@ def _angle_coordinates(model: pin.Model) -> tuple[pin.Model, list[str]]:
 
 
 _GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+class Kinematics(Protocol):
+    """What an output evaluates: a link model or a free-floating arm's kinematics.
+
+    A :class:`LinkModel`, or :class:`fjmanip.plant.FloatingKinematics` at one base pose.
+    """
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        ...
+
+    def frame_jacobian(
+        self, q: NDArray[np.float64], frame: str | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(position (3,), rotation (3, 3), Jacobian (6, n)) of a frame, world-aligned."""
+        ...
+
+    def frame_position(
+        self, q: NDArray[np.float64], frame: str | None = None
+    ) -> NDArray[np.float64]:
+        """A frame's origin, shape (3,), m."""
+        ...
 
 
 @dataclass(frozen=True)

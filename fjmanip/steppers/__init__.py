@@ -1,11 +1,13 @@
 """Stage 4, the steppers: one control period of the plant with τ held.
 
-:class:`RK4Stepper` (NumPy, the reference, runs every plant) and :class:`NativeStepper`
-(the same RK4 in C++ around Pinocchio's ABA, for the built-in models), chosen by
+:class:`RK4Stepper` (NumPy, the reference, runs every fixed-base plant),
+:class:`NativeStepper` (the same RK4 in C++ around Pinocchio's ABA, for the built-in
+models) and :class:`LieRK4Stepper` (RK4 on SE(3) for a free-floating base), chosen by
 :func:`make_stepper` from :data:`STEPPERS`.
 """
 
 from .base import Stepper
+from .lie import LieRK4Stepper
 from .native import (
     NATIVE_FRICTION,
     NATIVE_PLANTS,
@@ -23,6 +25,7 @@ __all__ = [
     "NATIVE_PLANTS",
     "NATIVE_STIFFNESS",
     "STEPPERS",
+    "LieRK4Stepper",
     "NativeStepper",
     "RK4Stepper",
     "Stepper",

@@ -218,6 +218,8 @@ def native_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
     """
     if _library() is None:
         return "the compiled extension was not built with this installation"
+    if plant.floating:
+        return "a free-floating base is stepped by the Lie-group stepper (backend 'lie')"
     if type(plant) not in NATIVE_PLANTS:
         return f"plant class {type(plant).__name__} is not built in"
     stiff, fric = plant.motor.stiffness, plant.motor.friction

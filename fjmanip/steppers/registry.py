@@ -10,6 +10,7 @@ from ..errors import ParameterError
 from ..plant.base import FlexibleJointPlant
 from ..registry import Registry
 from .base import Stepper
+from .lie import LieRK4Stepper
 from .native import NativeStepper
 from .rk4 import RK4Stepper
 
@@ -17,7 +18,7 @@ __all__ = ["BACKENDS", "STEPPERS", "make_stepper"]
 
 #: The plant steppers by backend name, in the order ``"auto"`` tries them.
 STEPPERS: Registry[type[Stepper]] = Registry(
-    "stepper backend", {"native": NativeStepper, "numpy": RK4Stepper}
+    "stepper backend", {"native": NativeStepper, "numpy": RK4Stepper, "lie": LieRK4Stepper}
 )
 
 #: Backend names :func:`make_stepper` accepts.

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ParameterError
 from .base import Stepper
 
 if TYPE_CHECKING:
@@ -84,7 +85,23 @@ class RK4Stepper(Stepper):
 
     backend = "numpy"
 
+    @classmethod
+    def unsupported_reason(cls, plant: FlexibleJointPlant) -> str | None:
+        """``None``, except for a free-floating plant (its base pose lives on SE(3)).
+
+        Parameters
+        ----------
+        plant : FlexibleJointPlant
+            The plant to integrate.
+        """
+        if plant.floating:
+            return "a free-floating base is stepped by the Lie-group stepper (backend 'lie')"
+        return None
+
     def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
+        reason = self.unsupported_reason(plant)
+        if reason is not None:
+            raise ParameterError("backend", self.backend, f"a fixed-base plant ({reason})")
         super().__init__(plant, dt, substeps)
         n = plant.n
         self._zs = np.empty(4 * n)  # the stage state the kernel reads

@@ -1,0 +1,128 @@
+"""Runge–Kutta–Munthe-Kaas RK4 for a free-floating plant: the base pose stays on SE(3).
+
+The configuration (base pose, link and rotor angles) is written as q = q₀ ⊕ ξ with ξ in
+the tangent space at the step's start (``pinocchio.integrate``: the base moves by the
+SE(3) exponential of its body twist, the joints add). Its ODE ξ̇ = dexp⁻¹_ξ v, with
+dexp_ξ the right Jacobian of the exponential (``pinocchio.Jexp6`` for the base, the
+identity for the joints), is a vector ODE; classical RK4 on (ξ, v) and one final
+q₀ ⊕ ξ keep fourth order, and the base quaternion comes out of an exponential map: unit
+norm to rounding at every step, with no drift to correct. On a fixed-base plant the same
+method is classical RK4 (ξ = Δq).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..errors import ParameterError
+from .base import Stepper
+
+if TYPE_CHECKING:
+    from ..plant.base import FlexibleJointPlant
+    from ..plant.floating import FreeFloatingPlant
+
+__all__ = ["LieRK4Stepper"]
+
+
+class LieRK4Stepper(Stepper):
+    """RKMK4 on the free-floating tree (NumPy and Pinocchio calls).
+
+    Parameters
+    ----------
+    plant : FreeFloatingPlant
+        The plant.
+    dt : float
+        Control period, s.
+    substeps : int
+        Steps per period.
+    """
+
+    backend = "lie"
+
+    def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
+        super().__init__(plant, dt, substeps)
+        reason = self.unsupported_reason(plant)
+        if reason is not None:
+            raise ParameterError("backend", self.backend, f"a free-floating plant ({reason})")
+        self._plant: FreeFloatingPlant = plant  # type: ignore[assignment]
+        self._model = self._plant.solver_model()
+
+    @classmethod
+    def unsupported_reason(cls, plant: FlexibleJointPlant) -> str | None:
+        """``None`` for a free-floating plant; fixed-base plants use RK4 in flat coordinates.
+
+        Parameters
+        ----------
+        plant : FlexibleJointPlant
+            The plant to integrate.
+        """
+        if not plant.floating:
+            return "a fixed-base plant (flat coordinates: the 'numpy' or 'native' RK4)"
+        return None
+
+    def step(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance the state (4n + 13,) by one period with τ held; a new array."""
+        for _ in range(self.substeps):
+            z = self._rkmk4(z, tau)
+        return z
+
+    def _state(
+        self, qf: NDArray[np.float64], qx: NDArray[np.float64], w: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The plant state (4n + 13,) from the tree's configuration and velocities.
+
+        qf is the tree's configuration, qx the flat coordinates (the reduced model's
+        motor angles; empty with rotor bodies) and w = [v_f, q̇_x].
+        """
+        p, n, nv = self._plant, self.n, self._model.nv
+        tree = p.tree
+        z = np.empty(p.state_size)
+        z[:n], z[2 * n : 3 * n] = qf[tree.link_q], w[tree.link_v]
+        if tree.rotor_v.size:
+            z[n : 2 * n], z[3 * n : 4 * n] = qf[tree.rotor_q], w[tree.rotor_v]
+        else:
+            z[n : 2 * n], z[3 * n : 4 * n] = qx, w[nv:]
+        z[4 * n : 4 * n + 7], z[4 * n + 7 :] = qf[:7], w[:6]
+        return z
+
+    def _derivative(
+        self, q0: NDArray[np.float64], qx0: NDArray[np.float64], xi: NDArray[np.float64],
+        w: NDArray[np.float64], tau: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
+        """(ξ̇, ẇ) at the stage (q₀ ⊕ ξ, q_x0 + ξ_x, w)."""
+        p, model = self._plant, self._model
+        nv, tree = model.nv, p.tree
+        qf = pin.integrate(model, q0, xi[:nv])
+        ab, ddq, ddqm = p.accelerations_full(qf, w[:nv], self._state(qf, qx0 + xi[nv:], w), tau)
+        dxi = w.copy()  # the joints' (and flat coordinates') ξ̇ is their rate
+        dxi[:6] = np.linalg.solve(pin.Jexp6(pin.Motion(xi[:6])), w[:6])
+        dw = np.empty_like(w)
+        dw[:6], dw[tree.link_v] = ab, ddq
+        if tree.rotor_v.size:
+            dw[tree.rotor_v] = ddqm
+        else:
+            dw[nv:] = ddqm
+        return dxi, dw
+
+    def _rkmk4(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        p, n, model, h = self._plant, self.n, self._model, self.h
+        nv = model.nv
+        q0 = p.full_configuration(z[:n], z[n : 2 * n], p.base_pose(z))
+        vf = p.full_velocity(z)
+        reduced = p.tree.rotor_v.size == 0
+        qx0 = z[n : 2 * n].copy() if reduced else np.zeros(0)
+        w0 = np.concatenate([vf, z[3 * n : 4 * n]]) if reduced else vf
+        xi0 = np.zeros_like(w0)
+        ks = []
+        xi, w = xi0, w0
+        for c in (0.5, 0.5, 1.0, 0.0):
+            k = self._derivative(q0, qx0, xi, w, tau)
+            ks.append(k)
+            xi, w = xi0 + (c * h) * k[0], w0 + (c * h) * k[1]
+        dxi = (ks[0][0] + 2.0 * (ks[1][0] + ks[2][0]) + ks[3][0]) * (h / 6.0)
+        dw = (ks[0][1] + 2.0 * (ks[1][1] + ks[2][1]) + ks[3][1]) * (h / 6.0)
+        return self._state(pin.integrate(model, q0, dxi[:nv]), qx0 + dxi[nv:], w0 + dw)
