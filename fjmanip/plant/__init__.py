@@ -17,9 +17,16 @@ from .reduced import ReducedPlant
 from .representative import representative_motor_layer
 from .rigid import RigidPlant, rigid_limit
 from .rotor_bodies import RotorBodyPlant
-from .spacecraft import DEFAULT_MASS_RATIO, Spacecraft, representative_spacecraft
+from .spacecraft import (
+    BASE_MODES,
+    DEFAULT_MASS_RATIO,
+    Spacecraft,
+    parse_base,
+    representative_spacecraft,
+)
 
 __all__ = [
+    "BASE_MODES",
     "DEFAULT_MASS_RATIO",
     "AccelerationKernel",
     "ConstantCouplingPlant",
@@ -37,6 +44,7 @@ __all__ = [
     "floating_model",
     "linearize",
     "motor_config",
+    "parse_base",
     "representative_motor_layer",
     "representative_spacecraft",
     "rigid_limit",
