@@ -26,6 +26,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from fjmanip import FlexibleJointPlant, LinearStiffness, MotorLayer, load_robot
+from fjmanip.plant import FreeFloatingPlant, Spacecraft
 from fjmanip.robot.link_model import LinkModel
 from fjmanip.steppers import make_stepper
 
@@ -41,12 +42,18 @@ def _axis(joint: Any) -> NDArray[np.float64]:
     return np.eye(3)[_AXES[name]]
 
 
-def with_rotor_shells(link: LinkModel, rotor_inertia: NDArray[np.float64]) -> LinkModel:
-    """A copy of ``link`` whose links also carry the rotors' transverse inertia and mass."""
+def with_rotor_shells(
+    link: LinkModel, rotor_inertia: NDArray[np.float64], on_root: bool = False
+) -> LinkModel:
+    """A copy of ``link`` whose links also carry the rotors' transverse inertia and mass.
+
+    ``on_root``: also the rotors on the arm's root link (they move with a free base; the
+    free-floating tree takes the root link's inertia into the spacecraft body).
+    """
     model = link.model.copy()
     for j in range(1, model.njoints):
         parent = int(model.parents[j])
-        if parent == 0:
+        if parent == 0 and not on_root:
             continue  # a rotor on the fixed base: its shell does not move
         a = _axis(model.joints[j])
         jm = float(rotor_inertia[j - 1])
@@ -61,12 +68,24 @@ def _six(inertia: NDArray[np.float64]) -> list[float]:
     return [t[0, 0], t[1, 1], t[2, 2], t[0, 1], t[0, 2], t[1, 2]]
 
 
+def _wxyz(rotation: NDArray[np.float64]) -> list[float]:
+    quat = pin.Quaternion(rotation)
+    return [quat.w, quat.x, quat.y, quat.z]
+
+
 def _fmt(v: Any) -> str:
     return " ".join(f"{float(x):.17g}" for x in np.ravel(v))
 
 
-def spatial_mjcf(link: LinkModel, motor: MotorLayer, h: float) -> str:
-    """MJCF of the flexible arm (module docstring), RK4 step ``h``."""
+def spatial_mjcf(
+    link: LinkModel, motor: MotorLayer, h: float, spacecraft: Spacecraft | None = None
+) -> str:
+    """MJCF of the flexible arm (module docstring), RK4 step ``h``.
+
+    With ``spacecraft``, the arm sits on a body with a free joint (MuJoCo's 6-D joint),
+    starting at the inverse of the mounting pose as in
+    :class:`~fjmanip.plant.FreeFloatingPlant`.
+    """
     model = link.model
     if not isinstance(motor.stiffness, LinearStiffness):
         raise ValueError("linear springs only (MuJoCo tendons)")
@@ -75,8 +94,14 @@ def spatial_mjcf(link: LinkModel, motor: MotorLayer, h: float) -> str:
     for j in range(1, model.njoints):
         children.setdefault(int(model.parents[j]), []).append(j)
 
-    def body(j: int, indent: str) -> str:
+    mount = pin.SE3.Identity() if spacecraft is None else spacecraft.mounting
+
+    def placed(j: int) -> pin.SE3:
         M = model.jointPlacements[j]
+        return mount * M if int(model.parents[j]) == 0 else M
+
+    def body(j: int, indent: str) -> str:
+        M = placed(j)
         quat = pin.Quaternion(M.rotation)
         Y = model.inertias[j]
         full = _six(Y.inertia)
@@ -92,7 +117,7 @@ def spatial_mjcf(link: LinkModel, motor: MotorLayer, h: float) -> str:
         )
 
     def rotor(j: int, indent: str) -> str:
-        M = model.jointPlacements[j]
+        M = placed(j)
         quat = pin.Quaternion(M.rotation)
         a = _axis(model.joints[j])
         jm = float(motor.rotor_inertia[j - 1])
@@ -107,6 +132,28 @@ def spatial_mjcf(link: LinkModel, motor: MotorLayer, h: float) -> str:
 
     roots = children.get(0, [])
     world = "".join(rotor(j, "    ") for j in roots) + "".join(body(j, "    ") for j in roots)
+    if spacecraft is not None:
+        start = mount.inverse()
+        quat = pin.Quaternion(start.rotation)
+        root = model.inertias[0]  # the arm's own root link, fixed to the spacecraft
+        extra = ""
+        if root.mass > 0:
+            Mr = mount
+            extra = (
+                f'      <body name="arm_root" pos="{_fmt(Mr.translation)}" '
+                f'quat="{_fmt(_wxyz(Mr.rotation))}">\n'
+                f'        <inertial pos="{_fmt(root.lever)}" mass="{root.mass:.17g}" '
+                f'fullinertia="{_fmt(_six(root.inertia))}"/>\n      </body>\n'
+            )
+        world = (
+            f'    <body name="spacecraft" pos="{_fmt(start.translation)}" '
+            f'quat="{_fmt([quat.w, quat.x, quat.y, quat.z])}">\n'
+            f'      <freejoint name="base"/>\n'
+            f'      <inertial pos="0 0 0" mass="{spacecraft.mass:.17g}" '
+            f'fullinertia="{_fmt(_six(spacecraft.inertia))}"/>\n{extra}'
+            + "".join("  " + line + "\n" for line in world.splitlines())
+            + "    </body>\n"
+        )
     n = link.n
     tendons = "\n".join(
         f'    <fixed name="spring{j}" stiffness="{k[j - 1]:.17g}" springlength="0">'
@@ -168,3 +215,56 @@ def run_both(
             mujoco.mj_step(mj, data)
         out_f[kk + 1], out_m[kk + 1] = z[:n], data.qpos[jq]
     return {"q_fjmanip": out_f, "q_mujoco": out_m}
+
+
+def run_both_floating(
+    link: LinkModel,
+    motor: MotorLayer,
+    spacecraft: Spacecraft,
+    torque: Callable[[float, NDArray[np.float64]], NDArray[np.float64]],
+    q0: NDArray[np.float64],
+    duration: float,
+    dt: float = 1e-3,
+    substeps: int = 4,
+) -> dict[str, NDArray[np.float64]]:
+    """The same torque law on fjmanip's free-floating plant and on MuJoCo's free joint.
+
+    Both start at rest (zero momentum) with q_m = q0. Returns the link angles (N + 1, n)
+    and the base positions (N + 1, 3) and rotation matrices (N + 1, 3, 3) of both.
+    """
+    n = link.n
+    shelled = with_rotor_shells(link, motor.rotor_inertia, on_root=True)
+    plant = FreeFloatingPlant(shelled, motor, spacecraft)
+    stepper = make_stepper(plant, dt, substeps)
+    mj = mujoco.MjModel.from_xml_string(spatial_mjcf(link, motor, dt / substeps, spacecraft))
+    data = mujoco.MjData(mj)
+    jq = [mj.joint(f"q{j}").qposadr[0] for j in range(1, n + 1)]
+    jm = [mj.joint(f"qm{j}").qposadr[0] for j in range(1, n + 1)]
+    vq = [mj.joint(f"q{j}").dofadr[0] for j in range(1, n + 1)]
+    vm = [mj.joint(f"qm{j}").dofadr[0] for j in range(1, n + 1)]
+    b = mj.joint("base").qposadr[0]
+    data.qpos[jq], data.qpos[jm] = q0, q0
+    z = plant.initial_state(q0)
+    N = round(duration / dt)
+    out = {k: np.zeros((N + 1, n)) for k in ("q_fjmanip", "q_mujoco")}
+    out |= {k: np.zeros((N + 1, 3)) for k in ("base_fjmanip", "base_mujoco")}
+    out |= {k: np.zeros((N + 1, 3, 3)) for k in ("R_fjmanip", "R_mujoco")}
+
+    def record(i: int) -> None:
+        pose = pin.XYZQUATToSE3(plant.base_pose(z))
+        out["q_fjmanip"][i], out["q_mujoco"][i] = z[:n], data.qpos[jq]
+        out["base_fjmanip"][i], out["base_mujoco"][i] = pose.translation, data.qpos[b : b + 3]
+        w, x, y, zq = data.qpos[b + 3 : b + 7]
+        out["R_fjmanip"][i] = pose.rotation
+        out["R_mujoco"][i] = pin.Quaternion(w, x, y, zq).matrix()
+
+    record(0)
+    for kk in range(N):
+        t = kk * dt
+        z = stepper.step(z, torque(t, z))
+        zm = np.concatenate([data.qpos[jq], data.qpos[jm], data.qvel[vq], data.qvel[vm]])
+        data.ctrl[:] = torque(t, zm)
+        for _ in range(substeps):
+            mujoco.mj_step(mj, data)
+        record(kk + 1)
+    return out
