@@ -318,11 +318,17 @@ class FreeFloatingPlant(FlexibleJointPlant):
             out[self.tree.rotor_v] = z[3 * n : 4 * n]
         return out
 
-    def _full(self, z: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def tree_state(self, z: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The tree's configuration and velocity vectors at a state.
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            State, shape (4n + 13,).
+        """
         n = self._n
-        return self.full_configuration(z[:n], z[n : 2 * n], self.base_pose(z)), self.full_velocity(
-            z
-        )
+        qf = self.full_configuration(z[:n], z[n : 2 * n], self.base_pose(z))
+        return qf, self.full_velocity(z)
 
     def initial_state(
         self,
@@ -345,7 +351,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
         """
         z4 = super().initial_state(q0, dq0, qm0, dqm0)
         z = np.concatenate([z4, self._base0, np.zeros(BASE_TWIST)])
-        qf, vf = self._full(z)
+        qf, vf = self.tree_state(z)
         M = self._crba(qf)
         z[-BASE_TWIST:] = -np.linalg.solve(M[:6, :6], M[:6, 6:] @ vf[6:])
         return z
@@ -421,7 +427,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
             Motor torque, shape (n,), N·m.
         """
         z = self.initial_state(q, dq, qm, dqm)
-        qf, vf = self._full(z)
+        qf, vf = self.tree_state(z)
         _, ddq, ddqm = self.accelerations_full(qf, vf, z, tau)
         return ddq, ddqm
 
@@ -561,7 +567,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
         z : array_like
             State, shape (4n + 13,).
         """
-        qf, vf = self._full(self.check_state(z))
+        qf, vf = self.tree_state(self.check_state(z))
         h = pin.computeCentroidalMomentum(self._fm, self._fd, qf, vf)
         return np.array(h.vector)
 
@@ -573,7 +579,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
         z : array_like
             State, shape (4n + 13,).
         """
-        qf, _ = self._full(self.check_state(z))
+        qf, _ = self.tree_state(self.check_state(z))
         return np.array(pin.centerOfMass(self._fm, self._fd, qf))
 
     def kinetic_energy(self, z: NDArray[np.float64]) -> float:
@@ -584,7 +590,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
         z : numpy.ndarray
             State, shape (4n + 13,).
         """
-        qf, vf = self._full(z)
+        qf, vf = self.tree_state(z)
         e = float(pin.computeKineticEnergy(self._fm, self._fd, qf, vf))
         if not self._rotor_bodies:
             dqm = z[3 * self._n : 4 * self._n]

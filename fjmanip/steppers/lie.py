@@ -111,8 +111,7 @@ class LieRK4Stepper(Stepper):
     def _rkmk4(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         p, n, model, h = self._plant, self.n, self._model, self.h
         nv = model.nv
-        q0 = p.full_configuration(z[:n], z[n : 2 * n], p.base_pose(z))
-        vf = p.full_velocity(z)
+        q0, vf = p.tree_state(z)
         reduced = p.tree.rotor_v.size == 0
         qx0 = z[n : 2 * n].copy() if reduced else np.zeros(0)
         w0 = np.concatenate([vf, z[3 * n : 4 * n]]) if reduced else vf

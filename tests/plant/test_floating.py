@@ -117,22 +117,22 @@ def test_generalized_jacobian_against_finite_differences(make, rng):
     for _ in range(3):
         q, dq = rng.uniform(-1, 1, n), rng.normal(size=n)
         z = plant.initial_state(q, dq)
-        qf, _ = plant._full(z)
+        qf, _ = plant.tree_state(z)
         _, _, Jstar = plant.generalized_jacobian(qf, fid)
         h = 1e-6
         zp = LieRK4Stepper(plant, h, 1).step(z, np.zeros(n))
-        xp = plant.frame_placement(plant._full(zp)[0], fid)[0]
+        xp = plant.frame_placement(plant.tree_state(zp)[0], fid)[0]
         # a central difference: the step back is a step of the time-reversed motion
         zr = z.copy()
         zr[2 * n : 4 * n] *= -1
         zr[-6:] *= -1
         zm = LieRK4Stepper(plant, h, 1).step(zr, np.zeros(n))
-        xm = plant.frame_placement(plant._full(zm)[0], fid)[0]
+        xm = plant.frame_placement(plant.tree_state(zm)[0], fid)[0]
         v = Jstar[:3] @ dq
         np.testing.assert_allclose((xp - xm) / (2 * h), v, rtol=0, atol=1e-6 * max(1, abs(v).max()))
         # the angular part against the end effector's rotation
-        Rp = plant.frame_placement(plant._full(zp)[0], fid)[1]
-        Rm = plant.frame_placement(plant._full(zm)[0], fid)[1]
+        Rp = plant.frame_placement(plant.tree_state(zp)[0], fid)[1]
+        Rm = plant.frame_placement(plant.tree_state(zm)[0], fid)[1]
         omega = pin.log3(Rp @ Rm.T) / (2 * h)
         w = Jstar[3:] @ dq
         np.testing.assert_allclose(omega, w, rtol=0, atol=1e-6 * max(1, abs(w).max()))
