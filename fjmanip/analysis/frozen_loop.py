@@ -117,7 +117,7 @@ def frozen_gain_loop(
     kvv = as_vector("kv", kv, n)
     z = np.concatenate([qv, qmv, np.zeros(2 * n)])
     A, B = linearize(plant, z, tau)
-    J = output.evaluate(plant.link, qv, np.zeros(n)).jacobian
+    J = output.evaluate(plant.kinematics_at(qv), qv, np.zeros(n)).jacobian
     F = np.zeros((n, 4 * n))
     F[:, :n] = -output.alpha * J.T @ K @ J
     F[:, 2 * n : 3 * n] = -J.T @ K @ J + np.diag(kvv)

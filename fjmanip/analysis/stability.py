@@ -13,11 +13,16 @@
   η̈ = −k_t J_m⁻¹ K_v k_t⁻¹ η̇ − k_t (J_m⁻¹ + M⁻¹(q)) η, whose eigenvalues must have
   negative real parts. The time-scale separation is reported as
   ε = ω_slow / min |λ_bl| with ω_slow the ideal model's fastest natural frequency.
+
+On a free-floating base both checks use the generalised quantities (Umetani & Yoshida):
+M is the generalised inertia H* under zero momentum and J_y the generalised Jacobian J*,
+at the base attitude of the state the kinematics are taken at.
 """
 
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +33,7 @@ from .._checks import as_finite, as_vector
 from ..errors import DimensionError, ParameterError, SingularityWarning
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
+from ..robot.link_model import Kinematics
 
 __all__ = [
     "ASPReport",
@@ -56,6 +62,8 @@ class ASPReport:
         A_z = −α I (eq. (34)), shape (m, m).
     jacobian_condition : float
         Condition number of J_y.
+    jacobian_determinant : float or None
+        det J_y for a square J_y (m = n), else None.
     """
 
     cb: NDArray[np.float64]
@@ -63,6 +71,7 @@ class ASPReport:
     cb_symmetric: bool
     zero_dynamics: NDArray[np.float64]
     jacobian_condition: float
+    jacobian_determinant: float | None = None
 
     @property
     def cb_positive_definite(self) -> bool:
@@ -132,27 +141,35 @@ class BoundaryLayerReport:
         return float(np.max(self.eigenvalues.real))
 
 
-def asp_check(plant: FlexibleJointPlant, output: Output, q: ArrayLike) -> ASPReport:
+def asp_check(
+    plant: FlexibleJointPlant, output: Output, q: ArrayLike, kinematics: Kinematics | None = None
+) -> ASPReport:
     """ASP conditions of the quasi-steady-state model at one configuration.
 
     Parameters
     ----------
     plant : FlexibleJointPlant
-        The arm (H = M + J_m uses its rotor inertias).
+        The arm: H = M + J_m (:meth:`~fjmanip.FlexibleJointPlant.rigid_inertia`; on a
+        free-floating base M is the generalised inertia H*).
     output : Output
         The output y = α x + ẋ; its Jacobian gives C B = J_y H⁻¹ J_yᵀ.
     q : array_like
         Link configuration, shape (n,), rad.
+    kinematics : Kinematics, optional
+        What the output is evaluated on: a free-floating plant's kinematics at a state
+        (:meth:`~fjmanip.FreeFloatingPlant.kinematics`, generalised Jacobian J* at that
+        base attitude); :meth:`~fjmanip.FlexibleJointPlant.kinematics_at` q by default.
     """
-    link = plant.link
-    qv = as_vector("q", q, link.n)
-    J = output.evaluate(link, qv, np.zeros(link.n)).jacobian
-    H = link.mass_matrix(qv) + np.diag(plant.motor.rotor_inertia)
+    qv = as_vector("q", q, plant.n)
+    kin = plant.kinematics_at(qv) if kinematics is None else kinematics
+    J = output.evaluate(kin, qv, np.zeros(plant.n)).jacobian
+    H = plant.rigid_inertia(qv)
     CB = J @ np.linalg.solve(H, J.T)
     sym = bool(np.allclose(CB, CB.T, rtol=1e-10, atol=1e-14 * np.abs(CB).max()))
     eig = np.asarray(np.linalg.eigvalsh(0.5 * (CB + CB.T)), float)
     m = output.dim
-    return ASPReport(CB, eig, sym, -output.alpha * np.eye(m), float(np.linalg.cond(J)))
+    det = float(np.linalg.det(J)) if J.shape[0] == J.shape[1] else None
+    return ASPReport(CB, eig, sym, -output.alpha * np.eye(m), float(np.linalg.cond(J)), det)
 
 
 def boundary_layer(
@@ -184,14 +201,13 @@ def boundary_layer(
         hold), as in a run, and the report's ``stable`` requires that sampled loop to be
         stable too (a K_v that is stable in continuous time can be unstable at 1 kHz).
     """
-    link = plant.link
-    n = link.n
+    n = plant.n
     qv = as_vector("q", q, n)
     kvv = as_vector("kv", kv, n)
     d = np.zeros(n) if deflection is None else as_vector("deflection", deflection, n)
     kt = np.diag(plant.motor.stiffness.tangent_stiffness(d))
     jm_inv = np.diag(1.0 / plant.motor.rotor_inertia)
-    M_inv = np.linalg.inv(link.mass_matrix(qv))
+    M_inv = np.linalg.inv(plant.link_inertia(qv))
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -kt @ (jm_inv + M_inv)
@@ -227,9 +243,13 @@ class PathReport:
     epsilon : numpy.ndarray
         Time-scale separation per configuration, shape (K,).
     asp : bool
-        ASP holds at every configuration.
+        ASP holds at every configuration, and J_y (square) does not change the sign of
+        its determinant between consecutive ones.
     boundary_layer_stable : bool
         The closed boundary layer is stable at every configuration.
+    crossings : tuple of int
+        Indices k where det J_y changes sign between configurations k and k + 1: the path
+        goes through a singularity there (ASP is lost between the samples).
     """
 
     cb_min_eigenvalue: NDArray[np.float64]
@@ -238,13 +258,19 @@ class PathReport:
     epsilon: NDArray[np.float64]
     asp: bool
     boundary_layer_stable: bool
+    crossings: tuple[int, ...] = ()
 
     def verdict(self) -> str:
         """One line for tables."""
+        through = (
+            f", J_y singular between samples {self.crossings[0]} and {self.crossings[0] + 1}"
+            if self.crossings
+            else ""
+        )
         return (
             f"ASP {'holds' if self.asp else 'FAILS'} (min eig CB "
-            f"{self.cb_min_eigenvalue.min():.3g}, max cond J {self.jacobian_condition.max():.3g})"
-            f"; boundary layer {'stable' if self.boundary_layer_stable else 'UNSTABLE'} "
+            f"{self.cb_min_eigenvalue.min():.3g}, max cond J {self.jacobian_condition.max():.3g}"
+            f"{through}); boundary layer {'stable' if self.boundary_layer_stable else 'UNSTABLE'} "
             f"(eps up to {self.epsilon.max():.2f})"
         )
 
@@ -258,6 +284,7 @@ def asp_along_path(
     omega_slow: float,
     condition_warning: float = 1e3,
     dt: float | None = None,
+    kinematics: Sequence[Kinematics] | None = None,
 ) -> PathReport:
     """Run :func:`asp_check` and :func:`boundary_layer` at each row of ``qs``.
 
@@ -278,17 +305,24 @@ def asp_along_path(
         Warn with :class:`SingularityWarning` (and carry on) where cond(J_y) exceeds it.
     dt : float, optional
         The control period, s: the boundary layer is then also checked sampled.
+    kinematics : sequence of Kinematics, optional
+        One per row of ``qs``: what the output is evaluated on there (a free-floating
+        plant's kinematics at the run's states, with the base attitude of each sample);
+        see :func:`asp_check`.
     """
     Q = np.atleast_2d(as_finite("qs", qs))
     if Q.ndim != 2 or Q.shape[1] != plant.n:
         raise DimensionError("qs", f"(K, {plant.n})", Q.shape, "one configuration per row")
     as_vector("kv", kv, plant.n)
-    cb, cond, decay, eps, ok_asp = [], [], [], [], True
-    for q in Q:
-        a = asp_check(plant, output, q)
+    if kinematics is not None and len(kinematics) != len(Q):
+        raise DimensionError("kinematics", (len(Q),), (len(kinematics),), "one per row of qs")
+    cb, cond, decay, eps, dets, ok_asp = [], [], [], [], [], True
+    for k, q in enumerate(Q):
+        a = asp_check(plant, output, q, None if kinematics is None else kinematics[k])
         b = boundary_layer(plant, q, kv, omega_slow=omega_slow, dt=dt)
         cb.append(a.cb_eigenvalues[0])
         cond.append(a.jacobian_condition)
+        dets.append(np.nan if a.jacobian_determinant is None else a.jacobian_determinant)
         decay.append(b.slowest_decay if b.stable else max(b.slowest_decay, 0.0))
         eps.append(b.epsilon)
         ok_asp = ok_asp and a.asp
@@ -302,6 +336,9 @@ def asp_along_path(
             stacklevel=2,
         )
     decay_a = np.array(decay)
+    sign = np.sign(np.array(dets))
+    crossings = tuple(int(k) for k in np.flatnonzero(sign[1:] * sign[:-1] < 0))
     return PathReport(
-        np.array(cb), cond_a, decay_a, np.array(eps), ok_asp, bool(np.all(decay_a < 0))
-    )
+        np.array(cb), cond_a, decay_a, np.array(eps), ok_asp and not crossings,
+        bool(np.all(decay_a < 0)), crossings,
+    )  # fmt: skip

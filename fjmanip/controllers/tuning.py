@@ -30,10 +30,9 @@ def effective_inertia(
     plant: FlexibleJointPlant, output: Output, q: ArrayLike
 ) -> NDArray[np.float64]:
     """Diag Λ at q, shape (m,) (kg for Cartesian positions, kg·m² for angles)."""
-    link = plant.link
-    qv = as_vector("q", q, link.n)
-    J = output.evaluate(link, qv, np.zeros(link.n)).jacobian
-    H = link.mass_matrix(qv) + np.diag(plant.motor.rotor_inertia)
+    qv = as_vector("q", q, plant.n)
+    J = output.evaluate(plant.kinematics_at(qv), qv, np.zeros(plant.n)).jacobian
+    H = plant.rigid_inertia(qv)
     return np.diag(np.linalg.inv(J @ np.linalg.solve(H, J.T))).copy()
 
 

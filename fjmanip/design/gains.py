@@ -201,8 +201,8 @@ def _slow_coupling(
     CB diag Λ (CB = J_y H⁻¹ J_yᵀ, eq. (31a)), whose diagonal is 1; the largest can reach m
     on a strongly coupled arm, so K* is divided by it.
     """
-    J = output.evaluate(plant.link, q, np.zeros(plant.n)).jacobian
-    H = plant.link.mass_matrix(q) + np.diag(plant.motor.rotor_inertia)
+    J = output.evaluate(plant.kinematics_at(q), q, np.zeros(plant.n)).jacobian
+    H = plant.rigid_inertia(q)
     CB = J @ np.linalg.solve(H, J.T)
     return float(np.max(np.linalg.eigvals(CB * lam[None, :]).real))
 

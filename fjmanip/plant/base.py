@@ -145,6 +145,18 @@ class FlexibleJointPlant:
         """
         return self.link
 
+    def kinematics_at(self, q: ArrayLike) -> Kinematics:
+        """The frame kinematics at link angles q with a free base at its initial pose.
+
+        What design-time checks evaluate outputs on (the link model on a fixed base).
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles, shape (n,), rad.
+        """
+        return self.link
+
     @property
     def coupling_matrix(self) -> NDArray[np.float64]:
         """The constant S of eq. (A1)–(A2), shape (n, n); zero without constant coupling.
@@ -242,6 +254,30 @@ class FlexibleJointPlant:
     def _kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
         """The mode's fast kernel on the (validated) state buffer ``z``."""
         raise NotImplementedError(f"{type(self).__name__}._kernel")
+
+    def link_inertia(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The link inertia M(q) of eq. (1), shape (n, n), kg·m².
+
+        On a fixed base the link model's CRBA; a free-floating plant gives the generalised
+        inertia under zero momentum instead. The ASP check, the boundary-layer model and
+        the gain designs use it.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link angles, shape (n,), rad.
+        """
+        return self.link.mass_matrix(q)
+
+    def rigid_inertia(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """H(q) = M(q) + J_m, the quasi-steady-state model's (13) inertia, shape (n, n).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link angles, shape (n,), rad.
+        """
+        return self.link_inertia(q) + np.diag(self.motor.rotor_inertia)
 
     def inertia_matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """Full inertia matrix of the coupled system in (q̇, q̇_m), shape (2n, 2n).

@@ -506,6 +506,28 @@ class FreeFloatingPlant(FlexibleJointPlant):
         n = self._n
         return FloatingKinematics(self, self.base_pose(z), z[n : 2 * n])
 
+    def kinematics_at(self, q: ArrayLike) -> FloatingKinematics:
+        """The frame kinematics at link angles q with the base at its initial pose.
+
+        Parameters
+        ----------
+        q : array_like
+            Link angles, shape (n,), rad.
+        """
+        qv = as_vector("q", q, self._n)
+        return FloatingKinematics(self, self._base0, qv)
+
+    def link_inertia(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The link block of the generalised inertia H* (zero momentum), shape (n, n).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link angles, shape (n,), rad.
+        """
+        n = self._n
+        return self.generalized_inertia(q)[:n, :n]
+
     def frame_placement(
         self, qf: NDArray[np.float64], frame: str | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -30,7 +30,9 @@ def linearize(
     plant : FlexibleJointPlant
         The plant.
     z : array_like
-        The state [q, q_m, q̇, q̇_m], shape (4n,).
+        The state [q, q_m, q̇, q̇_m], shape (4n,); on a free-floating base also its full
+        state (4n + 13,), of which the joint part is used (the base follows from zero
+        momentum).
     tau : array_like, optional
         The motor torque, shape (n,), N·m; zero by default.
     step : float, optional
@@ -44,7 +46,10 @@ def linearize(
         ∂ż/∂τ, shape (4n, n).
     """
     n = plant.n
-    z0 = plant.check_state(z)[: 4 * n]  # free-floating: the zero-momentum joint dynamics
+    if plant.floating and np.shape(z) == (4 * n,):
+        z0 = as_vector("state", z, 4 * n)  # the joint part of a free-floating state
+    else:
+        z0 = plant.check_state(z)[: 4 * n]  # free-floating: the zero-momentum joint dynamics
     t0 = np.zeros(n) if tau is None else as_vector("tau", tau, n)
     if not (np.isfinite(step) and step > 0):
         raise ParameterError("step", step, "finite and > 0")
