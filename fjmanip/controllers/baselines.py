@@ -251,7 +251,7 @@ class MotorPDGravity(Controller):
         sample_time : float, optional
             Control period, s.
         """
-        H = np.diag(plant.link.mass_matrix(as_vector("q", q, plant.n))) + plant.motor.rotor_inertia
+        H = np.diag(plant.rigid_inertia(as_vector("q", q, plant.n)))
         return cls(plant, output, H * omega_c**2, 2.0 * zeta_c * H * omega_c, sample_time)
 
     def reset(self, dims: LoopDimensions) -> None:
@@ -310,7 +310,8 @@ class ModelBasedComposite(Controller):
 
     τ = H(q) v + C(q, q̇) q̇ + g(q) + K_v(q̇ − q̇_m), H = M + J_m of the *nominal* plant,
     v = J_y⁻¹(ẍ_ref − J̇_y q̇), ẍ_ref = ẍ_rm + K_d(ẋ_rm − ẋ) + K_p(x_rm − x), tracking the
-    ideal model's state (ẍ_rm from eq. (7)).
+    ideal model's state (ẍ_rm from eq. (7)). J_y is the measured output Jacobian (on a
+    free-floating base the generalised J*); J̇_y q̇, H, C and g come from the nominal model.
 
     Parameters
     ----------
@@ -393,9 +394,10 @@ class ModelBasedComposite(Controller):
         x_rm, v_rm = meas.x_m[:m], meas.x_m[m : 2 * m]
         a_rm = (im.A @ meas.x_m + im.B @ meas.u_m)[m : 2 * m]
         J = meas.jacobian
-        h = 1e-7
+        h = 1e-7  # J̇_y q̇ on the nominal model, by a forward difference along q̇
+        J1 = self.output.evaluate(link, meas.q, meas.dq).jacobian
         J2 = self.output.evaluate(link, meas.q + h * meas.dq, meas.dq).jacobian
-        bias = (J2 - J) @ meas.dq / h  # J̇_y q̇ by a forward difference along q̇
+        bias = (J2 - J1) @ meas.dq / h
         a_ref = a_rm + self.kd * (v_rm - meas.xdot) + self.kp * (x_rm - meas.x)
         v = np.linalg.solve(J, a_ref - bias)
         H = link.mass_matrix(meas.q) + self._jm

@@ -239,10 +239,12 @@ struct Loop {
     a_rm.noalias() += Bm * umv;
     Vec bias = Vec::Zero(m);
     if (out_kind != 0) {
-      const double h = 1e-7;
+      const double h = 1e-7;  // J_y(q) dq-dot on the nominal model: forward difference
+      eval(nom, q, dq, false, xb, xdb, Jb, eeb);
+      const Mat J0 = Jb;
       Vec q2 = q + h * dq;
       eval(nom, q2, dq, false, xb, xdb, Jb, eeb);
-      bias = ((Jb - J) * dq) / h;
+      bias = ((Jb - J0) * dq) / h;
     }
     Vec a_ref(m);
     for (int i = 0; i < m; ++i)
