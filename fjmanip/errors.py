@@ -425,7 +425,24 @@ class FjmanipWarning(UserWarning):
 
 
 class SingularityWarning(FjmanipWarning):
-    """The output Jacobian is near (or passes through) a singularity along a path."""
+    """The output Jacobian is near (or passes through) a singularity along a path.
+
+    Attributes
+    ----------
+    time : float or None
+        When, s (the first sample after a crossing, or the nearest approach).
+    crossing : bool
+        True where det J_y changed sign (the arm changed branch), False for a near miss.
+    """
+
+    def __init__(self, message: str, time: float | None = None, crossing: bool = False) -> None:
+        super().__init__(message)
+        self.time = time
+        self.crossing = crossing
+
+    def __reduce__(self) -> tuple[Any, tuple[object, ...]]:
+        """Pickle with the time and the kind (for runs in other processes)."""
+        return (type(self), (str(self), self.time, self.crossing))
 
 
 class JointLimitWarning(FjmanipWarning):

@@ -215,6 +215,7 @@ class CompiledEngine(Engine):
                 kind, f"{_PARTS[i // n]}[{i % n}]" if i >= 0 else "state"
             )
             partial = rec.result(state["div_samples"], ctrl.log(), meta, state["div_time"])
+            warn_on_singularities(loop.output, link, partial)  # often the why
             raise SimulationDiverged(state["div_time"], quantity, state["div_value"], partial)
         warn_on_joint_limits(link, result)
         return result

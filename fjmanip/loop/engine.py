@@ -12,12 +12,14 @@ takes the first engine that supports the loop.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from ..controllers.base import Measurement
 from ..errors import ControllerError, DimensionError, ParameterError, SimulationDiverged
+from ..plant.base import FlexibleJointPlant
 from ..registry import Registry
 from ..result.result import SimulationResult
 from ..steppers.registry import make_stepper
@@ -129,7 +131,11 @@ class PythonEngine(Engine):
             bad = check(k, t, dt, tau, z_next)
             if bad is not None:
                 meta["wall_time_s"] = time.perf_counter() - wall0
-                raise _diverged(bad, rec.result(bad.samples, ctrl.log(), meta, bad.time))
+                partial = rec.result(bad.samples, ctrl.log(), meta, bad.time)
+                warn_on_singularities(  # often the why: the arm went through a singularity
+                    loop.output, loop.plant.link, partial, kinematics=_logged(plant, rec)
+                )
+                raise _diverged(bad, partial)
             z = z_next
             if profile:
                 c5 = clock()
@@ -142,12 +148,16 @@ class PythonEngine(Engine):
                 next_report += 1.0
         meta["wall_time_s"] = time.perf_counter() - wall0
         result = rec.result(N, ctrl.log(), meta)
-        warn_on_singularities(
-            loop.output, loop.plant.link, result,
-            kinematics=(lambda i: plant.kinematics(rec.z[i])) if floating else None,
-        )  # fmt: skip
+        warn_on_singularities(loop.output, loop.plant.link, result, kinematics=_logged(plant, rec))
         warn_on_joint_limits(loop.plant.link, result)
         return result
+
+
+def _logged(plant: FlexibleJointPlant, rec: Recorder) -> Callable[[int], Any] | None:
+    """What the outputs saw at logged sample i: a free base's kinematics there, else None."""
+    if not plant.floating:
+        return None
+    return lambda i: plant.kinematics(rec.z[i])
 
 
 def _shape_error(name: str, t: float, n: int, tau: Any) -> DimensionError:

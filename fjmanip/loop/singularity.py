@@ -76,17 +76,23 @@ def warn_on_singularities(
     if flips.size:
         k = int(flips[0])
         warnings.warn(
-            f"the output Jacobian passes through a singularity between t = {t[k]:.3f} s and "
-            f"{t[k + 1]:.3f} s (det J_y changes sign: {dets[k]:.3g} -> {dets[k + 1]:.3g}); "
-            "the arm changed configuration branch (e.g. an elbow flip) and ASP fails there",
-            SingularityWarning,
+            SingularityWarning(
+                f"the output Jacobian passes through a singularity between t = {t[k]:.3f} s "
+                f"and {t[k + 1]:.3f} s (det J_y changes sign: {dets[k]:.3g} -> "
+                f"{dets[k + 1]:.3g}); the arm changed configuration branch (e.g. an elbow "
+                "flip) and ASP fails there",
+                time=float(t[k + 1]),
+                crossing=True,
+            ),
             stacklevel=3,
         )
     elif np.nanmax(conds) > condition_warning:
         k = int(np.nanargmax(conds))
         warnings.warn(
-            f"the output Jacobian comes near a singularity at t = {t[k]:.3f} s "
-            f"(cond J_y = {conds[k]:.3g}, q = {np.round(q[k], 4).tolist()})",
-            SingularityWarning,
+            SingularityWarning(
+                f"the output Jacobian comes near a singularity at t = {t[k]:.3f} s "
+                f"(cond J_y = {conds[k]:.3g}, q = {np.round(q[k], 4).tolist()})",
+                time=float(t[k]),
+            ),
             stacklevel=3,
         )
