@@ -45,6 +45,7 @@ from .outputs.task_space import COMPONENTS, TaskSpaceOutput
 from .plant.base import FlexibleJointPlant
 from .plant.floating import FreeFloatingPlant
 from .plant.spacecraft import Spacecraft, parse_base
+from .result.base_motion import base_summary
 from .result.result import SimulationResult
 from .robot.loading import load_robot
 
@@ -324,6 +325,7 @@ def arm_summary(run: ArmRun, result: SimulationResult, diverged_at: float | None
             "flags": p["flags"],
         },
         "refinement": run.design.refinement,
+        "base": base_summary(result),
     }
 
 

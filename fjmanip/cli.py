@@ -93,13 +93,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     from .arm_run import arm_summary, prepare_arm, run_arm
     from .io import atomic_write_text, ensure_directory, to_jsonable
+    from .result.base_motion import base_summary
     from .result.figures import save_case_figures
 
     out = ensure_directory(Path(args.out))  # before simulating
     say = (lambda _m: None) if args.quiet else (lambda m: print(m, flush=True))
     if _paper_defaults(args):
         res, diverged, summary = _run_paper_arm(args)
-        summary.update({"status": res.status, "diverged_at_s": diverged})
+        summary.update({"status": res.status, "diverged_at_s": diverged, "base": base_summary(res)})
     else:
         run = prepare_arm(
             args.robot, output=args.output or "joint", law=args.controller, lock=args.lock,

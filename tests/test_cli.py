@@ -96,6 +96,27 @@ def test_simulate_any_arm_designs_runs_and_summarises(tmp_path, capsys):
     assert (out / "run_components.png").exists() and (out / "result.npz").exists()
 
 
+@pytest.mark.parametrize("robot", ["paper_two_link", "planar_three_link"])
+def test_simulate_on_a_free_floating_base_reports_the_base_reaction(robot, tmp_path):
+    """The paper's path and the designed path both summarise the base and draw it."""
+    out = tmp_path / robot
+    argv = ["simulate", robot, "--base", "free-floating:500", "--duration", "1.0"]
+    assert main([*argv, "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    base = s["base"]
+    assert base["mode"] == "free-floating" and base["spacecraft"]["mass"] == 500.0
+    res = fjmanip.SimulationResult.load(out / "result.npz")
+    from fjmanip.result.base_motion import base_motion
+
+    assert base["attitude_peak_deg"] == pytest.approx(base_motion(res)["attitude_deg"])
+    assert base["attitude_peak_deg"] > 0.0 and base["root_drift_m"] > 0.0
+    assert (out / "run_base.png").exists() and (out / "run_inertial_path.png").exists()
+    fixed = tmp_path / "fixed"
+    assert main(["simulate", robot, "--duration", "0.2", "--out", str(fixed), "--quiet",
+                 "--no-figures"]) == 0  # fmt: skip
+    assert json.loads((fixed / "summary.json").read_text())["base"] == {"mode": "fixed"}
+
+
 def test_simulate_task_space_output_must_be_square(tmp_path, capsys):
     argv = ["simulate", "ur5", "--output", "task:x,y", "--out", str(tmp_path / "u")]
     assert main(argv) == 2

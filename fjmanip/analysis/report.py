@@ -9,6 +9,7 @@ import numpy as np
 
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
+from ..result.base_motion import base_motion
 from ..result.result import SimulationResult
 from .stability import SingularityWarning, asp_along_path
 
@@ -31,9 +32,10 @@ def run_summary(
         The run.
     plant, output : FlexibleJointPlant, Output
         What it ran on (for the stability checks along the achieved path).
-    kv : array_like
-        The fast-term gains K_v used (for the boundary-layer check, sampled at the run's
-        control period; ε is taken against the run's ideal-model bandwidth).
+    kv : float or array_like
+        The fast-term gains K_v used, one for every joint or shape (n,), N·m·s/rad (for
+        the boundary-layer check, sampled at the run's control period; ε is taken
+        against the run's ideal-model bandwidth).
     transient : float, optional
         Errors are taken over t > ``transient`` (s).
     path_samples : int, optional
@@ -45,9 +47,16 @@ def run_summary(
         ``error_max`` / ``error_rms``: per output component, |x − x_rd(t)| after the
         transient (output units: m or rad); ``ideal_error_max``: against the ideal
         model's x_rm; ``peak_torque_Nm``; ``asp`` (bool), ``boundary_layer_stable``,
-        ``max_jacobian_condition``, ``epsilon_max``, ``verdict`` (str); ``wall_time_s``.
+        ``max_jacobian_condition``, ``epsilon_max``, ``verdict`` (str); ``wall_time_s``;
+        on a free-floating base also ``base_attitude_peak_deg`` (the base's peak attitude
+        deviation from its start, degrees) and ``base_drift_m`` (its origin's peak
+        displacement, m). The checks along the path then use the generalised Jacobian
+        at each sample's base attitude and the generalised inertia.
     """
     m = output.dim
+    kv = np.asarray(kv, float)
+    if kv.size == 1:  # one K_v for every joint (the gains' scalar form)
+        kv = np.full(plant.n, float(kv.ravel()[0]))
     sel = result.t > transient
     if not np.any(sel):
         sel = np.ones_like(result.t, bool)
@@ -61,10 +70,13 @@ def run_summary(
         period = result.metadata.get("dt", None)
         hold = result.metadata.get("controller_hold", 1)
         dt = None if period is None else float(period) * int(hold)
-        path = asp_along_path(plant, output, result.q[idx], kv, omega_slow=omega_slow, dt=dt)
+        kins = [plant.kinematics(z) for z in result.states()[idx]] if plant.floating else None
+        path = asp_along_path(
+            plant, output, result.q[idx], kv, omega_slow=omega_slow, dt=dt, kinematics=kins
+        )
     for w in caught:
         warnings.warn(w.message, w.category, stacklevel=2)
-    return {
+    summary: dict[str, Any] = {
         "components": getattr(output, "labels", []),
         "error_max": e_cmd.max(axis=0).tolist(),
         "error_rms": np.sqrt(np.mean(e_cmd**2, axis=0)).tolist(),
@@ -78,6 +90,11 @@ def run_summary(
         "wall_time_s": float(result.metadata.get("wall_time_s", float("nan"))),
         "status": result.status,
     }
+    if "base_pose" in result.signals:
+        motion = base_motion(result)
+        summary["base_attitude_peak_deg"] = motion["attitude_deg"]
+        summary["base_drift_m"] = motion["drift_m"]
+    return summary
 
 
 def format_summary(title: str, s: dict[str, Any]) -> str:
@@ -94,4 +111,12 @@ def format_summary(title: str, s: dict[str, Any]) -> str:
             f"  peak torque (N·m): {np.round(s['peak_torque_Nm'], 2).tolist()}",
             f"  {s['verdict']}",
         ]
+        + (
+            [
+                f"  base: peak attitude deviation {s['base_attitude_peak_deg']:.2f} deg, "
+                f"drift {s['base_drift_m']:.3f} m"
+            ]
+            if "base_attitude_peak_deg" in s
+            else []
+        )
     )

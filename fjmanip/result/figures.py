@@ -24,8 +24,10 @@ if TYPE_CHECKING:  # SimulationResult.plot imports this module
 __all__ = [
     "case_figures",
     "planar_position",
+    "plot_base_motion",
     "plot_components",
     "plot_gains",
+    "plot_inertial_path",
     "plot_path",
     "plot_torques",
     "save_case_figures",
@@ -215,13 +217,91 @@ def plot_gains(result: SimulationResult, key: str, title: str = "") -> Figure:
     return fig
 
 
+def plot_base_motion(result: SimulationResult, title: str = "") -> Figure:
+    """A free-floating base's reaction: attitude and position relative to the start.
+
+    Top: the rotation vector log(R_b(0)ᵀ R_b(t)) (components in the initial body frame)
+    and its norm, the attitude deviation, in degrees; bottom: the base origin's
+    displacement p_b(t) − p_b(0) in the inertial frame, m.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A free-floating run (with the ``base_pose`` signal).
+    title : str, optional
+        Figure title.
+    """
+    from .base_motion import base_attitude, base_displacement
+
+    rot = np.degrees(base_attitude(result))
+    disp = base_displacement(result)
+    fig = Figure(figsize=(7.5, 5.6))
+    ax_r, ax_p = fig.subplots(2, 1, sharex=True)
+    for k, c in enumerate("xyz"):
+        ax_r.plot(result.t, rot[:, k], lw=0.9, label=f"$\\phi_{c}$")
+        ax_p.plot(result.t, disp[:, k], lw=0.9, label=f"${c}_b - {c}_b(0)$")
+    ax_r.plot(result.t, np.linalg.norm(rot, axis=1), "k", lw=1.2, label="deviation $|\\phi|$")
+    ax_p.plot(result.t, np.linalg.norm(disp, axis=1), "k", lw=1.2, label="drift")
+    for ax, data in ((ax_r, rot), (ax_p, disp)):
+        _mark_divergence(ax, result, result.t, data)
+        ax.grid(True, alpha=0.3)
+        _legend(ax)
+    ax_r.set_ylabel("base attitude (deg)")
+    ax_p.set_ylabel("base position (m)")
+    ax_p.set_xlabel("time (s)")
+    ax_r.set_title(_title(result, title, "base attitude and position"))
+    return fig
+
+
+def plot_inertial_path(result: SimulationResult, title: str = "") -> Figure:
+    """The end effector's, the spacecraft's and the arm root's paths in the inertial frame.
+
+    Drawn in the plane of the two inertial axes along which the end effector moved
+    most; where the output commands those axes, the commanded path too.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A free-floating run (with the ``ee_position`` and ``base_pose`` signals).
+    title : str, optional
+        Figure title.
+    """
+    from .base_motion import arm_root_path
+
+    ee = result.ee_position
+    base = result.signal("base_pose")[:, :3]
+    i, j = sorted(np.argsort(np.ptp(ee, axis=0))[-2:].tolist())
+    names = "xyz"
+    fig = Figure(figsize=(6.4, 6.0))
+    ax = fig.subplots()
+    comps = result.components("x")
+    if names[i] in comps and names[j] in comps:
+        a, b = comps.index(names[i]), comps.index(names[j])
+        ax.plot(result.u_m[:, a], result.u_m[:, b], "k--", lw=1.0, label="commanded $x_{rd}$")
+    ax.plot(ee[:, i], ee[:, j], color="tab:blue", lw=1.2, label="end effector")
+    ax.plot(base[:, i], base[:, j], color="tab:red", lw=1.2, label="spacecraft centre")
+    root = arm_root_path(result)
+    ax.plot(root[:, i], root[:, j], color="tab:orange", lw=1.2, label="arm root")
+    for p, marker in ((ee, "o"), (base, "s"), (root, "^")):
+        ax.plot(p[0, i], p[0, j], marker, color="k", ms=4)
+    ax.set_xlabel(f"{names[i]} (m)")
+    ax.set_ylabel(f"{names[j]} (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(_title(result, title, "paths in the inertial frame"))
+    ax.grid(True, alpha=0.3)
+    _legend(ax)
+    return fig
+
+
 def case_figures(
     result: SimulationResult, trajectory: Any = None, title: str = ""
 ) -> list[tuple[str, Figure]]:
     """The standard figures of a run, as (name, figure) pairs.
 
     ``path`` (planar outputs with x and y), ``components`` (every output component),
-    ``torque``, and ``K_e``, ``K_x``, ``K_u`` where the controller logged them.
+    ``torque``, and ``K_e``, ``K_x``, ``K_u`` where the controller logged them; on a
+    free-floating base also ``base`` (:func:`plot_base_motion`) and ``inertial_path``
+    (:func:`plot_inertial_path`).
 
     Parameters
     ----------
@@ -241,6 +321,9 @@ def case_figures(
     for key in ("K_e", "K_x", "K_u"):
         if key in result.controller_log and np.asarray(result.controller_log[key]).size:
             figs.append((key, plot_gains(result, key, f"{pre}{key}")))
+    if "base_pose" in result.signals and len(result):
+        figs.append(("base", plot_base_motion(result, f"{pre}base")))
+        figs.append(("inertial_path", plot_inertial_path(result, f"{pre}inertial paths")))
     return figs
 
 
