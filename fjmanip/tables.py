@@ -20,8 +20,8 @@ from .analysis.stability import boundary_layer
 from .arm_run import BATTERY, OTHER_ARMS, run_battery
 from .campaign.studies import run_study
 from .paper.benchmark import ALL_CASES, CaseOutcome, run_case
-from .paper.compare import compare_table, number_cell, run_compare
-from .paper.floating import free_floating_sweep
+from .paper.compare import CONTROLLERS, compare_table, number_cell, run_compare
+from .paper.floating import CONTROLLER_FACTORS, free_floating_sweep
 from .paper.preset import (
     PAPER,
     PAPER_REPORTED,
@@ -160,29 +160,47 @@ def arm_table(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def floating_table(rows: Sequence[dict[str, Any]]) -> str:
-    """One row per base of :func:`fjmanip.paper.floating.free_floating_sweep`."""
-    head = (
-        "| base | mass (kg) | mass / arm | status | overshoot 1, 2, 3 (m) | peak τ (N·m) "
-        "| base attitude, peak (deg) | base drift (m) | wall s |\n"
-        "|---|---|---|---|---|---|---|---|---|"
-    )
-    lines = [head]
+    """One row per run of :func:`fjmanip.paper.floating.free_floating_sweep`.
+
+    A controller column appears when the rows hold more than one controller.
+    """
+    several = len({r["controller"] for r in rows}) > 1
+    cols = ["base", "mass (kg)", "mass / arm"] + (["controller"] if several else [])
+    cols += [
+        "status", "J_y through a singularity", "overshoot 1, 2, 3 (m)", "peak τ (N·m)",
+        "base attitude, peak (deg)", "base drift (m)", "arm root drift (m)", "wall s",
+    ]  # fmt: skip
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for r in rows:
-        mass = "—" if r["mass_kg"] is None else f"{r['mass_kg']:.4g}"
-        ratio = "∞" if r["mass_ratio"] is None else f"{r['mass_ratio']:.4g}"
         status = (
             r["status"] if r["diverged_at_s"] is None else f"diverged at {r['diverged_at_s']:.2f} s"
         )
         over = "—" if r["overshoot_m"] is None else ", ".join(f"{v:.3f}" for v in r["overshoot_m"])
-        lines.append(
-            f"| {r['base']} | {mass} | {ratio} | {status} | {over} | {r['peak_torque_Nm']:.3g} "
-            f"| {r['attitude_deg']:.2f} | {r['drift_m']:.3f} | {r['wall_s']:.1f} |"
-        )
+        cells = [
+            r["base"],
+            "—" if r["mass_kg"] is None else f"{r['mass_kg']:.4g}",
+            "∞" if r["mass_ratio"] is None else f"{r['mass_ratio']:.4g}",
+            *([r["controller"]] if several else []),
+            status,
+            "no" if r["singular_at_s"] is None else f"at {r['singular_at_s']:.2f} s",
+            over,
+            f"{r['peak_torque_Nm']:.3g}",
+            f"{r['attitude_deg']:.2f}",
+            f"{r['drift_m']:.3f}",
+            f"{r['root_drift_m']:.3f}",
+            f"{r['wall_s']:.1f}",
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
 #: Per table, the column that varies from machine to machine (wall time), by index.
-VOLATILE_COLUMN: dict[str, int] = {"any-arm": -1, "other-arms": -1, "free-floating": -1}
+VOLATILE_COLUMN: dict[str, int] = {
+    "any-arm": -1,
+    "other-arms": -1,
+    "free-floating": -1,
+    "free-floating-controllers": -1,
+}
 
 
 def _runs(variant: str, duration: float | None) -> list[CaseOutcome]:
@@ -204,6 +222,9 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "any-arm": lambda d: arm_table(run_battery(BATTERY)),
     "other-arms": lambda d: arm_table(run_battery(OTHER_ARMS)),
     "free-floating": lambda d: floating_table(free_floating_sweep(duration=d)),
+    "free-floating-controllers": lambda d: floating_table(
+        free_floating_sweep(CONTROLLER_FACTORS, duration=d, controllers=CONTROLLERS)
+    ),
 }
 
 
