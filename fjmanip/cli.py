@@ -122,6 +122,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     else:
         rms = summary.get("rms_error_share_of_travel")
         worst = f", worst RMS error {100 * max(rms.values()):.2f} % of travel" if rms else ""
+        if "attitude_peak_deg" in summary["base"]:
+            worst += f", base turned up to {summary['base']['attitude_peak_deg']:.3g} deg"
         print(f"{args.robot} {args.controller}: {len(res)} samples, max |tau| = {peak} N·m"
               f"{worst} -> {out}/summary.json")  # fmt: skip
     if args.animate:

@@ -97,13 +97,14 @@ def test_simulate_any_arm_designs_runs_and_summarises(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("robot", ["paper_two_link", "planar_three_link"])
-def test_simulate_on_a_free_floating_base_reports_the_base_reaction(robot, tmp_path):
+def test_simulate_on_a_free_floating_base_reports_the_base_reaction(robot, tmp_path, capsys):
     """The paper's path and the designed path both summarise the base and draw it."""
     out = tmp_path / robot
     argv = ["simulate", robot, "--base", "free-floating:500", "--duration", "1.0"]
     assert main([*argv, "--out", str(out), "--quiet"]) == 0
     s = json.loads((out / "summary.json").read_text())
     base = s["base"]
+    assert f"base turned up to {base['attitude_peak_deg']:.3g} deg" in capsys.readouterr().out
     assert base["mode"] == "free-floating" and base["spacecraft"]["mass"] == 500.0
     res = fjmanip.SimulationResult.load(out / "result.npz")
     from fjmanip.result.base_motion import base_motion
