@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from . import baselines, campaign, engines, paper_cases, scaling
+from . import baselines, campaign, engines, floating, paper_cases, scaling
 from .common import write_json
 
 SUITES = {
@@ -14,6 +14,7 @@ SUITES = {
     "engines": engines.run,
     "scaling": scaling.run,
     "campaign": campaign.run,
+    "floating": floating.run,
 }
 
 

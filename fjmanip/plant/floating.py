@@ -245,6 +245,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
         self._fd = self._fm.createData()
         self._rotor_bodies = rotors is not None
         self._fid = self._fm.getFrameId(link.end_effector)
+        self._lower6 = np.tril_indices(BASE_TWIST, -1)
         mount = self.spacecraft.mounting.inverse()  # the root frame starts at the origin
         self._base0 = np.asarray(pin.SE3ToXYZQUAT(mount), float)
 
@@ -400,7 +401,25 @@ class FreeFloatingPlant(FlexibleJointPlant):
             Motor torque, shape (n,), N·m.
         """
         n = self._n
-        L, tl = self._spring_torques(z[:n], z[2 * n : 3 * n], z[n : 2 * n])
+        return self.tree_accelerations(qf, vf, z[:n], z[2 * n : 3 * n], z[n : 2 * n], tau)
+
+    def tree_accelerations(
+        self, qf: NDArray[np.float64], vf: NDArray[np.float64], q: NDArray[np.float64],
+        dq: NDArray[np.float64], qm: NDArray[np.float64], tau: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
+        """:meth:`accelerations_full` from the arm's coordinates directly (the stepper's path).
+
+        Parameters
+        ----------
+        qf, vf : numpy.ndarray
+            The tree's configuration and velocity.
+        q, dq, qm : numpy.ndarray
+            Link angles and rates and motor angles, shape (n,) each (the springs and the
+            link friction).
+        tau : numpy.ndarray
+            Motor torque, shape (n,), N·m.
+        """
+        L, tl = self._spring_torques(q, dq, qm)
         tf = np.zeros(self._fm.nv)
         tf[self.tree.link_v] = tl
         if self._rotor_bodies:
@@ -569,12 +588,14 @@ class FreeFloatingPlant(FlexibleJointPlant):
         """
         fid = self._frame(frame)
         m, d = self._fm, self._fd
-        M = self._crba(qf)
+        M = pin.crba(m, d, qf)  # the upper triangle: H_b's, and H_bq's (rows 0-5) whole
+        Hb = M[:6, :6].copy()
+        Hb[self._lower6] = Hb.T[self._lower6]
         pin.computeJointJacobians(m, d, qf)
         oMf = pin.updateFramePlacement(m, d, fid)
         J = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)
         lv = self.tree.link_v
-        Jstar = J[:, lv] - J[:, :6] @ np.linalg.solve(M[:6, :6], M[:6, lv])
+        Jstar = J[:, lv] - J[:, :6] @ np.linalg.solve(Hb, M[:6, lv])
         return np.array(oMf.translation), np.array(oMf.rotation), Jstar
 
     # ---------------------------------------------------------------- invariants

@@ -3,11 +3,11 @@
 The configuration (base pose, link and rotor angles) is written as q = q₀ ⊕ ξ with ξ in
 the tangent space at the step's start (``pinocchio.integrate``: the base moves by the
 SE(3) exponential of its body twist, the joints add). Its ODE ξ̇ = dexp⁻¹_ξ v, with
-dexp_ξ the right Jacobian of the exponential (``pinocchio.Jexp6`` for the base, the
-identity for the joints), is a vector ODE; classical RK4 on (ξ, v) and one final
-q₀ ⊕ ξ keep fourth order, and the base quaternion comes out of an exponential map: unit
-norm to rounding at every step, with no drift to correct. On a fixed-base plant the same
-method is classical RK4 (ξ = Δq).
+dexp_ξ the right Jacobian of the exponential (for the base; its inverse is
+``pinocchio.Jlog6`` at exp(ξ); the identity for the joints), is a vector ODE; classical
+RK4 on (ξ, v) and one final q₀ ⊕ ξ keep fourth order, and the base quaternion comes out
+of an exponential map: unit norm to rounding at every step, with no drift to correct. On a
+fixed-base plant the same method is classical RK4 (ξ = Δq).
 """
 
 from __future__ import annotations
@@ -50,6 +50,8 @@ class LieRK4Stepper(Stepper):
             raise ParameterError("backend", self.backend, f"a free-floating plant ({reason})")
         self._plant: FreeFloatingPlant = plant  # type: ignore[assignment]
         self._model = self._plant.solver_model()
+        self._nv = int(self._model.nv)
+        self._rotor_bodies = bool(self._plant.tree.rotor_v.size)
 
     @classmethod
     def unsupported_reason(cls, plant: FlexibleJointPlant) -> str | None:
@@ -94,34 +96,32 @@ class LieRK4Stepper(Stepper):
         w: NDArray[np.float64], tau: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
         """(ξ̇, ẇ) at the stage (q₀ ⊕ ξ, q_x0 + ξ_x, w)."""
-        p, model = self._plant, self._model
-        nv, tree = model.nv, p.tree
-        qf = pin.integrate(model, q0, xi[:nv])
-        ab, ddq, ddqm = p.accelerations_full(qf, w[:nv], self._state(qf, qx0 + xi[nv:], w), tau)
+        p, nv, tree = self._plant, self._nv, self._plant.tree
+        vf = w[:nv]
+        qf = pin.integrate(self._model, q0, xi[:nv])
+        q, dq = qf[tree.link_q], vf[tree.link_v]
+        qm = qf[tree.rotor_q] if self._rotor_bodies else qx0 + xi[nv:]
+        ab, ddq, ddqm = p.tree_accelerations(qf, vf, q, dq, qm, tau)
         dxi = w.copy()  # the joints' (and flat coordinates') ξ̇ is their rate
-        dxi[:6] = np.linalg.solve(pin.Jexp6(pin.Motion(xi[:6])), w[:6])
+        # dexp⁻¹: the inverse of the right Jacobian of exp at ξ is Jlog6 at exp(ξ)
+        dxi[:6] = pin.Jlog6(pin.exp6(xi[:6])) @ w[:6]
         dw = np.empty_like(w)
         dw[:6], dw[tree.link_v] = ab, ddq
-        if tree.rotor_v.size:
+        if self._rotor_bodies:
             dw[tree.rotor_v] = ddqm
         else:
             dw[nv:] = ddqm
         return dxi, dw
 
     def _rkmk4(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
-        p, n, model, h = self._plant, self.n, self._model, self.h
-        nv = model.nv
+        p, n, h, nv = self._plant, self.n, self.h, self._nv
         q0, vf = p.tree_state(z)
-        reduced = p.tree.rotor_v.size == 0
-        qx0 = z[n : 2 * n].copy() if reduced else np.zeros(0)
-        w0 = np.concatenate([vf, z[3 * n : 4 * n]]) if reduced else vf
-        xi0 = np.zeros_like(w0)
-        ks = []
-        xi, w = xi0, w0
-        for c in (0.5, 0.5, 1.0, 0.0):
-            k = self._derivative(q0, qx0, xi, w, tau)
-            ks.append(k)
-            xi, w = xi0 + (c * h) * k[0], w0 + (c * h) * k[1]
-        dxi = (ks[0][0] + 2.0 * (ks[1][0] + ks[2][0]) + ks[3][0]) * (h / 6.0)
-        dw = (ks[0][1] + 2.0 * (ks[1][1] + ks[2][1]) + ks[3][1]) * (h / 6.0)
-        return self._state(pin.integrate(model, q0, dxi[:nv]), qx0 + dxi[nv:], w0 + dw)
+        qx0 = np.zeros(0) if self._rotor_bodies else z[n : 2 * n].copy()
+        w0 = vf if self._rotor_bodies else np.concatenate([vf, z[3 * n : 4 * n]])
+        k1x, k1w = self._derivative(q0, qx0, np.zeros_like(w0), w0, tau)
+        k2x, k2w = self._derivative(q0, qx0, (0.5 * h) * k1x, w0 + (0.5 * h) * k1w, tau)
+        k3x, k3w = self._derivative(q0, qx0, (0.5 * h) * k2x, w0 + (0.5 * h) * k2w, tau)
+        k4x, k4w = self._derivative(q0, qx0, h * k3x, w0 + h * k3w, tau)
+        dxi = (k1x + 2.0 * (k2x + k3x) + k4x) * (h / 6.0)
+        dw = (k1w + 2.0 * (k2w + k3w) + k4w) * (h / 6.0)
+        return self._state(pin.integrate(self._model, q0, dxi[:nv]), qx0 + dxi[nv:], w0 + dw)
