@@ -6,6 +6,8 @@ See :mod:`fjmanip.motor.layer` for the modelling choices. This module computes t
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
@@ -13,7 +15,14 @@ from numpy.typing import NDArray
 from ..errors import ParameterError
 from ..robot.link_model import LinkModel
 
-__all__ = ["ancestors", "constant_coupling_matrix", "rotor_body_model"]
+__all__ = [
+    "ArmIndex",
+    "ancestors",
+    "append_arm",
+    "constant_coupling_matrix",
+    "revolute_axis",
+    "rotor_body_model",
+]
 
 _PARALLEL_TOL = 1e-9
 
@@ -76,6 +85,98 @@ def constant_coupling_matrix(
     return S
 
 
+class ArmIndex(NamedTuple):
+    """Where an arm copied by :func:`append_arm` sits in the new tree.
+
+    Attributes
+    ----------
+    joint_ids : dict of int to int
+        Joint id in the arm's model (0: its root) → joint id in the new tree.
+    link_q, link_v : numpy.ndarray
+        Positions of the arm's joints in the configuration and velocity vectors, (n,).
+    rotor_q, rotor_v : numpy.ndarray
+        Positions of the rotors, (n,); empty without rotor bodies.
+    """
+
+    joint_ids: dict[int, int]
+    link_q: NDArray[np.intp]
+    link_v: NDArray[np.intp]
+    rotor_q: NDArray[np.intp]
+    rotor_v: NDArray[np.intp]
+
+
+def revolute_axis(joint: Any, name: str) -> NDArray[np.float64]:
+    """The unit axis of a revolute joint model (rotor bodies need revolute joints).
+
+    Parameters
+    ----------
+    joint : pinocchio.JointModel
+        The joint.
+    name : str
+        Its name, for the error.
+    """
+    kind = joint.shortname()
+    fixed = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+    if kind in fixed:
+        return np.eye(3)[fixed[kind]]
+    if kind == "JointModelRevoluteUnaligned":
+        return np.array(joint.extract().axis, float)  # the generic wrapper has no axis
+    raise ParameterError("coupling", "rotor_bodies", f"used on revolute joints only ({name!r})")
+
+
+def append_arm(
+    model: pin.Model,
+    src: pin.Model,
+    parent: int,
+    mount: pin.SE3,
+    rotor_inertia: NDArray[np.float64] | None = None,
+) -> ArmIndex:
+    """Copy the joints and link bodies of ``src`` into ``model`` under joint ``parent``.
+
+    The joints on ``src``'s root are placed at ``mount`` times their placement. With
+    ``rotor_inertia`` each joint j gets a rotor body first: a revolute joint with the
+    same axis and placement, on the body that carries joint j, with a body of axial
+    inertia J_mj (no mass, no transverse inertia: the rotor's mass is part of the link
+    masses); its coordinate is the rotor angle relative to that body. The tree is built
+    depth-first (each rotor just before its joint), as Pinocchio's CRBA requires
+    contiguous subtrees. ``src`` is not modified; its frames are not copied.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        The tree to extend (modified).
+    src : pinocchio.Model
+        The arm.
+    parent : int
+        The joint of ``model`` the arm's root is fixed to.
+    mount : pinocchio.SE3
+        The arm's root frame in that joint's frame.
+    rotor_inertia : numpy.ndarray, optional
+        J_m, shape (n,), kg·m²: add rotor bodies.
+    """
+    n = src.njoints - 1
+    new_id = {0: parent}
+    link_q, link_v = np.empty(n, np.intp), np.empty(n, np.intp)
+    rotor_q = np.empty(n if rotor_inertia is not None else 0, np.intp)
+    rotor_v = np.empty_like(rotor_q)
+    for j in range(1, src.njoints):
+        up = new_id[int(src.parents[j])]
+        placement = (
+            src.jointPlacements[j] if src.parents[j] != 0 else mount * src.jointPlacements[j]
+        )
+        if rotor_inertia is not None:
+            axis = revolute_axis(src.joints[j], src.names[j])
+            rid = model.addJoint(up, src.joints[j], placement, f"rotor_{src.names[j]}")
+            body = pin.Inertia(0.0, np.zeros(3), rotor_inertia[j - 1] * np.outer(axis, axis))
+            model.appendBodyToJoint(rid, body, pin.SE3.Identity())
+            rotor_q[j - 1], rotor_v[j - 1] = model.idx_qs[rid], model.idx_vs[rid]
+        jid = model.addJoint(up, src.joints[j], placement, src.names[j])
+        model.appendBodyToJoint(jid, src.inertias[j], pin.SE3.Identity())
+        new_id[j] = jid
+        link_q[j - 1], link_v[j - 1] = model.idx_qs[jid], model.idx_vs[jid]
+    return ArmIndex(new_id, link_q, link_v, rotor_q, rotor_v)
+
+
 def rotor_body_model(
     link: LinkModel, rotor_inertia: NDArray[np.float64]
 ) -> tuple[pin.Model, NDArray[np.intp], NDArray[np.intp]]:
@@ -87,8 +188,8 @@ def rotor_body_model(
     Its coordinate is the rotor angle q_mj relative to that body.
 
     The tree is built depth-first (each rotor inserted just before its joint), as
-    Pinocchio's CRBA requires contiguous subtrees; the returned index arrays give
-    where the link and rotor coordinates sit in the augmented vectors.
+    Pinocchio's CRBA requires contiguous subtrees (:func:`append_arm`); the returned
+    index arrays give where the link and rotor coordinates sit in the augmented vectors.
 
     Returns
     -------
@@ -105,34 +206,8 @@ def rotor_body_model(
     """
     if not link.all_revolute:
         raise ParameterError("coupling", "rotor_bodies", "used on arms of revolute joints only")
-    src = link.model
     model = pin.Model()
-    model.name = f"{src.name}_with_rotors"
-    new_id = {0: 0}
-    link_index = np.empty(link.n, dtype=np.intp)
-    rotor_index = np.empty(link.n, dtype=np.intp)
-    for j in range(1, src.njoints):
-        jm = src.joints[j]
-        jtype = jm.shortname()
-        if jtype == "JointModelRevoluteUnaligned":
-            axis = np.array(jm.extract().axis)  # the generic wrapper has no axis
-            make = lambda axis=axis: pin.JointModelRevoluteUnaligned(axis)  # noqa: E731
-        else:
-            axis = np.eye(3)[{"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}[jtype]]
-            make = {
-                "JointModelRX": pin.JointModelRX,
-                "JointModelRY": pin.JointModelRY,
-                "JointModelRZ": pin.JointModelRZ,
-            }[jtype]
-        parent = new_id[int(src.parents[j])]
-        placement = src.jointPlacements[j]
-        rid = model.addJoint(parent, make(), placement, f"rotor_{src.names[j]}")
-        inertia = pin.Inertia(0.0, np.zeros(3), rotor_inertia[j - 1] * np.outer(axis, axis))
-        model.appendBodyToJoint(rid, inertia, pin.SE3.Identity())
-        lid = model.addJoint(parent, make(), placement, src.names[j])
-        model.appendBodyToJoint(lid, src.inertias[j], pin.SE3.Identity())
-        new_id[j] = lid
-        rotor_index[j - 1] = model.idx_vs[rid]
-        link_index[j - 1] = model.idx_vs[lid]
-    model.gravity = src.gravity
-    return model, link_index, rotor_index
+    model.name = f"{link.model.name}_with_rotors"
+    index = append_arm(model, link.model, 0, pin.SE3.Identity(), rotor_inertia)
+    model.gravity = link.model.gravity
+    return model, index.link_v, index.rotor_v

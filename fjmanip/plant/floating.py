@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_vector
 from ..errors import DimensionError, ParameterError
+from ..motor.coupling import append_arm
 from ..motor.layer import MotorLayer
 from ..robot.link_model import LinkModel
 from .base import AccelerationKernel, FlexibleJointPlant
@@ -70,8 +71,9 @@ def floating_model(
     is not modified); a joint on the arm's root is placed at the mounting pose, and the
     root link's own inertia (the arm's base, fixed to the spacecraft) joins the
     spacecraft body. With ``rotor_inertia`` each joint gets a rotor body of axial inertia
-    J_mj on the body that carries it, inserted just before the joint (depth-first), as in
-    :func:`fjmanip.motor.coupling.rotor_body_model`.
+    J_mj on the body that carries it, inserted just before the joint (depth-first), by
+    :func:`fjmanip.motor.coupling.append_arm` as for
+    :func:`~fjmanip.motor.coupling.rotor_body_model`.
 
     Parameters
     ----------
@@ -90,43 +92,13 @@ def floating_model(
     if src.inertias[0].mass > 0 or np.any(np.asarray(src.inertias[0].inertia) != 0):
         model.appendBodyToJoint(base, src.inertias[0], mount)  # the arm's own root link
     model.addFrame(pin.Frame("spacecraft", base, 0, pin.SE3.Identity(), pin.FrameType.BODY))
-    new_id = {0: base}
-    n = link.n
-    link_q, link_v = np.empty(n, np.intp), np.empty(n, np.intp)
-    rotor_q, rotor_v = np.empty(n if rotor_inertia is not None else 0, np.intp), None
-    rotor_v = np.empty_like(rotor_q)
-    for j in range(1, src.njoints):
-        parent = new_id[int(src.parents[j])]
-        placement = (
-            src.jointPlacements[j] if src.parents[j] != 0 else mount * src.jointPlacements[j]
-        )
-        if rotor_inertia is not None:
-            axis = _revolute_axis(src.joints[j], src.names[j])
-            rid = model.addJoint(parent, src.joints[j], placement, f"rotor_{src.names[j]}")
-            body = pin.Inertia(0.0, np.zeros(3), rotor_inertia[j - 1] * np.outer(axis, axis))
-            model.appendBodyToJoint(rid, body, pin.SE3.Identity())
-            rotor_q[j - 1], rotor_v[j - 1] = model.idx_qs[rid], model.idx_vs[rid]
-        jid = model.addJoint(parent, src.joints[j], placement, src.names[j])
-        model.appendBodyToJoint(jid, src.inertias[j], pin.SE3.Identity())
-        new_id[j] = jid
-        link_q[j - 1], link_v[j - 1] = model.idx_qs[jid], model.idx_vs[jid]
+    arm = append_arm(model, src, base, mount, rotor_inertia)
     for f in list(src.frames)[1:]:
-        parent = new_id[int(f.parentJoint)]
+        parent = arm.joint_ids[int(f.parentJoint)]
         placement = f.placement if f.parentJoint != 0 else mount * f.placement
         model.addFrame(pin.Frame(f.name, parent, 0, placement, f.type))
     model.gravity = pin.Motion.Zero()
-    return FloatingModel(model, link_q, link_v, rotor_q, rotor_v)
-
-
-def _revolute_axis(joint: Any, name: str) -> NDArray[np.float64]:
-    """The unit axis of a revolute joint model (rotor bodies need revolute joints)."""
-    kind = joint.shortname()
-    fixed = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
-    if kind in fixed:
-        return np.eye(3)[fixed[kind]]
-    if kind == "JointModelRevoluteUnaligned":
-        return np.array(joint.extract().axis, float)
-    raise ParameterError("coupling", "rotor_bodies", f"used on revolute joints only ({name!r})")
+    return FloatingModel(model, arm.link_q, arm.link_v, arm.rotor_q, arm.rotor_v)
 
 
 class FloatingKinematics:
@@ -245,7 +217,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
         self._fd = self._fm.createData()
         self._rotor_bodies = rotors is not None
         self._fid = self._fm.getFrameId(link.end_effector)
-        self._lower6 = np.tril_indices(BASE_TWIST, -1)
+        self._lower = np.tril_indices(self._fm.nv, -1)
         mount = self.spacecraft.mounting.inverse()  # the root frame starts at the origin
         self._base0 = np.asarray(pin.SE3ToXYZQUAT(mount), float)
 
@@ -381,12 +353,14 @@ class FreeFloatingPlant(FlexibleJointPlant):
 
     # ---------------------------------------------------------------- dynamics
     def _crba(self, qf: NDArray[np.float64]) -> NDArray[np.float64]:
-        M = pin.crba(self._fm, self._fd, qf)
-        return np.triu(M) + np.triu(M, 1).T
+        """The tree's mass matrix, symmetric (CRBA fills the upper triangle)."""
+        M = np.array(pin.crba(self._fm, self._fd, qf))
+        M[self._lower] = M.T[self._lower]
+        return M
 
     def accelerations_full(
-        self, qf: NDArray[np.float64], vf: NDArray[np.float64], z: NDArray[np.float64],
-        tau: NDArray[np.float64],
+        self, qf: NDArray[np.float64], vf: NDArray[np.float64], q: NDArray[np.float64],
+        dq: NDArray[np.float64], qm: NDArray[np.float64], tau: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
         """(base twist rate (6,), q̈ (n,), q̈_m (n,)) by one ABA call on the tree.
 
@@ -395,24 +369,6 @@ class FreeFloatingPlant(FlexibleJointPlant):
         qf, vf : numpy.ndarray
             The tree's configuration and velocity (:meth:`full_configuration`,
             :meth:`full_velocity`).
-        z : numpy.ndarray
-            The state they come from (its arm part gives the spring deflections).
-        tau : numpy.ndarray
-            Motor torque, shape (n,), N·m.
-        """
-        n = self._n
-        return self.tree_accelerations(qf, vf, z[:n], z[2 * n : 3 * n], z[n : 2 * n], tau)
-
-    def tree_accelerations(
-        self, qf: NDArray[np.float64], vf: NDArray[np.float64], q: NDArray[np.float64],
-        dq: NDArray[np.float64], qm: NDArray[np.float64], tau: NDArray[np.float64],
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
-        """:meth:`accelerations_full` from the arm's coordinates directly (the stepper's path).
-
-        Parameters
-        ----------
-        qf, vf : numpy.ndarray
-            The tree's configuration and velocity.
         q, dq, qm : numpy.ndarray
             Link angles and rates and motor angles, shape (n,) each (the springs and the
             link friction).
@@ -445,9 +401,8 @@ class FreeFloatingPlant(FlexibleJointPlant):
         tau : numpy.ndarray
             Motor torque, shape (n,), N·m.
         """
-        z = self.initial_state(q, dq, qm, dqm)
-        qf, vf = self.tree_state(z)
-        _, ddq, ddqm = self.accelerations_full(qf, vf, z, tau)
+        qf, vf = self.tree_state(self.initial_state(q, dq, qm, dqm))
+        _, ddq, ddqm = self.accelerations_full(qf, vf, q, dq, qm, tau)
         return ddq, ddqm
 
     def rhs(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -588,14 +543,12 @@ class FreeFloatingPlant(FlexibleJointPlant):
         """
         fid = self._frame(frame)
         m, d = self._fm, self._fd
-        M = pin.crba(m, d, qf)  # the upper triangle: H_b's, and H_bq's (rows 0-5) whole
-        Hb = M[:6, :6].copy()
-        Hb[self._lower6] = Hb.T[self._lower6]
+        M = self._crba(qf)
         pin.computeJointJacobians(m, d, qf)
         oMf = pin.updateFramePlacement(m, d, fid)
         J = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)
         lv = self.tree.link_v
-        Jstar = J[:, lv] - J[:, :6] @ np.linalg.solve(Hb, M[:6, lv])
+        Jstar = J[:, lv] - J[:, :6] @ np.linalg.solve(M[:6, :6], M[:6, lv])
         return np.array(oMf.translation), np.array(oMf.rotation), Jstar
 
     # ---------------------------------------------------------------- invariants
