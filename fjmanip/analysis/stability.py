@@ -30,7 +30,9 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_finite, as_vector
+from ..controllers.tuning import output_mobility
 from ..errors import DimensionError, ParameterError, SingularityWarning
+from ..loop.singularity import sign_changes
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
 from ..robot.link_model import Kinematics
@@ -160,11 +162,7 @@ def asp_check(
         (:meth:`~fjmanip.FreeFloatingPlant.kinematics`, generalised Jacobian J* at that
         base attitude); :meth:`~fjmanip.FlexibleJointPlant.kinematics_at` q by default.
     """
-    qv = as_vector("q", q, plant.n)
-    kin = plant.kinematics_at(qv) if kinematics is None else kinematics
-    J = output.evaluate(kin, qv, np.zeros(plant.n)).jacobian
-    H = plant.rigid_inertia(qv)
-    CB = J @ np.linalg.solve(H, J.T)
+    J, CB = output_mobility(plant, output, q, kinematics)
     sym = bool(np.allclose(CB, CB.T, rtol=1e-10, atol=1e-14 * np.abs(CB).max()))
     eig = np.asarray(np.linalg.eigvalsh(0.5 * (CB + CB.T)), float)
     m = output.dim
@@ -336,8 +334,7 @@ def asp_along_path(
             stacklevel=2,
         )
     decay_a = np.array(decay)
-    sign = np.sign(np.array(dets))
-    crossings = tuple(int(k) for k in np.flatnonzero(sign[1:] * sign[:-1] < 0))
+    crossings = tuple(int(k) for k in sign_changes(np.array(dets)))
     return PathReport(
         np.array(cb), cond_a, decay_a, np.array(eps), ok_asp and not crossings,
         bool(np.all(decay_a < 0)), crossings,

@@ -21,19 +21,55 @@ from .._checks import as_vector
 from ..errors import ParameterError
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
+from ..robot.link_model import Kinematics
 from .gains import DMSACGains, DSACGains
 
-__all__ = ["effective_inertia", "fast_damping", "scaled_dmsac_gains", "scaled_dsac_gains"]
+__all__ = [
+    "effective_inertia",
+    "fast_damping",
+    "output_mobility",
+    "scaled_dmsac_gains",
+    "scaled_dsac_gains",
+]
+
+
+def output_mobility(
+    plant: FlexibleJointPlant, output: Output, q: ArrayLike, kinematics: Kinematics | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(J_y, CB = J_y H⁻¹ J_yᵀ) at q, with H = M + J_m (eqs. (31a), (32)); CB = Λ⁻¹.
+
+    On a free-floating base J_y is the generalised Jacobian and M the generalised inertia.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The arm (:meth:`~fjmanip.FlexibleJointPlant.rigid_inertia`).
+    output : Output
+        The output.
+    q : array_like
+        Link configuration, shape (n,), rad.
+    kinematics : Kinematics, optional
+        What the output is evaluated on; :meth:`~fjmanip.FlexibleJointPlant.kinematics_at`
+        q by default.
+
+    Returns
+    -------
+    J : numpy.ndarray
+        Shape (m, n).
+    CB : numpy.ndarray
+        Shape (m, m).
+    """
+    qv = as_vector("q", q, plant.n)
+    kin = plant.kinematics_at(qv) if kinematics is None else kinematics
+    J = output.evaluate(kin, qv, np.zeros(plant.n)).jacobian
+    return J, J @ np.linalg.solve(plant.rigid_inertia(qv), J.T)
 
 
 def effective_inertia(
     plant: FlexibleJointPlant, output: Output, q: ArrayLike
 ) -> NDArray[np.float64]:
     """Diag Λ at q, shape (m,) (kg for Cartesian positions, kg·m² for angles)."""
-    qv = as_vector("q", q, plant.n)
-    J = output.evaluate(plant.kinematics_at(qv), qv, np.zeros(plant.n)).jacobian
-    H = plant.rigid_inertia(qv)
-    return np.diag(np.linalg.inv(J @ np.linalg.solve(H, J.T))).copy()
+    return np.diag(np.linalg.inv(output_mobility(plant, output, q)[1])).copy()
 
 
 def fast_damping(plant: FlexibleJointPlant, zeta: float = 0.7) -> NDArray[np.float64]:

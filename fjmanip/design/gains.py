@@ -44,7 +44,7 @@ from .._checks import as_vector
 from ..analysis.frozen_loop import frozen_gain_loop
 from ..analysis.stability import boundary_layer
 from ..controllers.gains import DMSACGains, DSACGains
-from ..controllers.tuning import effective_inertia
+from ..controllers.tuning import effective_inertia, output_mobility
 from ..errors import ParameterError
 from ..loop.ideal_model import IdealModel
 from ..loop.trajectories import Trajectory
@@ -201,9 +201,7 @@ def _slow_coupling(
     CB diag Λ (CB = J_y H⁻¹ J_yᵀ, eq. (31a)), whose diagonal is 1; the largest can reach m
     on a strongly coupled arm, so K* is divided by it.
     """
-    J = output.evaluate(plant.kinematics_at(q), q, np.zeros(plant.n)).jacobian
-    H = plant.rigid_inertia(q)
-    CB = J @ np.linalg.solve(H, J.T)
+    CB = output_mobility(plant, output, q)[1]
     return float(np.max(np.linalg.eigvals(CB * lam[None, :]).real))
 
 

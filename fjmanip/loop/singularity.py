@@ -20,10 +20,22 @@ from ..outputs.base import Output
 from ..result.result import SimulationResult
 from ..robot.link_model import LinkModel
 
-__all__ = ["CONDITION_WARNING", "warn_on_singularities"]
+__all__ = ["CONDITION_WARNING", "sign_changes", "warn_on_singularities"]
 
 #: cond(J_y) beyond which a run is reported as near a singularity.
 CONDITION_WARNING = 1e3
+
+
+def sign_changes(dets: NDArray[np.float64]) -> NDArray[np.intp]:
+    """Indices k where det J_y changes sign between samples k and k + 1 (NaN: no sign).
+
+    Parameters
+    ----------
+    dets : numpy.ndarray
+        det J_y along a path, shape (K,).
+    """
+    sign = np.sign(np.asarray(dets, float))
+    return np.flatnonzero(sign[1:] * sign[:-1] < 0)
 
 
 def warn_on_singularities(
@@ -72,7 +84,7 @@ def warn_on_singularities(
     dets = np.linalg.det(Js)
     with np.errstate(all="ignore"):
         conds = np.linalg.cond(Js)
-    flips = np.flatnonzero(np.sign(dets[1:]) * np.sign(dets[:-1]) < 0)
+    flips = sign_changes(dets)
     if flips.size:
         k = int(flips[0])
         warnings.warn(
