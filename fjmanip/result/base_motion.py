@@ -55,6 +55,13 @@ def base_displacement(result: SimulationResult) -> NDArray[np.float64]:
     return np.asarray(p - p[0], float)
 
 
+def _mounting(result: SimulationResult) -> NDArray[np.float64] | None:
+    """The spacecraft's mounting position from the run's metadata, (3,) m, if recorded."""
+    craft = result.metadata.get("plant", {}).get("spacecraft") or {}
+    mount = craft.get("mounting_position")
+    return None if mount is None else np.asarray(mount, float)
+
+
 def arm_root_path(result: SimulationResult) -> NDArray[np.float64]:
     """The arm's root (the mounting point) in the inertial frame, shape (N, 3), m.
 
@@ -66,13 +73,12 @@ def arm_root_path(result: SimulationResult) -> NDArray[np.float64]:
     result : SimulationResult
         A free-floating run (with the ``base_pose`` signal and the plant's metadata).
     """
-    craft = result.metadata.get("plant", {}).get("spacecraft") or {}
-    if "mounting_position" not in craft:
+    mount = _mounting(result)
+    if mount is None:
         raise ParameterError(
             "result metadata", "plant.spacecraft.mounting_position missing",
             "a free-floating run's result (its metadata describes the spacecraft)",
         )  # fmt: skip
-    mount = np.asarray(craft["mounting_position"], float)
     pose = result.signal("base_pose")
     u, w = pose[:, 3:6], pose[:, 6:7]
     uv = np.cross(u, mount[None, :])
@@ -99,7 +105,7 @@ def base_motion(result: SimulationResult) -> dict[str, float]:
         "attitude_deg": float(np.degrees(np.linalg.norm(base_attitude(result), axis=1).max())),
         "drift_m": float(np.linalg.norm(base_displacement(result), axis=1).max()),
     }
-    if "mounting_position" in (result.metadata.get("plant", {}).get("spacecraft") or {}):
+    if _mounting(result) is not None:
         root = arm_root_path(result)
         out["root_drift_m"] = float(np.linalg.norm(root - root[0], axis=1).max())
     return out

@@ -198,16 +198,21 @@ class SimulationResult:
         """The achieved output path x (end-effector path for task outputs), (N, m)."""
         return self.signal("x")
 
-    def states(self) -> NDArray[np.float64]:
-        """The plant states of the logged samples, shape (N, 4n) or (N, 4n + 13).
+    def states(self, index: Any = slice(None)) -> NDArray[np.float64]:
+        """The plant states of logged samples, shape (K, 4n) or (K, 4n + 13).
 
         Rows z = [q, q_m, q̇, q̇_m] as the plants define them, followed on a free-floating
         base by its pose and twist (:class:`~fjmanip.FreeFloatingPlant`), so that
         ``plant.kinematics(result.states()[i])`` gives what the outputs saw at sample i.
+
+        Parameters
+        ----------
+        index : slice or array_like of int, optional
+            Which samples (all by default); only those rows are assembled.
         """
         names = ["q", "qm", "dq", "dqm"]
         names += [k for k in ("base_pose", "base_twist") if k in self.signals]
-        return np.concatenate([self.signal(k) for k in names], axis=1)
+        return np.concatenate([self.signal(k)[index] for k in names], axis=1)
 
     def __len__(self) -> int:
         return int(self.signals["t"].shape[0])

@@ -28,6 +28,10 @@ def test_summary_of_a_free_floating_run_has_the_base_reaction(floating_run):
     assert s["base_attitude_peak_deg"] == motion["attitude_deg"] > 0.0
     assert s["base_drift_m"] == motion["drift_m"] > 0.0
     assert s["asp"] and len(s["peak_torque_Nm"]) == 2
+    states = res.states()
+    assert states.shape == (len(res), plant.state_size)
+    np.testing.assert_array_equal(res.states([3, 7]), states[[3, 7]])
+    np.testing.assert_array_equal(plant.base_pose(states[5]), res.signal("base_pose")[5])
     text = format_summary("run", s)
     assert f"peak attitude deviation {motion['attitude_deg']:.2f} deg" in text
 
