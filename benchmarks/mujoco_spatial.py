@@ -177,6 +177,20 @@ def spatial_mjcf(
 </mujoco>"""
 
 
+def _addresses(mj: Any, n: int) -> tuple[list[int], list[int], list[int], list[int]]:
+    """The link and rotor hinges' qpos addresses, then their dof addresses."""
+
+    def adr(kind: str, field: str) -> list[int]:
+        return [getattr(mj.joint(f"{kind}{j}"), field)[0] for j in range(1, n + 1)]
+
+    return adr("q", "qposadr"), adr("qm", "qposadr"), adr("q", "dofadr"), adr("qm", "dofadr")
+
+
+def _mj_state(data: Any, jq: list[int], jm: list[int], vq: list[int], vm: list[int]) -> Any:
+    """MuJoCo's state in fjmanip's layout [q, q_m, q̇, q̇_m]."""
+    return np.concatenate([data.qpos[jq], data.qpos[jm], data.qvel[vq], data.qvel[vm]])
+
+
 def run_both(
     link: LinkModel,
     motor: MotorLayer,
@@ -197,10 +211,7 @@ def run_both(
     stepper = make_stepper(plant, dt, substeps, "numpy")
     mj = mujoco.MjModel.from_xml_string(spatial_mjcf(link, motor, dt / substeps))
     data = mujoco.MjData(mj)
-    jq = [mj.joint(f"q{j}").qposadr[0] for j in range(1, n + 1)]
-    jm = [mj.joint(f"qm{j}").qposadr[0] for j in range(1, n + 1)]
-    vq = [mj.joint(f"q{j}").dofadr[0] for j in range(1, n + 1)]
-    vm = [mj.joint(f"qm{j}").dofadr[0] for j in range(1, n + 1)]
+    jq, jm, vq, vm = _addresses(mj, n)
     data.qpos[jq], data.qpos[jm] = q0, qm0
     z = np.concatenate([q0, qm0, np.zeros(2 * n)])
     N = round(duration / dt)
@@ -209,8 +220,7 @@ def run_both(
     for kk in range(N):
         t = kk * dt
         z = stepper.step(z, torque(t, z))
-        zm = np.concatenate([data.qpos[jq], data.qpos[jm], data.qvel[vq], data.qvel[vm]])
-        data.ctrl[:] = torque(t, zm)
+        data.ctrl[:] = torque(t, _mj_state(data, jq, jm, vq, vm))
         for _ in range(substeps):
             mujoco.mj_step(mj, data)
         out_f[kk + 1], out_m[kk + 1] = z[:n], data.qpos[jq]
@@ -238,10 +248,7 @@ def run_both_floating(
     stepper = make_stepper(plant, dt, substeps)
     mj = mujoco.MjModel.from_xml_string(spatial_mjcf(link, motor, dt / substeps, spacecraft))
     data = mujoco.MjData(mj)
-    jq = [mj.joint(f"q{j}").qposadr[0] for j in range(1, n + 1)]
-    jm = [mj.joint(f"qm{j}").qposadr[0] for j in range(1, n + 1)]
-    vq = [mj.joint(f"q{j}").dofadr[0] for j in range(1, n + 1)]
-    vm = [mj.joint(f"qm{j}").dofadr[0] for j in range(1, n + 1)]
+    jq, jm, vq, vm = _addresses(mj, n)
     b = mj.joint("base").qposadr[0]
     data.qpos[jq], data.qpos[jm] = q0, q0
     z = plant.initial_state(q0)
@@ -262,8 +269,7 @@ def run_both_floating(
     for kk in range(N):
         t = kk * dt
         z = stepper.step(z, torque(t, z))
-        zm = np.concatenate([data.qpos[jq], data.qpos[jm], data.qvel[vq], data.qvel[vm]])
-        data.ctrl[:] = torque(t, zm)
+        data.ctrl[:] = torque(t, _mj_state(data, jq, jm, vq, vm))
         for _ in range(substeps):
             mujoco.mj_step(mj, data)
         record(kk + 1)
