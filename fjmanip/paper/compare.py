@@ -20,6 +20,7 @@ measurement noise.
 
 from __future__ import annotations
 
+import functools
 import json
 import time
 from collections.abc import Callable, Sequence
@@ -132,12 +133,20 @@ def design_controllers(duration: float | None = None) -> dict[str, Callable[[], 
     nominal = plant_from_name("nominal", paper_robot())
     q0 = paper_initial_configuration()
     out, ideal, dt = paper_output(), paper_ideal_model(), PAPER.control_period
-    fixed = frozen_fixed_gain(duration, sample_time=dt)
     kv = float(paper_dmsac_gains().kv[0])
+
+    @functools.cache
+    def frozen() -> FixedGainComposite:  # the nominal DMSAC run, once and only if asked for
+        return frozen_fixed_gain(duration, sample_time=dt)
+
+    def fixed_gain() -> FixedGainComposite:
+        f = frozen()
+        return FixedGainComposite(f.K_e, f.kv, f.K_x, f.K_u, dt)
+
     return {
         "dsac": lambda: paper_controller("dsac"),
         "dmsac": lambda: paper_controller("dmsac"),
-        "fixed_gain": lambda: FixedGainComposite(fixed.K_e, fixed.kv, fixed.K_x, fixed.K_u, dt),
+        "fixed_gain": fixed_gain,
         "motor_pd": lambda: MotorPDGravity.design(
             nominal, out, q0, ideal.bandwidth, sample_time=dt
         ),
