@@ -9,10 +9,15 @@ randomness) and every step is reported in :attr:`GainDesign.refinement`:
 2. the **gain ratio** of axis a is ρ_a = max_t K_e,a(t) / (g K*_a), with g the frozen
    loop's gain margin (:func:`~fjmanip.analysis.frozen_gain_loop`): the adaptive gain
    against the largest frozen gain known to be stable;
-3. a run that diverged cuts the rates of the axes with ρ_a > 0.5 by 4 (of every axis if
-   none);
+3. a run that diverged goes half-way back (geometric mean per axis) to the rates of the
+   last run that did not; where there is none, it cuts the rates of the axes with
+   ρ_a > 0.5 by 4 (of every axis if none);
 4. a stable run whose RMS error after the transient exceeds ``target`` of an axis' travel
-   doubles the rates of that axis while ρ_a < 1 leaves room;
+   raises the rates of that axis, while ρ_a < 1 leaves room, by (share / target)²
+   clipped to [2, :data:`MAX_RATE_STEP`]: the error of an adaptive gain falls more
+   slowly than its rates rise (K_e grows with Γ e², the error with 1/K_e), so a step
+   sized by the miss reaches the target in one or two runs where doubling needs five
+   (:func:`next_rate_scale`);
 5. stop when every axis meets the target (``verified``), or nothing can change, or after
    ``max_iterations`` runs (the report then says which target is missed). The returned
    gains are those of the last run.
@@ -40,10 +45,20 @@ from ..result.result import SimulationResult
 from .decoupled import path_configurations
 from .gains import DesignRules, GainDesign, Law, predict_gains, unit_group_floor
 
-__all__ = ["DEFAULT_TRANSIENT", "controller_for", "design_gains", "tracking_errors"]
+__all__ = [
+    "DEFAULT_TRANSIENT",
+    "MAX_RATE_STEP",
+    "controller_for",
+    "design_gains",
+    "next_rate_scale",
+    "tracking_errors",
+]
 
 #: Errors are judged after this time, s (or a quarter of a shorter run).
 DEFAULT_TRANSIENT = 2.0
+
+#: The largest factor one refinement step raises an axis' rates by.
+MAX_RATE_STEP = 64.0
 
 
 def controller_for(design: GainDesign, plant: FlexibleJointPlant | None = None) -> Controller:
@@ -132,6 +147,57 @@ def _run(
         return exc.result, float(exc.time)
 
 
+def next_rate_scale(
+    scale: NDArray[np.float64],
+    stable: NDArray[np.float64] | None,
+    diverged: bool,
+    share: NDArray[np.float64],
+    rho: NDArray[np.float64],
+    target: float,
+) -> tuple[NDArray[np.float64], str]:
+    """One step of the refinement (module docstring): the next run's rates' scale per axis.
+
+    Parameters
+    ----------
+    scale : numpy.ndarray
+        This run's scale per axis, shape (m,).
+    stable : numpy.ndarray or None
+        The scale of the last run that did not diverge, shape (m,), if any.
+    diverged : bool
+        Whether this run diverged.
+    share : numpy.ndarray
+        RMS error after the transient / reference travel per axis, shape (m,).
+    rho : numpy.ndarray
+        Gain ratio per axis, shape (m,).
+    target : float
+        The RMS share aimed at.
+
+    Returns
+    -------
+    tuple
+        The next scale (shape (m,)) and the change made: ``"verified"``, ``"none"``
+        (nothing left to change) or a sentence.
+    """
+    new = np.array(scale, float)
+    if diverged and stable is not None and np.any(stable != scale):
+        return np.sqrt(
+            stable * new
+        ), "diverged: rates back half-way (in log) to the last stable run's"
+    if diverged:
+        hot = rho > 0.5
+        new[hot if hot.any() else slice(None)] /= 4.0
+        return new, "diverged: rates / 4 on " + (
+            "the axes near their gain limit" if hot.any() else "every axis"
+        )
+    if np.all(share <= target):
+        return new, "verified"
+    up = (share > target) & (rho < 1.0)
+    if not up.any():
+        return new, "none"
+    new[up] *= np.clip((share[up] / target) ** 2, 2.0, MAX_RATE_STEP)
+    return new, "error above target: rates x (share / target)^2 on those axes"
+
+
 def design_gains(
     plant: FlexibleJointPlant,
     output: Output,
@@ -198,6 +264,7 @@ def design_gains(
     path = path_configurations(plant, output, trajectory, q, duration)[1:]
     steps: list[dict[str, Any]] = []
     verified = False
+    stable: NDArray[np.float64] | None = None
     for it in range(max(1, int(max_iterations))):
         design = predict_gains(
             plant, output, trajectory, ideal_model, law, q0=q, dt=dt, duration=duration,
@@ -209,26 +276,17 @@ def design_gains(
         K = result.controller_log.get("K_e")
         rho = np.abs(K).max(axis=0) / limit if K is not None and len(K) else np.zeros_like(limit)
         share = errors["rms_share"]
-        change, new = "none", scale.copy()
-        if diverged is not None:
-            hot = rho > 0.5
-            new[hot if hot.any() else slice(None)] /= 4.0
-            change = "diverged: rates / 4 on " + (
-                "the axes near their gain limit" if hot.any() else "every axis"
-            )
-        elif np.all(share <= target):
-            verified = True
-        else:
-            up = (share > target) & (rho < 1.0)
-            new[up] *= 2.0
-            change = "error above target: rates x 2 on those axes" if up.any() else "none"
+        new, change = next_rate_scale(scale, stable, diverged is not None, share, rho, target)
+        verified = change == "verified"
         steps.append({
             "run": it + 1, "rate_scale": scale.tolist(), "status": result.status,
             "diverged_at_s": diverged, "rms_share": np.asarray(share).tolist(),
             "gain_ratio": rho.tolist(), "change": change,
         })  # fmt: skip
-        if verified or change == "none":
+        if change in ("verified", "none"):
             break
+        if diverged is None:
+            stable = scale.copy()
         scale = new
     design.predicted["verified"] = verified
     design.predicted["target_rms_share"] = target
