@@ -13,7 +13,15 @@ from .demo import (
     joint_limits,
     start_configuration,
 )
-from .gains import DesignRules, GainDesign, Law, predict_gains, predicted_errors, slow_loop
+from .gains import (
+    DesignRules,
+    GainDesign,
+    Law,
+    coupled_errors,
+    predict_gains,
+    predicted_errors,
+    slow_loop,
+)
 from .refine import DEFAULT_TRANSIENT, controller_for, design_gains, tracking_errors
 
 __all__ = [
@@ -24,6 +32,7 @@ __all__ = [
     "GainDesign",
     "Law",
     "controller_for",
+    "coupled_errors",
     "demo_trajectory",
     "design_gains",
     "fitted_demo",

@@ -30,8 +30,8 @@ from ..outputs.joint_space import JointSpaceOutput
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
 from ..robot.link_model import LinkModel, reach
-from .decoupled import decoupling, mobility_spread
-from .gains import predicted_errors
+from .decoupled import decoupling, mobility_spread, path_configurations
+from .gains import coupled_errors, predicted_errors
 
 __all__ = [
     "DEMO_PERIOD",
@@ -45,7 +45,7 @@ __all__ = [
 #: Period of the demo figure, s.
 DEMO_PERIOD = 8.0
 #: Periods :func:`fitted_demo` tries, shortest first, s.
-DEMO_PERIODS = (8.0, 12.0, 16.0, 24.0, 32.0, 48.0, 64.0)
+DEMO_PERIODS = (8.0, 12.0, 16.0, 24.0, 32.0, 48.0, 64.0, 96.0, 128.0)
 #: The demo keeps this share of each finite joint range clear of both limits.
 LIMIT_MARGIN = 0.1
 #: Candidate start configurations tried in task space (the first is the joint-space one).
@@ -251,6 +251,7 @@ def fitted_demo(
     kappa: float,
     *,
     share: float = 0.015,
+    coupled_share: float = 0.04,
     periods: tuple[float, ...] = DEMO_PERIODS,
     plant: FlexibleJointPlant | None = None,
     mobility_band: float = 2.0,
@@ -260,7 +261,8 @@ def fitted_demo(
     The slow loop of bandwidth κ (:func:`~fjmanip.design.gains.slow_loop`) lags a path
     by about ẍ / (κ α) (:func:`~fjmanip.design.gains.predicted_errors`): the demo takes
     the first of ``periods`` whose predicted RMS error is at most ``share`` of every
-    component's travel over 1.5 periods, or the longest.
+    component's travel over 1.5 periods — and, given the plant, whose prediction with the
+    decoupled axes' residual coupling is at most ``coupled_share`` — or the longest.
 
     Parameters
     ----------
@@ -272,6 +274,11 @@ def fitted_demo(
         The slow-loop bandwidth, 1/s.
     share : float, optional
         Predicted RMS error as a share of the travel, at most.
+    coupled_share : float, optional
+        With ``plant``: the prediction with the decoupled axes' residual coupling along
+        the path (:func:`~fjmanip.design.gains.coupled_errors`, against each component's
+        travel floored by its unit group) at most this share (the design's verification
+        target): a light axis moved by the heavy ones is not given a path it cannot hold.
     periods : tuple of float, optional
         Candidate periods, s.
     plant : FlexibleJointPlant, optional
@@ -282,10 +289,20 @@ def fitted_demo(
     shape = demo_trajectory(
         link, output, q0, period=periods[0], plant=plant, mobility_band=mobility_band
     )
+    configs = (
+        None
+        if plant is None
+        else path_configurations(plant, output, shape, as_vector("q0", q0, link.n), shape.period)
+    )
     traj = shape
     for T in periods:
         traj = HarmonicTrajectory(shape.center, shape.amplitude, T, shape.harmonics)
         pred = predicted_errors(traj, kappa, output.alpha, 1.5 * T)["e_x_rms_share"]
-        if np.all(pred[traj.travel > 0] <= share):
+        if not np.all(pred[traj.travel > 0] <= share):
+            continue
+        if plant is None or configs is None:
+            break
+        both = coupled_errors(plant, output, traj, configs, kappa, 1.5 * T)["e_x_rms_share"]
+        if np.all(both <= coupled_share):
             break
     return traj

@@ -54,7 +54,16 @@ from ..plant.base import FlexibleJointPlant
 from ..plant.linearization import fastest_mode
 from .decoupled import DecoupledOutput, MappedTrajectory, decoupling, mobility_spread
 
-__all__ = ["DesignRules", "GainDesign", "Law", "predict_gains"]
+__all__ = [
+    "DesignRules",
+    "GainDesign",
+    "Law",
+    "coupled_errors",
+    "predict_gains",
+    "predicted_errors",
+    "slow_loop",
+    "unit_group_floor",
+]
 
 Law = Literal["dsac", "dmsac"]
 
@@ -350,17 +359,7 @@ def predicted_errors(
         each shape (m,).
     """
     t, acc, _ = _excursions(trajectory, duration)
-    A = np.array([[0.0, 1.0], [-kappa * alpha, -kappa]])
-    B = np.array([0.0, 1.0])
-    h = t[1] - t[0]
-    E = scipy.linalg.expm(np.block([[A, B[:, None]], [np.zeros((1, 3))]]) * h)
-    Phi, Gam = E[:2, :2], E[:2, 2]
-    m = acc.shape[1]
-    z = np.zeros((2, m))
-    ex, ey = np.empty_like(acc), np.empty_like(acc)
-    for k in range(acc.shape[0]):
-        ex[k], ey[k] = z[0], z[1] + alpha * z[0]
-        z = Phi @ z + Gam[:, None] * acc[k][None, :]
+    ex, ey = _lag(t, acc, kappa, alpha)
     X = trajectory.sample(t)
     travel = X.max(axis=0) - X.min(axis=0)
     rms_x, rms_y = np.sqrt(np.mean(ex**2, axis=0)), np.sqrt(np.mean(ey**2, axis=0))
@@ -369,6 +368,83 @@ def predicted_errors(
         "e_x_rms": rms_x,
         "e_x_rms_share": rms_x / np.maximum(travel, 1e-12),
     }
+
+
+def _lag(
+    t: NDArray[np.float64], acc: NDArray[np.float64], kappa: float, alpha: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """e_x = a / (s² + κ s + κ α) and e_y = (s + α) e_x of an input a(t), exactly on the samples.
+
+    t has shape (K,) (evenly spaced), acc shape (K, m); returns e_x, e_y of shape (K, m).
+    """
+    A = np.array([[0.0, 1.0], [-kappa * alpha, -kappa]])
+    B = np.array([0.0, 1.0])
+    h = t[1] - t[0]
+    E = scipy.linalg.expm(np.block([[A, B[:, None]], [np.zeros((1, 3))]]) * h)
+    Phi, Gam = E[:2, :2], E[:2, 2]
+    z = np.zeros((2, acc.shape[1]))
+    ex, ey = np.empty_like(acc), np.empty_like(acc)
+    for k in range(acc.shape[0]):
+        ex[k], ey[k] = z[0], z[1] + alpha * z[0]
+        z = Phi @ z + Gam[:, None] * acc[k][None, :]
+    return ex, ey
+
+
+def coupled_errors(
+    plant: FlexibleJointPlant,
+    output: Output,
+    trajectory: Trajectory,
+    configurations: Sequence[ArrayLike],
+    kappa: float,
+    duration: float,
+) -> dict[str, NDArray[np.float64]]:
+    """Tracking errors of the decoupled slow loop with its residual coupling, per component.
+
+    The gains are designed for the decoupled axes y' = T y (T from
+    :func:`~fjmanip.design.decoupled.decoupling` over ``configurations``), in which the
+    loop of each axis is :func:`predicted_errors`' own when T CB(q) Tᵀ = I. Along the
+    path it is not: quasi-statically the feedback of all axes together answers the
+    commanded accelerations through A(q) = T CB(q) Tᵀ, so the input of the decoupled
+    axes' loops is A(q(t))⁻¹ T ẍ_rd(t), and the output's errors are T⁻¹ e'. A light axis
+    (a wrist's rotation) that the path holds still is then moved by the heavy axes'
+    efforts, as the verification runs see it, before any run.
+
+    Parameters
+    ----------
+    plant, output : FlexibleJointPlant, Output
+        The nominal plant and the output.
+    trajectory : Trajectory
+        The commanded path; periodic paths repeat ``configurations`` every period.
+    configurations : sequence of array_like
+        Link configurations evenly spaced over one period of the path (or over
+        ``duration``), the start first, each shape (n,)
+        (:func:`~fjmanip.design.decoupled.path_configurations`).
+    kappa : float
+        Slow-loop bandwidth, 1/s.
+    duration : float
+        Span of the prediction, s.
+
+    Returns
+    -------
+    dict
+        ``e_x_rms`` (output units) and ``e_x_rms_share`` (of each component's travel
+        floored by its unit group, as the verification judges it), shape (m,).
+    """
+    qs = [np.asarray(q, float) for q in configurations]
+    T = decoupling(plant, output, qs)
+    A_inv = np.array([np.linalg.inv(T @ output_mobility(plant, output, q)[1] @ T.T) for q in qs])
+    t, acc, _ = _excursions(trajectory, duration)
+    span = float(getattr(trajectory, "period", None) or duration)
+    k = np.rint((t % span) / span * max(len(qs) - 1, 1)).astype(int) if len(qs) > 1 else 0
+    k = np.minimum(k, len(qs) - 1)
+    w = np.einsum("kab,kb->ka", A_inv[k], acc @ T.T)
+    ex_d, _ = _lag(t, w, kappa, output.alpha)
+    ex = ex_d @ np.linalg.inv(T).T
+    X = trajectory.sample(t)
+    labels = output.labels
+    travel = unit_group_floor(X.max(axis=0) - X.min(axis=0), labels)
+    rms = np.sqrt(np.mean(ex**2, axis=0))
+    return {"e_x_rms": rms, "e_x_rms_share": rms / np.maximum(travel, 1e-12)}
 
 
 def unit_group_floor(

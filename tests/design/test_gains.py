@@ -134,3 +134,65 @@ def test_refinement_cuts_rates_after_a_divergence(chain):
     first = d.refinement[0]
     assert first["status"] == "diverged" and first["change"].startswith("diverged")
     assert np.all(np.array(d.refinement[1]["rate_scale"]) < 1e4)
+
+
+def test_refinement_step_is_sized_by_the_miss_and_backs_off_half_way():
+    from fjmanip.design.refine import MAX_RATE_STEP, next_rate_scale
+
+    one, rho = np.ones(3), np.array([0.2, 0.2, 1.5])
+    share = np.array([0.02, 0.12, 0.30])  # axis 2 has no room left (rho >= 1)
+    new, change = next_rate_scale(one, None, False, share, rho, 0.04)
+    assert new.tolist() == [1.0, 9.0, 1.0] and "share / target" in change
+    huge, _ = next_rate_scale(one, None, False, np.array([0.5, 0.05, 0.0]), rho * 0, 0.04)
+    assert huge.tolist() == [MAX_RATE_STEP, 2.0, 1.0]  # clipped to [2, MAX_RATE_STEP]
+    # a divergence after a stable run: half-way back in log, on the axes that moved only
+    back, change = next_rate_scale(np.array([1.0, 64.0, 4.0]), np.array([1.0, 1.0, 4.0]),
+                                   True, share, rho, 0.04)  # fmt: skip
+    assert np.allclose(back, [1.0, 8.0, 4.0]) and "half-way" in change
+    # a first run that diverged: / 4 on the axes near their limit
+    cut, _ = next_rate_scale(one, None, True, share, rho, 0.04)
+    assert cut.tolist() == [1.0, 1.0, 0.25]
+    assert next_rate_scale(one, None, False, share * 0, rho, 0.04)[1] == "verified"
+    assert next_rate_scale(one, None, False, share, np.full(3, 2.0), 0.04)[1] == "none"
+
+
+def test_coupled_errors_equal_the_axis_prediction_where_the_inertia_is_constant(chain):
+    from fjmanip.design import coupled_errors
+    from fjmanip.design.decoupled import path_configurations
+
+    plant = chain(2)
+    out = JointSpaceOutput(alpha=1.0).bind(plant.link)
+    q0 = np.array([0.3, 0.5])
+    # only joint 1 moves: H(q) depends on q2 alone, so T CB(q) T^T = I along the path
+    traj = HarmonicTrajectory(q0, [0.3, 0.0], period=8.0)
+    configs = path_configurations(plant, out, traj, q0, 8.0)
+    both = coupled_errors(plant, out, traj, configs, 5.0, 12.0)
+    own = predicted_errors(traj, 5.0, 1.0, 12.0)
+    assert np.allclose(both["e_x_rms"], own["e_x_rms"], rtol=1e-9, atol=1e-15)
+    # both joints moving: H varies, and the coupled prediction departs from the axis one
+    traj2 = HarmonicTrajectory(q0, [0.3, -0.6], period=8.0)
+    configs2 = path_configurations(plant, out, traj2, q0, 8.0)
+    both2 = coupled_errors(plant, out, traj2, configs2, 5.0, 12.0)["e_x_rms"]
+    own2 = predicted_errors(traj2, 5.0, 1.0, 12.0)["e_x_rms"]
+    assert not np.allclose(both2, own2, rtol=1e-3)
+    assert np.all(both2 < 3 * own2) and np.all(both2 > own2 / 3)  # same order
+
+
+def test_a_light_wrist_axis_is_predicted_to_be_pushed_by_the_heavy_ones():
+    from fjmanip.design import coupled_errors, fitted_demo, start_configuration
+    from fjmanip.design.decoupled import path_configurations
+    from fjmanip.outputs import TaskSpaceOutput
+
+    link = fjmanip.load_robot("ur10")
+    plant = fjmanip.FlexibleJointPlant(link, representative_motor_layer(link))
+    out = TaskSpaceOutput(("x", "y", "z", "rx", "ry", "rz"))
+    q0 = start_configuration(link, out)
+    rot = link.frame_kinematics(q0, np.zeros(6), out.frame).rotation
+    out = TaskSpaceOutput(out.components, out.frame, out.alpha, reference_rotation=rot)
+    plain = fitted_demo(link, out, q0, 7.0)
+    fitted = fitted_demo(link, out, q0, 7.0, plant=plant)
+    configs = path_configurations(plant, out, plain, q0, plain.period)
+    both = coupled_errors(plant, out, plain, configs, 7.0, 1.5 * plain.period)
+    own = predicted_errors(plain, 7.0, out.alpha, 1.5 * plain.period)
+    assert both["e_x_rms"][5] > 10 * own["e_x_rms"][5]  # rz, the wrist-3 rotation
+    assert fitted.period > plain.period  # the demo slows down for it
