@@ -119,7 +119,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         say(f"running {run.duration:g} s ...")
         res, diverged = run_arm(run, _progress(args))
         summary = arm_summary(run, res, diverged)
-    # the result is compressed (zlib releases the GIL) while the figures are drawn
+    # the result is written while the figures are drawn
     with ThreadPoolExecutor(max_workers=1) as pool:
         saving = pool.submit(res.save, out / "result.npz")
         figures = [] if args.no_figures else save_case_figures(res, None, out, "run", args.robot)

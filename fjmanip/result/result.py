@@ -1,6 +1,9 @@
 """Simulation results: named, typed signals, metadata, one-file atomic save and load.
 
-File layout (``.npz``, readable with NumPy alone, ``allow_pickle=False``):
+File layout (``.npz``, readable with NumPy alone, ``allow_pickle=False``; stored without
+compression: deflate saves about a fifth of a float64 time series and costs ten times
+the write, so long runs are written in a fraction of a second; compressed files load
+too):
 
 * ``signal/<name>``: the arrays of :data:`SIGNALS` (one row per logged sample);
 * ``log/<name>``: the controller's logged internals (gain histories, ...);
@@ -468,7 +471,7 @@ class SimulationResult:
         arrays: dict[str, NDArray[Any]] = {f"signal/{k}": v for k, v in self.signals.items()}
         arrays.update({f"log/{k}": v for k, v in self.controller_log.items()})
         arrays[_META_KEY] = np.array(json.dumps(to_jsonable(self._header()), allow_nan=False))
-        atomic_write_bytes(p, lambda fh: np.savez_compressed(fh, **arrays))  # type: ignore[arg-type]
+        atomic_write_bytes(p, lambda fh: np.savez(fh, **arrays))  # type: ignore[arg-type]
         return p
 
     @classmethod
