@@ -119,9 +119,14 @@ class Output(ABC):
             The arm.
         """
         if self.dim != link.n:
+            try:
+                what = ", ".join(self.labels)
+            except ParameterError:  # pragma: no cover - a bound output has labels
+                what = type(self).__name__
             raise DimensionError(
-                f"output {self.describe()}",
-                f"m = {link.n} (the robot {link.name!r} has {link.n} actuated joints)",
+                f"the output ({what})",
+                f"m = {link.n} (the robot {link.name!r} has {link.n} actuated joints: "
+                f"{', '.join(link.joint_names)})",
                 f"m = {self.dim}",
                 "the composite controllers need a square system; choose as many output "
                 "components as actuated joints (--output task:...), lock joints or keep only "
