@@ -431,6 +431,8 @@ def arm_summary(run: ArmRun, result: SimulationResult, diverged_at: float | None
     }
 
 
+_POSE = "task:x,y,z,rx,ry,rz"
+
 #: The arms of the any-arm battery: (label, robot, options of :func:`prepare_arm`).
 #: ``chain5`` and ``chain2`` are generated planar chains (:func:`battery_robot`).
 BATTERY: tuple[tuple[str, str, dict[str, Any]], ...] = (
@@ -452,7 +454,16 @@ OTHER_ARMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("SO-101 (gripper locked)", "so101", {}),
     ("ASR two-DOF", "asr_twodof", {}),
     ("double pendulum, gravity", "double_pendulum", {"gravity": True}),
-)
+    ("UR10, 6-D pose", "ur10", {"output": _POSE}),
+    ("UR3, 6-D pose", "ur3", {"output": _POSE}),
+    ("Unitree Z1, 6-D pose (gripper locked)", "z1", {"output": _POSE}),
+    ("xarm7, 6-D pose (joint 3 locked)", "xarm7", {"lock": ["joint3"], "output": _POSE}),
+    ("Kinova, 6-D pose", "kinova", {"output": _POSE}),
+    ("UR10, 3-D position (shoulders and elbow kept)", "ur10",
+     {"keep": ["shoulder_*", "elbow_joint"], "output": "task:x,y,z"}),
+    ("Unitree Z1, 3-D position (joints 1-3 kept)", "z1",
+     {"keep": ["joint[123]"], "output": "task:x,y,z"}),
+)  # fmt: skip
 
 
 def _arm_of(
