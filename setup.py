@@ -1,12 +1,13 @@
 """Build of fjmanip's optional compiled module; all other metadata is in pyproject.toml.
 
-The module (``fjmanip.steppers._native_stepper``: the plant stepper and the whole closed
-loop, loaded with ctypes) is compiled by CMake through Pinocchio's own CMake package:
+The module (``fjmanip.steppers._core``: the plant stepper and the whole closed loop behind
+typed nanobind bindings) is compiled by CMake through Pinocchio's own CMake package:
 ``find_package(pinocchio)`` in ``fjmanip/steppers/_native/CMakeLists.txt`` finds the
 ``libpinocchio[build]`` wheel of the build environment (its headers, dependencies and
 compile definitions), whose major version is the one the runtime ``pin`` requirement
-pins. The build is optional: without a C++ compiler, CMake or Pinocchio's CMake files, it
-prints why and fjmanip installs and runs on the NumPy stepper and the Python engine.
+pins, and nanobind's (the ``nanobind`` wheel of the build environment). The build is
+optional: without a C++ compiler, CMake, nanobind or Pinocchio's CMake files, it prints
+why and fjmanip installs and runs on the NumPy stepper and the Python engine.
 """
 
 from __future__ import annotations
@@ -15,14 +16,13 @@ import os
 import shutil
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 NATIVE = Path("fjmanip") / "steppers" / "_native"
-MODULE = "fjmanip.steppers._native_stepper"
+MODULE = "fjmanip.steppers._core"
 PINOCCHIO_MAJOR = "4"  # the major of both libpinocchio (build) and pin (runtime)
 
 
@@ -49,20 +49,32 @@ def cmake_executable() -> str | None:
     return shutil.which("cmake")
 
 
+def nanobind_cmake_dir() -> str | None:
+    """The CMake package folder of the ``nanobind`` wheel, or None when it is absent."""
+    try:
+        import nanobind
+
+        return str(nanobind.cmake_dir())
+    except (ImportError, AttributeError):
+        return None
+
+
 def build_native(target: Path, build_dir: Path, log=print) -> bool:  # type: ignore[no-untyped-def]
     """Configure and build the module into ``target`` (its full file name); False if skipped."""
     cmake = cmake_executable()
     if cmake is None:
         log("fjmanip: CMake not found; skipping the compiled module")
         return False
-    suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
-    name = target.name[: -len(suffix)] if target.name.endswith(suffix) else target.stem
+    nanobind_dir = nanobind_cmake_dir()
+    if nanobind_dir is None:
+        log("fjmanip: nanobind not found in the build environment; skipping the compiled module")
+        return False
     configure = [
         cmake, "-S", str(NATIVE.resolve()), "-B", str(build_dir),
         "-DCMAKE_BUILD_TYPE=Release",
         f"-DCMAKE_PREFIX_PATH={';'.join(cmeel_prefixes())}",
         f"-DCMAKE_LIBRARY_OUTPUT_DIRECTORY={target.parent.resolve()}",
-        f"-DFJMANIP_MODULE_NAME={name}", f"-DFJMANIP_MODULE_SUFFIX={suffix}",
+        f"-DPython_EXECUTABLE={sys.executable}", f"-Dnanobind_DIR={nanobind_dir}",
         f"-DFJMANIP_PINOCCHIO_MAJOR={PINOCCHIO_MAJOR}",
     ]  # fmt: skip
     jobs = str(max(1, min(4, os.cpu_count() or 1)))

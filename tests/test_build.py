@@ -50,7 +50,7 @@ def test_without_a_compiler_the_build_is_skipped_not_failed(tmp_path, monkeypatc
     setup = _setup_module()
     monkeypatch.setenv("CXX", str(tmp_path / "no-such-compiler"))
     lines = []
-    target = tmp_path / "out" / "_native_stepper.so"
+    target = tmp_path / "out" / "_core.so"
     target.parent.mkdir()
     assert setup.build_native(target, tmp_path / "build", log=lines.append) is False
     assert not target.exists()
@@ -59,12 +59,12 @@ def test_without_a_compiler_the_build_is_skipped_not_failed(tmp_path, monkeypatc
 
 def test_an_unloadable_module_falls_back_with_a_warning(tmp_path):
     from fjmanip.errors import CompiledModuleWarning
-    from fjmanip.steppers.native import load_library
+    from fjmanip.steppers.native import load_module
 
-    broken = tmp_path / "_native_stepper.so"
+    broken = tmp_path / "_core.so"
     broken.write_bytes(b"not a shared library")
     with pytest.warns(CompiledModuleWarning, match="cannot be used.*Python engine"):
-        assert load_library(broken) is None
+        assert load_module(broken) is None
 
 
 def test_without_the_module_everything_runs_on_numpy_and_python(monkeypatch):

@@ -36,7 +36,22 @@ from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
 from .base import Controller, LoopDimensions, Measurement
 
-__all__ = ["FixedGainComposite", "GravityCompensation", "ModelBasedComposite", "MotorPDGravity"]
+__all__ = [
+    "IK_DAMPING",
+    "IK_MAX_ITER",
+    "IK_TOLERANCE",
+    "JDOT_STEP",
+    "FixedGainComposite",
+    "GravityCompensation",
+    "ModelBasedComposite",
+    "MotorPDGravity",
+]
+
+#: The motor PD's inverse kinematics of the commanded path (both engines use these):
+#: residual tolerance, initial damping and iterations of the damped least squares.
+IK_TOLERANCE, IK_DAMPING, IK_MAX_ITER = 1e-10, 1e-6, 50
+#: The model-based composite's J̇_y q̇: the forward-difference step along q̇ (both engines).
+JDOT_STEP = 1e-7
 
 
 def _second_order(dims: LoopDimensions, who: str) -> None:
@@ -180,7 +195,15 @@ class _JointReference:
         x_rm, v_rm = meas.x_m[:m], meas.x_m[m : 2 * m]
         link = self.plant.link
         seed = meas.q if self._q is None else self._q
-        q_d = inverse_kinematics(link, self.output, x_rm, q_seed=seed, tol=1e-10, max_iter=50)
+        q_d = inverse_kinematics(
+            link,
+            self.output,
+            x_rm,
+            q_seed=seed,
+            tol=IK_TOLERANCE,
+            max_iter=IK_MAX_ITER,
+            damping=IK_DAMPING,
+        )
         J = self.output.evaluate(link, q_d, np.zeros(link.n)).jacobian
         self._q = q_d
         return q_d, np.asarray(np.linalg.solve(J, v_rm), dtype=float)
@@ -281,7 +304,7 @@ class MotorPDGravity(Controller):
             "kp": np.ascontiguousarray(self.kp, float),
             "kd": np.ascontiguousarray(self.kd, float),
             "stiffness": np.ascontiguousarray(self._k, float),
-            "ik": (1e-10, 1e-6, 50),  # tol, damping, iterations: as _JointReference
+            "ik": (IK_TOLERANCE, IK_DAMPING, IK_MAX_ITER),
             "kv": np.zeros(self.plant.n),
             "gravity": None,
         }
@@ -394,7 +417,7 @@ class ModelBasedComposite(Controller):
         x_rm, v_rm = meas.x_m[:m], meas.x_m[m : 2 * m]
         a_rm = (im.A @ meas.x_m + im.B @ meas.u_m)[m : 2 * m]
         J = meas.jacobian
-        h = 1e-7  # J̇_y q̇ on the nominal model, by a forward difference along q̇
+        h = JDOT_STEP  # J̇_y q̇ on the nominal model, by a forward difference along q̇
         J1 = self.output.evaluate(link, meas.q, meas.dq).jacobian
         J2 = self.output.evaluate(link, meas.q + h * meas.dq, meas.dq).jacobian
         bias = (J2 - J1) @ meas.dq / h
@@ -416,6 +439,7 @@ class ModelBasedComposite(Controller):
             "rotor_inertia": np.ascontiguousarray(np.diag(self._jm), float),
             "A": np.ascontiguousarray(im.A[m : 2 * m], float),
             "B": np.ascontiguousarray(im.B[m : 2 * m], float),
+            "jdot_step": JDOT_STEP,
             "kv": np.ascontiguousarray(self.kv, float),
             "gravity": None,
         }

@@ -1,4 +1,4 @@
-"""The compiled engine: the whole closed loop in C++ (``fjmanip/steppers/_native/loop.cpp``).
+"""The compiled engine: the whole closed loop in C++ (``fjmanip/steppers/_native/loop.hpp``).
 
 For the built-in pieces — the plants the compiled stepper covers (every coupling mode,
 stiffness and friction model of :data:`fjmanip.steppers.native.NATIVE_PLANTS` and its
@@ -9,8 +9,15 @@ kinematics), and gravity compensation of any of them — the loop runs sample by
 compiled code, writing straight into the result's preallocated arrays and the
 controller's own logs, with the same divergence check and partial result as
 :class:`~fjmanip.loop.engine.PythonEngine`, and computes the same trajectory (to
-rounding). The C++ runs with the GIL released (ctypes), so loops run in parallel on
-threads (:func:`fjmanip.loop.many.run_loops`).
+rounding). The C++ runs with the GIL released, so loops run in parallel on threads
+(:func:`fjmanip.loop.many.run_loops`).
+
+The boundary is typed (``fjmanip.steppers._core``, nanobind): the loop's sizes and
+switches travel as a :class:`LoopConfig` of named fields, each array is checked for
+dtype, contiguity and the shape those sizes give it (a wrong one is a
+:class:`~fjmanip.errors.DimensionError`), each law hands its parameters to its own setter
+(``set_adaptive``, ``set_fixed``, ``set_model_based``, ``set_motor_pd``), and the compiled
+objects keep every array they use alive.
 
 Anything else — a user's callable or controller, a user-defined model, off-nominal
 events, ``backend="numpy"`` — runs on the Python engine; :func:`compiled_unsupported_reason`
@@ -19,7 +26,6 @@ says why, and ``run_loop(engine="auto")`` records it in ``metadata["engine_reaso
 
 from __future__ import annotations
 
-import ctypes
 import time
 from typing import Any
 
@@ -38,7 +44,7 @@ from ..outputs.joint_space import JointSpaceOutput
 from ..outputs.task_space import TaskSpaceOutput
 from ..result.result import SimulationResult
 from ..robot.link_model import LinkModel
-from ..steppers.native import NativeStepper, model_arrays, native_library, native_unsupported_reason
+from ..steppers.native import NativeStepper, native_module, native_tree, native_unsupported_reason
 from .closed_loop import ClosedLoop
 from .engine_base import Engine, Progress
 from .limits import warn_on_joint_limits
@@ -73,7 +79,7 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
     loop : ClosedLoop
         The loop.
     """
-    if native_library() is None:
+    if native_module() is None:
         return "the compiled extension was not built with this installation"
     if loop.events:
         return "off-nominal events run on the Python engine"
@@ -111,17 +117,10 @@ def _c(a: Any) -> NDArray[np.float64]:
     return np.ascontiguousarray(a, dtype=float)
 
 
-def _kinematics(lib: ctypes.CDLL, loop: ClosedLoop, link: LinkModel) -> int:
-    """The compiled kinematics of ``link`` with the loop output's frame."""
+def _kinematics(lib: Any, loop: ClosedLoop, link: LinkModel) -> Any:
+    """The compiled kinematics (``_core.Kinematics``) of ``link`` with the output's frame."""
     parent, placement = _frame(loop, link)
-    arrays = [*model_arrays(link.model), np.ascontiguousarray(placement, float)]
-    kin = lib.fjm_kin_create(
-        link.model.njoints - 1, *[a.ctypes.data for a in arrays[:6]], parent,
-        arrays[6].ctypes.data,
-    )  # fmt: skip
-    if not kin:
-        raise ParameterError("output", loop.output.describe(), lib.fjm_last_error().decode())
-    return int(kin)
+    return lib.kinematics(native_tree(link.model), parent, _c(placement))
 
 
 class CompiledEngine(Engine):
@@ -160,7 +159,7 @@ class CompiledEngine(Engine):
             raise ParameterError(
                 "engine", self.name, f"an engine that can run this loop ({reason})"
             )
-        lib = native_library()
+        lib = native_module()
         assert lib is not None
         wall0 = time.perf_counter()
         ctrl = loop.controller
@@ -173,41 +172,34 @@ class CompiledEngine(Engine):
         stepper = NativeStepper(loop.plant, loop.dt, loop.substeps)
         link = loop.plant.link
         kin = _kinematics(lib, loop, link)
-        nominal = _kinematics(lib, loop, law["nominal"]) if "nominal" in law else None
         meta: dict[str, Any] = {**loop.describe(), "backend": "native", "engine": self.name}
-        handle = None
-        try:
-            handle, keep = self._create(lib, loop, law, stepper, kin, reference, rec)
-            if law.get("transform") is not None:  # the adaptive law on y' = T y
-                keep.append(_c(law["transform"]))
-                lib.fjm_loop_set_transform(handle, keep[-1].ctypes.data)
-            if nominal is not None:
-                keep += self._baseline(lib, handle, law, nominal)
-            status, k, chunk = 0, 0, max(1, round(_CHUNK_S / loop.dt))
-            while k < N and status == 0:
-                k = min(N, k + chunk)
-                status = lib.fjm_loop_advance(handle, k)
-                if status == 0 and progress is not None:
-                    progress(k * loop.dt, loop.duration)
-            if status < 0:
-                raise ParameterError("loop", self.name, lib.fjm_last_error().decode())
-            failure = lib.fjm_loop_error(handle).decode() if status == 2 else ""
-            state = self._state(lib, handle, law, m)
-            ctrl.native_restore(state["calls"], state["K_I"], state["er_prev"])
-            if status == 0:  # the check needs the compiled output, so before it is freed
-                result = rec.result(N, ctrl.log(), meta)  # meta is filled in below, in place
-                jac = self._jacobians(lib, handle, loop)
-                warn_on_singularities(loop.output, link, result, jacobians=jac)
-        finally:
-            if handle is not None:
-                lib.fjm_loop_free(handle)
-            lib.fjm_kin_free(kin)
-            if nominal is not None:
-                lib.fjm_kin_free(nominal)
+        handle = self._create(lib, loop, law, stepper, kin, reference, rec)
+        self._law(lib, handle, loop, law)
+        status, k, chunk = 0, 0, max(1, round(_CHUNK_S / loop.dt))
+        while k < N and status == 0:
+            k = min(N, k + chunk)
+            status = handle.advance(k)
+            if status == 0 and progress is not None:
+                progress(k * loop.dt, loop.duration)
+        failure = handle.error if status == 2 else ""
+        state = handle.state()
+        if law["law"] == "adaptive":
+            er = state["er_prev"]
+            ctrl.native_restore(
+                state["calls"], np.asarray(state["K_I"]), None if er is None else np.asarray(er)
+            )
+        elif law["law"] == "motor_pd":
+            qd = state["q_d"]
+            ctrl.native_restore(state["calls"], None if qd is None else np.asarray(qd), qd)
+        else:
+            ctrl.native_restore(state["calls"], None, None)
+        if status == 0:
+            result = rec.result(N, ctrl.log(), meta)  # meta is filled in below, in place
+            jac = self._jacobians(handle, loop)
+            warn_on_singularities(loop.output, link, result, jacobians=jac)
         meta["wall_time_s"] = time.perf_counter() - wall0
         if profile:
             meta["timing_s"] = {"reference": t_ref, "compiled_loop": meta["wall_time_s"] - t_ref}
-        del keep
         if status == 2:  # the law failed (e.g. its inverse kinematics): as the Python engine
             t = state["div_time"]
             partial = rec.result(state["div_samples"], ctrl.log(), meta, status="failed")
@@ -225,106 +217,72 @@ class CompiledEngine(Engine):
 
     @staticmethod
     def _create(
-        lib: ctypes.CDLL,
+        lib: Any,
         loop: ClosedLoop,
         law: dict[str, Any],
         stepper: NativeStepper,
-        kin: int,
+        kin: Any,
         reference: tuple[NDArray[np.float64], ...],
         rec: Recorder,
-    ) -> tuple[int, list[Any]]:
-        """The C++ loop object, and every array it points into (kept alive by the caller)."""
+    ) -> Any:
+        """The compiled loop (``_core.Loop``), writing into the recorder's arrays."""
         n, m = loop.n, loop.output.dim
         im = loop.ideal_model
-        adaptive = law["law"] == "adaptive"
-        code = _LAW_CODES[law["law"]]
         out = loop.output
-        task = isinstance(out, TaskSpaceOutput)
         rows = np.arange(m, dtype=np.int32)
         rref = _c(np.eye(3))
         if isinstance(out, TaskSpaceOutput):
             rows, rref = np.asarray(out.rows, dtype=np.int32), _c(out.reference_rotation)
-        has_rot = bool(task and np.any(rows >= 3))
-        blocks = int(law["blocks"]) if adaptive else 1
-        Kx, Ku = law.get("K_x"), law.get("K_u")
-        dims = np.array(
-            [n, m, im.n_m, im.p_m, loop.samples, loop.controller_hold, loop.log_every,
-             int(law.get("log_every", 1)), int(task), int(loop.sensors == "motor"),
-             code, blocks, int(Kx is not None), int(Ku is not None),
-             int(law["gravity"] is not None), int(has_rot)],
-            dtype=np.int32,
-        )  # fmt: skip
-        reals = np.array([loop.dt, out.alpha, loop.divergence_limit])
-        dummy = np.zeros(1)
+        task = isinstance(out, TaskSpaceOutput)
+        cfg = lib.LoopConfig()
+        cfg.n, cfg.m, cfg.n_m, cfg.p_m = n, m, im.n_m, im.p_m
+        cfg.samples, cfg.hold, cfg.log_every = loop.samples, loop.controller_hold, loop.log_every
+        cfg.law_log_every = int(law.get("log_every", 1))
+        cfg.task_space, cfg.motor_side = task, loop.sensors == "motor"
+        cfg.gravity, cfg.has_rotation = law["gravity"] is not None, bool(task and np.any(rows >= 3))
+        cfg.law = _LAW_CODES[law["law"]]
+        cfg.blocks = int(law["blocks"]) if law["law"] == "adaptive" else 1
+        cfg.dt, cfg.alpha, cfg.divergence_limit = loop.dt, out.alpha, loop.divergence_limit
         _, U, XM, YM = (_c(a) for a in reference)
-        if adaptive:
-            gains = [law["gamma_p"], law["lead"], law["gain"], dummy, dummy, dummy]
-        elif code == 1:
-            gains = [dummy, dummy, dummy, law["K_e"], dummy if Kx is None else Kx,
-                     dummy if Ku is None else Ku]  # fmt: skip
-        else:
-            gains = [dummy] * 6
-        gains = [_c(g) for g in gains]
-        logs = [dummy] * 4
-        if adaptive:
-            logs = [law["K_e_log"], law["K_x_log"], law["K_u_log"], law["u_log"]]
-            logs = [dummy if a is None else a for a in logs]
-        keep = [dims, reals, rows, rref, *gains, _c(law["kv"]), _c(loop.z0), U, XM, YM,
-                rec.z, rec.tau, rec.x, rec.xdot, rec.ee, *logs]  # fmt: skip
-        for a in (rec.z, rec.tau, rec.x, rec.xdot, rec.ee, *logs):
-            assert a.flags.c_contiguous and a.dtype == np.float64
-        handle = lib.fjm_loop_create(stepper._handle, kin, *[a.ctypes.data for a in keep])
-        if not handle:
-            raise ParameterError("loop", "compiled", lib.fjm_last_error().decode())
-        return int(handle), [stepper, *keep]
+        return lib.loop(
+            stepper.handle, kin, cfg, rows=rows, reference_rotation=rref, kv=_c(law["kv"]),
+            z0=_c(loop.z0), u_m=U, x_m=XM, y_m=YM, z_log=rec.z, tau_log=rec.tau, x_log=rec.x,
+            xdot_log=rec.xdot, ee_log=rec.ee,
+        )  # fmt: skip
 
     @staticmethod
-    def _baseline(lib: ctypes.CDLL, handle: int, law: dict[str, Any], nominal: int) -> list[Any]:
-        """Hand a model-based baseline's nominal model and parameters to the loop."""
-        n = law["kv"].shape[0]
-        dummy = np.zeros(1)
-        if law["law"] == "model_based":
-            reals = np.array([law["kp"], law["kd"]])
-            arrays = [reals, _c(law["rotor_inertia"]), dummy, dummy, _c(law["A"]), _c(law["B"])]
+    def _law(lib: Any, handle: Any, loop: ClosedLoop, law: dict[str, Any]) -> None:
+        """Hand the law's parameters (and a baseline's nominal model) to the compiled loop."""
+        kind = law["law"]
+        if kind == "adaptive":
+            handle.set_adaptive(
+                _c(law["gamma_p"]), _c(law["lead"]), _c(law["gain"]), law["K_e_log"],
+                law["K_x_log"], law["K_u_log"], law["u_log"],
+            )  # fmt: skip
+            if law.get("transform") is not None:  # the adaptive law on y' = T y
+                handle.set_transform(_c(law["transform"]))
+        elif kind == "fixed":
+            Kx, Ku = law.get("K_x"), law.get("K_u")
+            handle.set_fixed(_c(law["K_e"]), None if Kx is None else _c(Kx),
+                             None if Ku is None else _c(Ku))  # fmt: skip
+        elif kind == "model_based":
+            nominal = _kinematics(lib, loop, law["nominal"])
+            handle.set_model_based(nominal, float(law["kp"]), float(law["kd"]),
+                                   _c(law["rotor_inertia"]), _c(law["A"]), _c(law["B"]),
+                                   float(law["jdot_step"]))  # fmt: skip
         else:
-            reals = np.array(law["ik"], float)
-            arrays = [reals, _c(law["kp"]), _c(law["kd"]), _c(law["stiffness"]), dummy, dummy]
-        assert all(a.size >= 1 for a in arrays) and n > 0
-        lib.fjm_loop_set_baseline(handle, nominal, *[a.ctypes.data for a in arrays])
-        return arrays
+            nominal = _kinematics(lib, loop, law["nominal"])
+            tol, damping, iterations = law["ik"]
+            handle.set_motor_pd(nominal, _c(law["kp"]), _c(law["kd"]), _c(law["stiffness"]),
+                                float(tol), float(damping), int(iterations))  # fmt: skip
 
     @staticmethod
-    def _jacobians(lib: ctypes.CDLL, handle: int, loop: ClosedLoop) -> Any:
+    def _jacobians(handle: Any, loop: ClosedLoop) -> Any:
         """J_y at many configurations through the compiled output (task space), or None."""
         if not isinstance(loop.output, TaskSpaceOutput):
             return None
-        n, m = loop.n, loop.output.dim
 
         def jac(Q: NDArray[np.float64]) -> NDArray[np.float64]:
-            Q = _c(Q)
-            J = np.empty((Q.shape[0], m, n))
-            lib.fjm_loop_jacobians(handle, Q.shape[0], Q.ctypes.data, J.ctypes.data)
-            return J
+            return np.asarray(handle.jacobians(_c(Q)))
 
         return jac
-
-    @staticmethod
-    def _state(lib: ctypes.CDLL, handle: int, law: dict[str, Any], m: int) -> dict[str, Any]:
-        ints = np.zeros(6, dtype=np.int32)
-        reals = np.zeros(2)
-        b = int(law.get("blocks", 1))
-        KI, er = np.zeros((m, b)), np.zeros((m, b))
-        lib.fjm_loop_state(
-            handle, ints.ctypes.data, reals.ctypes.data, KI.ctypes.data, er.ctypes.data
-        )
-        return {
-            "k": int(ints[0]),
-            "calls": int(ints[1]),
-            "div_samples": int(ints[2]),
-            "div_kind": int(ints[3]),
-            "div_index": int(ints[4]),
-            "div_time": float(reals[0]),
-            "div_value": float(reals[1]),
-            "K_I": KI,
-            "er_prev": er if ints[5] else None,
-        }

@@ -1,28 +1,30 @@
 """The optional compiled RK4 stepper: the plant's step in C++ against Pinocchio's ABA.
 
-The extension ``fjmanip.steppers._native_stepper`` is built at install time from
-``fjmanip/steppers/_native/stepper.cpp`` when a C++ compiler is present (the build is optional:
-without one, fjmanip installs and runs on the NumPy stepper alone). It compiles
-Pinocchio's header-only ABA against a copy of the arm's Pinocchio model rebuilt from
-arrays, so it shares no binary interface with the ``pinocchio`` Python bindings, and is
-called through :mod:`ctypes` with plain arrays.
+The extension ``fjmanip.steppers._core`` is built at install time from
+``fjmanip/steppers/_native/`` (``plant.hpp``, ``loop.hpp`` and the nanobind bindings of
+``module.cpp``) when a C++ compiler is present (the build is optional: without one,
+fjmanip installs and runs on the NumPy stepper alone). It compiles Pinocchio's
+header-only ABA against a copy of the arm's Pinocchio model rebuilt from arrays, so it
+shares no binary interface with the ``pinocchio`` Python bindings. Its interface is typed:
+every array is checked for dtype, contiguity and shape at the boundary, and a wrong one is
+a :class:`~fjmanip.errors.DimensionError` naming the argument, never a crash.
 
 :class:`NativeStepper` has the interface of :class:`~fjmanip.steppers.rk4.RK4Stepper` and
 computes the same method (identical stages and weights): the two agree to rounding.
 
 What it covers is listed in three tables, the only place that says so:
 :data:`NATIVE_PLANTS` (the plant class of each coupling mode, with its code in
-``stepper.cpp``), :data:`NATIVE_STIFFNESS` and :data:`NATIVE_FRICTION` (each built-in
+``plant.hpp``), :data:`NATIVE_STIFFNESS` and :data:`NATIVE_FRICTION` (each built-in
 model with its code and the packing of its parameters). A plant with any other class or
 model runs on the NumPy stepper, which calls the model's own ``torque``. Covering a new
-model here means a branch in ``stepper.cpp`` plus one entry in its table.
+model here means a branch in ``plant.hpp`` plus one entry in its table.
 """
 
 from __future__ import annotations
 
-import ctypes
 import functools
-import importlib.machinery
+import importlib.util
+import sys
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -48,22 +50,23 @@ __all__ = [
     "NATIVE_PLANTS",
     "NATIVE_STIFFNESS",
     "NativeStepper",
-    "load_library",
+    "load_module",
     "model_arrays",
     "native_available",
     "native_ideal_states",
-    "native_library",
+    "native_module",
+    "native_tree",
     "native_unsupported_reason",
 ]
 
-_LIBRARY = "_native_stepper"
-_ABI = 4
-# the joint-type codes of make_joint() in stepper.cpp: RX, RY, RZ, revolute unaligned,
+_MODULE = "fjmanip.steppers._core"
+_ABI = 5
+# the joint-type codes of make_joint() in plant.hpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
 Packer = Callable[[Any, int], NDArray[np.float64]]
 
-#: Plant classes the compiled code implements, with the coupling code of stepper.cpp.
+#: Plant classes the compiled code implements, with the coupling code of plant.hpp.
 NATIVE_PLANTS: Mapping[type[FlexibleJointPlant], int] = MappingProxyType(
     {ReducedPlant: 0, ConstantCouplingPlant: 1, RotorBodyPlant: 2}
 )
@@ -71,10 +74,10 @@ NATIVE_PLANTS: Mapping[type[FlexibleJointPlant], int] = MappingProxyType(
 
 def _pack_cubic(m: CubicSoftWindupStiffness, n: int) -> NDArray[np.float64]:
     parts = [np.broadcast_to(np.asarray(v, float), (n,)) for v in (m.a1, m.a2, m.k_sw, m.a_sw)]
-    return np.concatenate(parts)
+    return np.stack(parts)
 
 
-#: Stiffness models the compiled code implements: (code in stepper.cpp, parameter packer).
+#: Stiffness models the compiled code implements: (code in plant.hpp, parameter packer).
 NATIVE_STIFFNESS: Mapping[type[StiffnessModel], tuple[int, Packer]] = MappingProxyType(
     {
         LinearStiffness: (0, lambda m, n: np.array(m.k, dtype=float)),
@@ -82,10 +85,10 @@ NATIVE_STIFFNESS: Mapping[type[StiffnessModel], tuple[int, Packer]] = MappingPro
     }
 )
 
-#: Friction models the compiled code implements: (code in stepper.cpp, parameter packer).
+#: Friction models the compiled code implements: (code in plant.hpp, parameter packer).
 NATIVE_FRICTION: Mapping[type[FrictionModel], tuple[int, Packer]] = MappingProxyType(
     {
-        NoFriction: (0, lambda m, n: np.zeros(1)),
+        NoFriction: (0, lambda m, n: np.zeros(0)),
         ViscousFriction: (1, lambda m, n: np.array(np.broadcast_to(m.b, (n,)), dtype=float)),
         TanhFriction: (2, lambda m, n: np.array(np.broadcast_to(m.gamma, (6, n)), dtype=float)),
     }
@@ -93,36 +96,42 @@ NATIVE_FRICTION: Mapping[type[FrictionModel], tuple[int, Packer]] = MappingProxy
 
 
 @functools.lru_cache(maxsize=1)
-def _library() -> ctypes.CDLL | None:
-    """The compiled library next to this module, or ``None`` when it was not built.
+def _library() -> Any | None:
+    """The compiled module next to this one, or ``None`` when it was not built.
 
-    A library that is there but cannot be loaded (a broken or foreign build, a missing
-    symbol, another interface version) warns with :class:`CompiledModuleWarning` and
-    counts as absent: the NumPy stepper and the Python engine run instead.
+    A module that is there but cannot be imported (a broken or foreign build, another
+    interface version) warns with :class:`CompiledModuleWarning` and counts as absent:
+    the NumPy stepper and the Python engine run instead.
     """
-    here = Path(__file__).parent
-    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
-        path = here / f"{_LIBRARY}{suffix}"
-        if path.is_file():
-            return load_library(path)
-    return None
+    try:
+        spec = importlib.util.find_spec(_MODULE)
+    except (ImportError, ValueError):
+        spec = None
+    if spec is None or spec.origin is None:
+        return None
+    return load_module(Path(spec.origin))
 
 
-def load_library(path: Path) -> ctypes.CDLL | None:
-    """Load and bind the compiled library at ``path``; ``None`` (with a warning) if unusable.
+def load_module(path: Path) -> Any | None:
+    """Import and check the compiled module at ``path``; ``None`` (with a warning) if unusable.
 
     Parameters
     ----------
     path : pathlib.Path
-        The shared library.
+        The extension module's file.
     """
     try:
-        lib = ctypes.CDLL(str(path))
-        lib.fjm_abi_version.restype = ctypes.c_int
-        if lib.fjm_abi_version() != _ABI:
-            raise OSError(f"interface version {lib.fjm_abi_version()}, expected {_ABI}")
-        _bind(lib)
-    except (OSError, AttributeError) as exc:
+        mod = sys.modules.get(_MODULE)
+        if mod is None or getattr(mod, "__file__", None) != str(path):
+            spec = importlib.util.spec_from_file_location(_MODULE, path)
+            if spec is None or spec.loader is None:
+                raise ImportError("not an extension module")
+            mod = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(mod)
+        abi = getattr(mod, "ABI", None)
+        if abi != _ABI:
+            raise ImportError(f"interface version {abi}, expected {_ABI}")
+    except ImportError as exc:
         warnings.warn(
             f"the compiled module {path} cannot be used ({exc}); running on the NumPy "
             "stepper and the Python engine. Reinstall fjmanip (pip install -e .) to rebuild it",
@@ -130,39 +139,11 @@ def load_library(path: Path) -> ctypes.CDLL | None:
             stacklevel=3,
         )
         return None
-    return lib
+    return mod
 
 
-def _bind(lib: ctypes.CDLL) -> None:
-    """Argument and result types of every exported function."""
-    p, i = ctypes.c_void_p, ctypes.c_int
-    lib.fjm_create.restype = p
-    lib.fjm_create.argtypes = [i, p, p, p, p, p, p, i, i, p, p, p, p, i, p, i, p]
-    lib.fjm_create.argtypes += [ctypes.c_double, i]
-    lib.fjm_last_error.restype = ctypes.c_char_p
-    lib.fjm_free.argtypes = [p]
-    lib.fjm_step.argtypes = [p, p, p, p]
-    lib.fjm_acc.argtypes = [p, p, p, p]
-    lib.fjm_step_many.argtypes = [p, p, p, i, p]
-    lib.fjm_kin_create.restype = p
-    lib.fjm_kin_create.argtypes = [i, p, p, p, p, p, p, i, p]
-    lib.fjm_kin_free.argtypes = [p]
-    lib.fjm_loop_create.restype = p
-    lib.fjm_loop_create.argtypes = [p] * 26
-    lib.fjm_loop_free.argtypes = [p]
-    lib.fjm_loop_advance.restype = i
-    lib.fjm_loop_advance.argtypes = [p, i]
-    lib.fjm_loop_state.argtypes = [p, p, p, p, p]
-    lib.fjm_loop_jacobians.argtypes = [p, i, p, p]
-    lib.fjm_ideal_states.argtypes = [i, i, i, p, p, p, p, i, p, p, p]
-    lib.fjm_loop_set_baseline.argtypes = [p] * 8
-    lib.fjm_loop_set_transform.argtypes = [p, p]
-    lib.fjm_loop_error.restype = ctypes.c_char_p
-    lib.fjm_loop_error.argtypes = [p]
-
-
-def native_library() -> ctypes.CDLL | None:
-    """The compiled library (for the compiled loop), or ``None`` when it was not built."""
+def native_module() -> Any | None:
+    """The compiled module (for the compiled loop), or ``None`` when it was not built."""
     return _library()
 
 
@@ -195,13 +176,8 @@ def native_ideal_states(
     lib = _library()
     if lib is None:
         return None
-    P, G = np.ascontiguousarray(Phi, float), np.ascontiguousarray(Gamma, float)
-    Cc, x, Uc = (np.ascontiguousarray(a, float) for a in (C, x0, U))
-    X, Y = np.empty((Uc.shape[0], P.shape[0])), np.empty((Uc.shape[0], Cc.shape[0]))
-    lib.fjm_ideal_states(P.shape[0], G.shape[1], Cc.shape[0], P.ctypes.data, G.ctypes.data,
-                         Cc.ctypes.data, x.ctypes.data, Uc.shape[0], Uc.ctypes.data,
-                         X.ctypes.data, Y.ctypes.data)  # fmt: skip
-    return X, Y
+    X, Y = lib.ideal_states(*(np.ascontiguousarray(a, float) for a in (Phi, Gamma, C, x0, U)))
+    return np.asarray(X), np.asarray(Y)
 
 
 def native_available() -> bool:
@@ -258,6 +234,24 @@ def model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:
     return [parents, codes, axes, placements, inertias, gravity]
 
 
+def native_tree(model: pin.Model) -> Any:
+    """The compiled copy of a Pinocchio model (``_core.Tree``); the module must be built.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        A tree of single-axis joints (:data:`fjmanip.robot.link_model.SUPPORTED_JOINTS`).
+    """
+    lib = _library()
+    if lib is None:
+        raise OptionalDependencyError(
+            "the compiled core (fjmanip.steppers._core)",
+            None,
+            "reinstall fjmanip with a C++ compiler on the PATH",
+        )
+    return lib.tree(*model_arrays(model))
+
+
 def _motor_arrays(
     plant: FlexibleJointPlant,
 ) -> tuple[int, NDArray[np.float64], int, NDArray[np.float64]]:
@@ -307,7 +301,7 @@ class NativeStepper(Stepper):
         lib = _library()
         if lib is None:
             raise OptionalDependencyError(
-                "the compiled stepper (fjmanip.steppers._native_stepper)",
+                "the compiled stepper (fjmanip.steppers._core)",
                 None,
                 "it is built when fjmanip is installed with a C++ compiler on the PATH "
                 "(reinstall, e.g. pip install -e .), or use backend='numpy'",
@@ -317,45 +311,26 @@ class NativeStepper(Stepper):
             raise ParameterError("backend", "native", f"a plant of built-in models ({reason})")
         super().__init__(plant, dt, substeps)
         n = plant.n
-        model = plant.solver_model()
         li, ri = plant.rotor_indices()
-        keep = [
-            *model_arrays(model),
-            np.ascontiguousarray(li, dtype=np.int32),
-            np.ascontiguousarray(ri, dtype=np.int32),
-            np.ascontiguousarray(plant.coupling_matrix, dtype=float),
-            np.ascontiguousarray(1.0 / np.asarray(plant.motor.rotor_inertia, float)),
-        ]
         sk, sp, fk, fp = _motor_arrays(plant)
-        keep += [sp, fp]
-        ptr = [a.ctypes.data for a in keep]
-        handle = lib.fjm_create(
-            model.njoints - 1, *ptr[:6], n, NATIVE_PLANTS[type(plant)], *ptr[6:10],
-            sk, ptr[10], fk, ptr[11], self.h, self.substeps,
+        self._plant = lib.plant(
+            native_tree(plant.solver_model()), n=n, coupling=NATIVE_PLANTS[type(plant)],
+            link_index=np.ascontiguousarray(li, dtype=np.int32),
+            rotor_index=np.ascontiguousarray(ri, dtype=np.int32),
+            S=np.ascontiguousarray(plant.coupling_matrix, dtype=float),
+            inv_jm=np.ascontiguousarray(1.0 / np.asarray(plant.motor.rotor_inertia, float)),
+            stiffness_kind=sk, stiffness=sp, friction_kind=fk, friction=fp, h=self.h,
+            substeps=self.substeps,
         )  # fmt: skip
-        if not handle:
-            raise ParameterError("plant", plant.name, lib.fjm_last_error().decode())
-        self._lib = lib
-        self._handle = ctypes.c_void_p(handle)
-        self._step = lib.fjm_step
-        self._acc = lib.fjm_acc
-        self._zin = np.empty(4 * n)
-        self._tau = np.empty(n)
-        self._zout = np.empty(4 * n)
-        self._ptr = (self._handle, self._zin.ctypes.data, self._tau.ctypes.data)
-        self._pout = self._zout.ctypes.data
 
-    def __del__(self) -> None:
-        handle = getattr(self, "_handle", None)
-        if handle is not None and handle.value:
-            self._lib.fjm_free(handle)
+    @property
+    def handle(self) -> Any:
+        """The compiled plant (``_core.Plant``), for the compiled loop."""
+        return self._plant
 
     def step(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Advance z = [q, q_m, q̇, q̇_m] by one period with τ held; new array."""
-        self._zin[:] = z
-        self._tau[:] = tau
-        self._step(*self._ptr, self._pout)
-        return self._zout.copy()
+        return np.asarray(self._plant.step(_c(z), _c(tau)))
 
     def step_many(
         self, z: NDArray[np.float64], tau: NDArray[np.float64], count: int
@@ -371,18 +346,15 @@ class NativeStepper(Stepper):
         count : int
             Periods.
         """
-        self._zin[:] = z
-        self._tau[:] = tau
-        self._lib.fjm_step_many(self._handle, self._zin.ctypes.data, self._tau.ctypes.data,
-                                int(count), self._pout)  # fmt: skip
-        return self._zout.copy()
+        return np.asarray(self._plant.step_many(_c(z), _c(tau), int(count)))
 
     def accelerations(
         self, z: NDArray[np.float64], tau: NDArray[np.float64]
     ) -> NDArray[np.float64]:
         """[q̈; q̈_m] (shape (2n,), rad/s²) at z = [q, q_m, q̇, q̇_m], from the compiled code."""
-        self._zin[:] = z
-        self._tau[:] = tau
-        out = np.empty(2 * self.n)
-        self._acc(*self._ptr, out.ctypes.data)
-        return out
+        return np.asarray(self._plant.accelerations(_c(z), _c(tau)))
+
+
+def _c(a: Any) -> NDArray[np.float64]:
+    """A C-contiguous float64 copy (or view) of ``a``: the dtype the compiled core takes."""
+    return np.ascontiguousarray(a, dtype=float)

@@ -23,7 +23,7 @@ def test_the_extension_is_built_wherever_a_compiler_is():
     if shutil.which("c++") is None and shutil.which("g++") is None:
         pytest.skip("no C++ compiler on this machine")
     assert native_available(), (
-        "a C++ compiler is present but fjmanip.steppers._native_stepper was not built: reinstall "
+        "a C++ compiler is present but fjmanip.steppers._core was not built: reinstall "
         "(pip install -e .) and read the build output (pip install -v shows it)"
     )
 

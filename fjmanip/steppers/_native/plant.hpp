@@ -1,5 +1,13 @@
-// Shared pieces of fjmanip's compiled code: the flexible-joint plant and its RK4 step
-// (stepper.cpp), used by the compiled closed loop too (loop.cpp).
+// The flexible-joint plant of fjmanip's compiled core and its RK4 step: the same method,
+// stages and weights as fjmanip.steppers.rk4.RK4Stepper, on z = [q, q_m, dq, dq_m] with the
+// motor torque held over the step. The link dynamics are Pinocchio's Articulated-Body
+// Algorithm on a model rebuilt from the arrays Python passes (single-axis joints only);
+// springs and friction are the built-in models of fjmanip.motor; coupling is
+//   0 "none"          eqs. (1)-(2):  M q'' + C q' + g + f = L,  J_m q_m'' + L = tau
+//   1 "constant"      eqs. (A1)-(A2) by block elimination; the model passed in already
+//                     carries the Schur complement M - S J_m^-1 S^T
+//   2 "rotor_bodies"  the exact 2n-joint rotor-body tree, one ABA call.
+// Used by the closed loop (loop.hpp); bound to Python in module.cpp.
 #pragma once
 
 #include <pinocchio/multibody.hpp>
@@ -13,13 +21,6 @@
 #include <vector>
 
 namespace fjm {
-
-inline std::string& last_error() {
-  static thread_local std::string e;
-  return e;
-}
-
-
 
 using Vec = Eigen::VectorXd;
 

@@ -1,4 +1,6 @@
 // The whole closed loop of fjmanip in compiled code (optional; see fjmanip/loop/compiled.py).
+// Header of the module: the bindings (module.cpp) construct a Loop from typed, shape-checked
+// arrays and call advance() with the GIL released.
 //
 // Sample by sample, as fjmanip.loop.engine.PythonEngine: the output (joint space, or task
 // space x, y, z and the SO(3) log rx, ry, rz with its exact rate, through Pinocchio's frame
@@ -7,7 +9,9 @@
 // gravity compensation g(q), the precomputed ideal-model sequence, the RK4 plant step of
 // plant.hpp, logging into the caller's preallocated arrays and the divergence check. It
 // runs in chunks (advance to a sample index) so Python can report progress between them;
-// ctypes releases the GIL during each call, so loops run in parallel on threads.
+// the bindings release the GIL during each chunk, so loops run in parallel on threads.
+
+#pragma once
 
 #include "plant.hpp"
 
@@ -22,9 +26,7 @@
 #include <algorithm>
 #include <limits>
 
-using namespace fjm;
-
-namespace {
+namespace fjm {
 
 using Mat = Eigen::MatrixXd;
 using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -48,8 +50,8 @@ struct Loop {
   int law = 0;  // 0 adaptive composite, 1 constant gains, 2 model-based, 3 motor PD
   // laws 2 and 3: the controller's nominal link model and parameters
   Kin* nom = nullptr;
-  double mb_kp = 0.0, mb_kd = 0.0, ik_tol = 1e-10, ik_damping = 1e-6;
-  int ik_iter = 50;
+  double mb_kp = 0.0, mb_kd = 0.0, ik_tol = 0.0, ik_damping = 0.0, jdot_step = 0.0;
+  int ik_iter = 0;  // these three and jdot_step come from Python (one definition)
   Vec pd_kp, pd_kd, pd_k, jm, qd, xb, xdb, eeb, dqd, gq;
   Mat Am, Bm, Jb;
   bool have_qd = false;
@@ -260,7 +262,7 @@ struct Loop {
     a_rm.noalias() += Bm * umv;
     Vec bias = Vec::Zero(m);
     if (out_kind != 0) {
-      const double h = 1e-7;  // J_y(q) dq-dot on the nominal model: forward difference
+      const double h = jdot_step;  // J_y(q) dq-dot on the nominal model: forward difference
       eval(nom, q, dq, false, xb, xdb, Jb, eeb);
       const Mat J0 = Jb;
       Vec q2 = q + h * dq;
@@ -341,200 +343,4 @@ struct Loop {
   }
 };
 
-}  // namespace
-
-extern "C" {
-
-// The link model (the arrays of fjm_create) with one frame: the output's, on joint
-// frame_parent at frame_placement (rotation row-major 9, translation 3).
-void* fjm_kin_create(int nj, const int* parents, const int* types, const double* axes,
-                     const double* placements, const double* inertias, const double* gravity,
-                     int frame_parent, const double* frame_placement) {
-  try {
-    auto* k = new Kin();
-    k->model = build_model(nj, parents, types, axes, placements, inertias, gravity);
-    Eigen::Matrix3d R;
-    const double* P = frame_placement;
-    R << P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8];
-    const pinocchio::SE3 M(R, Eigen::Vector3d(P[9], P[10], P[11]));
-    k->fid = k->model.addFrame(pinocchio::Frame("output", static_cast<pinocchio::JointIndex>(frame_parent),
-                                                M, pinocchio::OP_FRAME));
-    k->data = pinocchio::Data(k->model);
-    return k;
-  } catch (const std::exception& e) {
-    last_error() = e.what();
-    return nullptr;
-  }
-}
-
-void fjm_kin_free(void* kin) { delete static_cast<Kin*>(kin); }
-
-// dims: n, m, nm, pm, N, hold, every, ctrl_every, out_kind, motor_side, law, blocks,
-//       has_kx, has_ku, gravity, has_rot
-// reals: dt, alpha, limit
-// rows (m), Rref (9, row-major), gains: law 0: gp, lead, gain (m x blocks, row-major);
-// law 1: Ke (m x m), Kx (m x nm), Ku (m x pm) row-major; kv (n); z0 (4n);
-// reference U (N x pm), XM (N x nm), YM (N x m); logs Z, TAU, X, XD, EE, KELOG (rows x m),
-// KXLOG (rows x m x nm), KULOG (rows x m x pm), zero-filled (law 0 writes their non-zero
-// entries), ULOG (rows x m).
-void* fjm_loop_create(void* plant, void* kin, const int* dims, const double* reals,
-                      const int* rows, const double* Rref, const double* gp, const double* lead,
-                      const double* gain, const double* Ke, const double* Kx, const double* Ku,
-                      const double* kv, const double* z0, const double* U, const double* XM,
-                      const double* YM, double* Z, double* TAU, double* X, double* XD,
-                      double* EE, double* KELOG, double* KXLOG, double* KULOG,
-                      double* ULOG) {
-  try {
-    auto* L = new Loop();
-    L->plant = static_cast<Plant*>(plant);
-    L->kin = static_cast<Kin*>(kin);
-    L->n = dims[0], L->m = dims[1], L->nm = dims[2], L->pm = dims[3], L->N = dims[4];
-    L->hold = dims[5], L->every = dims[6], L->ctrl_every = dims[7], L->out_kind = dims[8];
-    L->motor_side = dims[9], L->law = dims[10], L->blocks = dims[11];
-    L->has_kx = dims[12] != 0, L->has_ku = dims[13] != 0, L->gravity = dims[14];
-    L->has_rot = dims[15] != 0;
-    L->dt = reals[0], L->alpha = reals[1], L->limit = reals[2];
-    L->limit2 = L->limit * L->limit;
-    const int n = L->n, m = L->m, b = L->blocks;
-    L->rows.assign(rows, rows + m);
-    L->Rref = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(Rref);
-    if (L->law == 0) {
-      L->gp = Eigen::Map<const RowMat>(gp, m, b);
-      L->lead = Eigen::Map<const RowMat>(lead, m, b);
-      L->gain = Eigen::Map<const RowMat>(gain, m, b);
-      L->KI.setZero(m, b);
-      L->er.setZero(m, b);
-      L->er_prev.setZero(m, b);
-      L->Kc.setZero(m, b);
-      L->Rc.setZero(m, b);
-    } else if (L->law == 1) {
-      L->Ke = Eigen::Map<const RowMat>(Ke, m, m);
-      if (L->has_kx) L->Kx = Eigen::Map<const RowMat>(Kx, m, L->nm);
-      if (L->has_ku) L->Ku = Eigen::Map<const RowMat>(Ku, m, L->pm);
-    }
-    L->kv = copy_vec(kv, n);
-    L->z = copy_vec(z0, 4 * n);
-    L->znext.setZero(4 * n);
-    L->tau.setZero(n);
-    L->x.setZero(m);
-    L->xdot.setZero(m);
-    L->y.setZero(m);
-    L->e.setZero(m);
-    L->u.setZero(m);
-    L->r.setZero(m * b);
-    L->ee.setZero(3);
-    L->qv.setZero(n);
-    L->qmv.setZero(n);
-    L->dqv.setZero(n);
-    L->dqmv.setZero(n);
-    L->J.setZero(m, n);
-    L->J6.setZero(6, n);
-    L->Jrot.setZero(3, n);
-    L->U = U, L->XM = XM, L->YM = YM;
-    L->Z = Z, L->TAU = TAU, L->X = X, L->XD = XD, L->EE = EE, L->ULOG = ULOG;
-    L->KELOG = KELOG, L->KXLOG = KXLOG, L->KULOG = KULOG;
-    return L;
-  } catch (const std::exception& e) {
-    last_error() = e.what();
-    return nullptr;
-  }
-}
-
-// The ideal model's exact discretisation (7) over a run: x_m[0] = x0,
-// x_m[k+1] = Phi x_m[k] + Gamma u_m[k], and y_m[k] = C_m x_m[k] (row-major arrays; XM is
-// N x nm, YM N x m).
-void fjm_ideal_states(int nm, int pm, int m, const double* Phi, const double* Gamma,
-                      const double* Cm, const double* x0, int N, const double* U, double* XM,
-                      double* YM) {
-  const Eigen::Map<const RowMat> P(Phi, nm, nm), G(Gamma, nm, pm), C(Cm, m, nm);
-  Vec x = Eigen::Map<const Vec>(x0, nm), nx(nm);
-  for (int k = 0; k < N; ++k) {
-    Eigen::Map<Vec>(XM + static_cast<long>(k) * nm, nm) = x;
-    matvec(C, x.data(), YM + static_cast<long>(k) * m);
-    const double* uk = U + static_cast<long>(k) * pm;
-    for (int i = 0; i < nm; ++i) {
-      double s = 0.0;
-      for (int j = 0; j < nm; ++j) s += P(i, j) * x[j];
-      for (int j = 0; j < pm; ++j) s += G(i, j) * uk[j];
-      nx[i] = s;
-    }
-    x.swap(nx);
-  }
-}
-
-// Laws 2 (model-based composite) and 3 (motor PD with gravity): the nominal link model's
-// kinematics `nom` (with the output's frame) and, law 2: reals (kp, kd), vec1 = J_m (n),
-// A (m x nm) and B (m x pm) rows m..2m-1 of the ideal model; law 3: reals (tol, damping,
-// iterations), vec1 = kp, vec2 = kd, vec3 = the nominal spring stiffness (n each).
-void fjm_loop_set_baseline(void* loop, void* nom, const double* reals, const double* vec1,
-                           const double* vec2, const double* vec3, const double* A,
-                           const double* B) {
-  auto* L = static_cast<Loop*>(loop);
-  const int n = L->n, m = L->m;
-  L->nom = static_cast<Kin*>(nom);
-  L->xb.setZero(m), L->xdb.setZero(m), L->eeb.setZero(3), L->Jb.setZero(m, n);
-  L->qd.setZero(n), L->dqd.setZero(n), L->gq.setZero(n);
-  if (L->law == 2) {
-    L->mb_kp = reals[0], L->mb_kd = reals[1];
-    L->jm = copy_vec(vec1, n);
-    L->Am = Eigen::Map<const RowMat>(A, m, L->nm);
-    L->Bm = Eigen::Map<const RowMat>(B, m, L->pm);
-  } else {
-    L->ik_tol = reals[0], L->ik_damping = reals[1], L->ik_iter = static_cast<int>(reals[2]);
-    L->pd_kp = copy_vec(vec1, n), L->pd_kd = copy_vec(vec2, n), L->pd_k = copy_vec(vec3, n);
-  }
-}
-
-// The adaptive law on y' = T y (T: m x m, row-major); see fjmanip.controllers.composite.
-void fjm_loop_set_transform(void* loop, const double* Tm) {
-  auto* L = static_cast<Loop*>(loop);
-  L->T = Eigen::Map<const RowMat>(Tm, L->m, L->m);
-  L->et.setZero(L->m), L->ut.setZero(L->m);
-  L->has_T = true;
-}
-
-const char* fjm_loop_error(void* loop) { return static_cast<Loop*>(loop)->ctrl_error.c_str(); }
-
-void fjm_loop_free(void* loop) { delete static_cast<Loop*>(loop); }
-
-// Advance to sample k_end (exclusive); 0: reached, 1: diverged, -1: error (fjm_last_error).
-int fjm_loop_advance(void* loop, int k_end) {
-  try {
-    return static_cast<Loop*>(loop)->advance(k_end);
-  } catch (const std::exception& e) {
-    last_error() = e.what();
-    return -1;
-  }
-}
-
-// The output Jacobian J_y at K link configurations Q (K x n), into J (K x m x n), row-major
-// (task space only; the joint-space one is the identity).
-void fjm_loop_jacobians(void* loop, int K, const double* Q, double* J) {
-  auto* L = static_cast<Loop*>(loop);
-  const int n = L->n, m = L->m;
-  Vec q(n), zero = Vec::Zero(n);
-  for (int k = 0; k < K; ++k) {
-    q = Eigen::Map<const Vec>(Q + static_cast<long>(k) * n, n);
-    L->output(q, zero, false);
-    Eigen::Map<RowMat>(J + static_cast<long>(k) * m * n, m, n) = L->J;
-  }
-}
-
-// State after the run: ints (k, calls, div_samples, div_kind, div_index), reals
-// (div_time, div_value), the integral gain K_I (m x blocks, row-major), the last
-// regressor product (m x blocks) and whether there is one (ints[5]).
-void fjm_loop_state(void* loop, int* ints, double* reals, double* KI, double* er_prev) {
-  auto* L = static_cast<Loop*>(loop);
-  ints[0] = L->k, ints[1] = L->calls, ints[2] = L->div_samples, ints[3] = L->div_kind;
-  ints[4] = L->div_index, ints[5] = L->have_prev ? 1 : 0;
-  reals[0] = L->div_time, reals[1] = L->div_value;
-  if (L->law == 0) {
-    Eigen::Map<RowMat>(KI, L->m, L->blocks) = L->KI;
-    Eigen::Map<RowMat>(er_prev, L->m, L->blocks) = L->er_prev;
-  } else if (L->law == 3) {  // the inverse kinematics' warm start, for the controller
-    Eigen::Map<Vec>(KI, L->n) = L->qd;
-    ints[5] = L->have_qd ? 1 : 0;
-  }
-}
-
-}  // extern "C"
+}  // namespace fjm

@@ -1,0 +1,577 @@
+// fjmanip's compiled core as a typed Python module (nanobind): the plant stepper and the
+// whole closed loop (see fjmanip/steppers/native.py and fjmanip/loop/compiled.py).
+//
+// Everything crosses the boundary as a named, typed argument: NumPy arrays whose dtype
+// (float64 or int32), C-contiguity and shape are checked here against the sizes they must
+// have, small config structs with named fields (LoopConfig), and the objects below. A
+// wrong array raises fjmanip.errors.DimensionError naming the argument, the expected and
+// the received shape; no pointer, code array or size travels untyped. The objects keep a
+// reference to every array they read or write during a run, so none can be freed under
+// them.
+//
+//   Tree        a Pinocchio model rebuilt from the arm's arrays (single-axis joints)
+//   Kinematics  a Tree with the output's frame
+//   Plant       the flexible-joint plant of plant.hpp and its RK4 step
+//   Loop        the closed loop of loop.hpp, advanced in chunks with the GIL released
+//   ideal_states(...)  the ideal model's exact discretisation over a run
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/shared_ptr.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/unique_ptr.h>
+#include <nanobind/stl/vector.h>
+
+#include "loop.hpp"
+
+#include <memory>
+#include <type_traits>
+#include <sstream>
+
+namespace nb = nanobind;
+using namespace fjm;
+
+namespace {
+
+constexpr int kAbi = 5;
+
+using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
+using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
+
+// A shape mismatch, raised in Python as fjmanip.errors.DimensionError(name, expected, actual).
+struct ShapeError : std::exception {
+  std::string name, expected, actual;
+  ShapeError(std::string n, std::string e, std::string a)
+      : name(std::move(n)), expected(std::move(e)), actual(std::move(a)) {}
+  const char* what() const noexcept override { return name.c_str(); }
+};
+
+std::string shape_text(const std::vector<long>& s) {
+  std::ostringstream o;
+  o << "(";
+  for (size_t i = 0; i < s.size(); ++i) o << (i ? ", " : "") << s[i];
+  o << (s.size() == 1 ? ",)" : ")");
+  return o.str();
+}
+
+template <class T>
+const char* dtype_name() {
+  return std::is_same<T, double>::value ? "float64" : "int32";
+}
+
+// The data of `a` after checking dtype T, C-contiguity and shape (-1: any size there).
+template <class T, class A>
+auto data_of(const A& a, const char* name, std::vector<long> shape) {
+  std::vector<long> got(a.ndim());
+  for (size_t i = 0; i < a.ndim(); ++i) got[i] = static_cast<long>(a.shape(i));
+  std::vector<long> want = shape;
+  bool ok = got.size() == want.size();
+  for (size_t i = 0; ok && i < want.size(); ++i) {
+    if (want[i] < 0) want[i] = got[i];
+    ok = got[i] == want[i];
+  }
+  if (!ok) throw ShapeError(name, shape_text(want) + " " + dtype_name<T>(), shape_text(got));
+  if (a.dtype() != nb::dtype<T>())
+    throw ShapeError(name, shape_text(want) + " " + dtype_name<T>(),
+                     shape_text(got) + " of another dtype");
+  long stride = 1;
+  for (size_t i = a.ndim(); i-- > 0;) {
+    if (a.shape(i) > 1 && a.stride(i) != stride)
+      throw ShapeError(name, shape_text(want) + " C-contiguous", shape_text(got) + " strided");
+    stride *= static_cast<long>(a.shape(i));
+  }
+  using P = std::conditional_t<std::is_same<A, Out>::value, T*, const T*>;
+  return static_cast<P>(a.data());
+}
+
+template <class A>
+std::vector<long> dims(const A& a) {
+  std::vector<long> s(a.ndim());
+  for (size_t i = 0; i < a.ndim(); ++i) s[i] = static_cast<long>(a.shape(i));
+  return s;
+}
+
+struct Tree {
+  pinocchio::Model model;
+  int nj = 0;
+};
+
+std::shared_ptr<Tree> make_tree(const Array& parents, const Array& types, const Array& axes,
+                                const Array& placements, const Array& inertias,
+                                const Array& gravity) {
+  if (parents.ndim() != 1) throw ShapeError("parents", "(nj,) int32", shape_text(dims(parents)));
+  const long nj = static_cast<long>(parents.shape(0));
+  auto t = std::make_shared<Tree>();
+  t->nj = static_cast<int>(nj);
+  const int* par = data_of<int>(parents, "parents", {nj});
+  const int* ty = data_of<int>(types, "types", {nj});
+  for (long j = 0; j < nj; ++j)
+    if (par[j] < 0 || par[j] > j)
+      throw std::invalid_argument("joint " + std::to_string(j + 1) + ": parent " +
+                                  std::to_string(par[j]) + " is not an earlier joint");
+  t->model = build_model(static_cast<int>(nj), par, ty, data_of<double>(axes, "axes", {nj, 3}),
+                         data_of<double>(placements, "placements", {nj, 12}),
+                         data_of<double>(inertias, "inertias", {nj, 13}),
+                         data_of<double>(gravity, "gravity", {3}));
+  return t;
+}
+
+struct Kinematics {
+  std::shared_ptr<Tree> tree;
+  std::shared_ptr<Kin> kin;
+};
+
+Kinematics make_kinematics(std::shared_ptr<Tree> tree, int frame_parent, const Array& placement) {
+  if (frame_parent < 0 || frame_parent > tree->nj)
+    throw std::invalid_argument("frame parent " + std::to_string(frame_parent) +
+                                " is not a joint of the tree");
+  const double* P = data_of<double>(placement, "frame_placement", {12});
+  auto k = std::make_shared<Kin>();
+  k->model = tree->model;
+  Eigen::Matrix3d R;
+  R << P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8];
+  const pinocchio::SE3 M(R, Eigen::Vector3d(P[9], P[10], P[11]));
+  k->fid = k->model.addFrame(pinocchio::Frame(
+      "output", static_cast<pinocchio::JointIndex>(frame_parent), M, pinocchio::OP_FRAME));
+  k->data = pinocchio::Data(k->model);
+  return Kinematics{tree, k};
+}
+
+// The flexible-joint plant: coupling 0 "none" (1)-(2), 1 "constant" (A1)-(A2) (the tree
+// carries the Schur complement), 2 "rotor_bodies" (the 2n-joint tree); stiffness 0 linear
+// (k: n) or 1 cubic soft windup (A3)-(A4) (a1, a2, k_sw, a_sw: 4 x n); friction 0 none,
+// 1 viscous (b: n), 2 tanh (A5) (gamma: 6 x n).
+struct PlantHandle {
+  std::shared_ptr<Plant> plant;
+};
+
+PlantHandle make_plant(std::shared_ptr<Tree> tree, int n, int coupling, const Array& link_index,
+                       const Array& rotor_index, const Array& S, const Array& inv_jm,
+                       int stiffness_kind, const Array& stiffness, int friction_kind,
+                       const Array& friction, double h, int substeps) {
+  if (n <= 0) throw std::invalid_argument("n must be > 0");
+  if (coupling < 0 || coupling > 2) throw std::invalid_argument("coupling code 0, 1 or 2");
+  if (stiffness_kind < 0 || stiffness_kind > 1) throw std::invalid_argument("stiffness code 0 or 1");
+  if (friction_kind < 0 || friction_kind > 2) throw std::invalid_argument("friction code 0, 1 or 2");
+  if (!(h > 0.0) || substeps < 1) throw std::invalid_argument("h > 0 and substeps >= 1");
+  const int nv = tree->model.nv;
+  if (nv != (coupling == 2 ? 2 * n : n))
+    throw ShapeError("tree", std::to_string(coupling == 2 ? 2 * n : n) + " joints",
+                     std::to_string(nv) + " joints");
+  auto p = std::make_shared<Plant>();
+  p->model = tree->model;
+  p->data = pinocchio::Data(p->model);
+  p->n = n;
+  p->coupling = coupling;
+  if (coupling == 2) {
+    const int* li = data_of<int>(link_index, "link_index", {n});
+    const int* ri = data_of<int>(rotor_index, "rotor_index", {n});
+    for (int i = 0; i < n; ++i)
+      if (li[i] < 0 || li[i] >= nv || ri[i] < 0 || ri[i] >= nv)
+        throw std::invalid_argument("link/rotor index outside the tree");
+    p->li.assign(li, li + n);
+    p->ri.assign(ri, ri + n);
+  }
+  p->S = Eigen::Map<const RowMat>(data_of<double>(S, "S", {n, n}), n, n);
+  p->ST = p->S.transpose();
+  p->inv_jm = copy_vec(data_of<double>(inv_jm, "inv_jm", {n}), n);
+  p->SJ = p->S * p->inv_jm.asDiagonal();
+  p->stiffness_kind = stiffness_kind;
+  if (stiffness_kind == 0) {
+    p->k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
+  } else {
+    const double* s = data_of<double>(stiffness, "stiffness", {4, n});
+    p->a1 = copy_vec(s, n), p->a2 = copy_vec(s + n, n);
+    p->ksw = copy_vec(s + 2 * n, n), p->asw = copy_vec(s + 3 * n, n);
+  }
+  p->friction_kind = friction_kind;
+  if (friction_kind == 1) p->b = copy_vec(data_of<double>(friction, "friction", {n}), n);
+  if (friction_kind == 2)
+    p->gamma = Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(
+        data_of<double>(friction, "friction", {6, n}), 6, n);
+  p->h = h;
+  p->substeps = substeps;
+  p->L.setZero(n), p->tl.setZero(n), p->b2.setZero(n), p->rhs.setZero(n);
+  p->qa.setZero(nv), p->va.setZero(nv), p->ta.setZero(nv);
+  p->z.setZero(4 * n), p->zs.setZero(4 * n);
+  p->K.setZero(4 * n, 4);
+  return PlantHandle{p};
+}
+
+Out new_array(std::vector<size_t> shape) {
+  size_t size = 1;
+  for (size_t s : shape) size *= s;
+  auto* buf = new double[size]();
+  nb::capsule owner(buf, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  return Out(buf, shape.size(), shape.data(), owner, nullptr, nb::dtype<double>());
+}
+
+// The closed loop's sizes and switches, by name (what used to be a 16-int array).
+struct LoopConfig {
+  int n = 0, m = 0, n_m = 0, p_m = 0, samples = 0, hold = 1, log_every = 1, law_log_every = 1;
+  bool task_space = false, motor_side = false, gravity = false, has_rotation = false;
+  int law = 0;  // 0 adaptive composite, 1 constant gains, 2 model-based, 3 motor PD
+  int blocks = 1;
+  double dt = 1e-3, alpha = 1.0, divergence_limit = 1e6;
+};
+
+struct LoopHandle {
+  std::unique_ptr<Loop> loop;
+  PlantHandle plant;
+  Kinematics kin, nom;
+  std::vector<nb::object> keep;  // every array the loop reads or writes during a run
+  long rows = 0, law_rows = 0;
+
+  const double* in(const Array& a, const char* name, std::vector<long> shape) {
+    const double* p = data_of<double>(a, name, std::move(shape));
+    keep.push_back(nb::cast(a));
+    return p;
+  }
+  double* out(const Out& a, const char* name, std::vector<long> shape) {
+    double* p = data_of<double>(a, name, std::move(shape));
+    keep.push_back(nb::cast(a));
+    return p;
+  }
+};
+
+long ceil_div(long a, long b) { return (a + b - 1) / b; }
+
+std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const LoopConfig& c,
+                                      const Array& rows, const Array& reference_rotation,
+                                      const Array& kv, const Array& z0, const Array& u_m,
+                                      const Array& x_m, const Array& y_m, const Out& z_log,
+                                      const Out& tau_log, const Out& x_log,
+                                      const Out& xdot_log, const Out& ee_log) {
+  const int n = c.n, m = c.m;
+  if (n != plant.plant->n) throw ShapeError("config.n", std::to_string(plant.plant->n),
+                                            std::to_string(n));
+  if (m <= 0 || c.samples < 0 || c.hold < 1 || c.log_every < 1 || c.law_log_every < 1 ||
+      c.blocks < 1 || c.law < 0 || c.law > 3 || !(c.dt > 0.0))
+    throw std::invalid_argument(
+        "LoopConfig: m > 0, samples >= 0, hold, log_every, law_log_every, blocks >= 1, "
+        "law 0..3 and dt > 0");
+  auto h = std::make_unique<LoopHandle>();
+  h->plant = plant;
+  h->kin = kin;
+  auto L = std::make_unique<Loop>();
+  L->plant = plant.plant.get();
+  L->kin = kin.kin.get();
+  L->n = n, L->m = m, L->nm = c.n_m, L->pm = c.p_m, L->N = c.samples;
+  L->hold = c.hold, L->every = c.log_every, L->ctrl_every = c.law_log_every;
+  L->out_kind = c.task_space ? 1 : 0, L->motor_side = c.motor_side ? 1 : 0, L->law = c.law;
+  L->blocks = c.blocks, L->gravity = c.gravity ? 1 : 0, L->has_rot = c.has_rotation;
+  L->dt = c.dt, L->alpha = c.alpha, L->limit = c.divergence_limit;
+  L->limit2 = L->limit * L->limit;
+  const int* r = data_of<int>(rows, "rows", {m});
+  for (int i = 0; c.task_space && i < m; ++i)
+    if (r[i] < 0 || r[i] > 5) throw std::invalid_argument("task-space output rows are 0..5");
+  L->rows.assign(r, r + m);
+  L->Rref = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      data_of<double>(reference_rotation, "reference_rotation", {3, 3}));
+  L->kv = copy_vec(data_of<double>(kv, "kv", {n}), n);
+  L->z = copy_vec(data_of<double>(z0, "z0", {4 * n}), 4 * n);
+  const long N = c.samples;
+  L->U = h->in(u_m, "u_m", {N, c.p_m});
+  L->XM = h->in(x_m, "x_m", {N, c.n_m});
+  L->YM = h->in(y_m, "y_m", {N, m});
+  h->rows = ceil_div(N, c.log_every);
+  h->law_rows = ceil_div(ceil_div(N, c.hold), c.law_log_every);
+  L->Z = h->out(z_log, "z_log", {h->rows, 4 * n});
+  L->TAU = h->out(tau_log, "tau_log", {h->rows, n});
+  L->X = h->out(x_log, "x_log", {h->rows, m});
+  L->XD = h->out(xdot_log, "xdot_log", {h->rows, m});
+  L->EE = h->out(ee_log, "ee_log", {h->rows, 3});
+  const int b = c.blocks;
+  L->KI.setZero(m, b), L->er.setZero(m, b), L->er_prev.setZero(m, b);
+  L->Kc.setZero(m, b), L->Rc.setZero(m, b);
+  L->znext.setZero(4 * n), L->tau.setZero(n), L->x.setZero(m), L->xdot.setZero(m);
+  L->y.setZero(m), L->e.setZero(m), L->u.setZero(m), L->r.setZero(m * b), L->ee.setZero(3);
+  L->qv.setZero(n), L->qmv.setZero(n), L->dqv.setZero(n), L->dqmv.setZero(n);
+  L->J.setZero(m, n), L->J6.setZero(6, n), L->Jrot.setZero(3, n);
+  h->loop = std::move(L);
+  return h;
+}
+
+// Law 0: the adaptive composite (41)-(44), (52): Gamma_P, the Tustin lead and gain (m x
+// blocks) and the logs it writes (K_e: rows x m, K_x: rows x m x n_m, K_u: rows x m x p_m,
+// u: rows x m, rows = the law's logged calls).
+void set_adaptive(LoopHandle& h, const Array& gamma_p, const Array& lead, const Array& gain,
+                  const Out& K_e_log, nb::object K_x_log, nb::object K_u_log,
+                  const Out& u_log) {
+  Loop& L = *h.loop;
+  if (L.law != 0) throw std::invalid_argument("set_adaptive needs config.law = 0");
+  const int m = L.m, b = L.blocks;
+  L.gp = Eigen::Map<const RowMat>(data_of<double>(gamma_p, "gamma_p", {m, b}), m, b);
+  L.lead = Eigen::Map<const RowMat>(data_of<double>(lead, "lead", {m, b}), m, b);
+  L.gain = Eigen::Map<const RowMat>(data_of<double>(gain, "gain", {m, b}), m, b);
+  if (K_e_log.ndim() != 2 || static_cast<long>(K_e_log.shape(0)) < h.law_rows)
+    throw ShapeError("K_e_log", "(at least " + std::to_string(h.law_rows) + ", " +
+                     std::to_string(m) + ") float64", shape_text(dims(K_e_log)));
+  const long R = static_cast<long>(K_e_log.shape(0));
+  L.KELOG = h.out(K_e_log, "K_e_log", {R, m});
+  L.ULOG = h.out(u_log, "u_log", {R, m});
+  if (b > 1) {
+    if (K_x_log.is_none() || K_u_log.is_none())
+      throw std::invalid_argument("the feedforward law (blocks > 1) needs K_x_log and K_u_log");
+    L.KXLOG = h.out(nb::cast<Out>(K_x_log), "K_x_log", {R, m, L.nm});
+    L.KULOG = h.out(nb::cast<Out>(K_u_log), "K_u_log", {R, m, L.pm});
+  }
+}
+
+// Law 1: constant gains K_e (m x m), K_x (m x n_m) and K_u (m x p_m), each optional but K_e.
+void set_fixed(LoopHandle& h, const Array& K_e, nb::object K_x, nb::object K_u) {
+  Loop& L = *h.loop;
+  if (L.law != 1) throw std::invalid_argument("set_fixed needs config.law = 1");
+  const int m = L.m;
+  L.Ke = Eigen::Map<const RowMat>(data_of<double>(K_e, "K_e", {m, m}), m, m);
+  L.has_kx = !K_x.is_none(), L.has_ku = !K_u.is_none();
+  if (L.has_kx)
+    L.Kx = Eigen::Map<const RowMat>(data_of<double>(nb::cast<Array>(K_x), "K_x", {m, L.nm}), m,
+                                    L.nm);
+  if (L.has_ku)
+    L.Ku = Eigen::Map<const RowMat>(data_of<double>(nb::cast<Array>(K_u), "K_u", {m, L.pm}), m,
+                                    L.pm);
+}
+
+void set_nominal(LoopHandle& h, Kinematics nom) {
+  Loop& L = *h.loop;
+  if (nom.tree->model.nv != L.n) throw ShapeError("nominal", std::to_string(L.n) + " joints",
+                                                  std::to_string(nom.tree->model.nv) + " joints");
+  h.nom = nom;
+  L.nom = nom.kin.get();
+  const int n = L.n, m = L.m;
+  L.xb.setZero(m), L.xdb.setZero(m), L.eeb.setZero(3), L.Jb.setZero(m, n);
+  L.qd.setZero(n), L.dqd.setZero(n), L.gq.setZero(n);
+}
+
+// Law 2: the model-based composite on the nominal model: kp, kd (1/s², 1/s), the rotor
+// inertias J_m (n), rows m..2m-1 of the ideal model's A (m x n_m) and B (m x p_m), and the
+// forward-difference step of J_y-dot q-dot.
+void set_model_based(LoopHandle& h, Kinematics nom, double kp, double kd, const Array& jm,
+                     const Array& A, const Array& B, double jdot_step) {
+  Loop& L = *h.loop;
+  if (L.law != 2) throw std::invalid_argument("set_model_based needs config.law = 2");
+  if (!(jdot_step > 0.0)) throw std::invalid_argument("jdot_step > 0");
+  set_nominal(h, nom);
+  L.mb_kp = kp, L.mb_kd = kd, L.jdot_step = jdot_step;
+  L.jm = copy_vec(data_of<double>(jm, "rotor_inertia", {L.n}), L.n);
+  L.Am = Eigen::Map<const RowMat>(data_of<double>(A, "A", {L.m, L.nm}), L.m, L.nm);
+  L.Bm = Eigen::Map<const RowMat>(data_of<double>(B, "B", {L.m, L.pm}), L.m, L.pm);
+}
+
+// Law 3: the motor PD with gravity: its gains and the nominal stiffness (n each), and the
+// inverse kinematics' tolerance, damping and iterations.
+void set_motor_pd(LoopHandle& h, Kinematics nom, const Array& kp, const Array& kd,
+                  const Array& stiffness, double ik_tol, double ik_damping, int ik_iter) {
+  Loop& L = *h.loop;
+  if (L.law != 3) throw std::invalid_argument("set_motor_pd needs config.law = 3");
+  if (!(ik_tol > 0.0) || !(ik_damping > 0.0) || ik_iter < 1)
+    throw std::invalid_argument("ik_tol > 0, ik_damping > 0 and ik_iter >= 1");
+  set_nominal(h, nom);
+  const int n = L.n;
+  L.pd_kp = copy_vec(data_of<double>(kp, "kp", {n}), n);
+  L.pd_kd = copy_vec(data_of<double>(kd, "kd", {n}), n);
+  L.pd_k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
+  L.ik_tol = ik_tol, L.ik_damping = ik_damping, L.ik_iter = ik_iter;
+}
+
+void set_transform(LoopHandle& h, const Array& T) {
+  Loop& L = *h.loop;
+  if (L.law != 0) throw std::invalid_argument("the output transform is the adaptive law's");
+  L.T = Eigen::Map<const RowMat>(data_of<double>(T, "T", {L.m, L.m}), L.m, L.m);
+  L.et.setZero(L.m), L.ut.setZero(L.m);
+  L.has_T = true;
+}
+
+// 0: reached k_end; 1: diverged; 2: the law failed (error says why).
+int advance(LoopHandle& h, int k_end) {
+  Loop& L = *h.loop;
+  if (k_end < L.k || k_end > L.N)
+    throw std::invalid_argument("advance to a sample between the current one and samples");
+  if (L.law == 0 && L.KELOG == nullptr) throw std::invalid_argument("set_adaptive first");
+  if ((L.law == 2 || L.law == 3) && L.nom == nullptr)
+    throw std::invalid_argument("set_model_based / set_motor_pd first");
+  nb::gil_scoped_release release;
+  return L.advance(k_end);
+}
+
+Out jacobians(LoopHandle& h, const Array& Q) {
+  Loop& L = *h.loop;
+  if (Q.ndim() != 2) throw ShapeError("Q", "(K, " + std::to_string(L.n) + ")", shape_text(dims(Q)));
+  const long K = static_cast<long>(Q.shape(0));
+  const double* q0 = data_of<double>(Q, "Q", {K, L.n});
+  Out J = new_array({static_cast<size_t>(K), static_cast<size_t>(L.m), static_cast<size_t>(L.n)});
+  double* Jp = static_cast<double*>(J.data());
+  Vec q(L.n), zero = Vec::Zero(L.n);
+  for (long k = 0; k < K; ++k) {
+    q = Eigen::Map<const Vec>(q0 + k * L.n, L.n);
+    L.output(q, zero, false);
+    Eigen::Map<RowMat>(Jp + k * L.m * L.n, L.m, L.n) = L.J;
+  }
+  return J;
+}
+
+nb::dict state(LoopHandle& h) {
+  Loop& L = *h.loop;
+  nb::dict d;
+  d["k"] = L.k, d["calls"] = L.calls, d["div_samples"] = L.div_samples;
+  d["div_kind"] = L.div_kind, d["div_index"] = L.div_index;
+  d["div_time"] = L.div_time, d["div_value"] = L.div_value;
+  if (L.law == 0) {
+    Out KI = new_array({static_cast<size_t>(L.m), static_cast<size_t>(L.blocks)});
+    Out er = new_array({static_cast<size_t>(L.m), static_cast<size_t>(L.blocks)});
+    Eigen::Map<RowMat>(static_cast<double*>(KI.data()), L.m, L.blocks) = L.KI;
+    Eigen::Map<RowMat>(static_cast<double*>(er.data()), L.m, L.blocks) = L.er_prev;
+    d["K_I"] = KI;
+    d["er_prev"] = L.have_prev ? nb::cast(er) : nb::none();
+  } else if (L.law == 3) {  // the inverse kinematics' warm start, for the controller
+    Out qd = new_array({static_cast<size_t>(L.n)});
+    Eigen::Map<Vec>(static_cast<double*>(qd.data()), L.n) = L.qd;
+    d["q_d"] = L.have_qd ? nb::cast(qd) : nb::none();
+  }
+  return d;
+}
+
+std::tuple<Out, Out> ideal_states(const Array& Phi, const Array& Gamma, const Array& C,
+                                      const Array& x0, const Array& U) {
+  if (Phi.ndim() != 2 || Gamma.ndim() != 2 || C.ndim() != 2 || U.ndim() != 2)
+    throw ShapeError("Phi, Gamma, C, U", "2-D arrays", "another rank");
+  const long nm = static_cast<long>(Phi.shape(0)), pm = static_cast<long>(Gamma.shape(1));
+  const long m = static_cast<long>(C.shape(0)), N = static_cast<long>(U.shape(0));
+  const Eigen::Map<const RowMat> P(data_of<double>(Phi, "Phi", {nm, nm}), nm, nm);
+  const Eigen::Map<const RowMat> G(data_of<double>(Gamma, "Gamma", {nm, pm}), nm, pm);
+  const Eigen::Map<const RowMat> Cm(data_of<double>(C, "C", {m, nm}), m, nm);
+  const double* Up = data_of<double>(U, "U", {N, pm});
+  Vec x = Eigen::Map<const Vec>(data_of<double>(x0, "x0", {nm}), nm), nx(nm);
+  Out XM = new_array({static_cast<size_t>(N), static_cast<size_t>(nm)});
+  Out YM = new_array({static_cast<size_t>(N), static_cast<size_t>(m)});
+  double *X = static_cast<double*>(XM.data()), *Y = static_cast<double*>(YM.data());
+  for (long k = 0; k < N; ++k) {
+    Eigen::Map<Vec>(X + k * nm, nm) = x;
+    matvec(Cm, x.data(), Y + k * m);
+    const double* uk = Up + k * pm;
+    for (long i = 0; i < nm; ++i) {
+      double s = 0.0;
+      for (long j = 0; j < nm; ++j) s += P(i, j) * x[j];
+      for (long j = 0; j < pm; ++j) s += G(i, j) * uk[j];
+      nx[i] = s;
+    }
+    x.swap(nx);
+  }
+  return {XM, YM};
+}
+
+Out plant_vector(PlantHandle& p, const Array& z, const Array& tau, int count, bool accel) {
+  Plant& P = *p.plant;
+  const int n = P.n;
+  const double* zp = data_of<double>(z, "z", {4 * n});
+  const double* tp = data_of<double>(tau, "tau", {n});
+  Out out = new_array({static_cast<size_t>(accel ? 2 * n : 4 * n)});
+  double* o = static_cast<double*>(out.data());
+  if (accel) {
+    P.acc(zp, tp, o);
+    return out;
+  }
+  std::vector<double> a(zp, zp + 4 * n), b(4 * n);
+  {
+    nb::gil_scoped_release release;
+    for (int i = 0; i < count; ++i) {
+      P.step(a.data(), tp, b.data());
+      a.swap(b);
+    }
+  }
+  std::copy(a.begin(), a.end(), o);
+  return out;
+}
+
+}  // namespace
+
+NB_MODULE(_core, mod) {
+  mod.doc() = "fjmanip's compiled core: the plant stepper and the closed loop (typed bindings)";
+  mod.attr("ABI") = kAbi;
+
+  nb::register_exception_translator([](const std::exception_ptr& p, void*) {
+    try {
+      std::rethrow_exception(p);
+    } catch (const ShapeError& e) {
+      nb::object cls = nb::module_::import_("fjmanip.errors").attr("DimensionError");
+      nb::object exc = cls(e.name, e.expected, e.actual);
+      PyErr_SetObject(cls.ptr(), exc.ptr());
+    }
+  });
+
+  nb::class_<Tree>(mod, "Tree", "A Pinocchio model rebuilt from the arm's arrays.")
+      .def_prop_ro("nv", [](const Tree& t) { return t.model.nv; });
+  mod.def("tree", &make_tree, nb::arg("parents"), nb::arg("types"), nb::arg("axes"),
+          nb::arg("placements"), nb::arg("inertias"), nb::arg("gravity"),
+          "Joints 1..nj: parent index and type code (int32, nj), axis (nj x 3), placement "
+          "(rotation row-major 9, translation 3: nj x 12), inertia (mass, lever 3, rotational "
+          "inertia row-major 9: nj x 13), gravity (3).");
+
+  nb::class_<Kinematics>(mod, "Kinematics", "A tree with the output's frame.");
+  mod.def("kinematics", &make_kinematics, nb::arg("tree"), nb::arg("frame_parent"),
+          nb::arg("frame_placement"));
+
+  nb::class_<PlantHandle>(mod, "Plant", "The flexible-joint plant and its RK4 step (plant.hpp).")
+      .def_prop_ro("n", [](const PlantHandle& p) { return p.plant->n; })
+      .def("step", [](PlantHandle& p, const Array& z, const Array& tau) {
+             return plant_vector(p, z, tau, 1, false);
+           }, nb::arg("z"), nb::arg("tau"), "One period with tau held: new z (4n).")
+      .def("step_many", [](PlantHandle& p, const Array& z, const Array& tau, int count) {
+             if (count < 0) throw std::invalid_argument("count >= 0");
+             return plant_vector(p, z, tau, count, false);
+           }, nb::arg("z"), nb::arg("tau"), nb::arg("count"))
+      .def("accelerations", [](PlantHandle& p, const Array& z, const Array& tau) {
+             return plant_vector(p, z, tau, 0, true);
+           }, nb::arg("z"), nb::arg("tau"), "[q''; q_m''] (2n) at z.");
+  mod.def("plant", &make_plant, nb::arg("tree"), nb::arg("n"), nb::arg("coupling"),
+          nb::arg("link_index"), nb::arg("rotor_index"), nb::arg("S"), nb::arg("inv_jm"),
+          nb::arg("stiffness_kind"), nb::arg("stiffness"), nb::arg("friction_kind"),
+          nb::arg("friction"), nb::arg("h"), nb::arg("substeps"));
+
+  nb::class_<LoopConfig>(mod, "LoopConfig", "The closed loop's sizes and switches, by name.")
+      .def(nb::init<>())
+      .def_rw("n", &LoopConfig::n)
+      .def_rw("m", &LoopConfig::m)
+      .def_rw("n_m", &LoopConfig::n_m)
+      .def_rw("p_m", &LoopConfig::p_m)
+      .def_rw("samples", &LoopConfig::samples)
+      .def_rw("hold", &LoopConfig::hold)
+      .def_rw("log_every", &LoopConfig::log_every)
+      .def_rw("law_log_every", &LoopConfig::law_log_every)
+      .def_rw("task_space", &LoopConfig::task_space)
+      .def_rw("motor_side", &LoopConfig::motor_side)
+      .def_rw("gravity", &LoopConfig::gravity)
+      .def_rw("has_rotation", &LoopConfig::has_rotation)
+      .def_rw("law", &LoopConfig::law)
+      .def_rw("blocks", &LoopConfig::blocks)
+      .def_rw("dt", &LoopConfig::dt)
+      .def_rw("alpha", &LoopConfig::alpha)
+      .def_rw("divergence_limit", &LoopConfig::divergence_limit);
+
+  nb::class_<LoopHandle>(mod, "Loop", "The closed loop (loop.hpp), advanced in chunks.")
+      .def("set_adaptive", &set_adaptive, nb::arg("gamma_p"), nb::arg("lead"), nb::arg("gain"),
+           nb::arg("K_e_log"), nb::arg("K_x_log").none(), nb::arg("K_u_log").none(),
+           nb::arg("u_log"))
+      .def("set_fixed", &set_fixed, nb::arg("K_e"), nb::arg("K_x").none(), nb::arg("K_u").none())
+      .def("set_model_based", &set_model_based, nb::arg("nominal"), nb::arg("kp"), nb::arg("kd"),
+           nb::arg("rotor_inertia"), nb::arg("A"), nb::arg("B"), nb::arg("jdot_step"))
+      .def("set_motor_pd", &set_motor_pd, nb::arg("nominal"), nb::arg("kp"), nb::arg("kd"),
+           nb::arg("stiffness"), nb::arg("ik_tol"), nb::arg("ik_damping"), nb::arg("ik_iter"))
+      .def("set_transform", &set_transform, nb::arg("T"))
+      .def("advance", &advance, nb::arg("k_end"),
+           "Run to sample k_end (exclusive), the GIL released: 0 reached, 1 diverged, 2 the "
+           "law failed (see error).")
+      .def("jacobians", &jacobians, nb::arg("Q"), "J_y (K x m x n) at configurations Q (K x n).")
+      .def("state", &state, "Counters, the divergence's time, kind and value, the law's state.")
+      .def_prop_ro("error", [](const LoopHandle& h) { return h.loop->ctrl_error; });
+  mod.def("loop", &make_loop, nb::arg("plant"), nb::arg("kinematics"), nb::arg("config"),
+          nb::arg("rows"), nb::arg("reference_rotation"), nb::arg("kv"), nb::arg("z0"),
+          nb::arg("u_m"), nb::arg("x_m"), nb::arg("y_m"), nb::arg("z_log"), nb::arg("tau_log"),
+          nb::arg("x_log"), nb::arg("xdot_log"), nb::arg("ee_log"));
+
+  mod.def("ideal_states", &ideal_states, nb::arg("Phi"), nb::arg("Gamma"), nb::arg("C"),
+          nb::arg("x0"), nb::arg("U"),
+          "x_m[k+1] = Phi x_m[k] + Gamma u_m[k] from x0 over the rows of U, and y_m = C x_m.");
+}
