@@ -2,8 +2,12 @@
 
 For the built-in pieces — the plants the compiled stepper covers (every coupling mode,
 stiffness and friction model of :data:`fjmanip.steppers.native.NATIVE_PLANTS` and its
-tables), joint-space and task-space outputs (x, y, z and the SO(3) log with its exact
-rate, through Pinocchio's frame kinematics in C++), DSAC, DMSAC, the baselines (the
+tables) and the free-floating plant (coupling ``none`` or ``rotor_bodies``, stepped by the
+compiled RKMK4 of ``floating.hpp``, the method of
+:class:`~fjmanip.steppers.LieRK4Stepper`; outputs through the generalised Jacobian J* on
+the plant's free-flyer tree, for DSAC, DMSAC and the fixed-gain composite), joint-space
+and task-space outputs (x, y, z and the SO(3) log with its exact rate, through
+Pinocchio's frame kinematics in C++), DSAC, DMSAC, the baselines (the
 fixed-gain and model-based composites, the motor PD with gravity and its inverse
 kinematics), and gravity compensation of any of them — the loop runs sample by sample in
 compiled code, writing straight into the result's preallocated arrays and the
@@ -42,10 +46,21 @@ from ..controllers.composite import DMSAC, DSAC
 from ..errors import ControllerError, ParameterError, SimulationDiverged
 from ..outputs.joint_space import JointSpaceOutput
 from ..outputs.task_space import TaskSpaceOutput
+from ..plant.floating import FreeFloatingPlant
 from ..result.result import SimulationResult
 from ..robot.link_model import LinkModel
-from ..steppers.native import NativeStepper, native_module, native_tree, native_unsupported_reason
+from ..robot.tree import find_frame
+from ..steppers.native import (
+    NATIVE_FRICTION,
+    NATIVE_STIFFNESS,
+    NativeStepper,
+    native_floating_plant,
+    native_module,
+    native_tree,
+    native_unsupported_reason,
+)
 from .closed_loop import ClosedLoop
+from .divergence import state_entry
 from .engine_base import Engine, Progress
 from .limits import warn_on_joint_limits
 from .recorder import Recorder
@@ -63,7 +78,6 @@ COMPILED_CONTROLLERS: tuple[type, ...] = (
     MotorPDGravity,
 )
 _LAW_CODES = {"adaptive": 0, "fixed": 1, "model_based": 2, "motor_pd": 3}
-_PARTS = ("q", "qm", "dq", "dqm")
 _CHUNK_S = 1.0  # progress is reported (and Ctrl-C seen) about every simulated second
 
 
@@ -85,10 +99,13 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
         return "off-nominal events run on the Python engine"
     if loop.backend == "numpy":
         return "backend='numpy' asks for the NumPy stepper"
-    reason = native_unsupported_reason(loop.plant)
+    ctrl = loop.controller
+    if loop.plant.floating:
+        reason = _floating_reason(loop)
+    else:
+        reason = native_unsupported_reason(loop.plant)
     if reason is not None:
         return reason
-    ctrl = loop.controller
     inner = ctrl.inner if type(ctrl) is GravityCompensation else ctrl
     if type(inner) not in COMPILED_CONTROLLERS:
         return f"controller {type(inner).__name__} is not built in (a Python law)"
@@ -101,6 +118,26 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
             return "a baseline on a model of another size"
     if type(loop.output) not in (JointSpaceOutput, TaskSpaceOutput):
         return f"output {type(loop.output).__name__} is not built in"
+    return None
+
+
+def _floating_reason(loop: ClosedLoop) -> str | None:
+    """Why the compiled loop cannot run a free-floating plant (``None`` when it can)."""
+    plant = loop.plant
+    if not isinstance(plant, FreeFloatingPlant):
+        return f"plant class {type(plant).__name__} is not built in"
+    if loop.backend not in ("auto", "lie"):
+        return f"backend {loop.backend!r} on a free-floating base (the compiled RKMK4 is 'lie')"
+    stiff, fric = plant.motor.stiffness, plant.motor.friction
+    if type(stiff) not in NATIVE_STIFFNESS:
+        return f"stiffness model {type(stiff).__name__} is not built in"
+    if type(fric) not in NATIVE_FRICTION:
+        return f"friction model {type(fric).__name__} is not built in"
+    if type(loop.controller) not in (DSAC, DMSAC, FixedGainComposite):
+        return (
+            f"controller {type(loop.controller).__name__} on a free-floating base (the "
+            "compiled loop runs DSAC, DMSAC and the fixed-gain composite there)"
+        )
     return None
 
 
@@ -121,6 +158,20 @@ def _kinematics(lib: Any, loop: ClosedLoop, link: LinkModel) -> Any:
     """The compiled kinematics (``_core.Kinematics``) of ``link`` with the output's frame."""
     parent, placement = _frame(loop, link)
     return lib.kinematics(native_tree(link.model), parent, _c(placement))
+
+
+def _floating_parts(lib: Any, loop: ClosedLoop, dt: float, substeps: int) -> tuple[Any, Any]:
+    """The compiled free-floating plant and its kinematics with the output's frame."""
+    plant = loop.plant
+    assert isinstance(plant, FreeFloatingPlant)
+    model = plant.solver_model()
+    compiled_tree = native_tree(model)
+    handle = native_floating_plant(plant, dt, substeps, compiled_tree)
+    name = getattr(loop.output, "frame", None) or plant.link.end_effector
+    frame = model.frames[find_frame(model, name)]
+    M = frame.placement
+    placement = np.concatenate([np.ravel(M.rotation), M.translation])
+    return handle, lib.kinematics(compiled_tree, int(frame.parentJoint), _c(placement))
 
 
 class CompiledEngine(Engine):
@@ -168,12 +219,17 @@ class CompiledEngine(Engine):
         reference = loop.reference()
         t_ref = time.perf_counter() - wall0
         n, N, m = loop.n, loop.samples, loop.output.dim
-        rec = Recorder(n, m, N, loop.log_every, loop.output.alpha, reference)
-        stepper = NativeStepper(loop.plant, loop.dt, loop.substeps)
-        link = loop.plant.link
-        kin = _kinematics(lib, loop, link)
-        meta: dict[str, Any] = {**loop.describe(), "backend": "native", "engine": self.name}
-        handle = self._create(lib, loop, law, stepper, kin, reference, rec)
+        plant = loop.plant
+        rec = Recorder(n, m, N, loop.log_every, loop.output.alpha, reference, plant.state_size)
+        link = plant.link
+        if plant.floating:
+            compiled_plant, kin = _floating_parts(lib, loop, loop.dt, loop.substeps)
+            backend = "lie"
+        else:
+            compiled_plant = NativeStepper(plant, loop.dt, loop.substeps).handle
+            kin, backend = _kinematics(lib, loop, link), "native"
+        meta: dict[str, Any] = {**loop.describe(), "backend": backend, "engine": self.name}
+        handle = self._create(lib, loop, law, compiled_plant, kin, reference, rec)
         self._law(lib, handle, loop, law)
         status, k, chunk = 0, 0, max(1, round(_CHUNK_S / loop.dt))
         while k < N and status == 0:
@@ -193,10 +249,11 @@ class CompiledEngine(Engine):
             ctrl.native_restore(state["calls"], None if qd is None else np.asarray(qd), qd)
         else:
             ctrl.native_restore(state["calls"], None, None)
+        logged = (lambda i: plant.kinematics(rec.z[i])) if plant.floating else None
         if status == 0:
             result = rec.result(N, ctrl.log(), meta)  # meta is filled in below, in place
-            jac = self._jacobians(handle, loop)
-            warn_on_singularities(loop.output, link, result, jacobians=jac)
+            jac = None if plant.floating else self._jacobians(handle, loop)
+            warn_on_singularities(loop.output, link, result, jacobians=jac, kinematics=logged)
         meta["wall_time_s"] = time.perf_counter() - wall0
         if profile:
             meta["timing_s"] = {"reference": t_ref, "compiled_loop": meta["wall_time_s"] - t_ref}
@@ -207,10 +264,10 @@ class CompiledEngine(Engine):
         if status == 1:
             kind, i = state["div_kind"], state["div_index"]
             quantity = {1: "tau (controller output)", 2: "tau"}.get(
-                kind, f"{_PARTS[i // n]}[{i % n}]" if i >= 0 else "state"
+                kind, state_entry(i, n) if i >= 0 else "state"
             )
             partial = rec.result(state["div_samples"], ctrl.log(), meta, state["div_time"])
-            warn_on_singularities(loop.output, link, partial)  # often the why
+            warn_on_singularities(loop.output, link, partial, kinematics=logged)  # often the why
             raise SimulationDiverged(state["div_time"], quantity, state["div_value"], partial)
         warn_on_joint_limits(link, result)
         return result
@@ -220,7 +277,7 @@ class CompiledEngine(Engine):
         lib: Any,
         loop: ClosedLoop,
         law: dict[str, Any],
-        stepper: NativeStepper,
+        plant: Any,
         kin: Any,
         reference: tuple[NDArray[np.float64], ...],
         rec: Recorder,
@@ -245,7 +302,7 @@ class CompiledEngine(Engine):
         cfg.dt, cfg.alpha, cfg.divergence_limit = loop.dt, out.alpha, loop.divergence_limit
         _, U, XM, YM = (_c(a) for a in reference)
         return lib.loop(
-            stepper.handle, kin, cfg, rows=rows, reference_rotation=rref, kv=_c(law["kv"]),
+            plant, kin, cfg, rows=rows, reference_rotation=rref, kv=_c(law["kv"]),
             z0=_c(loop.z0), u_m=U, x_m=XM, y_m=YM, z_log=rec.z, tau_log=rec.tau, x_log=rec.x,
             xdot_log=rec.xdot, ee_log=rec.ee,
         )  # fmt: skip

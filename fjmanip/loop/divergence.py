@@ -9,9 +9,25 @@ from numpy.typing import NDArray
 
 from ..errors import ParameterError
 
-__all__ = ["Divergence", "DivergenceCheck"]
+__all__ = ["Divergence", "DivergenceCheck", "state_entry"]
 
 _PARTS = ("q", "qm", "dq", "dqm")
+
+
+def state_entry(i: int, n: int) -> str:
+    """The name of entry i of a state [q, q_m, q̇, q̇_m (, base pose (7), base twist (6))].
+
+    Parameters
+    ----------
+    i : int
+        Index into the state.
+    n : int
+        Number of joints.
+    """
+    if i < 4 * n:
+        return f"{_PARTS[i // n]}[{i % n}]"
+    j = i - 4 * n
+    return f"base_pose[{j}]" if j < 7 else f"base_twist[{j - 7}]"
 
 
 class Divergence(NamedTuple):
@@ -72,6 +88,6 @@ class DivergenceCheck:
         bad = ~np.isfinite(z_next) | (np.abs(z_next) >= self.limit)
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
-            name = _PARTS[i // self._n] + f"[{i % self._n}]"
+            name = state_entry(i, self._n)
             return Divergence(t + dt, name, float(z_next[i]), k + 1)
         return None

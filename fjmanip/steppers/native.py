@@ -52,7 +52,9 @@ __all__ = [
     "NativeStepper",
     "load_module",
     "model_arrays",
+    "motor_arrays",
     "native_available",
+    "native_floating_plant",
     "native_ideal_states",
     "native_module",
     "native_tree",
@@ -64,6 +66,7 @@ _ABI = 5
 # the joint-type codes of make_joint() in plant.hpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
+_JOINT_CODES["JointModelFreeFlyer"] = len(SUPPORTED_JOINTS)  # a free-floating base (8)
 Packer = Callable[[Any, int], NDArray[np.float64]]
 
 #: Plant classes the compiled code implements, with the coupling code of plant.hpp.
@@ -220,6 +223,8 @@ def model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:
         name = jm.shortname()
         if name not in _JOINT_CODES:
             raise ParameterError("joint type", name, f"one of {', '.join(_JOINT_CODES)}")
+        if name == "JointModelFreeFlyer" and j != 1:
+            raise ParameterError("joint type", name, "a free flyer only as the root joint")
         codes[j - 1] = _JOINT_CODES[name]
         if name.endswith("Unaligned"):
             axes[j - 1] = np.asarray(jm.extract().axis)
@@ -252,7 +257,7 @@ def native_tree(model: pin.Model) -> Any:
     return lib.tree(*model_arrays(model))
 
 
-def _motor_arrays(
+def motor_arrays(
     plant: FlexibleJointPlant,
 ) -> tuple[int, NDArray[np.float64], int, NDArray[np.float64]]:
     """(stiffness code, parameters, friction code, parameters) as contiguous arrays."""
@@ -261,6 +266,45 @@ def _motor_arrays(
     sk, spack = NATIVE_STIFFNESS[type(stiff)]
     fk, fpack = NATIVE_FRICTION[type(fric)]
     return sk, np.ascontiguousarray(spack(stiff, n)), fk, np.ascontiguousarray(fpack(fric, n))
+
+
+def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None) -> Any:
+    """The compiled free-floating plant (``_core.Plant``, RKMK4) of a ``FreeFloatingPlant``.
+
+    Parameters
+    ----------
+    plant : FreeFloatingPlant
+        The plant; built-in stiffness and friction models.
+    dt : float
+        Control period, s.
+    substeps : int
+        RKMK4 steps per period.
+    tree : _core.Tree, optional
+        Its compiled tree, when the caller has it already.
+    """
+    lib = _library()
+    if lib is None:
+        raise OptionalDependencyError(
+            "the compiled core (fjmanip.steppers._core)",
+            None,
+            "reinstall fjmanip with a C++ compiler on the PATH, or use backend='lie'",
+        )
+    stiff, fric = plant.motor.stiffness, plant.motor.friction
+    if type(stiff) not in NATIVE_STIFFNESS or type(fric) not in NATIVE_FRICTION:
+        raise ParameterError("plant", plant.name, "built-in stiffness and friction models")
+    t = plant.tree
+    sk, sp, fk, fp = motor_arrays(plant)
+
+    def i32(a: Any) -> NDArray[np.int32]:
+        return np.ascontiguousarray(a, dtype=np.int32)
+
+    return lib.floating_plant(
+        native_tree(plant.solver_model()) if tree is None else tree, n=plant.n,
+        rotor_bodies=bool(t.rotor_v.size), link_q=i32(t.link_q), link_v=i32(t.link_v),
+        rotor_q=i32(t.rotor_q), rotor_v=i32(t.rotor_v),
+        inv_jm=_c(1.0 / np.asarray(plant.motor.rotor_inertia, float)), stiffness_kind=sk,
+        stiffness=sp, friction_kind=fk, friction=fp, h=dt / substeps, substeps=substeps,
+    )  # fmt: skip
 
 
 class NativeStepper(Stepper):
@@ -312,7 +356,7 @@ class NativeStepper(Stepper):
         super().__init__(plant, dt, substeps)
         n = plant.n
         li, ri = plant.rotor_indices()
-        sk, sp, fk, fp = _motor_arrays(plant)
+        sk, sp, fk, fp = motor_arrays(plant)
         self._plant = lib.plant(
             native_tree(plant.solver_model()), n=n, coupling=NATIVE_PLANTS[type(plant)],
             link_index=np.ascontiguousarray(li, dtype=np.int32),

@@ -302,3 +302,110 @@ def test_output_transform_is_checked():
         run_loop(build_loop(loop.plant, ctrl, output=loop.output, trajectory=loop.trajectory,
                             ideal_model=loop.ideal_model, duration=0.01,
                             q0=paper_initial_configuration()))  # fmt: skip
+
+
+def _same_base(a, b, tol=1e-12):
+    """The free base's pose and twist to ``tol`` as well."""
+    for key in ("base_pose", "base_twist"):
+        assert np.abs(a.signal(key) - b.signal(key)).max() <= tol, key
+
+
+@pytest.mark.parametrize("coupling", ["none", "rotor_bodies"])
+@pytest.mark.parametrize("law", ["dsac", "dmsac"])
+def test_free_floating_paper_arm(coupling, law):
+    import dataclasses
+
+    from fjmanip.plant import FreeFloatingPlant
+
+    def make():
+        loop = _paper_loop(law=law)
+        p = loop.plant
+        plant = FreeFloatingPlant(p.link, dataclasses.replace(p.motor, coupling=coupling))
+        return build_loop(plant, paper_controller(law), output=loop.output,
+                          trajectory=loop.trajectory, ideal_model=loop.ideal_model,
+                          duration=3.0, q0=loop.z0[:2])  # fmt: skip
+
+    a, b = _both(make)
+    assert b.metadata["backend"] == "lie"
+    _same(a, b)
+    _same_base(a, b)
+    plant = make().plant
+    for r in (a, b):  # zero momentum kept by both, to the integrator's accuracy
+        p0 = plant.momentum(r.states([0])[0])
+        p1 = plant.momentum(r.states([len(r) - 1])[0])
+        assert np.abs(p1 - p0).max() < 1e-9
+
+
+@pytest.mark.parametrize("output", ["joint", "pose"])
+def test_free_floating_ur5_rotor_bodies(output):
+    from fjmanip.controllers.tuning import scaled_dsac_gains
+    from fjmanip.plant import FreeFloatingPlant
+
+    base = fjmanip.flexible_arm("ur5")
+    link = fjmanip.load_robot("ur5", gravity=False)
+    m = base.motor
+    motor = fjmanip.MotorLayer(m.rotor_inertia, m.stiffness, ViscousFriction(np.full(6, 0.3)),
+                               coupling="rotor_bodies")  # fmt: skip
+    plant = FreeFloatingPlant(link, motor)
+    q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
+    kin = plant.kinematics_at(q0)
+    if output == "joint":
+        out, x0 = JointSpaceOutput(), q0
+        step = np.array([0.1, -0.1, 0.1, 0.0, 0.1, -0.1])
+    else:
+        pos, rot, _ = kin.frame_jacobian(q0)
+        out = TaskSpaceOutput(("x", "y", "z", "rx", "ry", "rz"), reference_rotation=rot)
+        x0, step = np.concatenate([pos, np.zeros(3)]), np.array([0.0, 0.03, 0.03, 0.05, 0, -0.05])
+    traj = PolylineTrajectory([x0, x0 + step], durations=[1.5])
+
+    def make():
+        ctrl = fjmanip.DSAC(scaled_dsac_gains(plant, out.bind(link) if output == "joint" else out,
+                                              q0, 2000.0, 5000.0, 2.0, 5.0))  # fmt: skip
+        ideal = fjmanip.IdealModel.second_order(6, 10.0, 0.9, out.alpha)
+        return build_loop(plant, ctrl, output=out, trajectory=traj, ideal_model=ideal,
+                          duration=2.0, q0=q0)  # fmt: skip
+
+    a, b = _both(make)
+    assert b.metadata["engine"] == "compiled"
+    _same(a, b)
+    _same_base(a, b)
+
+
+def test_free_floating_baselines_stay_on_the_python_engine():
+    import dataclasses
+
+    from fjmanip.plant import FreeFloatingPlant
+
+    loop = _paper_loop()
+    p = loop.plant
+    plant = FreeFloatingPlant(p.link, dataclasses.replace(p.motor, coupling="none"))
+    ctrl = fjmanip.MotorPDGravity(plant, loop.output, kp=[100.0, 100.0], kd=[10.0, 10.0])
+    free = build_loop(plant, ctrl, output=loop.output, trajectory=loop.trajectory,
+                      ideal_model=loop.ideal_model, duration=1.0, q0=loop.z0[:2])  # fmt: skip
+    assert "free-floating" in compiled_unsupported_reason(free)
+
+
+def test_a_free_base_that_drifts_past_the_limit_is_named_the_same_on_both_engines():
+    import dataclasses
+
+    from fjmanip.plant import FreeFloatingPlant
+
+    def make():
+        loop = _diverging(zero=True, limit=0.3, duration=3.0)
+        p = loop.plant
+        plant = FreeFloatingPlant(p.link, dataclasses.replace(p.motor, coupling="none"))
+        return build_loop(plant, loop.controller, output=loop.output, trajectory=loop.trajectory,
+                          ideal_model=loop.ideal_model, duration=3.0, q0=loop.z0[:2],
+                          divergence_limit=0.3)  # fmt: skip
+
+    a, b = _both(make)
+    assert isinstance(a, fjmanip.SimulationDiverged) and isinstance(b, fjmanip.SimulationDiverged)
+    assert a.time == b.time and a.quantity == b.quantity
+    assert len(a.result) == len(b.result) > 0
+    _same(a.result, b.result, tol=1e-9, tol_torque=1e-6)
+    from fjmanip.loop.divergence import state_entry
+
+    assert [state_entry(i, 2) for i in (0, 3, 7, 8, 14, 15, 20)] == [
+        "q[0]", "qm[1]", "dqm[1]", "base_pose[0]", "base_pose[6]", "base_twist[0]",
+        "base_twist[5]",
+    ]  # fmt: skip

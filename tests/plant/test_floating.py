@@ -154,7 +154,7 @@ def test_heavier_base_approaches_the_fixed_base():
     gaps = []
     for factor in (1.0, 10.0, 100.0):
         res = run(FreeFloatingPlant(fixed.link, fixed.motor, base.scaled(factor)))
-        assert res.metadata["backend"] == "lie" and res.metadata["engine"] == "python"
+        assert res.metadata["backend"] == "lie"  # compiled RKMK4 where built, else Python
         gaps.append(np.abs(res.q - ref.q).max())
     assert gaps[0] > gaps[1] > gaps[2]
     assert gaps[1] / gaps[2] > 5.0 and gaps[2] < 1e-3
@@ -182,7 +182,7 @@ def test_states_results_and_save_load(tmp_path):
     assert res.components("base_twist")[3:] == ["wx", "wy", "wz"]
     again = fjmanip.SimulationResult.load(res.save(tmp_path / "r.npz"))
     np.testing.assert_array_equal(again.signal("base_pose"), res.signal("base_pose"))
-    assert "free-floating base" in res.metadata["engine_reason"]
+    assert res.metadata["engine"] == "compiled" or "not built" in res.metadata["engine_reason"]
 
 
 def test_bad_input():

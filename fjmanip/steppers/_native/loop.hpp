@@ -13,6 +13,7 @@
 
 #pragma once
 
+#include "floating.hpp"
 #include "plant.hpp"
 
 #include <pinocchio/algorithm/frames.hpp>
@@ -38,8 +39,14 @@ struct Kin {
 };
 
 struct Loop {
-  Plant* plant = nullptr;
+  Stepper* plant = nullptr;
   Kin* kin = nullptr;
+  // a free-floating base: the output is evaluated on the plant's tree at the state's base
+  // pose (and rotor angles), with the generalised Jacobian J* of zero momentum
+  FloatPlant* floating = nullptr;
+  int ns = 0;  // state size: 4n, or 4n + 13 on a free base
+  Vec qf_out;
+  Mat Mb;
   int n = 0, m = 0, nm = 0, pm = 0, N = 0, hold = 1, every = 1, ctrl_every = 1;
   double dt = 1e-3, alpha = 1.0, limit = 1e6, limit2 = 1e12;
   int out_kind = 0;  // 0 joint space, 1 task space
@@ -70,7 +77,7 @@ struct Loop {
   double *Z = nullptr, *TAU = nullptr, *X = nullptr, *XD = nullptr, *EE = nullptr;
   double *KELOG = nullptr, *KXLOG = nullptr, *KULOG = nullptr, *ULOG = nullptr;
   Vec z, znext, tau, x, xdot, y, e, u, r, ee, qv, qmv, dqv, dqmv;
-  Mat J, J6, Jrot;
+  Mat J, J6, Jrot, Jf, Mbq;
   int k = 0, calls = 0;
   // divergence: kind 0 none, 1 tau NaN, 2 tau beyond the limit, 3 state entry
   double div_time = 0.0, div_value = 0.0;
@@ -116,7 +123,53 @@ struct Loop {
   }
 
   void output(const Vec& q, const Vec& dq, bool logged) {
-    eval(kin, q, dq, logged, x, xdot, J, ee);
+    if (floating != nullptr)
+      eval_floating(q, dq);
+    else
+      eval(kin, q, dq, logged, x, xdot, J, ee);
+  }
+
+  // On a free base (kin holds the plant's tree with the output's frame): x, xdot, J* and
+  // the frame position, at the base pose and rotor angles of the current state z.
+  void eval_floating(const Vec& q, const Vec& dq) {
+    const FloatPlant& F = *floating;
+    F.full_configuration(q.data(), z.data() + n, z.data() + 4 * n, qf_out);
+    auto& md = kin->model;
+    auto& dd = kin->data;
+    pinocchio::computeJointJacobians(md, dd, qf_out);
+    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(md, dd, kin->fid);
+    ee = oMf.translation();
+    if (out_kind == 0) {
+      x = q, xdot = dq;
+      J.setIdentity();
+      return;
+    }
+    Jf.setZero();
+    pinocchio::getFrameJacobian(md, dd, kin->fid, pinocchio::LOCAL_WORLD_ALIGNED, Jf);
+    pinocchio::crba(md, dd, qf_out);
+    Mb = dd.M.topLeftCorner<6, 6>().triangularView<Eigen::Upper>();
+    Mb.triangularView<Eigen::StrictlyLower>() = Mb.transpose().triangularView<Eigen::StrictlyLower>();
+    for (int i = 0; i < n; ++i) Mbq.col(i) = dd.M.block<6, 1>(0, F.link_v[i]);
+    for (int i = 0; i < n; ++i) J6.col(i) = Jf.col(F.link_v[i]);
+    J6.noalias() -= Jf.leftCols<6>() * Mb.partialPivLu().solve(Mbq);  // J* = J_q - J_b H_b^-1 H_bq
+    Eigen::Matrix<double, 6, 1> full_x;
+    full_x.head<3>() = oMf.translation();
+    if (has_rot) {
+      const Eigen::Matrix3d Re = Rref.transpose() * oMf.rotation();
+      full_x.tail<3>() = pinocchio::log3(Re);
+      Eigen::Matrix3d Jl;
+      pinocchio::Jlog3(Re, Jl);
+      const Eigen::Matrix3d A = Jl * oMf.rotation().transpose();
+      Jrot.noalias() = A * J6.bottomRows(3);
+      J6.bottomRows(3) = Jrot;
+    } else {
+      full_x.tail<3>().setZero();
+    }
+    for (int i = 0; i < m; ++i) {
+      x[i] = full_x[rows[i]];
+      J.row(i) = J6.row(rows[i]);
+    }
+    matvec(J, dq.data(), xdot.data());
   }
 
   // false: the law failed (ctrl_error says why)
@@ -285,7 +338,7 @@ struct Loop {
 
   // 0: reached k_end; 1: diverged (div_* set); 2: the law failed (ctrl_error).
   int advance(int k_end) {
-    const int n4 = 4 * n;
+    const int n4 = ns;
     for (; k < k_end; ++k) {
       const double t = k * dt;
       qv = z.segment(0, n), qmv = z.segment(n, n), dqv = z.segment(2 * n, n);
@@ -332,7 +385,7 @@ struct Loop {
       div_time = t, div_value = peak, div_samples = kk + 1, div_kind = 2;
       return true;
     }
-    for (int i = 0; i < 4 * n; ++i) {
+    for (int i = 0; i < ns; ++i) {
       const double v = znext[i];
       if (!std::isfinite(v) || std::abs(v) >= limit) {
         div_time = t + dt, div_value = v, div_samples = kk + 1, div_kind = 3, div_index = i;

@@ -11,7 +11,8 @@
 //
 //   Tree        a Pinocchio model rebuilt from the arm's arrays (single-axis joints)
 //   Kinematics  a Tree with the output's frame
-//   Plant       the flexible-joint plant of plant.hpp and its RK4 step
+//   Plant       the flexible-joint plant of plant.hpp and its RK4 step, or the free-floating
+//               one of floating.hpp and its RKMK4 step
 //   Loop        the closed loop of loop.hpp, advanced in chunks with the GIL released
 //   ideal_states(...)  the ideal model's exact discretisation over a run
 
@@ -143,8 +144,33 @@ Kinematics make_kinematics(std::shared_ptr<Tree> tree, int frame_parent, const A
 // (k: n) or 1 cubic soft windup (A3)-(A4) (a1, a2, k_sw, a_sw: 4 x n); friction 0 none,
 // 1 viscous (b: n), 2 tanh (A5) (gamma: 6 x n).
 struct PlantHandle {
-  std::shared_ptr<Plant> plant;
+  std::shared_ptr<Stepper> stepper;
+  Plant* fixed = nullptr;        // a fixed base
+  FloatPlant* floating = nullptr;  // or a free one
+  int n = 0;
 };
+
+// The drive of plant.hpp from its codes and parameters (shapes checked).
+void fill_drive(Drive& p, int n, const Array& inv_jm, int stiffness_kind, const Array& stiffness,
+                int friction_kind, const Array& friction) {
+  if (stiffness_kind < 0 || stiffness_kind > 1) throw std::invalid_argument("stiffness code 0 or 1");
+  if (friction_kind < 0 || friction_kind > 2) throw std::invalid_argument("friction code 0, 1 or 2");
+  p.n = n;
+  p.inv_jm = copy_vec(data_of<double>(inv_jm, "inv_jm", {n}), n);
+  p.stiffness_kind = stiffness_kind;
+  if (stiffness_kind == 0) {
+    p.k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
+  } else {
+    const double* s = data_of<double>(stiffness, "stiffness", {4, n});
+    p.a1 = copy_vec(s, n), p.a2 = copy_vec(s + n, n);
+    p.ksw = copy_vec(s + 2 * n, n), p.asw = copy_vec(s + 3 * n, n);
+  }
+  p.friction_kind = friction_kind;
+  if (friction_kind == 1) p.b = copy_vec(data_of<double>(friction, "friction", {n}), n);
+  if (friction_kind == 2)
+    p.gamma = Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(
+        data_of<double>(friction, "friction", {6, n}), 6, n);
+}
 
 PlantHandle make_plant(std::shared_ptr<Tree> tree, int n, int coupling, const Array& link_index,
                        const Array& rotor_index, const Array& S, const Array& inv_jm,
@@ -152,17 +178,15 @@ PlantHandle make_plant(std::shared_ptr<Tree> tree, int n, int coupling, const Ar
                        const Array& friction, double h, int substeps) {
   if (n <= 0) throw std::invalid_argument("n must be > 0");
   if (coupling < 0 || coupling > 2) throw std::invalid_argument("coupling code 0, 1 or 2");
-  if (stiffness_kind < 0 || stiffness_kind > 1) throw std::invalid_argument("stiffness code 0 or 1");
-  if (friction_kind < 0 || friction_kind > 2) throw std::invalid_argument("friction code 0, 1 or 2");
   if (!(h > 0.0) || substeps < 1) throw std::invalid_argument("h > 0 and substeps >= 1");
   const int nv = tree->model.nv;
   if (nv != (coupling == 2 ? 2 * n : n))
     throw ShapeError("tree", std::to_string(coupling == 2 ? 2 * n : n) + " joints",
                      std::to_string(nv) + " joints");
   auto p = std::make_shared<Plant>();
+  fill_drive(*p, n, inv_jm, stiffness_kind, stiffness, friction_kind, friction);
   p->model = tree->model;
   p->data = pinocchio::Data(p->model);
-  p->n = n;
   p->coupling = coupling;
   if (coupling == 2) {
     const int* li = data_of<int>(link_index, "link_index", {n});
@@ -175,28 +199,55 @@ PlantHandle make_plant(std::shared_ptr<Tree> tree, int n, int coupling, const Ar
   }
   p->S = Eigen::Map<const RowMat>(data_of<double>(S, "S", {n, n}), n, n);
   p->ST = p->S.transpose();
-  p->inv_jm = copy_vec(data_of<double>(inv_jm, "inv_jm", {n}), n);
   p->SJ = p->S * p->inv_jm.asDiagonal();
-  p->stiffness_kind = stiffness_kind;
-  if (stiffness_kind == 0) {
-    p->k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
-  } else {
-    const double* s = data_of<double>(stiffness, "stiffness", {4, n});
-    p->a1 = copy_vec(s, n), p->a2 = copy_vec(s + n, n);
-    p->ksw = copy_vec(s + 2 * n, n), p->asw = copy_vec(s + 3 * n, n);
-  }
-  p->friction_kind = friction_kind;
-  if (friction_kind == 1) p->b = copy_vec(data_of<double>(friction, "friction", {n}), n);
-  if (friction_kind == 2)
-    p->gamma = Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(
-        data_of<double>(friction, "friction", {6, n}), 6, n);
   p->h = h;
   p->substeps = substeps;
   p->L.setZero(n), p->tl.setZero(n), p->b2.setZero(n), p->rhs.setZero(n);
   p->qa.setZero(nv), p->va.setZero(nv), p->ta.setZero(nv);
   p->z.setZero(4 * n), p->zs.setZero(4 * n);
   p->K.setZero(4 * n, 4);
-  return PlantHandle{p};
+  PlantHandle out;
+  out.fixed = p.get(), out.n = n, out.stepper = p;
+  return out;
+}
+
+// The free-floating plant (floating.hpp) on a tree whose joint 1 is the free flyer: where
+// each arm joint (and, with rotor bodies, each rotor) sits in the tree's q and v.
+PlantHandle make_floating_plant(std::shared_ptr<Tree> tree, int n, bool rotor_bodies,
+                                const Array& link_q, const Array& link_v, const Array& rotor_q,
+                                const Array& rotor_v, const Array& inv_jm, int stiffness_kind,
+                                const Array& stiffness, int friction_kind, const Array& friction,
+                                double h, int substeps) {
+  if (n <= 0) throw std::invalid_argument("n must be > 0");
+  if (!(h > 0.0) || substeps < 1) throw std::invalid_argument("h > 0 and substeps >= 1");
+  const auto& md = tree->model;
+  if (md.njoints < 2 || md.joints[1].shortname() != "JointModelFreeFlyer")
+    throw std::invalid_argument("a free-floating tree has the free flyer as joint 1");
+  const int nq = md.nq, nv = md.nv, want = 6 + (rotor_bodies ? 2 * n : n);
+  if (nv != want) throw ShapeError("tree", std::to_string(want) + " velocities",
+                                   std::to_string(nv) + " velocities");
+  auto p = std::make_shared<FloatPlant>();
+  fill_drive(*p, n, inv_jm, stiffness_kind, stiffness, friction_kind, friction);
+  p->model = md;
+  p->data = pinocchio::Data(p->model);
+  p->rotor_bodies = rotor_bodies;
+  auto indices = [&](const Array& a, const char* name, int size, int hi, std::vector<int>& out) {
+    const int* v = data_of<int>(a, name, {size});
+    for (int i = 0; i < size; ++i)
+      if (v[i] < 0 || v[i] >= hi) throw std::invalid_argument(std::string(name) + " outside the tree");
+    out.assign(v, v + size);
+  };
+  indices(link_q, "link_q", n, nq, p->link_q);
+  indices(link_v, "link_v", n, nv, p->link_v);
+  const int nr = rotor_bodies ? n : 0;
+  indices(rotor_q, "rotor_q", nr, nq, p->rotor_q);
+  indices(rotor_v, "rotor_v", nr, nv, p->rotor_v);
+  p->h = h;
+  p->substeps = substeps;
+  p->init_buffers();
+  PlantHandle out;
+  out.floating = p.get(), out.n = n, out.stepper = p;
+  return out;
 }
 
 Out new_array(std::vector<size_t> shape) {
@@ -244,8 +295,7 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
                                       const Out& tau_log, const Out& x_log,
                                       const Out& xdot_log, const Out& ee_log) {
   const int n = c.n, m = c.m;
-  if (n != plant.plant->n) throw ShapeError("config.n", std::to_string(plant.plant->n),
-                                            std::to_string(n));
+  if (n != plant.n) throw ShapeError("config.n", std::to_string(plant.n), std::to_string(n));
   if (m <= 0 || c.samples < 0 || c.hold < 1 || c.log_every < 1 || c.law_log_every < 1 ||
       c.blocks < 1 || c.law < 0 || c.law > 3 || !(c.dt > 0.0))
     throw std::invalid_argument(
@@ -255,8 +305,19 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
   h->plant = plant;
   h->kin = kin;
   auto L = std::make_unique<Loop>();
-  L->plant = plant.plant.get();
+  L->plant = plant.stepper.get();
   L->kin = kin.kin.get();
+  L->floating = plant.floating;
+  L->ns = plant.stepper->state_size();
+  if (plant.floating != nullptr) {
+    if (kin.tree->model.nv != plant.floating->nv)
+      throw std::invalid_argument("on a free base the output's kinematics is the plant's tree");
+    if (c.law == 2 || c.law == 3 || c.gravity)
+      throw std::invalid_argument("the nominal-model baselines and gravity compensation need a fixed base");
+    L->qf_out.setZero(plant.floating->nq);
+    L->Jf.setZero(6, plant.floating->nv);
+    L->Mbq.setZero(6, n);
+  }
   L->n = n, L->m = m, L->nm = c.n_m, L->pm = c.p_m, L->N = c.samples;
   L->hold = c.hold, L->every = c.log_every, L->ctrl_every = c.law_log_every;
   L->out_kind = c.task_space ? 1 : 0, L->motor_side = c.motor_side ? 1 : 0, L->law = c.law;
@@ -270,14 +331,14 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
   L->Rref = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
       data_of<double>(reference_rotation, "reference_rotation", {3, 3}));
   L->kv = copy_vec(data_of<double>(kv, "kv", {n}), n);
-  L->z = copy_vec(data_of<double>(z0, "z0", {4 * n}), 4 * n);
+  L->z = copy_vec(data_of<double>(z0, "z0", {L->ns}), L->ns);
   const long N = c.samples;
   L->U = h->in(u_m, "u_m", {N, c.p_m});
   L->XM = h->in(x_m, "x_m", {N, c.n_m});
   L->YM = h->in(y_m, "y_m", {N, m});
   h->rows = ceil_div(N, c.log_every);
   h->law_rows = ceil_div(ceil_div(N, c.hold), c.law_log_every);
-  L->Z = h->out(z_log, "z_log", {h->rows, 4 * n});
+  L->Z = h->out(z_log, "z_log", {h->rows, L->ns});
   L->TAU = h->out(tau_log, "tau_log", {h->rows, n});
   L->X = h->out(x_log, "x_log", {h->rows, m});
   L->XD = h->out(xdot_log, "xdot_log", {h->rows, m});
@@ -285,7 +346,7 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
   const int b = c.blocks;
   L->KI.setZero(m, b), L->er.setZero(m, b), L->er_prev.setZero(m, b);
   L->Kc.setZero(m, b), L->Rc.setZero(m, b);
-  L->znext.setZero(4 * n), L->tau.setZero(n), L->x.setZero(m), L->xdot.setZero(m);
+  L->znext.setZero(L->ns), L->tau.setZero(n), L->x.setZero(m), L->xdot.setZero(m);
   L->y.setZero(m), L->e.setZero(m), L->u.setZero(m), L->r.setZero(m * b), L->ee.setZero(3);
   L->qv.setZero(n), L->qmv.setZero(n), L->dqv.setZero(n), L->dqmv.setZero(n);
   L->J.setZero(m, n), L->J6.setZero(6, n), L->Jrot.setZero(3, n);
@@ -463,25 +524,25 @@ std::tuple<Out, Out> ideal_states(const Array& Phi, const Array& Gamma, const Ar
 }
 
 Out plant_vector(PlantHandle& p, const Array& z, const Array& tau, int count, bool accel) {
-  Plant& P = *p.plant;
-  const int n = P.n;
-  const double* zp = data_of<double>(z, "z", {4 * n});
+  const int n = p.n, ns = p.stepper->state_size();
+  const double* zp = data_of<double>(z, "z", {ns});
   const double* tp = data_of<double>(tau, "tau", {n});
-  Out out = new_array({static_cast<size_t>(accel ? 2 * n : 4 * n)});
-  double* o = static_cast<double*>(out.data());
   if (accel) {
-    P.acc(zp, tp, o);
+    if (p.fixed == nullptr) throw std::invalid_argument("accelerations of a fixed-base plant only");
+    Out out = new_array({static_cast<size_t>(2 * n)});
+    p.fixed->acc(zp, tp, static_cast<double*>(out.data()));
     return out;
   }
-  std::vector<double> a(zp, zp + 4 * n), b(4 * n);
+  Out out = new_array({static_cast<size_t>(ns)});
+  std::vector<double> a(zp, zp + ns), b(ns);
   {
     nb::gil_scoped_release release;
     for (int i = 0; i < count; ++i) {
-      P.step(a.data(), tp, b.data());
+      p.stepper->step(a.data(), tp, b.data());
       a.swap(b);
     }
   }
-  std::copy(a.begin(), a.end(), o);
+  std::copy(a.begin(), a.end(), static_cast<double*>(out.data()));
   return out;
 }
 
@@ -514,7 +575,8 @@ NB_MODULE(_core, mod) {
           nb::arg("frame_placement"));
 
   nb::class_<PlantHandle>(mod, "Plant", "The flexible-joint plant and its RK4 step (plant.hpp).")
-      .def_prop_ro("n", [](const PlantHandle& p) { return p.plant->n; })
+      .def_prop_ro("n", [](const PlantHandle& p) { return p.n; })
+      .def_prop_ro("state_size", [](const PlantHandle& p) { return p.stepper->state_size(); })
       .def("step", [](PlantHandle& p, const Array& z, const Array& tau) {
              return plant_vector(p, z, tau, 1, false);
            }, nb::arg("z"), nb::arg("tau"), "One period with tau held: new z (4n).")
@@ -529,6 +591,11 @@ NB_MODULE(_core, mod) {
           nb::arg("link_index"), nb::arg("rotor_index"), nb::arg("S"), nb::arg("inv_jm"),
           nb::arg("stiffness_kind"), nb::arg("stiffness"), nb::arg("friction_kind"),
           nb::arg("friction"), nb::arg("h"), nb::arg("substeps"));
+  mod.def("floating_plant", &make_floating_plant, nb::arg("tree"), nb::arg("n"),
+          nb::arg("rotor_bodies"), nb::arg("link_q"), nb::arg("link_v"), nb::arg("rotor_q"),
+          nb::arg("rotor_v"), nb::arg("inv_jm"), nb::arg("stiffness_kind"), nb::arg("stiffness"),
+          nb::arg("friction_kind"), nb::arg("friction"), nb::arg("h"), nb::arg("substeps"),
+          "The free-floating plant (floating.hpp), stepped by RKMK4 on the free-flyer tree.");
 
   nb::class_<LoopConfig>(mod, "LoopConfig", "The closed loop's sizes and switches, by name.")
       .def(nb::init<>())

@@ -45,24 +45,23 @@ inline void matTvec(const M& A, const double* x, double* y) {
     for (int j = 0; j < c; ++j) y[j] += A(i, j) * x[i];
 }
 
-struct Plant {
-  pinocchio::Model model;
-  pinocchio::Data data;
+// What the closed loop steps: a plant of state size state_size(), one control period at a
+// time with the torque held.
+struct Stepper {
+  virtual ~Stepper() = default;
+  virtual int state_size() const = 0;
+  virtual void step(const double* z_in, const double* tau, double* z_out) = 0;
+};
+
+// The joints' drive: springs and link-side friction, per joint.
+struct Drive {
   int n = 0;
-  int coupling = 0;
-  std::vector<int> li, ri;
-  Eigen::MatrixXd S, ST, SJ;  // S, S^T and S J_m^-1 (coupling 1)
   Vec inv_jm;
   int stiffness_kind = 0;  // 0 linear k; 1 cubic soft windup (A3)-(A4)
   Vec k, a1, a2, ksw, asw;
   int friction_kind = 0;  // 0 none; 1 viscous b; 2 tanh (A5)
   Vec b;
   Eigen::MatrixXd gamma;  // 6 x n
-  double h = 1e-3;
-  int substeps = 1;
-  // work buffers
-  Vec L, tl, b2, rhs, qa, va, ta, z, zs;
-  Eigen::MatrixXd K;  // 4n x 4, one column per stage
 
   double spring(int i, double d) const {
     if (stiffness_kind == 0) return k[i] * d;
@@ -77,6 +76,21 @@ struct Plant {
     const double t3 = std::tanh(gamma(4, i) * w);
     return gamma(0, i) * t1 + (-gamma(0, i)) * t2 + gamma(3, i) * t3 + gamma(5, i) * w;
   }
+};
+
+struct Plant : Stepper, Drive {
+  pinocchio::Model model;
+  pinocchio::Data data;
+  int coupling = 0;
+  std::vector<int> li, ri;
+  Eigen::MatrixXd S, ST, SJ;  // S, S^T and S J_m^-1 (coupling 1)
+  double h = 1e-3;
+  int substeps = 1;
+  // work buffers
+  Vec L, tl, b2, rhs, qa, va, ta, z, zs;
+  Eigen::MatrixXd K;  // 4n x 4, one column per stage
+
+  int state_size() const override { return 4 * n; }
 
   // [q''; q_m''] at the state z (4n) into out (2n). ABA in Pinocchio's WORLD convention:
   // the same accelerations as LOCAL to rounding, and faster on these small trees.
@@ -121,7 +135,7 @@ struct Plant {
   }
 
   // One period: `substeps` classical RK4 steps of size h, tau held.
-  void step(const double* z_in, const double* tau, double* z_out) {
+  void step(const double* z_in, const double* tau, double* z_out) override {
     const int N = 4 * n, n2 = 2 * n;
     z = Eigen::Map<const Vec>(z_in, N);  // the buffers keep their size: no allocation
     const double hh = 0.5 * h;
@@ -154,6 +168,7 @@ inline pinocchio::JointModel make_joint(int type, const double* axis) {
     case 5: return pinocchio::JointModelPY();
     case 6: return pinocchio::JointModelPZ();
     case 7: return pinocchio::JointModelPrismaticUnaligned(a);
+    case 8: return pinocchio::JointModelFreeFlyer();
     default: throw std::invalid_argument("unsupported joint type code " + std::to_string(type));
   }
 }

@@ -1,0 +1,121 @@
+// The free-floating plant of fjmanip's compiled core: the arm's tree on a free-flyer
+// spacecraft (fjmanip.plant.floating.FreeFloatingPlant) stepped by Runge-Kutta-Munthe-Kaas
+// RK4, the method, stages and weights of fjmanip.steppers.lie.LieRK4Stepper.
+//
+// State z = [q (n), q_m (n), dq (n), dq_m (n), base pose (7: p, quaternion x y z w),
+// base twist (6: v, w in the base frame)]. The tree's configuration is q0 (+) xi with xi in
+// the tangent space at the step's start (pinocchio::integrate); xi' = dexp^-1_xi v, whose
+// base block is Jlog6(exp6(xi)) (the joints' is the identity); classical RK4 on (xi, v)
+// and one final q0 (+) xi keep fourth order and the quaternion on the unit sphere.
+// Coupling "none": the rotors are flat coordinates (J_m q_m'' = tau - L); "rotor_bodies":
+// they are joints of the tree.
+#pragma once
+
+#include "plant.hpp"
+
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/spatial/explog.hpp>
+
+namespace fjm {
+
+struct FloatPlant : Stepper, Drive {
+  pinocchio::Model model;
+  pinocchio::Data data;
+  bool rotor_bodies = false;
+  std::vector<int> link_q, link_v, rotor_q, rotor_v;  // in the tree's q and v
+  double h = 1e-3;
+  int substeps = 1;
+  int nq = 0, nv = 0, nw = 0;  // nw: nv plus the flat rotor coordinates
+  // work buffers
+  Vec q0, qf, xi, w0, w, qx0, dxi, dw, tf, L, tl, zc, K1x, K2x, K3x, K4x, K1w, K2w, K3w, K4w;
+  Vec qs, dqs, qms;
+
+  int state_size() const override { return 4 * n + 13; }
+
+  void init_buffers() {
+    nq = model.nq, nv = model.nv, nw = rotor_bodies ? nv : nv + n;
+    for (Vec* v : {&q0, &qf}) v->setZero(nq);
+    for (Vec* v : {&xi, &w0, &w, &dxi, &dw, &K1x, &K2x, &K3x, &K4x, &K1w, &K2w, &K3w, &K4w})
+      v->setZero(nw);
+    tf.setZero(nv), L.setZero(n), tl.setZero(n), qx0.setZero(n), zc.setZero(4 * n + 13);
+    qs.setZero(n), dqs.setZero(n), qms.setZero(n);
+  }
+
+  // The tree's configuration (base pose, link angles, rotor angles with rotor bodies).
+  void full_configuration(const double* q, const double* qm, const double* base, Vec& out) const {
+    for (int i = 0; i < 7; ++i) out[i] = base[i];
+    for (int i = 0; i < n; ++i) out[link_q[i]] = q[i];
+    if (rotor_bodies)
+      for (int i = 0; i < n; ++i) out[rotor_q[i]] = qm[i];
+  }
+
+  // (xi', w') at the stage (q0 (+) xi, qx0 + xi_x, w).
+  void derivative(const Vec& x, const Vec& wv, const double* tau, Vec& ox, Vec& ow) {
+    pinocchio::integrate(model, q0, x.head(nv), qf);
+    for (int i = 0; i < n; ++i) {
+      qs[i] = qf[link_q[i]];
+      dqs[i] = wv[link_v[i]];
+      qms[i] = rotor_bodies ? qf[rotor_q[i]] : qx0[i] + x[nv + i];
+    }
+    for (int i = 0; i < n; ++i) {
+      L[i] = spring(i, qms[i] - qs[i]);
+      tl[i] = friction_kind == 0 ? L[i] : L[i] - friction(i, dqs[i]);
+    }
+    tf.setZero();
+    for (int i = 0; i < n; ++i) tf[link_v[i]] = tl[i];
+    if (rotor_bodies)
+      for (int i = 0; i < n; ++i) tf[rotor_v[i]] = tau[i] - L[i];
+    const Vec& a = pinocchio::aba(model, data, qf, wv.head(nv), tf, pinocchio::Convention::WORLD);
+    ox = wv;  // the joints' (and flat coordinates') xi' is their rate
+    const Eigen::Matrix<double, 6, 1> xb = x.head<6>();
+    Eigen::Matrix<double, 6, 6> Jl;
+    pinocchio::Jlog6(pinocchio::exp6(xb), Jl);
+    ox.head<6>() = Jl * wv.head<6>();
+    ow.head(nv) = a;
+    if (!rotor_bodies)
+      for (int i = 0; i < n; ++i) ow[nv + i] = (tau[i] - L[i]) * inv_jm[i];
+  }
+
+  void rkmk4(const double* z, const double* tau, double* out) {
+    const double* base = z + 4 * n;
+    full_configuration(z, z + n, base, q0);
+    for (int i = 0; i < 6; ++i) w0[i] = base[7 + i];
+    for (int i = 0; i < n; ++i) w0[link_v[i]] = z[2 * n + i];
+    if (rotor_bodies) {
+      for (int i = 0; i < n; ++i) w0[rotor_v[i]] = z[3 * n + i];
+    } else {
+      for (int i = 0; i < n; ++i) qx0[i] = z[n + i], w0[nv + i] = z[3 * n + i];
+    }
+    xi.setZero();
+    derivative(xi, w0, tau, K1x, K1w);
+    xi = (0.5 * h) * K1x, w = w0 + (0.5 * h) * K1w;
+    derivative(xi, w, tau, K2x, K2w);
+    xi = (0.5 * h) * K2x, w = w0 + (0.5 * h) * K2w;
+    derivative(xi, w, tau, K3x, K3w);
+    xi = h * K3x, w = w0 + h * K3w;
+    derivative(xi, w, tau, K4x, K4w);
+    dxi = (K1x + 2.0 * (K2x + K3x) + K4x) * (h / 6.0);
+    dw = (K1w + 2.0 * (K2w + K3w) + K4w) * (h / 6.0);
+    pinocchio::integrate(model, q0, dxi.head(nv), qf);
+    w = w0 + dw;
+    for (int i = 0; i < n; ++i) out[i] = qf[link_q[i]], out[2 * n + i] = w[link_v[i]];
+    if (rotor_bodies) {
+      for (int i = 0; i < n; ++i) out[n + i] = qf[rotor_q[i]], out[3 * n + i] = w[rotor_v[i]];
+    } else {
+      for (int i = 0; i < n; ++i) out[n + i] = qx0[i] + dxi[nv + i], out[3 * n + i] = w[nv + i];
+    }
+    for (int i = 0; i < 7; ++i) out[4 * n + i] = qf[i];
+    for (int i = 0; i < 6; ++i) out[4 * n + 7 + i] = w[i];
+  }
+
+  void step(const double* z_in, const double* tau, double* z_out) override {
+    const int N = state_size();
+    zc = Eigen::Map<const Vec>(z_in, N);
+    for (int s = 0; s < substeps; ++s) {
+      rkmk4(zc.data(), tau, z_out);
+      zc = Eigen::Map<const Vec>(z_out, N);
+    }
+  }
+};
+
+}  // namespace fjm
