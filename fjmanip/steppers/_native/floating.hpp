@@ -6,6 +6,7 @@
 // base twist (6: v, w in the base frame)]. The tree's configuration is q0 (+) xi with xi in
 // the tangent space at the step's start (pinocchio::integrate); xi' = dexp^-1_xi v, whose
 // base block is Jlog6(exp6(xi)) (the joints' is the identity); classical RK4 on (xi, v)
+// (q0 (+) xi composes the base pose with exp6(xi_b) once per stage, kept for Jlog6)
 // and one final q0 (+) xi keep fourth order and the quaternion on the unit sphere.
 // Coupling "none": the rotors are flat coordinates (J_m q_m'' = tau - L); "rotor_bodies":
 // they are joints of the tree.
@@ -29,6 +30,7 @@ struct FloatPlant : Stepper, Drive {
   // work buffers
   Vec q0, qf, xi, w0, w, qx0, dxi, dw, tf, L, tl, zc, K1x, K2x, K3x, K4x, K1w, K2w, K3w, K4w;
   Vec qs, dqs, qms;
+  pinocchio::SE3 M0;
 
   int state_size() const override { return 4 * n + 13; }
 
@@ -49,9 +51,23 @@ struct FloatPlant : Stepper, Drive {
       for (int i = 0; i < n; ++i) out[rotor_q[i]] = qm[i];
   }
 
+  // q0 (+) xi into qf: the base by M0 exp6(xi_b) (E: that exponential), the joints by
+  // addition (pinocchio::integrate's rule for this tree, with E kept for Jlog6).
+  void compose(const Vec& x, pinocchio::SE3& E) {
+    const Eigen::Matrix<double, 6, 1> xb = x.head<6>();
+    E = pinocchio::exp6(xb);
+    const pinocchio::SE3 M = M0 * E;
+    qf.head<3>() = M.translation();
+    Eigen::Quaterniond quat(M.rotation());
+    quat.normalize();
+    qf[3] = quat.x(), qf[4] = quat.y(), qf[5] = quat.z(), qf[6] = quat.w();
+    for (int j = 7; j < nq; ++j) qf[j] = q0[j] + x[j - 1];
+  }
+
   // (xi', w') at the stage (q0 (+) xi, qx0 + xi_x, w).
   void derivative(const Vec& x, const Vec& wv, const double* tau, Vec& ox, Vec& ow) {
-    pinocchio::integrate(model, q0, x.head(nv), qf);
+    pinocchio::SE3 E;
+    compose(x, E);
     for (int i = 0; i < n; ++i) {
       qs[i] = qf[link_q[i]];
       dqs[i] = wv[link_v[i]];
@@ -67,9 +83,8 @@ struct FloatPlant : Stepper, Drive {
       for (int i = 0; i < n; ++i) tf[rotor_v[i]] = tau[i] - L[i];
     const Vec& a = pinocchio::aba(model, data, qf, wv.head(nv), tf, pinocchio::Convention::WORLD);
     ox = wv;  // the joints' (and flat coordinates') xi' is their rate
-    const Eigen::Matrix<double, 6, 1> xb = x.head<6>();
     Eigen::Matrix<double, 6, 6> Jl;
-    pinocchio::Jlog6(pinocchio::exp6(xb), Jl);
+    pinocchio::Jlog6(E, Jl);
     ox.head<6>() = Jl * wv.head<6>();
     ow.head(nv) = a;
     if (!rotor_bodies)
@@ -79,6 +94,8 @@ struct FloatPlant : Stepper, Drive {
   void rkmk4(const double* z, const double* tau, double* out) {
     const double* base = z + 4 * n;
     full_configuration(z, z + n, base, q0);
+    const Eigen::Quaterniond quat0(base[6], base[3], base[4], base[5]);
+    M0 = pinocchio::SE3(quat0.toRotationMatrix(), Eigen::Vector3d(base[0], base[1], base[2]));
     for (int i = 0; i < 6; ++i) w0[i] = base[7 + i];
     for (int i = 0; i < n; ++i) w0[link_v[i]] = z[2 * n + i];
     if (rotor_bodies) {
@@ -96,7 +113,8 @@ struct FloatPlant : Stepper, Drive {
     derivative(xi, w, tau, K4x, K4w);
     dxi = (K1x + 2.0 * (K2x + K3x) + K4x) * (h / 6.0);
     dw = (K1w + 2.0 * (K2w + K3w) + K4w) * (h / 6.0);
-    pinocchio::integrate(model, q0, dxi.head(nv), qf);
+    pinocchio::SE3 E;
+    compose(dxi, E);
     w = w0 + dw;
     for (int i = 0; i < n; ++i) out[i] = qf[link_q[i]], out[2 * n + i] = w[link_v[i]];
     if (rotor_bodies) {

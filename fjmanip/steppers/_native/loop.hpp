@@ -151,7 +151,7 @@ struct Loop {
     Mb.triangularView<Eigen::StrictlyLower>() = Mb.transpose().triangularView<Eigen::StrictlyLower>();
     for (int i = 0; i < n; ++i) Mbq.col(i) = dd.M.block<6, 1>(0, F.link_v[i]);
     for (int i = 0; i < n; ++i) J6.col(i) = Jf.col(F.link_v[i]);
-    J6.noalias() -= Jf.leftCols<6>() * Mb.partialPivLu().solve(Mbq);  // J* = J_q - J_b H_b^-1 H_bq
+    J6.noalias() -= Jf.leftCols<6>() * Mb.llt().solve(Mbq);  // J* = J_q - J_b H_b^-1 H_bq
     Eigen::Matrix<double, 6, 1> full_x;
     full_x.head<3>() = oMf.translation();
     if (has_rot) {

@@ -226,6 +226,7 @@ PlantHandle make_floating_plant(std::shared_ptr<Tree> tree, int n, bool rotor_bo
   const int nq = md.nq, nv = md.nv, want = 6 + (rotor_bodies ? 2 * n : n);
   if (nv != want) throw ShapeError("tree", std::to_string(want) + " velocities",
                                    std::to_string(nv) + " velocities");
+  if (nq != nv + 1) throw std::invalid_argument("single-axis joints below the free flyer");
   auto p = std::make_shared<FloatPlant>();
   fill_drive(*p, n, inv_jm, stiffness_kind, stiffness, friction_kind, friction);
   p->model = md;
