@@ -1,31 +1,42 @@
 """The front door: :func:`simulate` a flexible-joint arm from a robot, a plant or a loop.
 
-It resolves what the user left out, then builds the loop (:func:`fjmanip.loop.build_loop`)
-and runs it on an engine. Defaults by arm:
+One call covers every run:
 
-* **the paper's arm** (``"paper_two_link"``): its nominal plant, its output (x, y) with
-  α = 0.5, its ideal model, its square and 60 s (:mod:`fjmanip.paper`), so
-  ``simulate("paper_two_link", paper_controller("dsac"))`` runs the paper's case;
-* **an arm with a bundled motor layer** (``fjmanip.plant.arm_names()``): that motor layer
-  (``result.metadata["defaults"]`` says so); output, ideal model and trajectory must be
-  given;
-* **any other arm**: a representative motor layer sized from its own link inertias
-  (:func:`fjmanip.plant.representative_motor_layer`; the rule and its numbers are in the
-  metadata); output, ideal model and trajectory must be given.
+* **a controller of one's own** (a :class:`~fjmanip.controllers.Controller` or a callable):
+  ``simulate(robot, controller, output=..., trajectory=..., ideal_model=...)`` resolves
+  what is left out, builds the loop (:func:`fjmanip.loop.build_loop`) and runs it;
+* **designed gains** (``controller="dsac"`` or ``"dmsac"``): the any-arm design of
+  :mod:`fjmanip.arm_run` — the arm's plant, an output (joint space by default), the demo
+  path fitted to the arm (or the given trajectory), and DSAC/DMSAC gains designed from the
+  nominal model and verified in closed loop — then the run.
 
-Generic code never applies the paper's numbers elsewhere.
+Defaults by arm: its :class:`~fjmanip.presets.Preset` where one exists (the paper's arm
+``"paper_two_link"``: its nominal plant, output (x, y) with α = 0.5, ideal model, square
+and 60 s, so ``simulate("paper_two_link", paper_controller("dsac"))`` is the paper's case);
+the plant of :func:`~fjmanip.presets.default_plant` (a bundled motor layer, else the
+representative one) otherwise, with output, ideal model and trajectory to be given for a
+controller of one's own. ``preset=None`` turns the preset off.
+
+Every result carries its summary (``result.summary()``: the fields of ``fjmanip
+simulate``'s ``summary.json``, with the verdict ``ok``, ``unverified``, ``diverged`` or
+``failed``). **A run that diverges raises** :class:`~fjmanip.errors.SimulationDiverged`
+(a law that fails, :class:`~fjmanip.errors.ControllerError`), with the time, the quantity
+and the partial result — summary included — in ``.result``: the one way a divergence is
+reported, for every kind of run.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .arm_run import arm_summary, prepare_arm, run_arm_loop, run_fields, verdict
 from .controllers.base import Controller, Measurement
-from .errors import FjmanipError, ParameterError
+from .errors import FjmanipError, ParameterError, SimulationDiverged
 from .loop.closed_loop import ClosedLoop, build_loop
 from .loop.engine import run_loop
 from .loop.events import Event
@@ -33,54 +44,20 @@ from .loop.ideal_model import IdealModel
 from .loop.many import run_loops
 from .loop.trajectories import Trajectory
 from .outputs.base import Output
-from .paper.preset import (
-    PAPER,
-    paper_ideal_model,
-    paper_output,
-    paper_trajectory,
-    plant_from_name,
-)
-from .plant.arms import arm_names, flexible_arm
+from .paper.preset import plant_from_name
 from .plant.base import FlexibleJointPlant
 from .plant.floating import FreeFloatingPlant
-from .plant.representative import representative_motor_layer
 from .plant.rigid import rigid_limit
 from .plant.spacecraft import Spacecraft, parse_base
+from .presets import Preset, default_plant, preset_for
 from .result.result import SimulationResult
 from .robot.link_model import LinkModel
 from .robot.loading import RobotSource, as_link_model
 
 __all__ = ["default_plant", "simulate", "simulate_many"]
 
-
-def default_plant(link: LinkModel) -> tuple[FlexibleJointPlant, str]:
-    """The plant :func:`simulate` uses when none is given, and where it came from.
-
-    Parameters
-    ----------
-    link : LinkModel
-        The arm.
-
-    Returns
-    -------
-    plant : FlexibleJointPlant
-        The paper's nominal plant on its arm, a bundled motor layer where one exists, else
-        :func:`~fjmanip.plant.representative_motor_layer`'s.
-    source : str
-        Where it came from (goes into ``metadata["defaults"]``).
-    """
-    if link.name == PAPER.robot:
-        return plant_from_name("nominal", link), "the paper's nominal plant (fjmanip.paper)"
-    if link.name in arm_names():
-        source = f"bundled motor layer urdf/{link.name}.motor.toml"
-        return flexible_arm(link.name, link=link), source
-    plant = FlexibleJointPlant(link, representative_motor_layer(link))
-    return plant, (
-        "representative motor layer (fjmanip.plant.representative_motor_layer: J_m = 0.5 M_ii, "
-        "springs for a 60 rad/s locked-rotor frequency, geared rotors without rotor-link "
-        "coupling; the numbers are in metadata['plant']['motor_source']); give plant=... "
-        "with the arm's own data"
-    )
+#: The laws :func:`simulate` designs gains for when ``controller`` names one.
+DESIGNED_LAWS = ("dsac", "dmsac")
 
 
 def _resolve_plant(robot: Any, plant: FlexibleJointPlant | str | None) -> tuple[Any, str | None]:
@@ -117,7 +94,7 @@ def _resolve_plant(robot: Any, plant: FlexibleJointPlant | str | None) -> tuple[
 
 def simulate(
     robot: RobotSource | LinkModel | FlexibleJointPlant | ClosedLoop,
-    controller: Controller | Callable[[float, Measurement], ArrayLike] | None = None,
+    controller: Controller | Callable[[float, Measurement], ArrayLike] | str | None = None,
     *,
     plant: FlexibleJointPlant | str | None = None,
     trajectory: Trajectory | None = None,
@@ -127,7 +104,7 @@ def simulate(
     dq0: ArrayLike | None = None,
     qm0: ArrayLike | None = None,
     dqm0: ArrayLike | None = None,
-    output: Output | None = None,
+    output: Output | str | None = None,
     ideal_model: IdealModel | None = None,
     x_m0: ArrayLike | None = None,
     substeps: int | str = "auto",
@@ -140,6 +117,10 @@ def simulate(
     divergence_limit: float = 1e6,
     progress: Callable[[float, float], None] | None = None,
     events: Sequence[Event] = (),
+    preset: Preset | str | None = "auto",
+    gravity: bool | Sequence[float] = False,
+    motor: str | Path | None = None,
+    log: Callable[[str], None] | None = None,
 ) -> SimulationResult:
     """Simulate a flexible-joint arm in closed loop.
 
@@ -150,9 +131,11 @@ def simulate(
         model, a loaded :class:`~fjmanip.robot.LinkModel`, a plant, or a loop built
         with :func:`fjmanip.loop.build_loop` (then only ``engine``, ``profile`` and
         ``progress`` apply).
-    controller : Controller or callable
-        A :class:`~fjmanip.controllers.Controller`, or any
-        ``controller(t, measurement) -> tau`` returning shape (n,) N·m.
+    controller : Controller, callable or {"dsac", "dmsac"}
+        A :class:`~fjmanip.controllers.Controller`, any ``controller(t, measurement) ->
+        tau`` returning shape (n,) N·m, or the name of a composite law whose gains are
+        then designed for this arm and verified in closed loop
+        (:func:`fjmanip.arm_run.prepare_arm`; module docstring).
     plant : FlexibleJointPlant or str, optional
         A plant built on ``robot``; one of the paper's ``"nominal"``, ``"soft"``,
         ``"nonlinear"`` (``"nonlinear:consistent"`` adds the rotor inertia to M), whose
@@ -170,8 +153,10 @@ def simulate(
     q0, dq0, qm0, dqm0 : array_like, optional
         Initial state, shape (n,) each. ``q0`` defaults to the inverse kinematics of
         the trajectory's start; ``qm0`` to ``q0`` (no spring deflection); rates to 0.
-    output : Output, optional
-        The output y = α x + ẋ; required except on the paper's arm ((x, y), α = 0.5).
+    output : Output or str, optional
+        The output y = α x + ẋ; required for a controller of one's own except with a
+        preset (the paper's arm: (x, y), α = 0.5). With designed gains also
+        ``"joint"`` (the default there) or ``"task:x,y,z,rx,ry,rz"`` (any subset).
     ideal_model : IdealModel, optional
         Eq. (7); required except on the paper's arm (ω_n = 10 rad/s, ζ = 0.9).
     x_m0 : array_like, optional
@@ -195,7 +180,7 @@ def simulate(
         ``"fixed"`` (default: the paper's stabilised platform), ``"free-floating"`` (the
         arm on :func:`~fjmanip.plant.representative_spacecraft`), ``"free-floating:MASS"``
         (that cube with MASS kg) or a :class:`~fjmanip.plant.Spacecraft`; the free base
-        runs on the Python engine with the Lie-group stepper.
+        is stepped by RKMK4 (compiled, or :class:`~fjmanip.steppers.LieRK4Stepper`).
     profile : bool, optional
         Record the wall time spent in each part of the loop in
         ``result.metadata["timing_s"]``.
@@ -208,10 +193,22 @@ def simulate(
     events : sequence of Event, optional
         Timed off-nominal events (:mod:`fjmanip.loop.events`): payload capture,
         stiffness degradation, torque saturation, noise, quantisation, delay.
+    preset : Preset, str or None, optional
+        The arm's defaults (:func:`fjmanip.presets.preset_for`): ``"auto"`` (its entry
+        in :data:`fjmanip.presets.PRESETS`, if any), a name there, a
+        :class:`~fjmanip.presets.Preset`, or ``None``.
+    gravity : bool or sequence of float, optional
+        Designed gains only: gravity on the arm (``True``: −z, 9.81 m/s²; or a vector)
+        with the model-based compensation g(q) in the law.
+    motor : str or pathlib.Path, optional
+        Designed gains only: a motor-layer TOML file for the plant.
+    log : callable, optional
+        Designed gains only: called with progress lines of the design.
 
     Returns
     -------
     SimulationResult
+        With ``result.summary()``.
 
     Raises
     ------
@@ -223,19 +220,42 @@ def simulate(
     if isinstance(robot, ClosedLoop):
         return run_loop(robot, engine, profile=profile, progress=progress)
     if controller is None:
-        raise ParameterError("controller", None, "a Controller or callable(t, measurement)")
+        raise ParameterError(
+            "controller", None, "a Controller, a callable(t, measurement) or 'dsac' / 'dmsac'"
+        )
+    if isinstance(controller, str):
+        if controller not in DESIGNED_LAWS:
+            raise ParameterError(
+                "controller", controller, f"a Controller, a callable or one of {DESIGNED_LAWS}"
+            )
+        if plant is not None or events or ideal_model is not None:
+            raise ParameterError(
+                "plant, ideal_model, events", None,
+                "left out with designed gains (they are the design's); give motor=... for "
+                "the plant's data, or build the loop yourself (fjmanip.build_loop)",
+            )  # fmt: skip
+        return _designed(robot, controller, output=output, trajectory=trajectory,
+                         duration=duration, dt=dt, q0=q0, base=base, gravity=gravity,
+                         motor=motor, log=log, engine=engine, profile=profile,
+                         progress=progress)  # fmt: skip
+    if isinstance(output, str):
+        raise ParameterError("output", output, "an Output (strings go with designed gains)")
     fjp, source = _resolve_plant(robot, plant)
     spacecraft = parse_base(base, fjp.link)
     if spacecraft is not None and not fjp.floating:
         fjp = FreeFloatingPlant(fjp.link, fjp.motor, spacecraft, fjp.name)
     notes: dict[str, Any] = {"defaults": {"plant": source}} if source else {}
+    chosen = preset_for(fjp.link, preset)
+    if chosen is not None and output is None:
+        output = chosen.output()
     if output is not None:
         output.check_square(fjp.link)  # binds a JointSpaceOutput to the arm, too
-    if fjp.link.name == PAPER.robot:
-        output = paper_output() if output is None else output
-        ideal_model = paper_ideal_model(output.dim) if ideal_model is None else ideal_model
-        trajectory = paper_trajectory() if trajectory is None else trajectory
-        duration = PAPER.duration if duration is None else duration
+    if chosen is not None:
+        assert output is not None
+        ideal_model = chosen.ideal_model(output.dim) if ideal_model is None else ideal_model
+        trajectory = chosen.trajectory() if trajectory is None else trajectory
+        duration = chosen.duration if duration is None else duration
+        notes.setdefault("defaults", {})["preset"] = chosen.name
     missing = [k for k, v in (("output", output), ("trajectory", trajectory)) if v is None]
     missing += ["ideal_model"] if ideal_model is None else []
     if duration is None:
@@ -245,9 +265,11 @@ def simulate(
         raise ParameterError(
             ", ".join(missing),
             None,
-            f"given for {fjp.link.name!r}: defaults exist for the paper's arm only (e.g. "
+            f"given for {fjp.link.name!r}: defaults exist for an arm with a preset only "
+            "(fjmanip.presets.PRESETS: the paper's arm), e.g. "
             "output=JointSpaceOutput(alpha=1.0), trajectory=PolylineTrajectory(...), "
-            "ideal_model=IdealModel.second_order(m, omega_n, zeta, output.alpha))",
+            "ideal_model=IdealModel.second_order(m, omega_n, zeta, output.alpha); or let "
+            "fjmanip design the gains: simulate(robot, 'dsac')",
         )
     assert output is not None and trajectory is not None and ideal_model is not None
     assert duration is not None
@@ -272,7 +294,53 @@ def simulate(
         notes=notes,
         events=events,
     )
-    return run_loop(loop, engine, profile=profile, progress=progress)
+    try:
+        result = run_loop(loop, engine, profile=profile, progress=progress)
+    except FjmanipError as exc:
+        partial = getattr(exc, "result", None)
+        if isinstance(partial, SimulationResult):
+            _attach_summary(partial, fjp.link)
+        raise
+    return _attach_summary(result, fjp.link)
+
+
+def _attach_summary(result: SimulationResult, link: LinkModel) -> SimulationResult:
+    """Put the run's summary (a controller of one's own: no design) into its metadata."""
+    fields = run_fields(result, link)
+    status, why = verdict(result, None, fields["rms_error_share_of_travel"])
+    result.metadata["summary"] = {
+        "robot": link.name, "urdf": link.source.get("urdf"), "n_joints": link.n,
+        "end_effector": link.end_effector, "status": status,
+        "simulation_status": result.status, "diverged_at_s": result.diverged_at, **fields,
+        "duration_s": result.metadata.get("duration"), "checks": {"flags": why},
+    }  # fmt: skip
+    return result
+
+
+def _designed(robot: Any, law: str, *, log: Callable[[str], None] | None, engine: str,
+              profile: bool, progress: Callable[[float, float], None] | None,
+              **options: Any) -> SimulationResult:  # fmt: skip
+    """Design DSAC/DMSAC gains for the arm (:func:`fjmanip.arm_run.prepare_arm`) and run."""
+    output = options.pop("output")
+    trajectory = options.pop("trajectory")
+    run = prepare_arm(
+        robot, output=output if output is not None else "joint", law=law,
+        trajectory=trajectory if trajectory is not None else "demo", log=log, **options,
+    )  # fmt: skip
+    if log is not None:
+        log(f"running {run.duration:g} s ...")
+    try:
+        result = run_arm_loop(run, engine=engine, profile=profile, progress=progress)
+    except SimulationDiverged as exc:
+        exc.result.metadata["summary"] = arm_summary(run, exc.result, float(exc.time))
+        raise
+    except FjmanipError as exc:
+        partial = getattr(exc, "result", None)
+        if isinstance(partial, SimulationResult):
+            partial.metadata["summary"] = arm_summary(run, partial, partial.diverged_at)
+        raise
+    result.metadata["summary"] = arm_summary(run, result, None)
+    return result
 
 
 def simulate_many(

@@ -5,8 +5,9 @@ and a few choices into everything a run needs: the link model (joints locked, en
 effector, gravity), the flexible plant (a motor file, the arm's bundled motor layer, or
 the representative one), the output, its start configuration, a trajectory (the demo
 fitted to the arm, or waypoints from a file), the ideal model and DSAC/DMSAC gains from
-:func:`fjmanip.design.design_gains`. :func:`run_arm` runs it and :func:`arm_summary` gives
-the numbers ``fjmanip simulate`` writes to ``summary.json``.
+:func:`fjmanip.design.design_gains`. :func:`run_arm_loop` runs it and :func:`arm_summary`
+gives the numbers ``fjmanip simulate`` writes to ``summary.json``. ``fjmanip.simulate(robot,
+"dsac")`` does all three in one call (the front door); the batteries below use them.
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from .api import default_plant
 from .controllers.base import Controller
 from .design import (
     GainDesign,
@@ -46,9 +46,10 @@ from .outputs.task_space import COMPONENTS, TaskSpaceOutput
 from .plant.base import FlexibleJointPlant
 from .plant.floating import FreeFloatingPlant
 from .plant.spacecraft import Spacecraft, parse_base
+from .presets import default_plant
 from .result.base_motion import base_summary
 from .result.result import SimulationResult
-from .robot.link_model import PRISMATIC_JOINTS
+from .robot.link_model import PRISMATIC_JOINTS, LinkModel
 from .robot.loading import load_robot
 
 __all__ = [
@@ -61,6 +62,7 @@ __all__ = [
     "parse_output",
     "prepare_arm",
     "run_arm",
+    "run_arm_loop",
     "run_fields",
     "verdict",
 ]
@@ -164,7 +166,7 @@ def _plant(link: Any, motor: str | Path | None) -> tuple[FlexibleJointPlant, str
 
 
 def prepare_arm(
-    robot: str | Path,
+    robot: str | Path | LinkModel,
     *,
     output: str | Output = "joint",
     law: str = "dsac",
@@ -186,8 +188,9 @@ def prepare_arm(
 
     Parameters
     ----------
-    robot : str or pathlib.Path
-        A bundled or ``example-robot-data`` name, or a URDF path.
+    robot : str, pathlib.Path or LinkModel
+        A bundled or ``example-robot-data`` name, a URDF path, or a loaded arm (then
+        gravity is the arm's own, compensated when non-zero).
     output : str or Output, optional
         ``"joint"``, ``"task:x,y,..."`` (:func:`parse_output`), or an output.
     law : {"dsac", "dmsac"}, optional
@@ -230,10 +233,19 @@ def prepare_arm(
     g_on = (
         bool(np.any(np.asarray(gravity, float) != 0)) if not isinstance(gravity, bool) else gravity
     )
-    link = load_robot(
-        robot, end_effector=end_effector, actuated_joints=keep, lock=lock, chain=chain,
-        gravity=gravity,
-    )  # fmt: skip
+    if isinstance(robot, LinkModel):
+        if keep is not None or lock or chain is not None or end_effector is not None:
+            raise ParameterError(
+                "keep, lock, chain, end_effector", None,
+                "given to load_robot when the arm is a loaded LinkModel",
+            )  # fmt: skip
+        link = robot
+        g_on = bool(np.any(link.gravity != 0))
+    else:
+        link = load_robot(
+            robot, end_effector=end_effector, actuated_joints=keep, lock=lock, chain=chain,
+            gravity=gravity,
+        )  # fmt: skip
     plant, source = _plant(link, motor)
     spacecraft = parse_base(base, link)
     if spacecraft is not None:
@@ -278,18 +290,40 @@ def prepare_arm(
     )  # fmt: skip
 
 
-def run_arm(
-    run: ArmRun, progress: Callable[[float, float], None] | None = None
-) -> tuple[SimulationResult, float | None]:
-    """Run a prepared arm; return the result (partial if it diverged) and the divergence time."""
+def run_arm_loop(
+    run: ArmRun,
+    *,
+    engine: str = "auto",
+    profile: bool = False,
+    progress: Callable[[float, float], None] | None = None,
+) -> SimulationResult:
+    """Run a prepared arm; a divergence raises, as everywhere.
+
+    Raises
+    ------
+    SimulationDiverged
+        With the time, the quantity and the partial result in ``.result``.
+    """
     loop = build_loop(
         run.plant, run.controller, output=run.output, trajectory=run.trajectory,
         ideal_model=run.ideal_model, duration=run.duration, dt=run.dt, q0=run.q0,
         qm0=run.qm0, notes={"defaults": {"plant": run.plant_source},
                             "design": run.design.to_dict()},
     )  # fmt: skip
+    return run_loop(loop, engine, profile=profile, progress=progress)
+
+
+def run_arm(
+    run: ArmRun, progress: Callable[[float, float], None] | None = None
+) -> tuple[SimulationResult, float | None]:
+    """A prepared arm's result (partial if it diverged) and the divergence time.
+
+    A convenience for batteries that collect diverged runs as rows;
+    ``fjmanip.simulate(robot, "dsac")`` is the front door, and like
+    :func:`run_arm_loop` raises :class:`~fjmanip.errors.SimulationDiverged` instead.
+    """
     try:
-        return run_loop(loop, "auto", progress=progress), None
+        return run_arm_loop(run, progress=progress), None
     except SimulationDiverged as exc:
         return exc.result, float(exc.time)
 

@@ -60,7 +60,7 @@ def _paper_defaults(args: argparse.Namespace) -> bool:
 
 
 def _run_paper_arm(args: argparse.Namespace) -> tuple[Any, float | None, dict[str, Any]]:
-    """The paper's arm with the paper's plant, gains, square and 60 s."""
+    """The paper's arm with the paper's plant, gains, square and 60 s (its preset)."""
     from .api import simulate
     from .controllers import DMSAC, DSAC
     from .errors import SimulationDiverged
@@ -68,14 +68,36 @@ def _run_paper_arm(args: argparse.Namespace) -> tuple[Any, float | None, dict[st
 
     ctrl = DSAC(paper_dsac_gains()) if args.controller == "dsac" else DMSAC(paper_dmsac_gains())
     try:
-        res = simulate(
+        res, diverged = simulate(
             args.robot, ctrl, plant=args.plant, duration=args.duration, dt=args.dt,
             substeps=args.substeps, backend=args.backend, progress=_progress(args),
             base=args.base,
-        )  # fmt: skip
-        return res, None, {"gains": "the paper's (Sec. VI)"}
+        ), None  # fmt: skip
     except SimulationDiverged as exc:
-        return exc.result, exc.time, {"gains": "the paper's (Sec. VI)"}
+        res, diverged = exc.result, float(exc.time)
+    return res, diverged, {"robot": args.robot, "gains": "the paper's (Sec. VI)", **res.summary()}
+
+
+def _run_designed(args: argparse.Namespace, say: Any) -> tuple[Any, float | None, dict[str, Any]]:
+    """Any other arm or choice: the arm's plant, a demo path and designed, verified gains."""
+    from .api import simulate
+    from .arm_run import parse_output
+    from .errors import SimulationDiverged
+    from .robot.loading import load_robot
+
+    link = load_robot(
+        args.robot, end_effector=args.end_effector, actuated_joints=args.keep or None,
+        lock=args.lock, chain=args.chain, gravity=args.gravity,
+    )  # fmt: skip
+    try:
+        res, diverged = simulate(
+            link, args.controller, output=parse_output(args.output or "joint", args.alpha),
+            trajectory=args.trajectory, duration=args.duration, dt=args.dt, base=args.base,
+            motor=args.motor, log=say, progress=_progress(args),
+        ), None  # fmt: skip
+    except SimulationDiverged as exc:
+        res, diverged = exc.result, float(exc.time)
+    return res, diverged, res.summary()
 
 
 def _progress(args: argparse.Namespace) -> Any:
@@ -94,31 +116,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     import time
     from concurrent.futures import ThreadPoolExecutor
 
-    from .arm_run import EXIT_CODES, arm_summary, prepare_arm, run_arm, run_fields, verdict
+    from .arm_run import EXIT_CODES
     from .io import atomic_write_text, ensure_directory, to_jsonable
     from .result.figures import save_case_figures
-    from .robot.loading import load_robot
 
     start = time.perf_counter()
     out = ensure_directory(Path(args.out))  # before simulating
     say = (lambda _m: None) if args.quiet else (lambda m: print(m, flush=True))
     if _paper_defaults(args):
         res, diverged, summary = _run_paper_arm(args)
-        fields = run_fields(res, load_robot(args.robot))
-        status, why = verdict(res, None, fields["rms_error_share_of_travel"])
-        summary.update({"robot": args.robot, "status": status, "simulation_status": res.status,
-                        "diverged_at_s": diverged, **fields, "checks": {"flags": why}})  # fmt: skip
     else:
-        run = prepare_arm(
-            args.robot, output=args.output or "joint", law=args.controller, lock=args.lock,
-            keep=args.keep or None, chain=args.chain,
-            end_effector=args.end_effector, gravity=args.gravity, motor=args.motor,
-            trajectory=args.trajectory or "demo", duration=args.duration, dt=args.dt,
-            alpha=args.alpha, base=args.base, log=say,
-        )  # fmt: skip
-        say(f"running {run.duration:g} s ...")
-        res, diverged = run_arm(run, _progress(args))
-        summary = arm_summary(run, res, diverged)
+        res, diverged, summary = _run_designed(args, say)
     # the result is written while the figures are drawn
     with ThreadPoolExecutor(max_workers=1) as pool:
         saving = pool.submit(res.save, out / "result.npz")

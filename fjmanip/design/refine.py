@@ -112,7 +112,7 @@ def tracking_errors(result: SimulationResult, transient: float | None = None) ->
         ``reference_travel`` (:func:`reference_travel`), ``rms_share`` (rms / reference
         travel), ``transient_s``; NaN where the run ended before the window.
     """
-    m = result.x.shape[1] if len(result) else 0
+    m = result.x.shape[1] if result.x.ndim == 2 else len(result.output_labels)
     duration = float(result.metadata.get("duration", result.t[-1] if len(result) else 0.0))
     t0 = min(DEFAULT_TRANSIENT, 0.25 * duration) if transient is None else float(transient)
     cmd = result.u_m[:, :m]

@@ -125,8 +125,10 @@ class PolylineTrajectory(Trajectory):
                 "speed/durations", (speed, durations), "given exactly one of the two"
             )
         if speed is not None:
-            if not (np.isfinite(speed) and speed > 0):
-                raise ParameterError("speed", speed, "finite and > 0")
+            if np.ndim(speed) != 0 or not (np.isfinite(speed) and speed > 0):
+                raise ParameterError(
+                    "speed", speed, "one finite number > 0 (per-segment times go in durations=)"
+                )
             d = seg / float(speed)
         else:
             assert durations is not None

@@ -254,6 +254,30 @@ class SimulationResult:
             return list(_BASE_COMPONENTS[name])
         return [str(i) for i in range(a.shape[1])] if a.ndim == 2 else []
 
+    def summary(self) -> dict[str, Any]:
+        """The run's summary: the fields of ``fjmanip simulate``'s ``summary.json``.
+
+        Status (``ok``, ``unverified``, ``diverged`` or ``failed``) and its reasons in
+        ``checks.flags``, errors per output component after the transient, efforts and
+        joint-limit excursions per joint, and, for designed gains, the design and its
+        verification runs. :func:`fjmanip.simulate` attaches it to every result, a
+        partial one included; it is saved and loaded with the result.
+
+        Raises
+        ------
+        ParameterError
+            For a result that did not come from :func:`fjmanip.simulate` (a loop run
+            with :func:`fjmanip.loop.run_loop` directly carries none).
+        """
+        found = self.metadata.get("summary")
+        if found is None:
+            from ..errors import ParameterError
+
+            raise ParameterError(
+                "summary", None, "a result of fjmanip.simulate (run_loop attaches none)"
+            )
+        return json.loads(json.dumps(to_jsonable(found)))
+
     def units(self, name: str) -> list[str]:
         """The SI unit of each component of one signal (``""`` where it is not fixed).
 
