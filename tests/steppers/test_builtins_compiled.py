@@ -1,0 +1,149 @@
+"""Generated from the registries: every built-in model has a compiled counterpart and a test.
+
+The parameters come from :data:`fjmanip.motor.STIFFNESS_MODELS`,
+:data:`fjmanip.motor.FRICTION_MODELS`, :data:`fjmanip.motor.layer.COUPLING_MODES` and
+:data:`fjmanip.loop.compiled.COMPILED_CONTROLLERS`: a model or law added to one of them
+without an example here, or without its compiled branch, fails these tests.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+import fjmanip
+from fjmanip.loop.compiled import COMPILED_CONTROLLERS
+from fjmanip.motor import (
+    FRICTION_MODELS,
+    STIFFNESS_MODELS,
+    CubicSoftWindupStiffness,
+    LinearStiffness,
+    MotorLayer,
+    NoFriction,
+    TanhFriction,
+    ViscousFriction,
+)
+from fjmanip.motor.layer import COUPLING_MODES
+from fjmanip.plant import FreeFloatingPlant
+from fjmanip.steppers import LieRK4Stepper, RK4Stepper
+from fjmanip.steppers.native import (
+    NATIVE_FRICTION,
+    NATIVE_STIFFNESS,
+    NativeStepper,
+    native_available,
+    native_floating_plant,
+)
+
+pytestmark = pytest.mark.skipif(not native_available(), reason="compiled core not built")
+
+#: One instance per registered model, for n joints.
+STIFFNESS_EXAMPLES = {
+    "linear": lambda n: LinearStiffness(np.linspace(300.0, 900.0, n)),
+    "cubic_soft_windup": lambda n: CubicSoftWindupStiffness(
+        np.linspace(20.0, 40.0, n), np.linspace(400.0, 700.0, n), np.linspace(50.0, 100.0, n), 2.0
+    ),
+}
+FRICTION_EXAMPLES = {
+    "none": lambda n: NoFriction(),
+    "viscous": lambda n: ViscousFriction(np.linspace(0.1, 0.4, n)),
+    "tanh": lambda n: TanhFriction(np.tile([[0.2], [30.0], [3.0], [0.1], [8.0], [0.05]], (1, n))),
+}
+
+
+def test_every_registered_model_has_an_example_and_a_compiled_branch():
+    for name, cls in STIFFNESS_MODELS.items():
+        assert name in STIFFNESS_EXAMPLES, f"add an example of stiffness model {name!r} here"
+        assert cls in NATIVE_STIFFNESS, f"{name!r}: a branch in plant.hpp, NATIVE_STIFFNESS"
+    for name, cls in FRICTION_MODELS.items():
+        assert name in FRICTION_EXAMPLES, f"add an example of friction model {name!r} here"
+        assert cls in NATIVE_FRICTION, f"{name!r}: a branch in plant.hpp, NATIVE_FRICTION"
+    assert set(STIFFNESS_EXAMPLES) == set(STIFFNESS_MODELS.names())
+    assert set(FRICTION_EXAMPLES) == set(FRICTION_MODELS.names())
+
+
+def _motor(stiffness, friction, coupling, n):
+    return MotorLayer(np.linspace(0.02, 0.06, n), STIFFNESS_EXAMPLES[stiffness](n),
+                      FRICTION_EXAMPLES[friction](n), coupling=coupling)  # fmt: skip
+
+
+CASES = list(itertools.product(STIFFNESS_MODELS.names(), FRICTION_MODELS.names()))
+
+
+@pytest.mark.parametrize("coupling", COUPLING_MODES)
+@pytest.mark.parametrize(("stiffness", "friction"), CASES)
+def test_compiled_step_equals_numpy_on_a_fixed_base(stiffness, friction, coupling, rng):
+    link = fjmanip.load_robot("planar_three_link")  # planar: every coupling mode applies
+    plant = fjmanip.FlexibleJointPlant(link, _motor(stiffness, friction, coupling, link.n))
+    n = plant.n
+    q = rng.uniform(-1, 1, n)
+    z = np.concatenate([q, q + 0.02, rng.normal(size=n), rng.normal(size=n)])
+    tau = rng.normal(size=n)
+    a, b = NativeStepper(plant, 1e-3, 2), RK4Stepper(plant, 1e-3, 2)
+    for _ in range(5):
+        za, zb = a.step(z, tau), b.step(z, tau)
+        assert np.abs(za - zb).max() <= 1e-12 * max(1.0, np.abs(zb).max())
+        z = zb
+
+
+@pytest.mark.parametrize("coupling", [c for c in COUPLING_MODES if c != "constant"])
+@pytest.mark.parametrize(("stiffness", "friction"), CASES)
+def test_compiled_rkmk4_equals_the_lie_stepper_on_a_free_base(stiffness, friction, coupling, rng):
+    link = fjmanip.load_robot("ur5", gravity=False)
+    plant = FreeFloatingPlant(link, _motor(stiffness, friction, coupling, link.n))
+    n = plant.n
+    q = rng.uniform(-1, 1, n)
+    z = plant.initial_state(q, rng.normal(size=n), q + 0.02, rng.normal(size=n))
+    z[-6:] += 0.2 * rng.normal(size=6)
+    tau = rng.normal(size=n)
+    a, b = native_floating_plant(plant, 1e-3, 2), LieRK4Stepper(plant, 1e-3, 2)
+    for _ in range(5):
+        za, zb = np.asarray(a.step(z, tau)), b.step(z, tau)
+        assert np.abs(za - zb).max() <= 1e-12 * max(1.0, np.abs(zb).max())
+        z = zb
+
+
+def _law(cls, plant, output, ideal):
+    """An instance of each compiled law for the paper's arm (a law added without one fails)."""
+    from fjmanip.paper import paper_dmsac_gains, paper_dsac_gains
+
+    m = output.dim
+    made = {
+        fjmanip.DSAC: lambda: fjmanip.DSAC(paper_dsac_gains()),
+        fjmanip.DMSAC: lambda: fjmanip.DMSAC(paper_dmsac_gains()),
+        fjmanip.FixedGainComposite: lambda: fjmanip.FixedGainComposite([40.0] * m, 120.0),
+        fjmanip.ModelBasedComposite: lambda: fjmanip.ModelBasedComposite(
+            plant, output, ideal, kp=100.0, kd=20.0, kv=120.0
+        ),
+        fjmanip.MotorPDGravity: lambda: fjmanip.MotorPDGravity(
+            plant, output, [400.0] * 2, [40.0] * 2
+        ),  # fmt: skip
+    }
+    assert cls in made, f"add an instance of {cls.__name__} here"
+    return made[cls]()
+
+
+@pytest.mark.parametrize("cls", COMPILED_CONTROLLERS, ids=lambda c: c.__name__)
+def test_every_compiled_law_equals_the_python_engine(cls):
+    from fjmanip.loop import build_loop, run_loop
+    from fjmanip.paper import (
+        paper_ideal_model,
+        paper_initial_configuration,
+        paper_output,
+        paper_plant,
+        paper_trajectory,
+    )
+
+    plant, out, ideal = paper_plant("nominal"), paper_output(), paper_ideal_model()
+
+    def run(engine):
+        loop = build_loop(plant, _law(cls, plant, out, ideal), output=out,
+                          trajectory=paper_trajectory(), ideal_model=ideal, duration=2.0,
+                          q0=paper_initial_configuration())  # fmt: skip
+        return run_loop(loop, engine)
+
+    a, b = run("python"), run("compiled")
+    assert b.metadata["engine"] == "compiled"
+    for key in ("q", "qm", "dq", "dqm", "x"):
+        assert np.abs(a.signal(key) - b.signal(key)).max() <= 1e-9, key
