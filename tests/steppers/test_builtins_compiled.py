@@ -118,7 +118,7 @@ def _law(cls, plant, output, ideal):
         ),
         fjmanip.MotorPDGravity: lambda: fjmanip.MotorPDGravity(
             plant, output, [400.0] * 2, [40.0] * 2
-        ),  # fmt: skip
+        ),
     }
     assert cls in made, f"add an instance of {cls.__name__} here"
     return made[cls]()
