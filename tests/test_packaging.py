@@ -37,3 +37,32 @@ def test_one_version_and_a_license_file():
     assert project["license"] == "BSD-3-Clause" and (ROOT / "LICENSE").is_file()
     assert f"version: {fjmanip.__version__}" in (ROOT / "CITATION.cff").read_text()
     assert f"## [{fjmanip.__version__}]" in (ROOT / "CHANGELOG.md").read_text()
+
+
+def test_the_sdist_carries_the_compiled_core_sources(tmp_path):
+    import subprocess
+    import tarfile
+
+    import pytest
+
+    pytest.importorskip("build", reason="the test extra installs it: pip install -e '.[test]'")
+    done = subprocess.run(
+        [sys.executable, "-m", "build", "--sdist", "--no-isolation", "--skip-dependency-check",
+         "--outdir", str(tmp_path), str(ROOT)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    (sdist,) = tmp_path.glob("*.tar.gz")
+    with tarfile.open(sdist) as tar:
+        names = {n.split("/", 1)[1] for n in tar.getnames() if "/" in n}
+    native = ROOT / "fjmanip" / "steppers" / "_native"
+    sources = {p.relative_to(ROOT).as_posix() for p in native.iterdir() if p.is_file()}
+    assert sources and sources <= names, sorted(sources - names)  # every C++ file, CMake too
+    assert {
+        "setup.py",
+        "LICENSE",
+        "CHANGELOG.md",
+        "CITATION.cff",
+        "urdf/paper_two_link.urdf",
+    } <= names
+    assert not [n for n in names if n.endswith((".so", ".pyd", ".dylib"))]  # no binaries
