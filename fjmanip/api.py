@@ -237,7 +237,7 @@ def simulate(
         return _designed(robot, controller, output=output, trajectory=trajectory,
                          duration=duration, dt=dt, q0=q0, base=base, gravity=gravity,
                          motor=motor, log=log, engine=engine, profile=profile,
-                         progress=progress)  # fmt: skip
+                         progress=progress, substeps=substeps, backend=backend)  # fmt: skip
     if isinstance(output, str):
         raise ParameterError("output", output, "an Output (strings go with designed gains)")
     fjp, source = _resolve_plant(robot, plant)
@@ -319,7 +319,7 @@ def _attach_summary(result: SimulationResult, link: LinkModel) -> SimulationResu
 
 def _designed(robot: Any, law: str, *, log: Callable[[str], None] | None, engine: str,
               profile: bool, progress: Callable[[float, float], None] | None,
-              **options: Any) -> SimulationResult:  # fmt: skip
+              substeps: int | str, backend: str, **options: Any) -> SimulationResult:  # fmt: skip
     """Design DSAC/DMSAC gains for the arm (:func:`fjmanip.arm_run.prepare_arm`) and run."""
     output = options.pop("output")
     trajectory = options.pop("trajectory")
@@ -330,7 +330,8 @@ def _designed(robot: Any, law: str, *, log: Callable[[str], None] | None, engine
     if log is not None:
         log(f"running {run.duration:g} s ...")
     try:
-        result = run_arm_loop(run, engine=engine, profile=profile, progress=progress)
+        result = run_arm_loop(run, engine=engine, profile=profile, progress=progress,
+                              substeps=substeps, backend=backend)  # fmt: skip
     except SimulationDiverged as exc:
         exc.result.metadata["summary"] = arm_summary(run, exc.result, float(exc.time))
         raise

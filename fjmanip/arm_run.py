@@ -137,16 +137,30 @@ def parse_output(spec: str, alpha: float = DEFAULT_ALPHA) -> Output:
 def _waypoints(path: str | Path, m: int) -> PolylineTrajectory:
     """A CSV of rows ``t, x_1, ..., x_m`` (a header row is skipped) → a polyline."""
     rows: list[list[float]] = []
-    with open(path, newline="") as fh:
-        for row in csv.reader(fh):
-            try:
-                rows.append([float(v) for v in row])
-            except ValueError:
-                if rows:
+    need = f"a CSV file of rows t, x_1..x_{m} (--trajectory)"
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            for line, row in enumerate(csv.reader(fh), start=1):
+                if not row:
+                    continue
+                try:
+                    values = [float(v) for v in row]
+                except ValueError:
+                    if rows:
+                        raise ParameterError(
+                            "trajectory", f"{path}, line {line}: {row}",
+                            "numbers in every row after the header",
+                        ) from None  # fmt: skip
+                    continue
+                if len(values) != m + 1:
                     raise ParameterError(
-                        "waypoints", row, "numbers in every row after the header"
-                    ) from None
-    data = np.array(rows, float)
+                        "trajectory", f"{path}, line {line}: {len(values)} values",
+                        f"{m + 1} per row (t and the {m} output components)",
+                    )  # fmt: skip
+                rows.append(values)
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise ParameterError("trajectory", str(path), f"{need} ({exc})") from None
+    data = np.array(rows, float).reshape(-1, m + 1)
     if data.ndim != 2 or data.shape[1] != m + 1 or data.shape[0] < 2:
         raise ParameterError(
             "waypoints",
@@ -296,8 +310,21 @@ def run_arm_loop(
     engine: str = "auto",
     profile: bool = False,
     progress: Callable[[float, float], None] | None = None,
+    substeps: int | str = "auto",
+    backend: str = "auto",
 ) -> SimulationResult:
     """Run a prepared arm; a divergence raises, as everywhere.
+
+    Parameters
+    ----------
+    run : ArmRun
+        The prepared run.
+    engine, substeps, backend : str or int, optional
+        As in :func:`fjmanip.simulate`.
+    profile : bool, optional
+        Record where the wall time went.
+    progress : callable, optional
+        Called as ``progress(t, duration)`` about every simulated second.
 
     Raises
     ------
@@ -307,8 +334,8 @@ def run_arm_loop(
     loop = build_loop(
         run.plant, run.controller, output=run.output, trajectory=run.trajectory,
         ideal_model=run.ideal_model, duration=run.duration, dt=run.dt, q0=run.q0,
-        qm0=run.qm0, notes={"defaults": {"plant": run.plant_source},
-                            "design": run.design.to_dict()},
+        qm0=run.qm0, substeps=substeps, backend=backend,
+        notes={"defaults": {"plant": run.plant_source}, "design": run.design.to_dict()},
     )  # fmt: skip
     return run_loop(loop, engine, profile=profile, progress=progress)
 

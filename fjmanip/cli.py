@@ -82,9 +82,15 @@ def _run_designed(args: argparse.Namespace, say: Any) -> tuple[Any, float | None
     """Any other arm or choice: the arm's plant, a demo path and designed, verified gains."""
     from .api import simulate
     from .arm_run import parse_output
-    from .errors import SimulationDiverged
+    from .errors import ParameterError, SimulationDiverged
     from .robot.loading import load_robot
 
+    if args.plant is not None:
+        raise ParameterError(
+            "--plant", args.plant,
+            "left out here: it picks one of the paper's plants on the paper's arm with no "
+            "other choice; give this arm's motor data with --motor FILE.toml",
+        )  # fmt: skip
     link = load_robot(
         args.robot, end_effector=args.end_effector, actuated_joints=args.keep or None,
         lock=args.lock, chain=args.chain, gravity=args.gravity,
@@ -93,7 +99,8 @@ def _run_designed(args: argparse.Namespace, say: Any) -> tuple[Any, float | None
         res, diverged = simulate(
             link, args.controller, output=parse_output(args.output or "joint", args.alpha),
             trajectory=args.trajectory, duration=args.duration, dt=args.dt, base=args.base,
-            motor=args.motor, log=say, progress=_progress(args),
+            motor=args.motor, log=say, progress=_progress(args), substeps=args.substeps,
+            backend=args.backend,
         ), None  # fmt: skip
     except SimulationDiverged as exc:
         res, diverged = exc.result, float(exc.time)
@@ -288,6 +295,26 @@ def _add_backend(parser: argparse.ArgumentParser) -> None:
         default="auto",
         help="plant stepper: compiled when built ('auto', default), 'native' or 'numpy'",
     )
+
+
+def _at_least_one(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} workers: give 1 or more")
+    return value
+
+
+def _non_negative(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value}: a seed is a whole number >= 0")
+    return value
 
 
 def _substeps(text: str) -> int | str:
@@ -493,13 +520,17 @@ def _add_campaign(sub: Any) -> None:
     p.add_argument("--out", default="campaign_results", help="output folder (default: %(default)s)")
     p.add_argument("--executor", choices=("local", "dask"), default="local",
                     help="local processes (default) or a Dask cluster")  # fmt: skip
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
+    p.add_argument(
+        "--workers", type=_at_least_one, default=None, help="worker processes (default: cores)"
+    )
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://HOST:PORT")
     p.add_argument(
         "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
     )
     p.add_argument("--samples", type=int, default=30, help="Monte-Carlo samples per controller")
-    p.add_argument("--seed", type=int, default=0, help="the campaign's seed (default: 0)")
+    p.add_argument(
+        "--seed", type=_non_negative, default=0, help="the campaign's seed, >= 0 (default: 0)"
+    )
     p.add_argument("--keep-results", action="store_true", help="also save every run's result")
     p.set_defaults(func=_cmd_campaign)
 

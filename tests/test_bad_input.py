@@ -3,6 +3,7 @@ what is wrong and how to fix it, before anything is simulated where it can be.""
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -26,6 +27,8 @@ TOML = {
     "table": ("[motors]\nrotor_inertia=[1.0]\n", r"unknown entry \[motors\].*did you mean 'motor'"),
     "negative": ("[motor]\nrotor_inertia=[1.0,-1.0]\n[stiffness]\nk=5.0\n", "rotor_inertia.*> 0"),
     "rotor string": ('[motor]\nrotor_inertia=["a"]\n', "motor.rotor_inertia"),
+    "booleans": (M2 + "[stiffness]\nk=[true,true]\n", "stiffness.k.*not true/false"),
+    "boolean rotor": ("[motor]\nrotor_inertia=[true,1.0]\n", "rotor_inertia.*not true/false"),
     "cubic key": (
         '[motor]\nrotor_inertia=[1.0]\n[stiffness]\nmodel="cubic_soft_windup"\n'
         "a1=1\na2=5\nk_sw=1\nasw=3\n",
@@ -48,10 +51,11 @@ def test_motor_toml_mistakes_name_the_file_and_the_entry(tmp_path, case):
     ("controller", "match"),
     [
         (lambda t, m: 1 / 0 if t > 0.01 else np.zeros(2), "ZeroDivisionError"),
-        (lambda t, m: ["a", "b"], "ValueError: could not convert string"),
+        (lambda t, m: ["a", "b"], "dtype <U1: it must be real numbers"),
+        (lambda t, m: np.array([1 + 1j, 0]), "complex128: it must be real numbers"),
         (lambda t: np.zeros(2), "TypeError"),
     ],
-    ids=["raises", "strings", "signature"],
+    ids=["raises", "strings", "complex", "signature"],
 )
 def test_a_failing_controller_is_a_controller_error_with_the_partial_result(controller, match):
     with pytest.raises(errors.ControllerError, match=match) as ei:
@@ -220,3 +224,32 @@ def test_the_memory_check_counts_the_controllers_logs():
     fits = check_memory(*sizes, available=3 * 2**30)
     with pytest.raises(errors.MemoryLimitError, match="controller's logs"):
         check_memory(*sizes, available=int(1.25 * fits / 0.8), controller_bytes=30 * logs)
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["simulate", "planar_three_link", "--substeps", "0"], "substeps.*positive integer"),
+        (["simulate", "planar_three_link", "--plant", "soft"], "--plant.*--motor"),
+        (["simulate", "planar_three_link", "--trajectory", "ragged.csv"], "line 3: 3 values"),
+        (["simulate", "planar_three_link", "--trajectory", "."], "trajectory.*CSV file.*directory"),
+        (["simulate", "planar_three_link", "--trajectory", "none.csv"], "No such file"),
+        (["simulate", "planar_three_link", "--trajectory", "binary.csv"], "trajectory.*CSV file"),
+        (["campaign", "--study", "paper-stiffness", "--seed", "-1"], "seed is a whole number"),
+        (["campaign", "--study", "paper-stiffness", "--workers", "0"], "give 1 or more"),
+    ],
+    ids=["substeps", "plant", "ragged", "directory", "missing", "binary", "seed", "workers"],
+)
+def test_cli_flags_that_do_not_apply_or_bad_files_exit_2_with_the_option(
+    tmp_path, monkeypatch, capsys, argv, match
+):
+    from fjmanip.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ragged.csv").write_text("t,x1,x2,x3\n0,0.1,0.2,0.3\n1,0.2,0.1\n")
+    (tmp_path / "binary.csv").write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(SystemExit) as ei:
+        code = main([*argv, "--out", str(tmp_path / "o")])
+        raise SystemExit(code)
+    assert ei.value.code == 2
+    assert re.search(match, capsys.readouterr().err)

@@ -196,7 +196,7 @@ class CallableController(Controller):
 
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """Call the user's function."""
-        return np.asarray(self._fn(t, meas), dtype=float)
+        return np.asarray(self._fn(t, meas))  # the engine checks it is real
 
     def describe(self) -> dict[str, Any]:
         """Type and name of the wrapped callable."""

@@ -115,7 +115,12 @@ class PythonEngine(Engine):
                     t, q, dq, qm, dqm, sm.x, sm.xdot, sm.jacobian, y, XM[k], U[k], ym, ym - y
                 )
                 try:
-                    tau = np.asarray(ctrl(t, meas), dtype=float)
+                    raw = np.asarray(ctrl(t, meas))
+                    if np.iscomplexobj(raw) or raw.dtype.kind not in "biuf":
+                        raise TypeError(
+                            f"the torque has dtype {raw.dtype}: it must be real numbers (N·m)"
+                        )
+                    tau = raw.astype(float)
                 except Exception as exc:  # the user's code: keep what ran, name when
                     raise failed(k, t, exc) from exc
                 if tau.shape != (n,):

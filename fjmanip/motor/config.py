@@ -59,9 +59,20 @@ def _check_keys(source: str, table: str, keys: Any, known: tuple[str, ...]) -> N
             raise MotorConfigError(source, where, key, known_text, unknown=True)
 
 
+def _has_bool(value: Any) -> bool:
+    """Whether a TOML value holds a boolean anywhere (``true`` is not the number 1)."""
+    if isinstance(value, bool):
+        return True
+    return isinstance(value, list | tuple) and any(_has_bool(v) for v in value)
+
+
 def _check_numbers(source: str, table: str, d: Mapping[str, Any], keys: Any, n: int) -> None:
     """Every listed entry is a number or a list of numbers of length n (gamma: 6 x n)."""
     for key in keys:
+        if key in d and _has_bool(d[key]):
+            raise MotorConfigError(
+                source, f"{table}.{key}", d[key], "numbers, not true/false"
+            )  # fmt: skip
         if key not in d or key == "gamma":
             continue
         try:
@@ -109,6 +120,10 @@ def motor_layer_from_dict(
     if not isinstance(motor, Mapping) or "rotor_inertia" not in motor:
         raise MotorConfigError(source, "motor.rotor_inertia", None, "given in a [motor] table")
     _check_keys(source, "motor", motor, _MOTOR_KEYS)
+    if _has_bool(motor["rotor_inertia"]):
+        raise MotorConfigError(
+            source, "motor.rotor_inertia", motor["rotor_inertia"], "numbers, not true/false"
+        )
     try:
         jm = np.atleast_1d(np.asarray(motor["rotor_inertia"], float))
     except (TypeError, ValueError):
