@@ -253,3 +253,38 @@ def test_cli_flags_that_do_not_apply_or_bad_files_exit_2_with_the_option(
         raise SystemExit(code)
     assert ei.value.code == 2
     assert re.search(match, capsys.readouterr().err)
+
+
+@pytest.mark.parametrize(
+    ("inertial", "match"),
+    [
+        (
+            '<mass value="1"/><inertia ixx="inf" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>',
+            "must be finite",
+        ),
+        (
+            '<mass value="-1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>',
+            "a mass is >= 0",
+        ),
+        (
+            '<mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0.3" ixz="0" iyz="0"/>',
+            "negative principal moment",
+        ),
+        (
+            '<mass value="x"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>',
+            "not a number",
+        ),
+    ],
+    ids=["inf", "negative-mass", "not-psd", "not-a-number"],
+)
+def test_impossible_inertials_are_refused_at_load_with_the_link(tmp_path, inertial, match):
+    urdf = tmp_path / "bad.urdf"
+    urdf.write_text(
+        '<robot name="bad"><link name="base"/><link name="arm"><inertial>'
+        f'<origin xyz="0 0 0"/>{inertial}</inertial></link>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    with pytest.raises(errors.RobotLoadError, match=match) as ei:
+        fjmanip.load_robot(urdf)
+    assert "link 'arm'" in str(ei.value) or match == "not a number"

@@ -64,15 +64,73 @@ _DIAGNOSE_BYTES = 32 * 2**20
 
 
 def _build_from_urdf(path: Path) -> pin.Model:
-    """Pinocchio's model of a URDF file; a refused file is explained (malformed XML, root)."""
+    """Pinocchio's model of a URDF file; a refused file is explained (malformed XML, root).
+
+    Its ``<inertial>`` entries are checked too (:func:`_check_inertials`), where the file
+    is small enough to read again.
+    """
     if not path.is_file():
         raise RobotLoadError(str(path), "no such file")
     try:
-        return pin.buildModelFromUrdf(str(path))
+        model = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as exc:
         if path.stat().st_size <= _DIAGNOSE_BYTES:
             _parse_check(path)  # the clearer reason, where the XML itself is broken
         raise RobotLoadError(str(path), f"Pinocchio could not build a model ({exc})") from exc
+    if path.stat().st_size <= _DIAGNOSE_BYTES:
+        _check_inertials(path)
+    return model
+
+
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+#: A link's rotational inertia whose smallest eigenvalue is below −(this × its largest +
+#: :data:`_PSD_FLOOR`) is not positive semi-definite: CAD exports leave rounding-level
+#: negatives on small links (iCub's, TIAGo's antennas), which pass.
+_PSD_TOLERANCE, _PSD_FLOOR = 1e-6, 1e-6  # -, kg·m²
+
+
+def _check_inertials(path: Path) -> None:
+    """Refuse ``<inertial>`` entries no body can have: non-finite, negative mass, not PSD.
+
+    Pinocchio's URDF reader (urdfdom) replaces a value it cannot read (``inf``) by zero
+    and goes on, and a negative mass would only show later as a singular M(q); this
+    reads the numbers as written. Triangle-inequality violations are left alone: CAD
+    exports of arms in wide use (the PR2's, Romeo's) carry them.
+    """
+    for _, el in ElementTree.iterparse(path, events=("end",)):
+        if el.tag != "link":
+            continue
+        inertial = el.find("inertial")
+        name = el.get("name", "?")
+        if inertial is None:
+            continue
+        mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
+        where = f"link {name!r}"
+        try:
+            mass = float(mass_el.get("value", "0")) if mass_el is not None else 0.0
+            values = [
+                float(inertia_el.get(k, "0")) if inertia_el is not None else 0.0
+                for k in _INERTIA_KEYS
+            ]
+        except ValueError as exc:
+            raise RobotLoadError(str(path), f"{where}: an <inertial> value is not a number "
+                                            f"({exc}); give numbers") from None  # fmt: skip
+        if not (np.isfinite(mass) and np.all(np.isfinite(values))):
+            raise RobotLoadError(
+                str(path), f"{where}: <inertial> mass {mass} and inertia "
+                f"{dict(zip(_INERTIA_KEYS, values, strict=True))} must be finite",
+            )  # fmt: skip
+        if mass < 0:
+            raise RobotLoadError(str(path), f"{where}: mass {mass} kg; a mass is >= 0")
+        xx, xy, xz, yy, yz, zz = values
+        eig = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+        if eig[0] < -(_PSD_TOLERANCE * abs(eig[-1]) + _PSD_FLOOR):
+            raise RobotLoadError(
+                str(path), f"{where}: its rotational inertia has a negative principal "
+                f"moment ({eig[0]:.3g} kg·m²): not a body's; check the signs of ixy, ixz, iyz "
+                "(URDF gives the inertia tensor's entries, not the products of inertia)",
+            )  # fmt: skip
+        el.clear()
 
 
 def load_robot(
