@@ -73,6 +73,48 @@ def _rate(unit: str) -> str:
     return f"{unit}/s" if unit else ""
 
 
+#: Signals that share a width: the joints' (n), the output's (m), and fixed ones.
+_WIDTH_GROUPS: tuple[tuple[str, ...], ...] = (
+    ("q", "dq", "qm", "dqm", "tau"),
+    ("x", "xdot", "y", "y_m", "e_y"),
+)
+_FIXED_WIDTH = {"ee_position": 3, "base_pose": 7, "base_twist": 6}
+
+
+def _layout_problem(header: Any, signals: dict[str, NDArray[Any]]) -> str | None:
+    """What is wrong with a loaded result's layout (format, metadata types, shapes), or None."""
+    if not isinstance(header, dict):
+        return "the metadata is not a JSON object"
+    fmt = header.get("format", 1)
+    if not isinstance(fmt, int) or isinstance(fmt, bool) or fmt > FORMAT_VERSION:
+        return (
+            f"format {fmt!r}: written by a newer fjmanip or something else; this one reads "
+            f"formats up to {FORMAT_VERSION} (upgrade fjmanip)"
+        )
+    if not isinstance(header["metadata"], dict):
+        return f"metadata is a {type(header['metadata']).__name__}, not a JSON object"
+    if header["status"] not in ("ok", "diverged", "failed"):
+        return f"status {header['status']!r}, expected 'ok', 'diverged' or 'failed'"
+    d = header["diverged_at"]
+    if d is not None and (isinstance(d, bool) or not isinstance(d, int | float)):
+        return f"diverged_at {d!r}, expected a time in s or null"
+    t = signals["t"]
+    if t.ndim != 1 or t.dtype.kind != "f":
+        return f"signal/t has shape {t.shape} and dtype {t.dtype}: expected (N,) float"
+    for name, a in signals.items():
+        if a.dtype.kind not in "fiu":
+            return f"signal/{name} has dtype {a.dtype}: expected numbers"
+        if name != "t" and (a.ndim != 2 or a.shape[0] != t.shape[0]):
+            return f"signal/{name} has shape {a.shape}: expected ({t.shape[0]}, width), as t"
+        if name in _FIXED_WIDTH and a.shape[1] != _FIXED_WIDTH[name]:
+            return f"signal/{name} has width {a.shape[1]}, expected {_FIXED_WIDTH[name]}"
+    for group in _WIDTH_GROUPS:
+        widths = {k: signals[k].shape[1] for k in group if k in signals}
+        if len(set(widths.values())) > 1:
+            return f"signals of one width differ: {widths}"
+    return None
+
+
 @dataclass(eq=False)
 class SimulationResult:
     """The outcome of :func:`fjmanip.simulate`: one row per logged control sample.
@@ -540,6 +582,10 @@ class SimulationResult:
             text, source = side.read_text(), side.name
         try:
             header = json.loads(text)
-            return cls(signals, log, header["metadata"], header["status"], header["diverged_at"])
+            meta, status, diverged_at = header["metadata"], header["status"], header["diverged_at"]
         except (json.JSONDecodeError, KeyError, TypeError) as exc:
             raise ResultFileError(str(p), f"metadata in {source} is not valid: {exc!r}") from exc
+        why = _layout_problem(header, signals)
+        if why is not None:
+            raise ResultFileError(str(p), why)
+        return cls(signals, log, meta, status, diverged_at)

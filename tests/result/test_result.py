@@ -178,3 +178,36 @@ def test_missing_optional_dependency_says_how_to_install(run, monkeypatch):
     with pytest.raises(OptionalDependencyError, match=r"fjmanip\[data\]") as ei:
         run.to_pandas()
     assert isinstance(ei.value, ImportError) and ei.value.extra == "data"
+
+
+def _rewritten(tmp_path, run, *, header=None, signals=None):
+    """The run saved with its header or signals changed, as another tool might write it."""
+    arrays = {f"signal/{k}": v for k, v in run.signals.items()}
+    arrays.update({f"signal/{k}": v for k, v in (signals or {}).items()})
+    head = {"format": 2, "status": run.status, "diverged_at": run.diverged_at,
+            "metadata": json.loads(json.dumps(run.metadata, default=str))}  # fmt: skip
+    head.update(header or {})
+    p = tmp_path / "edited.npz"
+    np.savez(p, **arrays, __metadata__=np.array(json.dumps(head)))
+    return p
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"header": {"format": 99}}, "format 99.*up to 2"),
+        ({"header": {"metadata": [1, 2]}}, "metadata is a list"),
+        ({"header": {"status": "great"}}, "status 'great'"),
+        ({"header": {"diverged_at": "soon"}}, "diverged_at 'soon'"),
+        ({"signals": {"q": np.zeros((7, 2))}}, r"signal/q has shape \(7, 2\)"),
+        ({"signals": {"tau": np.zeros((50, 3))}}, "signals of one width differ"),
+        ({"signals": {"ee_position": np.zeros((50, 2))}}, "ee_position has width 2"),
+        ({"signals": {"x": np.array([["a", "b"]] * 50)}}, "dtype <U1"),
+    ],
+    ids=["format", "metadata", "status", "diverged_at", "length", "width", "fixed", "dtype"],
+)
+def test_a_result_file_with_a_wrong_layout_is_refused_on_load(tmp_path, run, change, match):
+    with pytest.raises(ResultFileError, match=match) as ei:
+        SimulationResult.load(_rewritten(tmp_path, run, **change))
+    assert ei.value.reason
+    SimulationResult.load(_rewritten(tmp_path, run))  # the unchanged file loads
