@@ -89,6 +89,19 @@ _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 _PSD_TOLERANCE, _PSD_FLOOR = 1e-6, 1e-6  # -, kg·m²
 
 
+def _mimic_joints(path: Path) -> dict[str, str]:
+    """The URDF's mimic joints and the joint each follows (empty for a very large file)."""
+    if path.stat().st_size > _DIAGNOSE_BYTES:
+        return {}
+    out: dict[str, str] = {}
+    for _, el in ElementTree.iterparse(path, events=("end",)):
+        if el.tag == "joint":
+            mimic = el.find("mimic")
+            if mimic is not None:
+                out[el.get("name", "?")] = mimic.get("joint", "?")
+    return out
+
+
 def _check_inertials(path: Path) -> None:
     """Refuse ``<inertial>`` entries no body can have: non-finite, negative mass, not PSD.
 
@@ -222,6 +235,20 @@ def load_robot(
         keep = [j for j in all_joints if j not in default_locked]
     dropped = set(_match(lock, all_joints, "lock")) if lock else set()
     keep = [j for j in keep if j not in dropped]
+    mimics = _mimic_joints(urdf) if urdf is not None else {}
+    explicit = chain is not None or actuated_joints is not None
+    if explicit:
+        coupled = [j for j in keep if j in mimics]
+        if coupled:
+            raise ParameterError(
+                "joints", coupled,
+                "independent joints: in the URDF "
+                + ", ".join(f"{j} mimics {mimics[j]}" for j in coupled)
+                + "; fjmanip drives every kept joint on its own, so lock these (--lock "
+                f"{','.join(coupled)}) or keep other joints (--keep)",
+            )  # fmt: skip
+    else:  # by default a mimic joint (a gripper's coupled finger) is locked, as grippers are
+        keep = [j for j in keep if j not in mimics]
     if not keep:
         raise ParameterError(
             "joints", list(lock), "a selection that keeps at least one joint (--keep, --lock)"
