@@ -254,6 +254,14 @@ def _connect(distributed: Any, scheduler: str) -> Any:
             scheduler,
             f"{want}: none answered within {SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})",
         ) from None
+    except Exception as exc:  # the client's own start-up failed (e.g. its IO loop, on a
+        # loaded machine, did not start in time: a bare AssertionError from distributed)
+        raise ParameterError(
+            "scheduler",
+            scheduler,
+            f"{want}: the Dask client could not start or none answered "
+            f"({type(exc).__name__}: {exc}); check the address and that the scheduler runs",
+        ) from None
 
 
 def campaign(
