@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike
 
 from .arm_run import arm_summary, prepare_arm, run_arm_loop, run_fields, verdict
 from .controllers.base import Controller, Measurement
-from .errors import FjmanipError, ParameterError, SimulationDiverged
+from .errors import FjmanipError, ParameterError
 from .loop.closed_loop import ClosedLoop, build_loop
 from .loop.engine import run_loop
 from .loop.events import Event
@@ -332,10 +332,7 @@ def _designed(robot: Any, law: str, *, log: Callable[[str], None] | None, engine
     try:
         result = run_arm_loop(run, engine=engine, profile=profile, progress=progress,
                               substeps=substeps, backend=backend)  # fmt: skip
-    except SimulationDiverged as exc:
-        exc.result.metadata["summary"] = arm_summary(run, exc.result, float(exc.time))
-        raise
-    except FjmanipError as exc:
+    except FjmanipError as exc:  # a divergence or a failed law: the partial result's summary
         partial = getattr(exc, "result", None)
         if isinstance(partial, SimulationResult):
             partial.metadata["summary"] = arm_summary(run, partial, partial.diverged_at)

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -297,24 +297,19 @@ def _add_backend(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _at_least_one(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} workers: give 1 or more")
-    return value
+def _whole_number(low: int, why: str) -> Callable[[str], int]:
+    """An argparse type: a whole number >= ``low``; ``why`` ends the message otherwise."""
 
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{value}{why}")
+        return value
 
-def _non_negative(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{value}: a seed is a whole number >= 0")
-    return value
+    return parse
 
 
 def _substeps(text: str) -> int | str:
@@ -521,7 +516,10 @@ def _add_campaign(sub: Any) -> None:
     p.add_argument("--executor", choices=("local", "dask"), default="local",
                     help="local processes (default) or a Dask cluster")  # fmt: skip
     p.add_argument(
-        "--workers", type=_at_least_one, default=None, help="worker processes (default: cores)"
+        "--workers",
+        type=_whole_number(1, " workers: give 1 or more"),
+        default=None,
+        help="worker processes (default: cores)",
     )
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://HOST:PORT")
     p.add_argument(
@@ -529,7 +527,10 @@ def _add_campaign(sub: Any) -> None:
     )
     p.add_argument("--samples", type=int, default=30, help="Monte-Carlo samples per controller")
     p.add_argument(
-        "--seed", type=_non_negative, default=0, help="the campaign's seed, >= 0 (default: 0)"
+        "--seed",
+        type=_whole_number(0, ": a seed is a whole number >= 0"),
+        default=0,
+        help="the campaign's seed, >= 0 (default: 0)",
     )
     p.add_argument("--keep-results", action="store_true", help="also save every run's result")
     p.set_defaults(func=_cmd_campaign)

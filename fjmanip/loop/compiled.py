@@ -51,9 +51,8 @@ from ..result.result import SimulationResult
 from ..robot.link_model import LinkModel
 from ..robot.tree import find_frame
 from ..steppers.native import (
-    NATIVE_FRICTION,
-    NATIVE_STIFFNESS,
     NativeStepper,
+    drive_unsupported_reason,
     native_floating_plant,
     native_module,
     native_tree,
@@ -128,11 +127,9 @@ def _floating_reason(loop: ClosedLoop) -> str | None:
         return f"plant class {type(plant).__name__} is not built in"
     if loop.backend not in ("auto", "lie"):
         return f"backend {loop.backend!r} on a free-floating base (the compiled RKMK4 is 'lie')"
-    stiff, fric = plant.motor.stiffness, plant.motor.friction
-    if type(stiff) not in NATIVE_STIFFNESS:
-        return f"stiffness model {type(stiff).__name__} is not built in"
-    if type(fric) not in NATIVE_FRICTION:
-        return f"friction model {type(fric).__name__} is not built in"
+    reason = drive_unsupported_reason(plant)
+    if reason is not None:
+        return reason
     if type(loop.controller) not in (DSAC, DMSAC, FixedGainComposite):
         return (
             f"controller {type(loop.controller).__name__} on a free-floating base (the "
@@ -145,7 +142,11 @@ def _frame(loop: ClosedLoop, link: LinkModel | None = None) -> tuple[int, NDArra
     """Parent joint and placement (rotation row-major 9, translation 3) of the output frame."""
     link = loop.plant.link if link is None else link
     name = getattr(loop.output, "frame", None) or link.end_effector
-    frame = link.model.frames[link.frame_id(name)]
+    return _placement(link.model.frames[link.frame_id(name)])
+
+
+def _placement(frame: Any) -> tuple[int, NDArray[np.float64]]:
+    """A Pinocchio frame's parent joint and placement (rotation row-major 9, translation 3)."""
     M = frame.placement
     return int(frame.parentJoint), np.concatenate([np.ravel(M.rotation), M.translation])
 
@@ -168,10 +169,8 @@ def _floating_parts(lib: Any, loop: ClosedLoop, dt: float, substeps: int) -> tup
     compiled_tree = native_tree(model)
     handle = native_floating_plant(plant, dt, substeps, compiled_tree)
     name = getattr(loop.output, "frame", None) or plant.link.end_effector
-    frame = model.frames[find_frame(model, name)]
-    M = frame.placement
-    placement = np.concatenate([np.ravel(M.rotation), M.translation])
-    return handle, lib.kinematics(compiled_tree, int(frame.parentJoint), _c(placement))
+    parent, placement = _placement(model.frames[find_frame(model, name)])
+    return handle, lib.kinematics(compiled_tree, parent, _c(placement))
 
 
 class CompiledEngine(Engine):

@@ -50,6 +50,7 @@ __all__ = [
     "NATIVE_PLANTS",
     "NATIVE_STIFFNESS",
     "NativeStepper",
+    "drive_unsupported_reason",
     "load_module",
     "model_arrays",
     "motor_arrays",
@@ -202,6 +203,17 @@ def native_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
         return "a free-floating base is stepped by the Lie-group stepper (backend 'lie')"
     if type(plant) not in NATIVE_PLANTS:
         return f"plant class {type(plant).__name__} is not built in"
+    return drive_unsupported_reason(plant)
+
+
+def drive_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
+    """Why the compiled code cannot run the plant's stiffness or friction model, or None.
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The plant (fixed or free base).
+    """
     stiff, fric = plant.motor.stiffness, plant.motor.friction
     if type(stiff) not in NATIVE_STIFFNESS:
         return f"stiffness model {type(stiff).__name__} is not built in"
@@ -289,9 +301,9 @@ def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None
             None,
             "reinstall fjmanip with a C++ compiler on the PATH, or use backend='lie'",
         )
-    stiff, fric = plant.motor.stiffness, plant.motor.friction
-    if type(stiff) not in NATIVE_STIFFNESS or type(fric) not in NATIVE_FRICTION:
-        raise ParameterError("plant", plant.name, "built-in stiffness and friction models")
+    reason = drive_unsupported_reason(plant)
+    if reason is not None:
+        raise ParameterError("plant", plant.name, f"built-in stiffness and friction ({reason})")
     t = plant.tree
     sk, sp, fk, fp = motor_arrays(plant)
 

@@ -102,6 +102,13 @@ struct Loop {
     pinocchio::getFrameJacobian(kk_->model, kk_->data, kk_->fid, pinocchio::LOCAL_WORLD_ALIGNED,
                                 J6);
     eeo = oMf.translation();
+    select(oMf, dq, xo, xdo, Jo);
+  }
+
+  // The output's components from the frame's placement and its world-aligned 6 x n
+  // Jacobian in J6 (position rows, then the SO(3) log relative to Rref with its exact
+  // rate), selected by `rows`: x, its rate and J_y. J6's rotation rows are overwritten.
+  void select(const pinocchio::SE3& oMf, const Vec& dq, Vec& xo, Vec& xdo, Mat& Jo) {
     Eigen::Matrix<double, 6, 1> full_x;
     full_x.head<3>() = oMf.translation();
     if (has_rot) {
@@ -152,24 +159,7 @@ struct Loop {
     for (int i = 0; i < n; ++i) Mbq.col(i) = dd.M.block<6, 1>(0, F.link_v[i]);
     for (int i = 0; i < n; ++i) J6.col(i) = Jf.col(F.link_v[i]);
     J6.noalias() -= Jf.leftCols<6>() * Mb.llt().solve(Mbq);  // J* = J_q - J_b H_b^-1 H_bq
-    Eigen::Matrix<double, 6, 1> full_x;
-    full_x.head<3>() = oMf.translation();
-    if (has_rot) {
-      const Eigen::Matrix3d Re = Rref.transpose() * oMf.rotation();
-      full_x.tail<3>() = pinocchio::log3(Re);
-      Eigen::Matrix3d Jl;
-      pinocchio::Jlog3(Re, Jl);
-      const Eigen::Matrix3d A = Jl * oMf.rotation().transpose();
-      Jrot.noalias() = A * J6.bottomRows(3);
-      J6.bottomRows(3) = Jrot;
-    } else {
-      full_x.tail<3>().setZero();
-    }
-    for (int i = 0; i < m; ++i) {
-      x[i] = full_x[rows[i]];
-      J.row(i) = J6.row(rows[i]);
-    }
-    matvec(J, dq.data(), xdot.data());
+    select(oMf, dq, x, xdot, J);
   }
 
   // false: the law failed (ctrl_error says why)
