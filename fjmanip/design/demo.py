@@ -290,7 +290,7 @@ def fitted_demo(
         link, output, q0, period=periods[0], plant=plant, mobility_band=mobility_band
     )
     configs = (
-        None
+        []
         if plant is None
         else path_configurations(plant, output, shape, as_vector("q0", q0, link.n), shape.period)
     )
@@ -300,7 +300,7 @@ def fitted_demo(
         pred = predicted_errors(traj, kappa, output.alpha, 1.5 * T)["e_x_rms_share"]
         if not np.all(pred[traj.travel > 0] <= share):
             continue
-        if plant is None or configs is None:
+        if plant is None:  # no plant: no coupling to judge
             break
         both = coupled_errors(plant, output, traj, configs, kappa, 1.5 * T)["e_x_rms_share"]
         if np.all(both <= coupled_share):
