@@ -242,7 +242,7 @@ def simulate(
         raise ParameterError("output", output, "an Output (strings go with designed gains)")
     fjp, source = _resolve_plant(robot, plant)
     spacecraft = parse_base(base, fjp.link)
-    if spacecraft is not None and not fjp.floating:
+    if spacecraft is not None and not fjp.base.free:
         fjp = FreeFloatingPlant(fjp.link, fjp.motor, spacecraft, fjp.name)
     notes: dict[str, Any] = {"defaults": {"plant": source}} if source else {}
     chosen = preset_for(fjp.link, preset)

@@ -71,7 +71,7 @@ def run_summary(
         period = result.metadata.get("dt", None)
         hold = result.metadata.get("controller_hold", 1)
         dt = None if period is None else float(period) * int(hold)
-        kins = [plant.kinematics(z) for z in result.states(idx)] if plant.floating else None
+        kins = [plant.kinematics(z) for z in result.states(idx)]
         path = asp_along_path(
             plant, output, result.q[idx], kv, omega_slow=omega_slow, dt=dt, kinematics=kins
         )

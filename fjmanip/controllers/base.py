@@ -145,7 +145,8 @@ class Controller(ABC):
         """Take the state a run of the compiled engine left; a stateless law keeps none.
 
         The laws the compiled engine runs (:mod:`fjmanip.loop.compiled`) also give
-        ``native_law()``; those with internal state override this.
+        ``compiled_law()`` (:mod:`fjmanip.controllers.compiled_law`); those with
+        internal state override this.
 
         Parameters
         ----------

@@ -24,6 +24,7 @@ model's bandwidth ω_n by default.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -35,6 +36,7 @@ from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
 from .base import Controller, LoopDimensions, Measurement
+from .compiled_law import CompiledLaw, FixedGainLaw, ModelBasedLaw, MotorPDLaw
 
 __all__ = [
     "IK_DAMPING",
@@ -160,16 +162,9 @@ class FixedGainComposite(Controller):
             u = u + self.K_u @ meas.u_m
         return meas.jacobian.T @ u + self._kv * (meas.dq - meas.dqm)
 
-    def native_law(self) -> dict[str, Any]:
-        """What the compiled loop needs to run this law (after :meth:`reset`)."""
-        return {
-            "law": "fixed",
-            "K_e": np.ascontiguousarray(self.K_e, float),
-            "K_x": None if self.K_x is None else np.ascontiguousarray(self.K_x, float),
-            "K_u": None if self.K_u is None else np.ascontiguousarray(self.K_u, float),
-            "kv": np.ascontiguousarray(self._kv, float),
-            "gravity": None,
-        }
+    def compiled_law(self) -> FixedGainLaw:
+        """The law's compiled spec (after :meth:`reset`)."""
+        return FixedGainLaw(kv=self._kv, K_e=self.K_e, K_x=self.K_x, K_u=self.K_u)
 
     def describe(self) -> dict[str, Any]:
         """The constant gains."""
@@ -295,19 +290,11 @@ class MotorPDGravity(Controller):
         q_md = q_d + g / self._k
         return self.kp * (q_md - meas.qm) + self.kd * (dq_d - meas.dqm) + g
 
-    def native_law(self) -> dict[str, Any]:
-        """What the compiled loop needs to run this law (after :meth:`reset`)."""
-        return {
-            "law": "motor_pd",
-            "nominal": self.plant.link,
-            "output": self.output,
-            "kp": np.ascontiguousarray(self.kp, float),
-            "kd": np.ascontiguousarray(self.kd, float),
-            "stiffness": np.ascontiguousarray(self._k, float),
-            "ik": (IK_TOLERANCE, IK_DAMPING, IK_MAX_ITER),
-            "kv": np.zeros(self.plant.n),
-            "gravity": None,
-        }
+    def compiled_law(self) -> MotorPDLaw:
+        """The law's compiled spec (after :meth:`reset`)."""
+        return MotorPDLaw(kv=np.zeros(self.plant.n), nominal=self.plant.link, kp=self.kp,
+                          kd=self.kd, stiffness=self._k,
+                          ik=(IK_TOLERANCE, IK_DAMPING, IK_MAX_ITER))  # fmt: skip
 
     def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
         """Keep the inverse kinematics' warm start the compiled run ended with.
@@ -427,22 +414,12 @@ class ModelBasedComposite(Controller):
         tau_s = H @ v + link.nonlinear_effects(meas.q, meas.dq)
         return tau_s + self.kv * (meas.dq - meas.dqm)
 
-    def native_law(self) -> dict[str, Any]:
-        """What the compiled loop needs to run this law (after :meth:`reset`)."""
+    def compiled_law(self) -> ModelBasedLaw:
+        """The law's compiled spec (after :meth:`reset`)."""
         m, im = self.output.dim, self.ideal_model
-        return {
-            "law": "model_based",
-            "nominal": self.plant.link,
-            "output": self.output,
-            "kp": self.kp,
-            "kd": self.kd,
-            "rotor_inertia": np.ascontiguousarray(np.diag(self._jm), float),
-            "A": np.ascontiguousarray(im.A[m : 2 * m], float),
-            "B": np.ascontiguousarray(im.B[m : 2 * m], float),
-            "jdot_step": JDOT_STEP,
-            "kv": np.ascontiguousarray(self.kv, float),
-            "gravity": None,
-        }
+        return ModelBasedLaw(kv=self.kv, nominal=self.plant.link, kp=self.kp, kd=self.kd,
+                             rotor_inertia=np.diag(self._jm), A=im.A[m : 2 * m],
+                             B=im.B[m : 2 * m], jdot_step=JDOT_STEP)  # fmt: skip
 
     def describe(self) -> dict[str, Any]:
         """The gains and the model's origin."""
@@ -503,12 +480,12 @@ class GravityCompensation(Controller):
         """The inner law's (:meth:`fjmanip.Controller.log_bytes`)."""
         return self.inner.log_bytes(dims)
 
-    def native_law(self) -> dict[str, Any]:
-        """The inner law's compiled form, with g(q) of this plant's link model added."""
-        inner = getattr(self.inner, "native_law", None)
+    def compiled_law(self) -> CompiledLaw:
+        """The inner law's compiled spec, with g(q) of this plant's link model added."""
+        inner = getattr(self.inner, "compiled_law", None)
         if inner is None:
             raise ParameterError("inner", self.inner.name, "a law the compiled loop runs")
-        return {**inner(), "gravity": self.plant.link}
+        return dataclasses.replace(inner(), gravity=self.plant.link)
 
     def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
         """Hand the compiled run's state to the inner law.

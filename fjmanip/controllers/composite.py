@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import DimensionError, ParameterError
 from .adaptation import DecentralisedGain, expand_compact
 from .base import Controller, LoopDimensions, Measurement
+from .compiled_law import AdaptiveLaw
 from .gains import DMSACGains, DSACGains, expand
 
 __all__ = ["DMSAC", "DSAC", "CompositeAdaptiveController"]
@@ -142,8 +143,8 @@ class CompositeAdaptiveController(Controller):
         return out
 
     # ---------------------------------------------------------------- compiled
-    def native_law(self) -> dict[str, Any]:
-        """What the compiled loop needs to run this law (after :meth:`reset`).
+    def compiled_law(self) -> AdaptiveLaw:
+        """The law's compiled spec (after :meth:`reset`).
 
         The adaptive law in compact form (m × blocks, row-major): Γ_P, Tustin's lead and
         gain factors; K_v; and log buffers in the layout of :meth:`log` (diag K_e, the full
@@ -158,23 +159,16 @@ class CompositeAdaptiveController(Controller):
         if self.feedforward:
             full["K_x"], full["K_u"] = np.zeros((rows, m, d.n_m)), np.zeros((rows, m, d.p_m))
         self._full_logs = {**full, "u": self._logs["u"]}
-        return {
-            "law": "adaptive",
-            "blocks": K.blocks,
-            "gamma_p": np.ascontiguousarray(K.gamma_p),
-            "lead": np.ascontiguousarray(np.broadcast_to(K._lead, K.gamma_p.shape)),
-            "gain": np.ascontiguousarray(np.broadcast_to(K._gain, K.gamma_p.shape)),
-            "kv": np.ascontiguousarray(self._kv),
-            "log_every": self.log_every,
-            "K_e_log": full["K_e"],
-            "K_x_log": full.get("K_x"),
-            "K_u_log": full.get("K_u"),
-            "u_log": self._logs["u"],
-            "gravity": None,
-            "transform": None
-            if self.output_transform is None
-            else np.ascontiguousarray(self.output_transform),
-        }
+        return AdaptiveLaw(
+            kv=self._kv,
+            gamma_p=K.gamma_p,
+            lead=np.broadcast_to(K._lead, K.gamma_p.shape),
+            gain=np.broadcast_to(K._gain, K.gamma_p.shape),
+            logs={"K_e": full["K_e"], "K_x": full.get("K_x"), "K_u": full.get("K_u"),
+                  "u": self._logs["u"]},
+            every=self.log_every,
+            transform=self.output_transform,
+        )  # fmt: skip
 
     def native_restore(
         self, calls: int, K_I_c: NDArray[np.float64], er_prev: NDArray[np.float64] | None
@@ -244,7 +238,7 @@ class CompositeAdaptiveController(Controller):
         and τ_s = τ − τ_f.
         """
         rows = (self._k + self.log_every - 1) // self.log_every
-        if self._full_logs is not None:  # a compiled run filled them (see native_law)
+        if self._full_logs is not None:  # a compiled run filled them (see compiled_law)
             return {k: v[:rows] for k, v in self._full_logs.items()}
         out = {k: v[:rows].copy() for k, v in self._logs.items() if k != "K"}
         out.update(self._split(self._logs["K"][:rows]))

@@ -483,11 +483,8 @@ def build_loop(
 
 def _events(events: Sequence[Event], plant: FlexibleJointPlant) -> tuple[Event, ...]:
     out = tuple(events)
-    if out and plant.floating:
-        raise ParameterError(
-            "events", [type(e).__name__ for e in out],
-            "none on a free-floating base (the off-nominal events rebuild fixed-base plants)",
-        )  # fmt: skip
+    if out and plant.base.events_reason is not None:
+        raise ParameterError("events", [type(e).__name__ for e in out], plant.base.events_reason)
     for e in out:
         if not isinstance(e, Event):
             raise ParameterError("events", e, "fjmanip.loop.events.Event instances")

@@ -20,8 +20,9 @@ The boundary is typed (``fjmanip.steppers._core``, nanobind): the loop's sizes a
 switches travel as a :class:`LoopConfig` of named fields, each array is checked for
 dtype, contiguity and the shape those sizes give it (a wrong one is a
 :class:`~fjmanip.errors.DimensionError`), each law hands its parameters to its own setter
-(``set_adaptive``, ``set_fixed``, ``set_model_based``, ``set_motor_pd``), and the compiled
-objects keep every array they use alive.
+(``set_adaptive``, ``set_fixed``, ``set_model_based``, ``set_motor_pd``) from its typed
+spec (:mod:`fjmanip.controllers.compiled_law`), and the compiled objects keep every
+array they use alive.
 
 Anything else — a user's callable or controller, a user-defined model, off-nominal
 events, ``backend="numpy"`` — runs on the Python engine; :func:`compiled_unsupported_reason`
@@ -31,7 +32,8 @@ says why, and ``run_loop(engine="auto")`` records it in ``metadata["engine_reaso
 from __future__ import annotations
 
 import time
-from typing import Any
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,11 +44,13 @@ from ..controllers.baselines import (
     ModelBasedComposite,
     MotorPDGravity,
 )
+from ..controllers.compiled_law import CompiledLaw
 from ..controllers.composite import DMSAC, DSAC
 from ..errors import ControllerError, ParameterError, SimulationDiverged
 from ..outputs.joint_space import JointSpaceOutput
 from ..outputs.task_space import TaskSpaceOutput
 from ..plant.floating import FreeFloatingPlant
+from ..plant.mount import Base, FixedBase, FreeFloatingBase
 from ..result.result import SimulationResult
 from ..robot.link_model import LinkModel
 from ..robot.tree import find_frame
@@ -76,7 +80,6 @@ COMPILED_CONTROLLERS: tuple[type, ...] = (
     ModelBasedComposite,
     MotorPDGravity,
 )
-_LAW_CODES = {"adaptive": 0, "fixed": 1, "model_based": 2, "motor_pd": 3}
 _CHUNK_S = 1.0  # progress is reported (and Ctrl-C seen) about every simulated second
 
 
@@ -99,10 +102,7 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
     if loop.backend == "numpy":
         return "backend='numpy' asks for the NumPy stepper"
     ctrl = loop.controller
-    if loop.plant.floating:
-        reason = _floating_reason(loop)
-    else:
-        reason = native_unsupported_reason(loop.plant)
+    reason = _BASES[type(loop.plant.base)][0](loop)
     if reason is not None:
         return reason
     inner = ctrl.inner if type(ctrl) is GravityCompensation else ctrl
@@ -138,6 +138,11 @@ def _floating_reason(loop: ClosedLoop) -> str | None:
     return None
 
 
+def _fixed_reason(loop: ClosedLoop) -> str | None:
+    """Why the compiled loop cannot run a fixed-base plant (``None`` when it can)."""
+    return native_unsupported_reason(loop.plant)
+
+
 def _frame(loop: ClosedLoop, link: LinkModel | None = None) -> tuple[int, NDArray[np.float64]]:
     """Parent joint and placement (rotation row-major 9, translation 3) of the output frame."""
     link = loop.plant.link if link is None else link
@@ -161,16 +166,38 @@ def _kinematics(lib: Any, loop: ClosedLoop, link: LinkModel) -> Any:
     return lib.kinematics(native_tree(link.model), parent, _c(placement))
 
 
-def _floating_parts(lib: Any, loop: ClosedLoop, dt: float, substeps: int) -> tuple[Any, Any]:
-    """The compiled free-floating plant and its kinematics with the output's frame."""
+class _Parts(NamedTuple):
+    """The compiled plant of a loop and what the loop evaluates its output on."""
+
+    plant: Any  # _core.Plant or _core.FloatPlant
+    kinematics: Any  # _core.Kinematics with the output's frame
+    backend: str  # the stepper it amounts to
+    flat: bool  # the output's J_y depends on q alone (the compiled jacobians apply)
+
+
+def _fixed_parts(lib: Any, loop: ClosedLoop) -> _Parts:
+    """The compiled RK4 plant and the arm's kinematics with the output's frame."""
+    handle = NativeStepper(loop.plant, loop.dt, loop.substeps).handle
+    return _Parts(handle, _kinematics(lib, loop, loop.plant.link), "native", True)
+
+
+def _floating_parts(lib: Any, loop: ClosedLoop) -> _Parts:
+    """The compiled free-floating plant (RKMK4) and its tree's kinematics with the frame."""
     plant = loop.plant
     assert isinstance(plant, FreeFloatingPlant)
     model = plant.solver_model()
     compiled_tree = native_tree(model)
-    handle = native_floating_plant(plant, dt, substeps, compiled_tree)
+    handle = native_floating_plant(plant, loop.dt, loop.substeps, compiled_tree)
     name = getattr(loop.output, "frame", None) or plant.link.end_effector
     parent, placement = _placement(model.frames[find_frame(model, name)])
-    return handle, lib.kinematics(compiled_tree, parent, _c(placement))
+    return _Parts(handle, lib.kinematics(compiled_tree, parent, _c(placement)), "lie", False)
+
+
+#: Per kind of base: why the compiled loop cannot run it, and its compiled parts.
+_BASES: dict[type[Base], tuple[Callable[[ClosedLoop], str | None], Callable[..., _Parts]]] = {
+    FixedBase: (_fixed_reason, _fixed_parts),
+    FreeFloatingBase: (_floating_reason, _floating_parts),
+}
 
 
 class CompiledEngine(Engine):
@@ -214,22 +241,17 @@ class CompiledEngine(Engine):
         wall0 = time.perf_counter()
         ctrl = loop.controller
         ctrl.reset(loop.dimensions())
-        law = ctrl.native_law()  # type: ignore[attr-defined]
+        law: CompiledLaw = ctrl.compiled_law()  # type: ignore[attr-defined]
         reference = loop.reference()
         t_ref = time.perf_counter() - wall0
         n, N, m = loop.n, loop.samples, loop.output.dim
         plant = loop.plant
         rec = Recorder(n, m, N, loop.log_every, loop.output.alpha, reference, plant.state_size)
         link = plant.link
-        if plant.floating:
-            compiled_plant, kin = _floating_parts(lib, loop, loop.dt, loop.substeps)
-            backend = "lie"
-        else:
-            compiled_plant = NativeStepper(plant, loop.dt, loop.substeps).handle
-            kin, backend = _kinematics(lib, loop, link), "native"
-        meta: dict[str, Any] = {**loop.describe(), "backend": backend, "engine": self.name}
-        handle = self._create(lib, loop, law, compiled_plant, kin, reference, rec)
-        self._law(lib, handle, loop, law)
+        parts = _BASES[type(plant.base)][1](lib, loop)
+        meta: dict[str, Any] = {**loop.describe(), "backend": parts.backend, "engine": self.name}
+        handle = self._create(lib, loop, law, parts.plant, parts.kinematics, reference, rec)
+        law.install(handle, lambda nominal: _kinematics(lib, loop, nominal))
         status, k, chunk = 0, 0, max(1, round(_CHUNK_S / loop.dt))
         while k < N and status == 0:
             k = min(N, k + chunk)
@@ -238,20 +260,14 @@ class CompiledEngine(Engine):
                 progress(k * loop.dt, loop.duration)
         failure = handle.error if status == 2 else ""
         state = handle.state()
-        if law["law"] == "adaptive":
-            er = state["er_prev"]
-            ctrl.native_restore(
-                state["calls"], np.asarray(state["K_I"]), None if er is None else np.asarray(er)
-            )
-        elif law["law"] == "motor_pd":
-            qd = state["q_d"]
-            ctrl.native_restore(state["calls"], None if qd is None else np.asarray(qd), qd)
-        else:
-            ctrl.native_restore(state["calls"], None, None)
-        logged = (lambda i: plant.kinematics(rec.z[i])) if plant.floating else None
+        law.restore(ctrl, state)
+
+        def logged(i: int) -> Any:  # what the output saw at logged sample i
+            return plant.kinematics(rec.z[i])
+
         if status == 0:
             result = rec.result(N, ctrl.log(), meta)  # meta is filled in below, in place
-            jac = None if plant.floating else self._jacobians(handle, loop)
+            jac = self._jacobians(handle, loop) if parts.flat else None
             warn_on_singularities(loop.output, link, result, jacobians=jac, kinematics=logged)
         meta["wall_time_s"] = time.perf_counter() - wall0
         if profile:
@@ -275,7 +291,7 @@ class CompiledEngine(Engine):
     def _create(
         lib: Any,
         loop: ClosedLoop,
-        law: dict[str, Any],
+        law: CompiledLaw,
         plant: Any,
         kin: Any,
         reference: tuple[NDArray[np.float64], ...],
@@ -293,44 +309,17 @@ class CompiledEngine(Engine):
         cfg = lib.LoopConfig()
         cfg.n, cfg.m, cfg.n_m, cfg.p_m = n, m, im.n_m, im.p_m
         cfg.samples, cfg.hold, cfg.log_every = loop.samples, loop.controller_hold, loop.log_every
-        cfg.law_log_every = int(law.get("log_every", 1))
+        cfg.law_log_every = law.log_every
         cfg.task_space, cfg.motor_side = task, loop.sensors == "motor"
-        cfg.gravity, cfg.has_rotation = law["gravity"] is not None, bool(task and np.any(rows >= 3))
-        cfg.law = _LAW_CODES[law["law"]]
-        cfg.blocks = int(law["blocks"]) if law["law"] == "adaptive" else 1
+        cfg.gravity, cfg.has_rotation = law.gravity is not None, bool(task and np.any(rows >= 3))
+        cfg.law, cfg.blocks = law.code, law.blocks
         cfg.dt, cfg.alpha, cfg.divergence_limit = loop.dt, out.alpha, loop.divergence_limit
         _, U, XM, YM = (_c(a) for a in reference)
         return lib.loop(
-            plant, kin, cfg, rows=rows, reference_rotation=rref, kv=_c(law["kv"]),
+            plant, kin, cfg, rows=rows, reference_rotation=rref, kv=_c(law.kv),
             z0=_c(loop.z0), u_m=U, x_m=XM, y_m=YM, z_log=rec.z, tau_log=rec.tau, x_log=rec.x,
             xdot_log=rec.xdot, ee_log=rec.ee,
         )  # fmt: skip
-
-    @staticmethod
-    def _law(lib: Any, handle: Any, loop: ClosedLoop, law: dict[str, Any]) -> None:
-        """Hand the law's parameters (and a baseline's nominal model) to the compiled loop."""
-        kind = law["law"]
-        if kind == "adaptive":
-            handle.set_adaptive(
-                _c(law["gamma_p"]), _c(law["lead"]), _c(law["gain"]), law["K_e_log"],
-                law["K_x_log"], law["K_u_log"], law["u_log"],
-            )  # fmt: skip
-            if law.get("transform") is not None:  # the adaptive law on y' = T y
-                handle.set_transform(_c(law["transform"]))
-        elif kind == "fixed":
-            Kx, Ku = law.get("K_x"), law.get("K_u")
-            handle.set_fixed(_c(law["K_e"]), None if Kx is None else _c(Kx),
-                             None if Ku is None else _c(Ku))  # fmt: skip
-        elif kind == "model_based":
-            nominal = _kinematics(lib, loop, law["nominal"])
-            handle.set_model_based(nominal, float(law["kp"]), float(law["kd"]),
-                                   _c(law["rotor_inertia"]), _c(law["A"]), _c(law["B"]),
-                                   float(law["jdot_step"]))  # fmt: skip
-        else:
-            nominal = _kinematics(lib, loop, law["nominal"])
-            tol, damping, iterations = law["ik"]
-            handle.set_motor_pd(nominal, _c(law["kp"]), _c(law["kd"]), _c(law["stiffness"]),
-                                float(tol), float(damping), int(iterations))  # fmt: skip
 
     @staticmethod
     def _jacobians(handle: Any, loop: ClosedLoop) -> Any:

@@ -91,7 +91,6 @@ class PythonEngine(Engine):
         if runner is not None:
             meta["event_log"] = runner.log  # filled in place, partial results carry it
         plant = loop.plant
-        floating = plant.floating
         z, tau, next_report = loop.z0.copy(), np.zeros(n), 1.0
         for k in range(N):
             t = k * dt
@@ -100,7 +99,7 @@ class PythonEngine(Engine):
                 stepper = make_stepper(plant, dt, loop.substeps, loop.backend)
             q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n : 4 * n]
             c0 = clock() if profile else 0.0
-            kin = plant.kinematics(z) if floating else link  # the base pose, when free
+            kin = plant.kinematics(z)  # the link model, or a free base's at its pose
             s = evaluate(kin, qm, dqm) if motor_side else evaluate(kin, q, dq)
             c1 = clock() if profile else 0.0
             if k % hold == 0:
@@ -158,10 +157,8 @@ class PythonEngine(Engine):
         return result
 
 
-def _logged(plant: FlexibleJointPlant, rec: Recorder) -> Callable[[int], Any] | None:
-    """What the outputs saw at logged sample i: a free base's kinematics there, else None."""
-    if not plant.floating:
-        return None
+def _logged(plant: FlexibleJointPlant, rec: Recorder) -> Callable[[int], Any]:
+    """What the outputs saw at logged sample i (a free base's kinematics at its pose)."""
     return lambda i: plant.kinematics(rec.z[i])
 
 

@@ -17,17 +17,19 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import positive_vector, readonly, table_vector
 from ..errors import DimensionError, ParameterError
 from ..registry import Registry
+from .compiled_form import CompiledForm, per_joint_rows
 
 __all__ = ["FRICTION_MODELS", "FrictionModel", "NoFriction", "TanhFriction", "ViscousFriction"]
 
 
-class FrictionModel(ABC):
+class FrictionModel(CompiledForm, ABC):
     """Family interface of friction models.
 
     A new model is a subclass implementing :attr:`n`, :meth:`torque` and
     :meth:`from_table`, plus one entry in :data:`FRICTION_MODELS` for the TOML reader.
-    It then runs on the NumPy stepper; the compiled one covers the models listed in
-    :data:`fjmanip.steppers.native.NATIVE_FRICTION`.
+    It then runs on the NumPy stepper; a compiled form
+    (:class:`~fjmanip.motor.compiled_form.CompiledForm`: one function in ``drive.hpp``,
+    :attr:`native_name` and :meth:`native_parameters`) runs it compiled.
     """
 
     #: Whether f(q̇) is identically zero (lets the plants skip the friction term).
@@ -87,8 +89,19 @@ class NoFriction(FrictionModel):
     """Frictionless joints, f(q̇) = 0 (the reduced model (1)–(2))."""
 
     toml_keys = ()
+    native_name = "none"
 
     is_zero = True
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """No parameters: shape (0, n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> NoFriction:
@@ -116,11 +129,22 @@ class ViscousFriction(FrictionModel):
     """
 
     toml_keys = ("b",)
+    native_name = "viscous"
 
     b: NDArray[np.float64]
 
     def __init__(self, b: ArrayLike) -> None:
         object.__setattr__(self, "b", readonly(positive_vector("b", b)))
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """[b], shape (1, n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n, self.b)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> ViscousFriction:
@@ -157,6 +181,7 @@ class TanhFriction(FrictionModel):
     """
 
     toml_keys = ("gamma",)
+    native_name = "tanh"
 
     gamma: NDArray[np.float64]
 
@@ -174,6 +199,16 @@ class TanhFriction(FrictionModel):
         object.__setattr__(self, "_coefs", readonly(np.stack([g[0], -g[0], g[3]])))
         visc = g[5]
         object.__setattr__(self, "_viscous", float(visc[0]) if visc.shape[0] == 1 else visc)
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """[γ1; …; γ6], shape (6, n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n, *self.gamma)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> TanhFriction:

@@ -19,17 +19,19 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_vector, positive_vector, readonly, table_vector
 from ..errors import DimensionError, ParameterError
 from ..registry import Registry
+from .compiled_form import CompiledForm, per_joint_rows
 
 __all__ = ["STIFFNESS_MODELS", "CubicSoftWindupStiffness", "LinearStiffness", "StiffnessModel"]
 
 
-class StiffnessModel(ABC):
+class StiffnessModel(CompiledForm, ABC):
     """Family interface of joint stiffness models.
 
     A new model is a subclass implementing :attr:`n`, :meth:`torque`, :meth:`potential`,
     :meth:`tangent_stiffness` and :meth:`from_table`, plus one entry in
-    :data:`STIFFNESS_MODELS` for the TOML reader. It then runs on the NumPy stepper; the
-    compiled one covers the models listed in :data:`fjmanip.steppers.native.NATIVE_STIFFNESS`.
+    :data:`STIFFNESS_MODELS` for the TOML reader. It then runs on the NumPy stepper; a
+    compiled form (:class:`~fjmanip.motor.compiled_form.CompiledForm`: one function in
+    ``drive.hpp``, :attr:`native_name` and :meth:`native_parameters`) runs it compiled.
     """
 
     @property
@@ -130,11 +132,22 @@ class LinearStiffness(StiffnessModel):
     """
 
     toml_keys = ("k",)
+    native_name = "linear"
 
     k: NDArray[np.float64]
 
     def __init__(self, k: ArrayLike) -> None:
         object.__setattr__(self, "k", readonly(positive_vector("k", k)))
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """[k], shape (1, n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n, self.k)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> LinearStiffness:
@@ -197,6 +210,7 @@ class CubicSoftWindupStiffness(StiffnessModel):
     """
 
     toml_keys = ("a1", "a2", "k_sw", "a_sw")
+    native_name = "cubic_soft_windup"
 
     a1: NDArray[np.float64]
     a2: NDArray[np.float64]
@@ -222,6 +236,16 @@ class CubicSoftWindupStiffness(StiffnessModel):
         object.__setattr__(self, "a2", readonly(a2))
         object.__setattr__(self, "k_sw", readonly(k_sw))
         object.__setattr__(self, "a_sw", a_sw)
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """[a1; a2; k_sw; a_sw], shape (4, n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n, self.a1, self.a2, self.k_sw, self.a_sw)
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n: int) -> CubicSoftWindupStiffness:

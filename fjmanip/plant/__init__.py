@@ -13,6 +13,7 @@ from .base import AccelerationKernel, FlexibleJointPlant, PlantState
 from .constant import ConstantCouplingPlant
 from .floating import FloatingKinematics, FreeFloatingPlant, floating_model
 from .linearization import fastest_mode, linearize
+from .mount import FIXED_BASE, Base, FixedBase, FreeFloatingBase
 from .reduced import ReducedPlant
 from .representative import representative_motor_layer
 from .rigid import RigidPlant, rigid_limit
@@ -28,10 +29,14 @@ from .spacecraft import (
 __all__ = [
     "BASE_MODES",
     "DEFAULT_MASS_RATIO",
+    "FIXED_BASE",
     "AccelerationKernel",
+    "Base",
     "ConstantCouplingPlant",
+    "FixedBase",
     "FlexibleJointPlant",
     "FloatingKinematics",
+    "FreeFloatingBase",
     "FreeFloatingPlant",
     "PlantState",
     "ReducedPlant",

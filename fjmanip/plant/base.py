@@ -27,6 +27,7 @@ from ..errors import DimensionError, ParameterError
 from ..motor.layer import MotorLayer
 from ..registry import Registry
 from ..robot.link_model import Kinematics, LinkModel
+from .mount import FIXED_BASE, Base
 
 __all__ = ["AccelerationKernel", "FlexibleJointPlant", "PlantState"]
 
@@ -126,14 +127,19 @@ class FlexibleJointPlant:
         return self._n
 
     @property
+    def base(self) -> Base:
+        """What the arm stands on (:mod:`fjmanip.plant.mount`): here the fixed base."""
+        return FIXED_BASE
+
+    @property
     def state_size(self) -> int:
-        """Size of the state vector, 4n."""
-        return 4 * self._n
+        """Size of the state vector: 4n plus the base's entries (13 on a free base)."""
+        return 4 * self._n + self.base.state_entries
 
     @property
     def floating(self) -> bool:
-        """Whether the base is free (:class:`~fjmanip.plant.floating.FreeFloatingPlant`)."""
-        return False
+        """Whether the base is free: ``plant.base.free``."""
+        return self.base.free
 
     def kinematics(self, z: NDArray[np.float64]) -> Kinematics:
         """The frame kinematics outputs evaluate at state z: the link model (fixed base).

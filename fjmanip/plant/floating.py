@@ -35,12 +35,13 @@ from ..motor.layer import MotorLayer
 from ..robot.link_model import LinkModel
 from ..robot.tree import find_frame
 from .base import AccelerationKernel, FlexibleJointPlant
+from .mount import FreeFloatingBase
 from .spacecraft import Spacecraft, representative_spacecraft
 
 __all__ = ["FloatingKinematics", "FloatingModel", "FreeFloatingPlant", "floating_model"]
 
 #: Sizes of the base's pose (position + quaternion) and twist in the state.
-BASE_POSE, BASE_TWIST = 7, 6
+BASE_POSE, BASE_TWIST = 7, 6  # FreeFloatingBase.state_entries = 13
 
 
 class FloatingModel(NamedTuple):
@@ -212,6 +213,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
         self.spacecraft = representative_spacecraft(link) if spacecraft is None else spacecraft
         if not isinstance(self.spacecraft, Spacecraft):
             raise ParameterError("spacecraft", spacecraft, "a Spacecraft")
+        self._base = FreeFloatingBase(self.spacecraft)
         rotors = self._jm if motor.coupling == "rotor_bodies" else None
         self.tree = floating_model(link, self.spacecraft, rotors)
         self._fm = self.tree.model
@@ -228,14 +230,9 @@ class FreeFloatingPlant(FlexibleJointPlant):
 
     # ---------------------------------------------------------------- structure
     @property
-    def state_size(self) -> int:
-        """Size of the state vector, 4n + 13."""
-        return 4 * self._n + BASE_POSE + BASE_TWIST
-
-    @property
-    def floating(self) -> bool:
-        """True: the base is free."""
-        return True
+    def base(self) -> FreeFloatingBase:
+        """The free-floating spacecraft (:class:`~fjmanip.plant.mount.FreeFloatingBase`)."""
+        return self._base
 
     def base_pose(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
         """[p_b (m), quaternion (x, y, z, w)] of the base, a view of shape (7,).
@@ -608,6 +605,6 @@ class FreeFloatingPlant(FlexibleJointPlant):
         """The fixed-base description plus the spacecraft and the base mode."""
         return {
             **super().describe(),
-            "base": "free-floating",
+            "base": self.base.mode,
             "spacecraft": self.spacecraft.describe(),
         }

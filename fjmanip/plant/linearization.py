@@ -46,8 +46,8 @@ def linearize(
         ∂ż/∂τ, shape (4n, n).
     """
     n = plant.n
-    if plant.floating and np.shape(z) == (4 * n,):
-        z0 = as_vector("state", z, 4 * n)  # the joint part of a free-floating state
+    if np.shape(z) == (4 * n,):
+        z0 = as_vector("state", z, 4 * n)  # (on a free base: the joint part of its state)
     else:
         z0 = plant.check_state(z)[: 4 * n]  # free-floating: the zero-momentum joint dynamics
     t0 = np.zeros(n) if tau is None else as_vector("tau", tau, n)

@@ -62,9 +62,7 @@ class LieRK4Stepper(Stepper):
         plant : FlexibleJointPlant
             The plant to integrate.
         """
-        if not plant.floating:
-            return "a fixed-base plant (flat coordinates: the 'numpy' or 'native' RK4)"
-        return None
+        return plant.base.stepper_reason(cls.backend)
 
     def step(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:
         """Advance the state (4n + 13,) by one period with τ held; a new array."""

@@ -12,12 +12,12 @@ a :class:`~fjmanip.errors.DimensionError` naming the argument, never a crash.
 :class:`NativeStepper` has the interface of :class:`~fjmanip.steppers.rk4.RK4Stepper` and
 computes the same method (identical stages and weights): the two agree to rounding.
 
-What it covers is listed in three tables, the only place that says so:
-:data:`NATIVE_PLANTS` (the plant class of each coupling mode, with its code in
-``plant.hpp``), :data:`NATIVE_STIFFNESS` and :data:`NATIVE_FRICTION` (each built-in
-model with its code and the packing of its parameters). A plant with any other class or
-model runs on the NumPy stepper, which calls the model's own ``torque``. Covering a new
-model here means a branch in ``plant.hpp`` plus one entry in its table.
+What it covers: :data:`NATIVE_PLANTS` (the plant class of each coupling mode, with its
+code in ``plant.hpp``), and the drive models of :data:`NATIVE_STIFFNESS` and
+:data:`NATIVE_FRICTION` — read off the models' registries, each entry a built-in model
+that declares its compiled form (:class:`~fjmanip.motor.compiled_form.CompiledForm`: its
+function's name in ``drive.hpp`` and its parameter table). A plant with any other class
+or model runs on the NumPy stepper, which calls the model's own ``torque``.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import functools
 import importlib.util
 import sys
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -36,8 +36,8 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ..errors import CompiledModuleWarning, OptionalDependencyError, ParameterError
-from ..motor.friction import FrictionModel, NoFriction, TanhFriction, ViscousFriction
-from ..motor.stiffness import CubicSoftWindupStiffness, LinearStiffness, StiffnessModel
+from ..motor.friction import FRICTION_MODELS, FrictionModel
+from ..motor.stiffness import STIFFNESS_MODELS, StiffnessModel
 from ..plant.base import FlexibleJointPlant
 from ..plant.constant import ConstantCouplingPlant
 from ..plant.reduced import ReducedPlant
@@ -63,40 +63,27 @@ __all__ = [
 ]
 
 _MODULE = "fjmanip.steppers._core"
-_ABI = 5
+_ABI = 6
 # the joint-type codes of make_joint() in plant.hpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
 _JOINT_CODES["JointModelFreeFlyer"] = len(SUPPORTED_JOINTS)  # a free-floating base (8)
-Packer = Callable[[Any, int], NDArray[np.float64]]
-
 #: Plant classes the compiled code implements, with the coupling code of plant.hpp.
 NATIVE_PLANTS: Mapping[type[FlexibleJointPlant], int] = MappingProxyType(
     {ReducedPlant: 0, ConstantCouplingPlant: 1, RotorBodyPlant: 2}
 )
 
 
-def _pack_cubic(m: CubicSoftWindupStiffness, n: int) -> NDArray[np.float64]:
-    parts = [np.broadcast_to(np.asarray(v, float), (n,)) for v in (m.a1, m.a2, m.k_sw, m.a_sw)]
-    return np.stack(parts)
+def _forms(registry: Any) -> Mapping[type, str]:
+    return MappingProxyType(
+        {cls: cls.native_name for cls in map(registry.__getitem__, registry) if cls.native_name}
+    )
 
 
-#: Stiffness models the compiled code implements: (code in plant.hpp, parameter packer).
-NATIVE_STIFFNESS: Mapping[type[StiffnessModel], tuple[int, Packer]] = MappingProxyType(
-    {
-        LinearStiffness: (0, lambda m, n: np.array(m.k, dtype=float)),
-        CubicSoftWindupStiffness: (1, _pack_cubic),
-    }
-)
-
-#: Friction models the compiled code implements: (code in plant.hpp, parameter packer).
-NATIVE_FRICTION: Mapping[type[FrictionModel], tuple[int, Packer]] = MappingProxyType(
-    {
-        NoFriction: (0, lambda m, n: np.zeros(0)),
-        ViscousFriction: (1, lambda m, n: np.array(np.broadcast_to(m.b, (n,)), dtype=float)),
-        TanhFriction: (2, lambda m, n: np.array(np.broadcast_to(m.gamma, (6, n)), dtype=float)),
-    }
-)
+#: Built-in stiffness models with a compiled form, and its name in ``drive.hpp``.
+NATIVE_STIFFNESS: Mapping[type[StiffnessModel], str] = _forms(STIFFNESS_MODELS)
+#: Built-in friction models with a compiled form, and its name in ``drive.hpp``.
+NATIVE_FRICTION: Mapping[type[FrictionModel], str] = _forms(FRICTION_MODELS)
 
 
 @functools.lru_cache(maxsize=1)
@@ -199,8 +186,9 @@ def native_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
     """
     if _library() is None:
         return "the compiled extension was not built with this installation"
-    if plant.floating:
-        return "a free-floating base is stepped by the Lie-group stepper (backend 'lie')"
+    reason = plant.base.stepper_reason(NativeStepper.backend)
+    if reason is not None:
+        return reason
     if type(plant) not in NATIVE_PLANTS:
         return f"plant class {type(plant).__name__} is not built in"
     return drive_unsupported_reason(plant)
@@ -214,12 +202,31 @@ def drive_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
     plant : FlexibleJointPlant
         The plant (fixed or free base).
     """
+    lib = _library()
+    compiled = {} if lib is None else {"stiffness": _codes(lib, "stiffness")}
+    if lib is not None:
+        compiled["friction"] = _codes(lib, "friction")
     stiff, fric = plant.motor.stiffness, plant.motor.friction
-    if type(stiff) not in NATIVE_STIFFNESS:
-        return f"stiffness model {type(stiff).__name__} is not built in"
-    if type(fric) not in NATIVE_FRICTION:
-        return f"friction model {type(fric).__name__} is not built in"
+    for family, model, name in (
+        ("stiffness", stiff, NATIVE_STIFFNESS.get(type(stiff))),
+        ("friction", fric, NATIVE_FRICTION.get(type(fric))),
+    ):
+        if name is None:
+            return f"{family} model {type(model).__name__} is not built in"
+        if lib is not None and name not in compiled[family]:
+            return f"{family} model {type(model).__name__}: no form {name!r} in this build"
     return None
+
+
+@functools.lru_cache(maxsize=4)
+def _codes_of(lib: Any, family: str) -> Mapping[str, tuple[int, int]]:
+    forms = lib.stiffness_forms() if family == "stiffness" else lib.friction_forms()
+    return MappingProxyType({name: (code, rows) for code, (name, rows) in enumerate(forms)})
+
+
+def _codes(lib: Any, family: str) -> Mapping[str, tuple[int, int]]:
+    """{form name: (code, parameter rows)} of the compiled build's ``drive.hpp`` tables."""
+    return _codes_of(lib, family)
 
 
 def model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:
@@ -272,12 +279,14 @@ def native_tree(model: pin.Model) -> Any:
 def motor_arrays(
     plant: FlexibleJointPlant,
 ) -> tuple[int, NDArray[np.float64], int, NDArray[np.float64]]:
-    """(stiffness code, parameters, friction code, parameters) as contiguous arrays."""
+    """(stiffness code, (rows, n) table, friction code, table) of the drive's forms."""
+    lib = _library()
+    assert lib is not None
     n = plant.n
     stiff, fric = plant.motor.stiffness, plant.motor.friction
-    sk, spack = NATIVE_STIFFNESS[type(stiff)]
-    fk, fpack = NATIVE_FRICTION[type(fric)]
-    return sk, np.ascontiguousarray(spack(stiff, n)), fk, np.ascontiguousarray(fpack(fric, n))
+    sk = _codes(lib, "stiffness")[NATIVE_STIFFNESS[type(stiff)]][0]
+    fk = _codes(lib, "friction")[NATIVE_FRICTION[type(fric)]][0]
+    return sk, _c(stiff.native_parameters(n)), fk, _c(fric.native_parameters(n))
 
 
 def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None) -> Any:

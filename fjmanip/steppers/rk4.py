@@ -87,16 +87,14 @@ class RK4Stepper(Stepper):
 
     @classmethod
     def unsupported_reason(cls, plant: FlexibleJointPlant) -> str | None:
-        """``None``, except for a free-floating plant (its base pose lives on SE(3)).
+        """``None``, except on a free-floating base (its pose lives on SE(3)).
 
         Parameters
         ----------
         plant : FlexibleJointPlant
             The plant to integrate.
         """
-        if plant.floating:
-            return "a free-floating base is stepped by the Lie-group stepper (backend 'lie')"
-        return None
+        return plant.base.stepper_reason(cls.backend)
 
     def __init__(self, plant: FlexibleJointPlant, dt: float, substeps: int) -> None:
         reason = self.unsupported_reason(plant)

@@ -3,7 +3,8 @@
 The parameters come from :data:`fjmanip.motor.STIFFNESS_MODELS`,
 :data:`fjmanip.motor.FRICTION_MODELS`, :data:`fjmanip.motor.layer.COUPLING_MODES` and
 :data:`fjmanip.loop.compiled.COMPILED_CONTROLLERS`: a model or law added to one of them
-without an example here, or without its compiled branch, fails these tests.
+without an example here, or without its compiled form (a function in drive.hpp), fails
+these tests.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from fjmanip.steppers.native import (
     NativeStepper,
     native_available,
     native_floating_plant,
+    native_module,
 )
 
 pytestmark = pytest.mark.skipif(not native_available(), reason="compiled core not built")
@@ -61,6 +63,35 @@ def test_every_registered_model_has_an_example_and_a_compiled_branch():
         assert cls in NATIVE_FRICTION, f"{name!r}: a branch in plant.hpp, NATIVE_FRICTION"
     assert set(STIFFNESS_EXAMPLES) == set(STIFFNESS_MODELS.names())
     assert set(FRICTION_EXAMPLES) == set(FRICTION_MODELS.names())
+
+
+@pytest.mark.parametrize("n", [1, 4])
+def test_each_models_spec_matches_its_compiled_form(n):
+    """The spec's form name is in drive.hpp's table, and its parameter table has its rows."""
+    lib = native_module()
+    for examples, table, forms in (
+        (STIFFNESS_EXAMPLES, NATIVE_STIFFNESS, dict(lib.stiffness_forms())),
+        (FRICTION_EXAMPLES, NATIVE_FRICTION, dict(lib.friction_forms())),
+    ):
+        for make in examples.values():
+            model = make(n)
+            assert table[type(model)] == type(model).native_name
+            params = model.native_parameters(n)
+            assert params.shape == (forms[type(model).native_name], n)
+            assert params.dtype == np.float64 and params.flags.c_contiguous
+
+
+def test_a_subclass_of_a_built_in_model_runs_on_the_numpy_stepper():
+    """A user's subclass may change the law: only the exact built-in types are compiled."""
+
+    class Stiffer(LinearStiffness):
+        def torque(self, deflection):
+            return 2.0 * super().torque(deflection)
+
+    link = fjmanip.load_robot("planar_three_link")
+    motor = MotorLayer(np.full(3, 0.05), Stiffer(np.full(3, 500.0)), NoFriction())
+    reason = NativeStepper.unsupported_reason(fjmanip.FlexibleJointPlant(link, motor))
+    assert reason is not None and "Stiffer" in reason
 
 
 def _motor(stiffness, friction, coupling, n):

@@ -12,12 +12,58 @@
 // they are joints of the tree.
 #pragma once
 
+#include "free_aba.hpp"
 #include "plant.hpp"
 
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/spatial/explog.hpp>
 
 namespace fjm {
+
+// Jlog6(exp6(xi)), the inverse of the SE(3) exponential's Jacobian, from xi itself: the
+// formula of Pinocchio's Jlog3/Jlog6 (src/spatial/log.hxx) with the rotation's log taken
+// as xi's angular part (which it is for |xi_w| < pi: a step's stage is far inside) rather
+// than recovered from exp6's rotation by log3 (its acos and atan2 were two thirds of the
+// call), and sin t / (1 - cos t) written cot(t/2), which loses no digits at small angles
+// (1 - cos t does: at t = 1e-4 Pinocchio's Jlog3 is exact to about 1e-9 only, the
+// difference between the two). p is the translation of exp6(xi).
+inline void jlog6_at_exp(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::Vector3d& p,
+                         Eigen::Matrix<double, 6, 6>& J) {
+  const Eigen::Vector3d w = xi.tail<3>();
+  const double t = w.norm(), t2 = t * t;
+  const bool small = t < pinocchio::TaylorSeriesExpansion<double>::precision<3>();
+  double alpha, diag, beta, beta_dot_over_theta;
+  if (small) {
+    alpha = 1.0 / 12.0 + t2 / 720.0;
+    diag = 0.5 * (2.0 - t2 / 6.0);
+    beta = 1.0 / 12.0 + t2 / 720.0;
+    beta_dot_over_theta = 1.0 / 360.0;
+  } else {
+    const double tinv = 1.0 / t, t2inv = tinv * tinv;
+    const double cot_half = std::cos(0.5 * t) / std::sin(0.5 * t);  // sin t / (1 - cos t)
+    const double s_half = std::sin(0.5 * t);
+    const double inv_2_2ct = 1.0 / (4.0 * s_half * s_half);  // 1 / (2 (1 - cos t))
+    const double st = std::sin(t);
+    alpha = t2inv - cot_half * 0.5 * tinv;
+    diag = 0.5 * t * cot_half;
+    beta = t2inv - st * tinv * inv_2_2ct;
+    beta_dot_over_theta = -2.0 * t2inv * t2inv + (1.0 + st * tinv) * t2inv * inv_2_2ct;
+  }
+  Eigen::Matrix3d Jl3 = alpha * w * w.transpose();  // Jlog3: the rotation blocks
+  Jl3.diagonal().array() += diag;
+  pinocchio::addSkew(0.5 * w, Jl3);
+  const double wTp = w.dot(p);
+  const Eigen::Vector3d v3 =
+      (beta_dot_over_theta * wTp) * w - (t2 * beta_dot_over_theta + 2.0 * beta) * p;
+  Eigen::Matrix3d Cm = v3 * w.transpose();
+  Cm.noalias() += beta * w * p.transpose();
+  Cm.diagonal().array() += wTp * beta;
+  pinocchio::addSkew(0.5 * p, Cm);
+  J.topLeftCorner<3, 3>() = Jl3;
+  J.bottomRightCorner<3, 3>() = Jl3;
+  J.topRightCorner<3, 3>().noalias() = Cm * Jl3;
+  J.bottomLeftCorner<3, 3>().setZero();
+}
 
 struct FloatPlant : Stepper, Drive {
   pinocchio::Model model;
@@ -29,8 +75,9 @@ struct FloatPlant : Stepper, Drive {
   int nq = 0, nv = 0, nw = 0;  // nw: nv plus the flat rotor coordinates
   // work buffers
   Vec q0, qf, xi, w0, w, qx0, dxi, dw, tf, L, tl, zc, K1x, K2x, K3x, K4x, K1w, K2w, K3w, K4w;
-  Vec qs, dqs, qms;
+  Vec qs, dqs, qms, acc;
   pinocchio::SE3 M0;
+  FreeRootABA dynamics;  // the accelerations on the tree (the same as pinocchio::aba)
 
   int state_size() const override { return 4 * n + 13; }
 
@@ -40,7 +87,8 @@ struct FloatPlant : Stepper, Drive {
     for (Vec* v : {&xi, &w0, &w, &dxi, &dw, &K1x, &K2x, &K3x, &K4x, &K1w, &K2w, &K3w, &K4w})
       v->setZero(nw);
     tf.setZero(nv), L.setZero(n), tl.setZero(n), qx0.setZero(n), zc.setZero(4 * n + 13);
-    qs.setZero(n), dqs.setZero(n), qms.setZero(n);
+    qs.setZero(n), dqs.setZero(n), qms.setZero(n), acc.setZero(nv);
+    dynamics.init(model);
   }
 
   // The tree's configuration (base pose, link angles, rotor angles with rotor bodies).
@@ -52,22 +100,25 @@ struct FloatPlant : Stepper, Drive {
   }
 
   // q0 (+) xi into qf: the base by M0 exp6(xi_b) (E: that exponential), the joints by
-  // addition (pinocchio::integrate's rule for this tree, with E kept for Jlog6).
-  void compose(const Vec& x, pinocchio::SE3& E) {
+  // addition (pinocchio::integrate's rule for this tree, with E kept for Jlog6). The
+  // stages need the joints alone (the dynamics do not depend on the base pose): `pose`
+  // false leaves the base entries of qf as they are.
+  void compose(const Vec& x, pinocchio::SE3& E, bool pose = true) {
     const Eigen::Matrix<double, 6, 1> xb = x.head<6>();
     E = pinocchio::exp6(xb);
+    for (int j = 7; j < nq; ++j) qf[j] = q0[j] + x[j - 1];
+    if (!pose) return;
     const pinocchio::SE3 M = M0 * E;
     qf.head<3>() = M.translation();
     Eigen::Quaterniond quat(M.rotation());
     quat.normalize();
     qf[3] = quat.x(), qf[4] = quat.y(), qf[5] = quat.z(), qf[6] = quat.w();
-    for (int j = 7; j < nq; ++j) qf[j] = q0[j] + x[j - 1];
   }
 
   // (xi', w') at the stage (q0 (+) xi, qx0 + xi_x, w).
   void derivative(const Vec& x, const Vec& wv, const double* tau, Vec& ox, Vec& ow) {
     pinocchio::SE3 E;
-    compose(x, E);
+    compose(x, E, false);
     for (int i = 0; i < n; ++i) {
       qs[i] = qf[link_q[i]];
       dqs[i] = wv[link_v[i]];
@@ -75,16 +126,17 @@ struct FloatPlant : Stepper, Drive {
     }
     for (int i = 0; i < n; ++i) {
       L[i] = spring(i, qms[i] - qs[i]);
-      tl[i] = friction_kind == 0 ? L[i] : L[i] - friction(i, dqs[i]);
+      tl[i] = has_friction ? L[i] - friction(i, dqs[i]) : L[i];
     }
     tf.setZero();
     for (int i = 0; i < n; ++i) tf[link_v[i]] = tl[i];
     if (rotor_bodies)
       for (int i = 0; i < n; ++i) tf[rotor_v[i]] = tau[i] - L[i];
-    const Vec& a = pinocchio::aba(model, data, qf, wv.head(nv), tf, pinocchio::Convention::WORLD);
+    dynamics.run(qf, wv, tf, acc);
+    const Vec& a = acc;
     ox = wv;  // the joints' (and flat coordinates') xi' is their rate
     Eigen::Matrix<double, 6, 6> Jl;
-    pinocchio::Jlog6(E, Jl);
+    jlog6_at_exp(x.head<6>(), E.translation(), Jl);
     ox.head<6>() = Jl * wv.head<6>();
     ow.head(nv) = a;
     if (!rotor_bodies)

@@ -131,26 +131,31 @@ struct Loop {
 
   void output(const Vec& q, const Vec& dq, bool logged) {
     if (floating != nullptr)
-      eval_floating(q, dq);
+      eval_floating(q, dq, logged);
     else
       eval(kin, q, dq, logged, x, xdot, J, ee);
   }
 
   // On a free base (kin holds the plant's tree with the output's frame): x, xdot, J* and
-  // the frame position, at the base pose and rotor angles of the current state z.
-  void eval_floating(const Vec& q, const Vec& dq) {
+  // the frame position, at the base pose and rotor angles of the current state z. In
+  // joint space the frame is placed only at the logged samples (its only use there).
+  void eval_floating(const Vec& q, const Vec& dq, bool logged) {
     const FloatPlant& F = *floating;
     F.full_configuration(q.data(), z.data() + n, z.data() + 4 * n, qf_out);
     auto& md = kin->model;
     auto& dd = kin->data;
-    pinocchio::computeJointJacobians(md, dd, qf_out);
-    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(md, dd, kin->fid);
-    ee = oMf.translation();
     if (out_kind == 0) {
+      if (logged) {
+        pinocchio::forwardKinematics(md, dd, qf_out);
+        ee = pinocchio::updateFramePlacement(md, dd, kin->fid).translation();
+      }
       x = q, xdot = dq;
       J.setIdentity();
       return;
     }
+    pinocchio::computeJointJacobians(md, dd, qf_out);
+    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(md, dd, kin->fid);
+    ee = oMf.translation();
     Jf.setZero();
     pinocchio::getFrameJacobian(md, dd, kin->fid, pinocchio::LOCAL_WORLD_ALIGNED, Jf);
     pinocchio::crba(md, dd, qf_out);

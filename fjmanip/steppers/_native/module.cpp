@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 5;
+constexpr int kAbi = 6;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -140,9 +140,8 @@ Kinematics make_kinematics(std::shared_ptr<Tree> tree, int frame_parent, const A
 }
 
 // The flexible-joint plant: coupling 0 "none" (1)-(2), 1 "constant" (A1)-(A2) (the tree
-// carries the Schur complement), 2 "rotor_bodies" (the 2n-joint tree); stiffness 0 linear
-// (k: n) or 1 cubic soft windup (A3)-(A4) (a1, a2, k_sw, a_sw: 4 x n); friction 0 none,
-// 1 viscous (b: n), 2 tanh (A5) (gamma: 6 x n).
+// carries the Schur complement), 2 "rotor_bodies" (the 2n-joint tree); its stiffness and
+// friction are forms of drive.hpp (their index there, and a rows x n parameter table).
 struct PlantHandle {
   std::shared_ptr<Stepper> stepper;
   Plant* fixed = nullptr;        // a fixed base
@@ -150,26 +149,33 @@ struct PlantHandle {
   int n = 0;
 };
 
-// The drive of plant.hpp from its codes and parameters (shapes checked).
+// [(name, rows)] of a table of drive.hpp's forms, in the order of their codes.
+template <class Table>
+nb::list forms_list(const Table& table) {
+  nb::list out;
+  for (const auto& f : table) out.append(nb::make_tuple(f.name, f.rows));
+  return out;
+}
+
+// The drive (drive.hpp) from its forms' indices and parameter tables (shapes checked).
 void fill_drive(Drive& p, int n, const Array& inv_jm, int stiffness_kind, const Array& stiffness,
                 int friction_kind, const Array& friction) {
-  if (stiffness_kind < 0 || stiffness_kind > 1) throw std::invalid_argument("stiffness code 0 or 1");
-  if (friction_kind < 0 || friction_kind > 2) throw std::invalid_argument("friction code 0, 1 or 2");
+  const int ns = static_cast<int>(kSpringForms.size()), nf = static_cast<int>(kFrictionForms.size());
+  if (stiffness_kind < 0 || stiffness_kind >= ns)
+    throw std::invalid_argument("stiffness code: an index of stiffness_forms()");
+  if (friction_kind < 0 || friction_kind >= nf)
+    throw std::invalid_argument("friction code: an index of friction_forms()");
   p.n = n;
   p.inv_jm = copy_vec(data_of<double>(inv_jm, "inv_jm", {n}), n);
-  p.stiffness_kind = stiffness_kind;
-  if (stiffness_kind == 0) {
-    p.k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
-  } else {
-    const double* s = data_of<double>(stiffness, "stiffness", {4, n});
-    p.a1 = copy_vec(s, n), p.a2 = copy_vec(s + n, n);
-    p.ksw = copy_vec(s + 2 * n, n), p.asw = copy_vec(s + 3 * n, n);
+  const SpringForm& sf = kSpringForms[stiffness_kind];
+  const double* s = data_of<double>(stiffness, "stiffness", {sf.rows, n});
+  p.spring_fn = sf.torque, p.spring_p.assign(s, s + static_cast<long>(sf.rows) * n);
+  const FrictionForm& ff = kFrictionForms[friction_kind];
+  p.friction_fn = ff.torque, p.has_friction = ff.torque != nullptr;
+  if (ff.rows > 0) {
+    const double* f = data_of<double>(friction, "friction", {ff.rows, n});
+    p.friction_p.assign(f, f + static_cast<long>(ff.rows) * n);
   }
-  p.friction_kind = friction_kind;
-  if (friction_kind == 1) p.b = copy_vec(data_of<double>(friction, "friction", {n}), n);
-  if (friction_kind == 2)
-    p.gamma = Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(
-        data_of<double>(friction, "friction", {6, n}), 6, n);
 }
 
 PlantHandle make_plant(std::shared_ptr<Tree> tree, int n, int coupling, const Array& link_index,
@@ -552,6 +558,10 @@ Out plant_vector(PlantHandle& p, const Array& z, const Array& tau, int count, bo
 NB_MODULE(_core, mod) {
   mod.doc() = "fjmanip's compiled core: the plant stepper and the closed loop (typed bindings)";
   mod.attr("ABI") = kAbi;
+  mod.def("stiffness_forms", [] { return forms_list(kSpringForms); },
+          "(name, parameter rows) of each compiled stiffness model, in the order of its code");
+  mod.def("friction_forms", [] { return forms_list(kFrictionForms); },
+          "(name, parameter rows) of each compiled friction model, in the order of its code");
 
   nb::register_exception_translator([](const std::exception_ptr& p, void*) {
     try {

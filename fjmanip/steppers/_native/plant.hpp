@@ -2,7 +2,7 @@
 // stages and weights as fjmanip.steppers.rk4.RK4Stepper, on z = [q, q_m, dq, dq_m] with the
 // motor torque held over the step. The link dynamics are Pinocchio's Articulated-Body
 // Algorithm on a model rebuilt from the arrays Python passes (single-axis joints only);
-// springs and friction are the built-in models of fjmanip.motor; coupling is
+// springs and friction are the built-in models of fjmanip.motor (drive.hpp); coupling is
 //   0 "none"          eqs. (1)-(2):  M q'' + C q' + g + f = L,  J_m q_m'' + L = tau
 //   1 "constant"      eqs. (A1)-(A2) by block elimination; the model passed in already
 //                     carries the Schur complement M - S J_m^-1 S^T
@@ -12,6 +12,8 @@
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+
+#include "drive.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -53,31 +55,6 @@ struct Stepper {
   virtual void step(const double* z_in, const double* tau, double* z_out) = 0;
 };
 
-// The joints' drive: springs and link-side friction, per joint.
-struct Drive {
-  int n = 0;
-  Vec inv_jm;
-  int stiffness_kind = 0;  // 0 linear k; 1 cubic soft windup (A3)-(A4)
-  Vec k, a1, a2, ksw, asw;
-  int friction_kind = 0;  // 0 none; 1 viscous b; 2 tanh (A5)
-  Vec b;
-  Eigen::MatrixXd gamma;  // 6 x n
-
-  double spring(int i, double d) const {
-    if (stiffness_kind == 0) return k[i] * d;
-    const double d2 = d * d;
-    return (a1[i] * d2 + a2[i] - ksw[i] * std::exp(-asw[i] * d2)) * d;
-  }
-
-  double friction(int i, double w) const {
-    if (friction_kind == 0) return 0.0;
-    if (friction_kind == 1) return b[i] * w;
-    const double t1 = std::tanh(gamma(1, i) * w), t2 = std::tanh(gamma(2, i) * w);
-    const double t3 = std::tanh(gamma(4, i) * w);
-    return gamma(0, i) * t1 + (-gamma(0, i)) * t2 + gamma(3, i) * t3 + gamma(5, i) * w;
-  }
-};
-
 struct Plant : Stepper, Drive {
   pinocchio::Model model;
   pinocchio::Data data;
@@ -98,7 +75,7 @@ struct Plant : Stepper, Drive {
     const Eigen::Map<const Vec> q(z, n), qm(z + n, n), dq(z + 2 * n, n), dqm(z + 3 * n, n);
     for (int i = 0; i < n; ++i) {
       L[i] = spring(i, qm[i] - q[i]);
-      tl[i] = friction_kind == 0 ? L[i] : L[i] - friction(i, dq[i]);
+      tl[i] = has_friction ? L[i] - friction(i, dq[i]) : L[i];
     }
     if (coupling == 0) {
       const Vec& ddq = pinocchio::aba(model, data, q, dq, tl, pinocchio::Convention::WORLD);

@@ -1,0 +1,246 @@
+"""The typed specs by which a built-in law hands itself to the compiled loop.
+
+Each law the compiled engine runs (:data:`fjmanip.loop.compiled.COMPILED_CONTROLLERS`)
+returns one of these from ``compiled_law()`` after ``reset``: a frozen dataclass of the
+law's parameters in the compiled loop's layout (``fjmanip/steppers/_native/loop.hpp``),
+which installs itself through its own typed setter of ``_core.Loop`` and hands the state
+the run ends with back to the controller. The controller's NumPy ``__call__`` is the same
+law on the Python engine and the reference the engine-equivalence tests compare against.
+
+Adding a compiled law: its branch in ``loop.hpp`` and setter in ``module.cpp``, one spec
+class here, the controller's ``compiled_law()``, and its class in ``COMPILED_CONTROLLERS``
+(the generated test ``tests/steppers/test_builtins_compiled.py`` then asks for an example).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..robot.link_model import LinkModel
+
+__all__ = [
+    "AdaptiveLaw",
+    "CompiledLaw",
+    "FixedGainLaw",
+    "ModelBasedLaw",
+    "MotorPDLaw",
+]
+
+#: ``kinematics(link)`` → the compiled kinematics of a nominal model with the output frame.
+NominalKinematics = Callable[[LinkModel], Any]
+
+
+def _c(a: Any) -> NDArray[np.float64]:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def _c_or_none(a: Any) -> NDArray[np.float64] | None:
+    return None if a is None else _c(a)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompiledLaw(ABC):
+    """What every compiled law carries besides its own parameters.
+
+    Parameters
+    ----------
+    kv : numpy.ndarray
+        The fast-term gain K_v of eq. (19), shape (n,), N·m·s/rad (zeros for laws
+        without it).
+    gravity : LinkModel, optional
+        Add g(q) of this link model (:class:`~fjmanip.controllers.GravityCompensation`).
+    """
+
+    #: The law's index in ``loop.hpp`` (``LoopConfig.law``).
+    code: ClassVar[int]
+
+    kv: NDArray[np.float64]
+    gravity: LinkModel | None = None
+
+    @property
+    def blocks(self) -> int:
+        """Regressor blocks of an adaptive law (1 for the others)."""
+        return 1
+
+    @property
+    def log_every(self) -> int:
+        """The law's own log decimation (1 unless it logs)."""
+        return 1
+
+    @abstractmethod
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """Hand the parameters to the compiled loop through the law's setter.
+
+        Parameters
+        ----------
+        loop : _core.Loop
+            The compiled loop.
+        kinematics : callable
+            Builds the compiled kinematics of a nominal model (model-based laws).
+        """
+
+    def restore(self, controller: Any, state: Mapping[str, Any]) -> None:
+        """Hand the state the compiled run ended with back to the controller.
+
+        Parameters
+        ----------
+        controller : Controller
+            The controller that gave this spec.
+        state : mapping
+            ``_core.Loop.state()``.
+        """
+        controller.native_restore(state["calls"], None, None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class AdaptiveLaw(CompiledLaw):
+    """DSAC and DMSAC, eqs. (19)–(24) with the Tustin adaptation of eqs. (36)–(40), (52).
+
+    Parameters
+    ----------
+    gamma_p, lead, gain : numpy.ndarray
+        Γ_P and the Tustin lead and gain factors in compact form, shape (m, blocks).
+    logs : mapping
+        Zero-filled log buffers in the controller's layout (``K_e`` (rows, m), ``K_x``
+        (rows, m, n_m) and ``K_u`` (rows, m, p_m) or None, ``u`` (rows, m)), filled in
+        place by the compiled loop.
+    every : int
+        Log decimation of the law's signals.
+    transform : numpy.ndarray, optional
+        The decoupling T of y' = T y, shape (m, m).
+    """
+
+    code: ClassVar[int] = 0
+
+    gamma_p: NDArray[np.float64]
+    lead: NDArray[np.float64]
+    gain: NDArray[np.float64]
+    logs: Mapping[str, NDArray[np.float64] | None] = field(default_factory=dict)
+    every: int = 1
+    transform: NDArray[np.float64] | None = None
+
+    @property
+    def blocks(self) -> int:
+        """Columns of the compact gains: 1 (DSAC) or 1 + n_m + p_m (DMSAC)."""
+        return int(self.gamma_p.shape[1])
+
+    @property
+    def log_every(self) -> int:
+        """The law's log decimation."""
+        return self.every
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_adaptive`` (and ``set_transform`` with a decoupling T)."""
+        lg = self.logs
+        loop.set_adaptive(_c(self.gamma_p), _c(self.lead), _c(self.gain), lg["K_e"],
+                          lg.get("K_x"), lg.get("K_u"), lg["u"])  # fmt: skip
+        if self.transform is not None:
+            loop.set_transform(_c(self.transform))
+
+    def restore(self, controller: Any, state: Mapping[str, Any]) -> None:
+        """The call count, K_I and the last e rᵀ product."""
+        er = state["er_prev"]
+        controller.native_restore(
+            state["calls"], np.asarray(state["K_I"]), None if er is None else np.asarray(er)
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class FixedGainLaw(CompiledLaw):
+    """The fixed-gain composite: eqs. (19)–(21) with constant K_e, K_x, K_u.
+
+    Parameters
+    ----------
+    K_e : numpy.ndarray
+        Shape (m, m).
+    K_x, K_u : numpy.ndarray, optional
+        Shapes (m, n_m) and (m, p_m).
+    """
+
+    code: ClassVar[int] = 1
+
+    K_e: NDArray[np.float64]
+    K_x: NDArray[np.float64] | None = None
+    K_u: NDArray[np.float64] | None = None
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_fixed``."""
+        loop.set_fixed(_c(self.K_e), _c_or_none(self.K_x), _c_or_none(self.K_u))
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelBasedLaw(CompiledLaw):
+    """The model-based composite: computed torque on a nominal model plus K_v.
+
+    Parameters
+    ----------
+    nominal : LinkModel
+        The nominal link model.
+    kp, kd : float
+        Task-space PD gains, 1/s² and 1/s.
+    rotor_inertia : numpy.ndarray
+        diag J_m, shape (n,), kg·m².
+    A, B : numpy.ndarray
+        The ideal model's acceleration rows, shapes (m, n_m) and (m, p_m).
+    jdot_step : float
+        The forward-difference step of J̇_y q̇, s.
+    """
+
+    code: ClassVar[int] = 2
+
+    nominal: LinkModel
+    kp: float
+    kd: float
+    rotor_inertia: NDArray[np.float64]
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    jdot_step: float
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_model_based`` with the nominal model's compiled kinematics."""
+        loop.set_model_based(kinematics(self.nominal), float(self.kp), float(self.kd),
+                             _c(self.rotor_inertia), _c(self.A), _c(self.B),
+                             float(self.jdot_step))  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class MotorPDLaw(CompiledLaw):
+    """The motor PD with gravity and its inverse kinematics.
+
+    Parameters
+    ----------
+    nominal : LinkModel
+        The nominal link model.
+    kp, kd : numpy.ndarray
+        Motor-side PD gains, shape (n,).
+    stiffness : numpy.ndarray
+        Nominal joint stiffness K, shape (n,), N·m/rad.
+    ik : tuple of (float, float, int)
+        The inverse kinematics' tolerance, damping and iteration limit.
+    """
+
+    code: ClassVar[int] = 3
+
+    nominal: LinkModel
+    kp: NDArray[np.float64]
+    kd: NDArray[np.float64]
+    stiffness: NDArray[np.float64]
+    ik: tuple[float, float, int]
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_motor_pd`` with the nominal model's compiled kinematics."""
+        tol, damping, iterations = self.ik
+        loop.set_motor_pd(kinematics(self.nominal), _c(self.kp), _c(self.kd),
+                          _c(self.stiffness), float(tol), float(damping),
+                          int(iterations))  # fmt: skip
+
+    def restore(self, controller: Any, state: Mapping[str, Any]) -> None:
+        """The inverse kinematics' last q_d (its warm start)."""
+        qd = state["q_d"]
+        controller.native_restore(state["calls"], None if qd is None else np.asarray(qd), qd)
