@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from . import baselines, campaign, engines, floating, paper_cases, scaling, startup
+from . import against, baselines, campaign, engines, floating, paper_cases, scaling, startup
 from .common import write_json
 
 SUITES = {
@@ -16,6 +16,7 @@ SUITES = {
     "campaign": campaign.run,
     "floating": floating.run,
     "startup": startup.run,
+    "against": against.run,
 }
 
 

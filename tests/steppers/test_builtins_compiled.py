@@ -178,3 +178,29 @@ def test_every_compiled_law_equals_the_python_engine(cls):
     assert b.metadata["engine"] == "compiled"
     for key in ("q", "qm", "dq", "dqm", "x"):
         assert np.abs(a.signal(key) - b.signal(key)).max() <= 1e-9, key
+
+
+def test_each_compiled_law_hands_the_loop_a_typed_spec():
+    """compiled_law() gives a CompiledLaw of its own code; gravity compensation adds g(q)."""
+    import dataclasses
+
+    from fjmanip.controllers.baselines import GravityCompensation
+    from fjmanip.controllers.compiled_law import CompiledLaw
+    from fjmanip.loop import build_loop
+    from fjmanip.paper import paper_ideal_model, paper_output, paper_plant, paper_trajectory
+
+    plant, out, ideal = paper_plant("nominal"), paper_output(), paper_ideal_model()
+    codes = {}
+    for cls in COMPILED_CONTROLLERS:
+        ctrl = _law(cls, plant, out, ideal)
+        loop = build_loop(plant, ctrl, output=out, trajectory=paper_trajectory(),
+                          ideal_model=ideal, duration=0.1)  # fmt: skip
+        ctrl.reset(loop.dimensions())
+        spec = ctrl.compiled_law()
+        assert isinstance(spec, CompiledLaw) and dataclasses.is_dataclass(spec)
+        assert spec.gravity is None and spec.kv.shape == (plant.n,)
+        codes.setdefault(type(spec).code, type(spec))
+        assert codes[type(spec).code] is type(spec), "two spec classes share a law code"
+        wrapped = GravityCompensation(ctrl, plant)
+        wrapped.reset(loop.dimensions())
+        assert wrapped.compiled_law().gravity is plant.link
