@@ -165,6 +165,23 @@ def test_the_singularity_check_reports_a_near_miss():
         warn_on_singularities(paper_output(), link, far)
 
 
+def test_a_joint_space_output_has_no_singularity_to_look_for():
+    """J_y = I: the check evaluates nothing (a kinematics that fails is never called)."""
+    from fjmanip.loop import warn_on_singularities
+
+    link = paper_plant("nominal").link
+    t = np.linspace(0.0, 1.0, 50)
+    q = np.column_stack([np.zeros(50), np.linspace(0.5, 1e-5, 50)])  # the near miss above
+    res = fjmanip.SimulationResult({"t": t, "q": q})
+
+    def never(i):
+        raise AssertionError("evaluated")
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warn_on_singularities(fjmanip.JointSpaceOutput(n=2), link, res, kinematics=never)
+
+
 def test_a_normal_run_does_not_warn():
     with warnings.catch_warnings():
         warnings.simplefilter("error", errors.FjmanipWarning)

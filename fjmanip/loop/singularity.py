@@ -69,7 +69,7 @@ def warn_on_singularities(
         ``link`` (a free-floating plant's kinematics at that sample's base pose).
     """
     N = len(result)
-    if N < 2 or output.dim != link.n:
+    if N < 2 or output.dim != link.n or output.identity_jacobian:
         return
     idx = np.unique(np.linspace(0, N - 1, min(samples, N)).astype(int))
     q, t = result.q[idx], result.t[idx]

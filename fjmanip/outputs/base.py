@@ -11,7 +11,7 @@ controllers need a square system: m must equal the number of actuated joints n.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +58,9 @@ class Output(ABC):
     alpha : float
         The scaling gain α of eq. (6), 1/s, > 0.
     """
+
+    #: Whether J_y is the identity at every configuration (no singularity to look for).
+    identity_jacobian: ClassVar[bool] = False
 
     def __init__(self, alpha: float) -> None:
         if not (np.isfinite(alpha) and alpha > 0):

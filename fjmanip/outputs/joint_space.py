@@ -23,6 +23,8 @@ class JointSpaceOutput(Output):
         Number of joints; set from the robot by :meth:`bind` when not given.
     """
 
+    identity_jacobian = True
+
     def __init__(self, alpha: float = DEFAULT_ALPHA, n: int | None = None) -> None:
         super().__init__(alpha)
         self._n = n

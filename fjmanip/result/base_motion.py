@@ -19,6 +19,16 @@ if TYPE_CHECKING:  # the figures of a run (which SimulationResult.plot imports) 
 __all__ = ["arm_root_path", "base_attitude", "base_displacement", "base_motion", "base_summary"]
 
 
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise a × b of (N, 3) arrays (or one of them (1, 3)); np.cross's arithmetic, cheaper."""
+    a, b = np.broadcast_arrays(a, b)
+    out = np.empty(a.shape)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 def base_attitude(result: SimulationResult) -> NDArray[np.float64]:
     """Rotation vectors log(R_b(0)ᵀ R_b(t)) of the base, shape (N, 3), rad.
 
@@ -34,7 +44,7 @@ def base_attitude(result: SimulationResult) -> NDArray[np.float64]:
     v0, w0 = -quat[0, :3], quat[0, 3]  # conjugate of the first
     v, w = quat[:, :3], quat[:, 3]
     rel_w = w0 * w - v @ v0
-    rel_v = w0 * v + w[:, None] * v0[None, :] + np.cross(v0[None, :], v)
+    rel_v = w0 * v + w[:, None] * v0[None, :] + _cross(v0[None, :], v)
     sign = np.where(rel_w < 0.0, -1.0, 1.0)  # the short way round: angle ≤ π
     rel_w, rel_v = rel_w * sign, rel_v * sign[:, None]
     s = np.linalg.norm(rel_v, axis=1)
@@ -81,8 +91,8 @@ def arm_root_path(result: SimulationResult) -> NDArray[np.float64]:
         )  # fmt: skip
     pose = result.signal("base_pose")
     u, w = pose[:, 3:6], pose[:, 6:7]
-    uv = np.cross(u, mount[None, :])
-    rotated = mount[None, :] + 2.0 * (w * uv + np.cross(u, uv))  # R(q) p, unit quaternion
+    uv = _cross(u, mount[None, :])
+    rotated = mount[None, :] + 2.0 * (w * uv + _cross(u, uv))  # R(q) p, unit quaternion
     return np.asarray(pose[:, :3] + rotated, float)
 
 

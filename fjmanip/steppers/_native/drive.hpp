@@ -4,7 +4,7 @@
 // A model's parameters are a row-major (rows x n) table, one column per joint, packed by
 // the model's own `native_parameters` (fjmanip/motor/stiffness.py, friction.py); Python
 // finds the model's form here by its `native_name`. Adding a model to the compiled engines
-// is one function below and one line in its table.
+// is one function below (all joints at once) and one line in its table.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,10 +16,10 @@
 
 namespace fjm {
 
-// L_i(d): the elastic torque of joint i at deflection d = q_m - q; p: (rows x n), row-major.
-using SpringFn = double (*)(const double* p, int n, int i, double d);
-// tau_f,i(w): the link-side friction torque of joint i at link rate w.
-using FrictionFn = double (*)(const double* p, int n, int i, double w);
+// L = L(d) for every joint at deflections d = q_m - q (n); p: (rows x n), row-major.
+using SpringFn = void (*)(const double* p, int n, const double* d, double* L);
+// f = f(w) for every joint: the link-side friction torques at link rates w (n).
+using FrictionFn = void (*)(const double* p, int n, const double* w, double* f);
 
 struct SpringForm {
   const char* name;
@@ -34,22 +34,30 @@ struct FrictionForm {
 };
 
 // LinearStiffness, eqs. (1)-(2): k
-inline double linear_spring(const double* p, int, int i, double d) { return p[i] * d; }
+inline void linear_spring(const double* p, int n, const double* d, double* L) {
+  for (int i = 0; i < n; ++i) L[i] = p[i] * d[i];
+}
 
 // CubicSoftWindupStiffness, eqs. (A3)-(A4): a1, a2, k_sw, a_sw
-inline double cubic_soft_windup(const double* p, int n, int i, double d) {
-  const double d2 = d * d;
-  return (p[i] * d2 + p[n + i] - p[2 * n + i] * std::exp(-p[3 * n + i] * d2)) * d;
+inline void cubic_soft_windup(const double* p, int n, const double* d, double* L) {
+  for (int i = 0; i < n; ++i) {
+    const double d2 = d[i] * d[i];
+    L[i] = (p[i] * d2 + p[n + i] - p[2 * n + i] * std::exp(-p[3 * n + i] * d2)) * d[i];
+  }
 }
 
 // ViscousFriction: b
-inline double viscous_friction(const double* p, int, int i, double w) { return p[i] * w; }
+inline void viscous_friction(const double* p, int n, const double* w, double* f) {
+  for (int i = 0; i < n; ++i) f[i] = p[i] * w[i];
+}
 
 // TanhFriction, eq. (A5): gamma_1 .. gamma_6
-inline double tanh_friction(const double* p, int n, int i, double w) {
-  const double g0 = p[i], t1 = std::tanh(p[n + i] * w), t2 = std::tanh(p[2 * n + i] * w);
-  const double t3 = std::tanh(p[4 * n + i] * w);
-  return g0 * t1 + (-g0) * t2 + p[3 * n + i] * t3 + p[5 * n + i] * w;
+inline void tanh_friction(const double* p, int n, const double* w, double* f) {
+  for (int i = 0; i < n; ++i) {
+    const double g0 = p[i], t1 = std::tanh(p[n + i] * w[i]);
+    const double t2 = std::tanh(p[2 * n + i] * w[i]), t3 = std::tanh(p[4 * n + i] * w[i]);
+    f[i] = g0 * t1 + (-g0) * t2 + p[3 * n + i] * t3 + p[5 * n + i] * w[i];
+  }
 }
 
 inline constexpr std::array<SpringForm, 2> kSpringForms{{
@@ -69,11 +77,20 @@ struct Drive {
   Eigen::VectorXd inv_jm;
   SpringFn spring_fn = linear_spring;
   FrictionFn friction_fn = nullptr;
-  std::vector<double> spring_p, friction_p;
+  std::vector<double> spring_p, friction_p, defl, fric;  // defl, fric: n-long buffers
   bool has_friction = false;
 
-  double spring(int i, double d) const { return spring_fn(spring_p.data(), n, i, d); }
-  double friction(int i, double w) const { return friction_fn(friction_p.data(), n, i, w); }
+  // The elastic torques L (n) at the joints' deflections in defl.
+  void springs(double* L) const { spring_fn(spring_p.data(), n, defl.data(), L); }
+  // tl = L - f(w): the torques the links receive (friction on their side).
+  void link_torques(const double* L, const double* w, double* tl) {
+    if (!has_friction) {
+      for (int i = 0; i < n; ++i) tl[i] = L[i];
+      return;
+    }
+    friction_fn(friction_p.data(), n, w, fric.data());
+    for (int i = 0; i < n; ++i) tl[i] = L[i] - fric[i];
+  }
 };
 
 }  // namespace fjm

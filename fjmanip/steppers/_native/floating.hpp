@@ -124,10 +124,9 @@ struct FloatPlant : Stepper, Drive {
       dqs[i] = wv[link_v[i]];
       qms[i] = rotor_bodies ? qf[rotor_q[i]] : qx0[i] + x[nv + i];
     }
-    for (int i = 0; i < n; ++i) {
-      L[i] = spring(i, qms[i] - qs[i]);
-      tl[i] = has_friction ? L[i] - friction(i, dqs[i]) : L[i];
-    }
+    for (int i = 0; i < n; ++i) defl[i] = qms[i] - qs[i];
+    springs(L.data());
+    link_torques(L.data(), dqs.data(), tl.data());
     tf.setZero();
     for (int i = 0; i < n; ++i) tf[link_v[i]] = tl[i];
     if (rotor_bodies)

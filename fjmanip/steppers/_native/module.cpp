@@ -166,6 +166,7 @@ void fill_drive(Drive& p, int n, const Array& inv_jm, int stiffness_kind, const 
   if (friction_kind < 0 || friction_kind >= nf)
     throw std::invalid_argument("friction code: an index of friction_forms()");
   p.n = n;
+  p.defl.assign(n, 0.0), p.fric.assign(n, 0.0);
   p.inv_jm = copy_vec(data_of<double>(inv_jm, "inv_jm", {n}), n);
   const SpringForm& sf = kSpringForms[stiffness_kind];
   const double* s = data_of<double>(stiffness, "stiffness", {sf.rows, n});

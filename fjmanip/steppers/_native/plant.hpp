@@ -73,10 +73,9 @@ struct Plant : Stepper, Drive {
   // the same accelerations as LOCAL to rounding, and faster on these small trees.
   void acc(const double* z, const double* tau, double* out) {
     const Eigen::Map<const Vec> q(z, n), qm(z + n, n), dq(z + 2 * n, n), dqm(z + 3 * n, n);
-    for (int i = 0; i < n; ++i) {
-      L[i] = spring(i, qm[i] - q[i]);
-      tl[i] = has_friction ? L[i] - friction(i, dq[i]) : L[i];
-    }
+    for (int i = 0; i < n; ++i) defl[i] = qm[i] - q[i];
+    springs(L.data());
+    link_torques(L.data(), dq.data(), tl.data());
     if (coupling == 0) {
       const Vec& ddq = pinocchio::aba(model, data, q, dq, tl, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) {
