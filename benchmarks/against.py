@@ -2,8 +2,9 @@
 
 The paper's nominal DSAC case (60 s, compiled engine) on the fixed base and on the
 representative spacecraft ×100 (the cases of the ``floating`` suite), timed in fresh
-interpreters that alternate between this installation and a reference one, so that both
-see the same machine load. The reference is a directory holding another fjmanip with its
+interpreters that alternate between this installation and a reference one (in the order
+A B, then B A), so that both see the same machine load. The reference is a directory
+holding another fjmanip with its
 compiled core, named by the environment variable ``FJMANIP_REFERENCE``; e.g. for the
 commit before a change::
 
@@ -69,9 +70,12 @@ def run(repeat: int) -> dict[str, Any]:
     builds = {"this installation": None, "reference": reference}
     walls: dict[tuple[str, bool], list[float]] = {(b, f): [] for b in builds for f in (False, True)}
     files: dict[str, str] = {}
-    for _ in range(repeat):
+    for r in range(repeat):
+        order = list(builds.items())
+        if r % 2:  # ABBA: neither build always runs first
+            order.reverse()
         for free in (False, True):
-            for label, path in builds.items():
+            for label, path in order:
                 got = _one(free, path)
                 if got["engine"] != "compiled":
                     raise RuntimeError(f"{label}: ran on the {got['engine']} engine")

@@ -14,10 +14,16 @@ __all__ = [
     "as_finite",
     "as_matrix",
     "as_vector",
+    "c_float64",
     "positive_vector",
     "readonly",
     "table_vector",
 ]
+
+
+def c_float64(a: Any) -> NDArray[np.float64]:
+    """A C-contiguous float64 view (or copy) of ``a``: what the compiled core takes."""
+    return np.ascontiguousarray(a, dtype=float)
 
 
 def readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:

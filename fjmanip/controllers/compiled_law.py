@@ -22,6 +22,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import c_float64 as _c
 from ..robot.link_model import LinkModel
 
 __all__ = [
@@ -34,10 +35,6 @@ __all__ = [
 
 #: ``kinematics(link)`` → the compiled kinematics of a nominal model with the output frame.
 NominalKinematics = Callable[[LinkModel], Any]
-
-
-def _c(a: Any) -> NDArray[np.float64]:
-    return np.ascontiguousarray(a, dtype=float)
 
 
 def _c_or_none(a: Any) -> NDArray[np.float64] | None:

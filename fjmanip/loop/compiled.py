@@ -38,6 +38,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import c_float64 as _c
 from ..controllers.baselines import (
     FixedGainComposite,
     GravityCompensation,
@@ -156,10 +157,6 @@ def _placement(frame: Any) -> tuple[int, NDArray[np.float64]]:
     return int(frame.parentJoint), np.concatenate([np.ravel(M.rotation), M.translation])
 
 
-def _c(a: Any) -> NDArray[np.float64]:
-    return np.ascontiguousarray(a, dtype=float)
-
-
 def _kinematics(lib: Any, loop: ClosedLoop, link: LinkModel) -> Any:
     """The compiled kinematics (``_core.Kinematics``) of ``link`` with the output's frame."""
     parent, placement = _frame(loop, link)
@@ -172,13 +169,12 @@ class _Parts(NamedTuple):
     plant: Any  # _core.Plant or _core.FloatPlant
     kinematics: Any  # _core.Kinematics with the output's frame
     backend: str  # the stepper it amounts to
-    flat: bool  # the output's J_y depends on q alone (the compiled jacobians apply)
 
 
 def _fixed_parts(lib: Any, loop: ClosedLoop) -> _Parts:
     """The compiled RK4 plant and the arm's kinematics with the output's frame."""
     handle = NativeStepper(loop.plant, loop.dt, loop.substeps).handle
-    return _Parts(handle, _kinematics(lib, loop, loop.plant.link), "native", True)
+    return _Parts(handle, _kinematics(lib, loop, loop.plant.link), "native")
 
 
 def _floating_parts(lib: Any, loop: ClosedLoop) -> _Parts:
@@ -190,7 +186,7 @@ def _floating_parts(lib: Any, loop: ClosedLoop) -> _Parts:
     handle = native_floating_plant(plant, loop.dt, loop.substeps, compiled_tree)
     name = getattr(loop.output, "frame", None) or plant.link.end_effector
     parent, placement = _placement(model.frames[find_frame(model, name)])
-    return _Parts(handle, lib.kinematics(compiled_tree, parent, _c(placement)), "lie", False)
+    return _Parts(handle, lib.kinematics(compiled_tree, parent, _c(placement)), "lie")
 
 
 #: Per kind of base: why the compiled loop cannot run it, and its compiled parts.
@@ -267,7 +263,7 @@ class CompiledEngine(Engine):
 
         if status == 0:
             result = rec.result(N, ctrl.log(), meta)  # meta is filled in below, in place
-            jac = self._jacobians(handle, loop) if parts.flat else None
+            jac = self._jacobians(handle, loop, rec)
             warn_on_singularities(loop.output, link, result, jacobians=jac, kinematics=logged)
         meta["wall_time_s"] = time.perf_counter() - wall0
         if profile:
@@ -322,12 +318,12 @@ class CompiledEngine(Engine):
         )  # fmt: skip
 
     @staticmethod
-    def _jacobians(handle: Any, loop: ClosedLoop) -> Any:
-        """J_y at many configurations through the compiled output (task space), or None."""
+    def _jacobians(handle: Any, loop: ClosedLoop, rec: Recorder) -> Any:
+        """J_y at logged samples through the compiled output (task space), or None."""
         if not isinstance(loop.output, TaskSpaceOutput):
             return None
 
-        def jac(Q: NDArray[np.float64]) -> NDArray[np.float64]:
-            return np.asarray(handle.jacobians(_c(Q)))
+        def jac(idx: NDArray[np.intp]) -> NDArray[np.float64]:
+            return np.asarray(handle.state_jacobians(_c(rec.z[idx])))
 
         return jac

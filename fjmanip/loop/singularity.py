@@ -62,8 +62,8 @@ def warn_on_singularities(
     condition_warning : float, optional
         cond(J_y) beyond which to warn.
     jacobians : callable, optional
-        ``jacobians(q)`` → J_y at each row of q, shape (K, m, n): a faster evaluation
-        (the compiled engine's); ``output.evaluate`` at each row by default.
+        ``jacobians(idx)`` → J_y at the logged samples idx, shape (K, m, n): a faster
+        evaluation (the compiled engine's); ``output.evaluate`` at each by default.
     kinematics : callable, optional
         ``kinematics(i)`` → what ``output.evaluate`` takes at logged sample i in place of
         ``link`` (a free-floating plant's kinematics at that sample's base pose).
@@ -75,7 +75,7 @@ def warn_on_singularities(
     q, t = result.q[idx], result.t[idx]
     zero = np.zeros(link.n)
     if jacobians is not None:
-        Js = jacobians(np.ascontiguousarray(q))
+        Js = jacobians(idx)
     else:
         kin = kinematics or (lambda i: link)
         Js = np.array(

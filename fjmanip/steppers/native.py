@@ -35,6 +35,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .._checks import c_float64 as _c
 from ..errors import CompiledModuleWarning, OptionalDependencyError, ParameterError
 from ..motor.friction import FRICTION_MODELS, FrictionModel
 from ..motor.stiffness import STIFFNESS_MODELS, StiffnessModel
@@ -418,8 +419,3 @@ class NativeStepper(Stepper):
     ) -> NDArray[np.float64]:
         """[q̈; q̈_m] (shape (2n,), rad/s²) at z = [q, q_m, q̇, q̇_m], from the compiled code."""
         return np.asarray(self._plant.accelerations(_c(z), _c(tau)))
-
-
-def _c(a: Any) -> NDArray[np.float64]:
-    """A C-contiguous float64 copy (or view) of ``a``: the dtype the compiled core takes."""
-    return np.ascontiguousarray(a, dtype=float)

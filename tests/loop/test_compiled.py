@@ -409,3 +409,25 @@ def test_a_free_base_that_drifts_past_the_limit_is_named_the_same_on_both_engine
         "q[0]", "qm[1]", "dqm[1]", "base_pose[0]", "base_pose[6]", "base_twist[0]",
         "base_twist[5]",
     ]  # fmt: skip
+
+
+@pytest.mark.parametrize("base", ["fixed", "free-floating"])
+def test_the_singularity_check_gets_the_outputs_jacobians_from_the_compiled_loop(
+    base, monkeypatch
+):
+    """The compiled J_y at logged states (J* at each sample's base pose on a free base)
+    equals the Python output evaluated on the plant's kinematics at those states."""
+    from fjmanip.loop import compiled
+
+    seen = {}
+
+    def spy(output, link, result, jacobians=None, kinematics=None, **kw):
+        seen.update(output=output, result=result, jac=jacobians, kin=kinematics)
+
+    monkeypatch.setattr(compiled, "warn_on_singularities", spy)
+    r = fjmanip.simulate("paper_two_link", paper_controller("dsac"), duration=0.5, base=base)
+    assert r.metadata["engine"] == "compiled" and seen["result"] is r
+    idx = np.arange(0, len(r), 37)
+    zero = np.zeros(2)
+    expected = [seen["output"].evaluate(seen["kin"](i), r.q[i], zero).jacobian for i in idx]
+    assert np.abs(seen["jac"](idx) - np.array(expected)).max() <= 1e-10

@@ -47,6 +47,8 @@ struct Loop {
   int ns = 0;  // state size: 4n, or 4n + 13 on a free base
   Vec qf_out;
   Mat Mb;
+  std::vector<pinocchio::Inertia> oIc;  // composite inertias (world frame), per joint
+  std::vector<int> link_joint;          // the tree's joint of each link
   int n = 0, m = 0, nm = 0, pm = 0, N = 0, hold = 1, every = 1, ctrl_every = 1;
   double dt = 1e-3, alpha = 1.0, limit = 1e6, limit2 = 1e12;
   int out_kind = 0;  // 0 joint space, 1 task space
@@ -158,10 +160,19 @@ struct Loop {
     ee = oMf.translation();
     Jf.setZero();
     pinocchio::getFrameJacobian(md, dd, kin->fid, pinocchio::LOCAL_WORLD_ALIGNED, Jf);
-    pinocchio::crba(md, dd, qf_out);
-    Mb = dd.M.topLeftCorner<6, 6>().triangularView<Eigen::Upper>();
-    Mb.triangularView<Eigen::StrictlyLower>() = Mb.transpose().triangularView<Eigen::StrictlyLower>();
-    for (int i = 0; i < n; ++i) Mbq.col(i) = dd.M.block<6, 1>(0, F.link_v[i]);
+    // H_b and H_bq, the base rows of the generalised inertia in the base frame (as
+    // Pinocchio's free flyer has them): the subtrees' composite inertias in the world
+    // frame, moved to the base frame; the rows of a CRBA, without its other n x n block.
+    const int nj = static_cast<int>(md.njoints);
+    for (int j = 1; j < nj; ++j) oIc[j] = dd.oMi[j].act(md.inertias[j]);
+    for (int j = nj - 1; j > 1; --j) oIc[md.parents[j]] += oIc[j];
+    const pinocchio::SE3& oMb = dd.oMi[1];
+    Mb = oMb.actInv(oIc[1]).matrix();
+    for (int i = 0; i < n; ++i) {
+      const int j = link_joint[i];
+      const pinocchio::Motion oS(dd.J.col(F.link_v[i]));
+      Mbq.col(i) = oMb.actInv(oIc[j] * oS).toVector();
+    }
     for (int i = 0; i < n; ++i) J6.col(i) = Jf.col(F.link_v[i]);
     J6.noalias() -= Jf.leftCols<6>() * Mb.llt().solve(Mbq);  // J* = J_q - J_b H_b^-1 H_bq
     select(oMf, dq, x, xdot, J);

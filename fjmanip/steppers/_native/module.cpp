@@ -325,6 +325,13 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
     L->qf_out.setZero(plant.floating->nq);
     L->Jf.setZero(6, plant.floating->nv);
     L->Mbq.setZero(6, n);
+    const auto& fm = kin.tree->model;
+    L->oIc.assign(fm.njoints, pinocchio::Inertia::Zero());
+    L->link_joint.assign(n, 0);
+    for (int j = 1; j < static_cast<int>(fm.njoints); ++j)
+      for (int i = 0; i < n; ++i)
+        if (fm.joints[j].nv() == 1 && fm.joints[j].idx_v() == plant.floating->link_v[i])
+          L->link_joint[i] = j;
   }
   L->n = n, L->m = m, L->nm = c.n_m, L->pm = c.p_m, L->N = c.samples;
   L->hold = c.hold, L->every = c.log_every, L->ctrl_every = c.law_log_every;
@@ -465,19 +472,25 @@ int advance(LoopHandle& h, int k_end) {
   return L.advance(k_end);
 }
 
-Out jacobians(LoopHandle& h, const Array& Q) {
+// J_y at logged states Z (K x state size): the link angles of each row, and on a free base
+// its base pose and rotor angles (J*); the loop's own state is left as it was.
+Out state_jacobians(LoopHandle& h, const Array& Z) {
   Loop& L = *h.loop;
-  if (Q.ndim() != 2) throw ShapeError("Q", "(K, " + std::to_string(L.n) + ")", shape_text(dims(Q)));
-  const long K = static_cast<long>(Q.shape(0));
-  const double* q0 = data_of<double>(Q, "Q", {K, L.n});
+  if (Z.ndim() != 2)
+    throw ShapeError("Z", "(K, " + std::to_string(L.ns) + ")", shape_text(dims(Z)));
+  const long K = static_cast<long>(Z.shape(0));
+  const double* z0 = data_of<double>(Z, "Z", {K, L.ns});
   Out J = new_array({static_cast<size_t>(K), static_cast<size_t>(L.m), static_cast<size_t>(L.n)});
   double* Jp = static_cast<double*>(J.data());
+  const Vec keep = L.z;
   Vec q(L.n), zero = Vec::Zero(L.n);
   for (long k = 0; k < K; ++k) {
-    q = Eigen::Map<const Vec>(q0 + k * L.n, L.n);
+    L.z = Eigen::Map<const Vec>(z0 + k * L.ns, L.ns);
+    q = L.z.head(L.n);
     L.output(q, zero, false);
     Eigen::Map<RowMat>(Jp + k * L.m * L.n, L.m, L.n) = L.J;
   }
+  L.z = keep;
   return J;
 }
 
@@ -642,7 +655,8 @@ NB_MODULE(_core, mod) {
       .def("advance", &advance, nb::arg("k_end"),
            "Run to sample k_end (exclusive), the GIL released: 0 reached, 1 diverged, 2 the "
            "law failed (see error).")
-      .def("jacobians", &jacobians, nb::arg("Q"), "J_y (K x m x n) at configurations Q (K x n).")
+      .def("state_jacobians", &state_jacobians, nb::arg("Z"),
+           "J_y (K x m x n) at states Z (K x state size): J* at each row's base pose.")
       .def("state", &state, "Counters, the divergence's time, kind and value, the law's state.")
       .def_prop_ro("error", [](const LoopHandle& h) { return h.loop->ctrl_error; });
   mod.def("loop", &make_loop, nb::arg("plant"), nb::arg("kinematics"), nb::arg("config"),
