@@ -29,6 +29,11 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64
     return out
 
 
+def _row_norms(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|a_i| of each row of an (N, 3) array."""
+    return np.sqrt(a[:, 0] * a[:, 0] + a[:, 1] * a[:, 1] + a[:, 2] * a[:, 2])
+
+
 def base_attitude(result: SimulationResult) -> NDArray[np.float64]:
     """Rotation vectors log(R_b(0)ᵀ R_b(t)) of the base, shape (N, 3), rad.
 
@@ -47,7 +52,7 @@ def base_attitude(result: SimulationResult) -> NDArray[np.float64]:
     rel_v = w0 * v + w[:, None] * v0[None, :] + _cross(v0[None, :], v)
     sign = np.where(rel_w < 0.0, -1.0, 1.0)  # the short way round: angle ≤ π
     rel_w, rel_v = rel_w * sign, rel_v * sign[:, None]
-    s = np.linalg.norm(rel_v, axis=1)
+    s = _row_norms(rel_v)
     angle = 2.0 * np.arctan2(s, rel_w)
     scale = np.where(s > 1e-12, angle / np.where(s > 1e-12, s, 1.0), 2.0)  # small-angle limit
     return np.asarray(rel_v * scale[:, None], float)
@@ -112,12 +117,12 @@ def base_motion(result: SimulationResult) -> dict[str, float]:
         the arm root's peak displacement (:func:`arm_root_path`), m.
     """
     out = {
-        "attitude_deg": float(np.degrees(np.linalg.norm(base_attitude(result), axis=1).max())),
-        "drift_m": float(np.linalg.norm(base_displacement(result), axis=1).max()),
+        "attitude_deg": float(np.degrees(_row_norms(base_attitude(result)).max())),
+        "drift_m": float(_row_norms(base_displacement(result)).max()),
     }
     if _mounting(result) is not None:
         root = arm_root_path(result)
-        out["root_drift_m"] = float(np.linalg.norm(root - root[0], axis=1).max())
+        out["root_drift_m"] = float(_row_norms(root - root[0]).max())
     return out
 
 

@@ -412,9 +412,7 @@ def test_a_free_base_that_drifts_past_the_limit_is_named_the_same_on_both_engine
 
 
 @pytest.mark.parametrize("base", ["fixed", "free-floating"])
-def test_the_singularity_check_gets_the_outputs_jacobians_from_the_compiled_loop(
-    base, monkeypatch
-):
+def test_the_singularity_check_gets_the_outputs_jacobians_from_the_compiled_loop(base, monkeypatch):
     """The compiled J_y at logged states (J* at each sample's base pose on a free base)
     equals the Python output evaluated on the plant's kinematics at those states."""
     from fjmanip.loop import compiled
