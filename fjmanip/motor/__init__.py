@@ -8,7 +8,15 @@ only.
 """
 
 from .config import load_motor_layer, motor_layer_from_dict
-from .friction import FRICTION_MODELS, FrictionModel, NoFriction, TanhFriction, ViscousFriction
+from .friction import (
+    FRICTION_MODELS,
+    CoulombViscousFriction,
+    FrictionModel,
+    NoFriction,
+    StribeckFriction,
+    TanhFriction,
+    ViscousFriction,
+)
 from .layer import COUPLING_MODES, CouplingMode, MotorLayer
 from .stiffness import (
     STIFFNESS_MODELS,
@@ -21,6 +29,7 @@ __all__ = [
     "COUPLING_MODES",
     "FRICTION_MODELS",
     "STIFFNESS_MODELS",
+    "CoulombViscousFriction",
     "CouplingMode",
     "CubicSoftWindupStiffness",
     "FrictionModel",
@@ -28,6 +37,7 @@ __all__ = [
     "MotorLayer",
     "NoFriction",
     "StiffnessModel",
+    "StribeckFriction",
     "TanhFriction",
     "ViscousFriction",
     "load_motor_layer",

@@ -14,12 +14,20 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import positive_vector, readonly, table_vector
+from .._checks import as_vector, positive_vector, readonly, table_vector
 from ..errors import DimensionError, ParameterError
 from ..registry import Registry
 from .compiled_form import CompiledForm, per_joint_rows
 
-__all__ = ["FRICTION_MODELS", "FrictionModel", "NoFriction", "TanhFriction", "ViscousFriction"]
+__all__ = [
+    "FRICTION_MODELS",
+    "CoulombViscousFriction",
+    "FrictionModel",
+    "NoFriction",
+    "StribeckFriction",
+    "TanhFriction",
+    "ViscousFriction",
+]
 
 
 class FrictionModel(CompiledForm, ABC):
@@ -231,7 +239,195 @@ class TanhFriction(FrictionModel):
         return (self._coefs * th).sum(axis=0) + self._viscous * dq  # type: ignore[attr-defined]
 
 
+def _joint_parameters(
+    model: str, values: Mapping[str, ArrayLike], positive: tuple[str, ...] = ()
+) -> dict[str, NDArray[np.float64]]:
+    """Each parameter as a read-only 1-D array of one common length: 1 (shared) or n.
+
+    Every entry must be finite and ≥ 0; those named in ``positive`` > 0.
+    """
+    out = {k: np.atleast_1d(as_vector(k, np.atleast_1d(v))) for k, v in values.items()}
+    sizes = {a.shape[0] for a in out.values()} - {1}
+    if len(sizes) > 1:
+        raise DimensionError(
+            f"{model} parameters", "one entry or n entries each",
+            {k: a.shape for k, a in out.items()}, "the same number of joints in each",
+        )  # fmt: skip
+    size = sizes.pop() if sizes else 1
+    for k, a in out.items():
+        strict = k in positive
+        if not np.all(a > 0 if strict else a >= 0):
+            raise ParameterError(k, a.tolist(), "> 0 in every entry" if strict else ">= 0")
+        out[k] = readonly(np.array(np.broadcast_to(a, (size,)), dtype=float))
+    return out
+
+
+@dataclass(frozen=True, init=False, eq=False)
+class CoulombViscousFriction(FrictionModel):
+    """Coulomb + viscous friction with its own levels for each direction of motion.
+
+    f(v) = F_c± tanh(v / v_ε) + b± v, with (F_c+, b+) for v ≥ 0 and (F_c−, b−) for v < 0
+    (the asymmetric Coulomb and viscous levels harmonic drives show; e.g. the
+    Compliant Joint Toolbox's joint models, Wagner et al., "The Compliant Joint
+    Toolbox for MATLAB", 2019). The sign function is regularised by tanh(v / v_ε):
+    below |v| ≈ v_ε the Coulomb term is a steep viscous one, so this model cannot stick
+    (LuGre can).
+
+    Parameters
+    ----------
+    coulomb_pos, coulomb_neg : array_like
+        Coulomb levels F_c+ and F_c− (magnitudes), N·m, ≥ 0; one value or one per joint.
+    viscous_pos, viscous_neg : array_like
+        Viscous coefficients b+ and b−, N·m·s/rad, ≥ 0.
+    v_eps : array_like, optional
+        Regularisation velocity v_ε of the sign, rad/s, > 0 (1e-3 by default).
+    """
+
+    toml_keys = ("coulomb_pos", "coulomb_neg", "viscous_pos", "viscous_neg", "v_eps")
+    native_name = "coulomb_viscous"
+
+    coulomb_pos: NDArray[np.float64]
+    coulomb_neg: NDArray[np.float64]
+    viscous_pos: NDArray[np.float64]
+    viscous_neg: NDArray[np.float64]
+    v_eps: NDArray[np.float64]
+
+    def __init__(
+        self,
+        coulomb_pos: ArrayLike,
+        coulomb_neg: ArrayLike,
+        viscous_pos: ArrayLike,
+        viscous_neg: ArrayLike,
+        v_eps: ArrayLike = 1e-3,
+    ) -> None:
+        named = dict(coulomb_pos=coulomb_pos, coulomb_neg=coulomb_neg,
+                     viscous_pos=viscous_pos, viscous_neg=viscous_neg, v_eps=v_eps)  # fmt: skip
+        for k, a in _joint_parameters(type(self).__name__, named, ("v_eps",)).items():
+            object.__setattr__(self, k, a)
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], n: int) -> CoulombViscousFriction:
+        """The five parameters: scalars or one entry per joint (``v_eps`` optional)."""
+        full = {"v_eps": 1e-3, **table}
+        cp, cn, bp, bn, eps = (table_vector(full, k, n) for k in cls.toml_keys or ())
+        return cls(cp, cn, bp, bn, eps)
+
+    @property
+    def n(self) -> int | None:
+        """Number of joints, or ``None`` when one parameter set is shared."""
+        k = self.coulomb_pos.shape[0]
+        return None if k == 1 else int(k)
+
+    def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        """F_c± tanh(q̇ / v_ε) + b± q̇, element-wise."""
+        pos = dq >= 0.0
+        fc = np.where(pos, self.coulomb_pos, self.coulomb_neg)
+        b = np.where(pos, self.viscous_pos, self.viscous_neg)
+        return fc * np.tanh(dq / self.v_eps) + b * dq
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """[F_c+; F_c−; b+; b−; v_ε], shape (5, n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n, self.coulomb_pos, self.coulomb_neg, self.viscous_pos,
+                              self.viscous_neg, self.v_eps)  # fmt: skip
+
+
+@dataclass(frozen=True, init=False, eq=False)
+class StribeckFriction(FrictionModel):
+    """Stribeck friction: Coulomb, static break-away and viscous levels.
+
+    f(v) = [F_c + (F_s − F_c) exp(−|v / v_s|^δ)] tanh(v / v_ε) + F_v v
+    (the Stribeck curve of Armstrong-Hélouvry, Dupont and Canudas de Wit, "A survey of
+    models, analysis tools and compensation methods for the control of machines with
+    friction", Automatica 30(7), 1994). The sign is regularised by tanh(v / v_ε) with
+    v_ε ≪ v_s, so the steady curve has its Stribeck dip but the model does not stick
+    (LuGre does).
+
+    Parameters
+    ----------
+    coulomb : array_like
+        Coulomb level F_c, N·m, ≥ 0; one value or one per joint.
+    static : array_like
+        Static (break-away) level F_s, N·m, ≥ 0.
+    v_stribeck : array_like
+        Stribeck velocity v_s, rad/s, > 0.
+    viscous : array_like
+        Viscous coefficient F_v, N·m·s/rad, ≥ 0.
+    delta : array_like, optional
+        Stribeck exponent δ, > 0 (2, the Gaussian shape, by default).
+    v_eps : array_like, optional
+        Regularisation velocity v_ε of the sign, rad/s, > 0 (1e-3 by default).
+    """
+
+    toml_keys = ("coulomb", "static", "v_stribeck", "viscous", "delta", "v_eps")
+    native_name = "stribeck"
+
+    coulomb: NDArray[np.float64]
+    static: NDArray[np.float64]
+    v_stribeck: NDArray[np.float64]
+    viscous: NDArray[np.float64]
+    delta: NDArray[np.float64]
+    v_eps: NDArray[np.float64]
+
+    def __init__(
+        self,
+        coulomb: ArrayLike,
+        static: ArrayLike,
+        v_stribeck: ArrayLike,
+        viscous: ArrayLike,
+        delta: ArrayLike = 2.0,
+        v_eps: ArrayLike = 1e-3,
+    ) -> None:
+        named = dict(coulomb=coulomb, static=static, v_stribeck=v_stribeck, viscous=viscous,
+                     delta=delta, v_eps=v_eps)  # fmt: skip
+        positive = ("v_stribeck", "delta", "v_eps")
+        for k, a in _joint_parameters(type(self).__name__, named, positive).items():
+            object.__setattr__(self, k, a)
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], n: int) -> StribeckFriction:
+        """The six parameters: scalars or one entry per joint (``delta``, ``v_eps`` optional)."""
+        full = {"delta": 2.0, "v_eps": 1e-3, **table}
+        return cls(*(table_vector(full, k, n) for k in cls.toml_keys or ()))
+
+    @property
+    def n(self) -> int | None:
+        """Number of joints, or ``None`` when one parameter set is shared."""
+        k = self.coulomb.shape[0]
+        return None if k == 1 else int(k)
+
+    def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The regularised Stribeck curve, element-wise."""
+        g = self.coulomb + (self.static - self.coulomb) * np.exp(
+            -(np.abs(dq / self.v_stribeck) ** self.delta)
+        )
+        return g * np.tanh(dq / self.v_eps) + self.viscous * dq
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """[F_c; F_s; v_s; F_v; δ; v_ε], shape (6, n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n, self.coulomb, self.static, self.v_stribeck, self.viscous,
+                              self.delta, self.v_eps)  # fmt: skip
+
+
 #: Friction models by their TOML name (``[friction] model = "..."``).
 FRICTION_MODELS: Registry[type[FrictionModel]] = Registry(
-    "friction model", {"none": NoFriction, "viscous": ViscousFriction, "tanh": TanhFriction}
+    "friction model",
+    {
+        "none": NoFriction,
+        "viscous": ViscousFriction,
+        "tanh": TanhFriction,
+        "coulomb_viscous": CoulombViscousFriction,
+        "stribeck": StribeckFriction,
+    },
 )

@@ -19,10 +19,12 @@ from fjmanip.loop.compiled import COMPILED_CONTROLLERS
 from fjmanip.motor import (
     FRICTION_MODELS,
     STIFFNESS_MODELS,
+    CoulombViscousFriction,
     CubicSoftWindupStiffness,
     LinearStiffness,
     MotorLayer,
     NoFriction,
+    StribeckFriction,
     TanhFriction,
     ViscousFriction,
 )
@@ -51,6 +53,10 @@ FRICTION_EXAMPLES = {
     "none": lambda n: NoFriction(),
     "viscous": lambda n: ViscousFriction(np.linspace(0.1, 0.4, n)),
     "tanh": lambda n: TanhFriction(np.tile([[0.2], [30.0], [3.0], [0.1], [8.0], [0.05]], (1, n))),
+    "coulomb_viscous": lambda n: CoulombViscousFriction(
+        np.linspace(0.2, 0.4, n), np.linspace(0.3, 0.5, n), 0.1, 0.15, 0.05
+    ),
+    "stribeck": lambda n: StribeckFriction(0.2, np.linspace(0.3, 0.5, n), 0.5, 0.1, 1.5, 0.05),
 }
 
 

@@ -60,15 +60,35 @@ inline void tanh_friction(const double* p, int n, const double* w, double* f) {
   }
 }
 
+// CoulombViscousFriction: F_c+, F_c-, b+, b-, v_eps; (F_c+, b+) for w >= 0, else (F_c-, b-)
+inline void coulomb_viscous_friction(const double* p, int n, const double* w, double* f) {
+  for (int i = 0; i < n; ++i) {
+    const bool pos = w[i] >= 0.0;
+    const double fc = pos ? p[i] : p[n + i], b = pos ? p[2 * n + i] : p[3 * n + i];
+    f[i] = fc * std::tanh(w[i] / p[4 * n + i]) + b * w[i];
+  }
+}
+
+// StribeckFriction: F_c, F_s, v_s, F_v, delta, v_eps (Armstrong-Helouvry et al. 1994)
+inline void stribeck_friction(const double* p, int n, const double* w, double* f) {
+  for (int i = 0; i < n; ++i) {
+    const double fc = p[i], fs = p[n + i], vs = p[2 * n + i], fv = p[3 * n + i];
+    const double g = fc + (fs - fc) * std::exp(-std::pow(std::abs(w[i] / vs), p[4 * n + i]));
+    f[i] = g * std::tanh(w[i] / p[5 * n + i]) + fv * w[i];
+  }
+}
+
 inline constexpr std::array<SpringForm, 2> kSpringForms{{
     {"linear", 1, linear_spring},
     {"cubic_soft_windup", 4, cubic_soft_windup},
 }};
 
-inline constexpr std::array<FrictionForm, 3> kFrictionForms{{
+inline constexpr std::array<FrictionForm, 5> kFrictionForms{{
     {"none", 0, nullptr},
     {"viscous", 1, viscous_friction},
     {"tanh", 6, tanh_friction},
+    {"coulomb_viscous", 5, coulomb_viscous_friction},
+    {"stribeck", 6, stribeck_friction},
 }};
 
 // The joints' drive: springs and link-side friction, per joint, from their forms.
