@@ -6,6 +6,7 @@ Format (every array has one entry per joint; a scalar is repeated)::
     rotor_inertia = [1.0, 1.0]      # J_m, kg m^2
     coupling = "none"               # "none" | "constant" | "rotor_bodies"
     rotor_on_link_inertia = false   # with coupling = "constant" only
+    damping = 0.0                   # transmission damping d, N m s/rad (optional)
 
     [stiffness]
     model = "linear"                # or "cubic_soft_windup"
@@ -13,7 +14,8 @@ Format (every array has one entry per joint; a scalar is repeated)::
     # a1 = ..., a2 = ..., k_sw = ..., a_sw = ...   (cubic_soft_windup)
 
     [friction]
-    model = "none"                  # or "tanh" (gamma = [6 values]) or "viscous" (b)
+    model = "none"                  # or "tanh" (gamma = [6 values]), "viscous" (b),
+                                    # "coulomb_viscous" or "stribeck" (their keys)
 
 Every table and key is checked: an unknown one (a typo) is refused with the known ones
 and the closest match, a value that is not a number or has the wrong number of entries
@@ -46,7 +48,7 @@ __all__ = ["load_motor_layer", "motor_layer_from_dict"]
 
 
 _TABLES = ("motor", "stiffness", "friction")
-_MOTOR_KEYS = ("rotor_inertia", "coupling", "rotor_on_link_inertia", "joints")
+_MOTOR_KEYS = ("rotor_inertia", "coupling", "rotor_on_link_inertia", "joints", "damping")
 
 
 def _check_keys(source: str, table: str, keys: Any, known: tuple[str, ...]) -> None:
@@ -133,6 +135,7 @@ def motor_layer_from_dict(
     if jm.ndim != 1:
         raise MotorConfigError(source, "motor.rotor_inertia", motor["rotor_inertia"], "a list")
     n = jm.shape[0]
+    _check_numbers(source, "motor", motor, ("damping",), n)
     st = cfg.get("stiffness", {})
     fr = cfg.get("friction", {"model": "none"})
     stiffness_cls = stiffness_models.lookup(st.get("model", "linear"), f"{source}: stiffness.model")
@@ -149,6 +152,7 @@ def motor_layer_from_dict(
             coupling=motor.get("coupling", "none"),
             rotor_on_link_inertia=bool(motor.get("rotor_on_link_inertia", False)),
             source=source,
+            damping=motor.get("damping"),
         )
     except MotorConfigError:
         raise

@@ -68,6 +68,11 @@ class MotorLayer:
         With ``coupling="constant"``, add the rotors' inertia to M(q).
     source : str, optional
         Where the parameters came from (a TOML file's path), for messages and metadata.
+    damping : array_like, optional
+        Transmission damping d, per joint, shape (n,) or scalar, N·m·s/rad, ≥ 0: the
+        spring's own damping, a torque d (q̇_m − q̇) carried with the spring torque
+        (dissipating d (q̇_m − q̇)², :meth:`~fjmanip.FlexibleJointPlant.dissipation`);
+        zero by default (the paper's springs), which leaves every result as it was.
     """
 
     rotor_inertia: NDArray[np.float64]
@@ -76,6 +81,7 @@ class MotorLayer:
     coupling: CouplingMode
     rotor_on_link_inertia: bool
     source: str
+    damping: NDArray[np.float64]
 
     def __init__(
         self,
@@ -85,9 +91,14 @@ class MotorLayer:
         coupling: CouplingMode = "none",
         rotor_on_link_inertia: bool = False,
         source: str = "",
+        damping: ArrayLike | None = None,
     ) -> None:
         jm = readonly(positive_vector("rotor_inertia", rotor_inertia))
         object.__setattr__(self, "rotor_inertia", jm)
+        d = np.zeros(jm.shape[0]) if damping is None else damping
+        object.__setattr__(
+            self, "damping", readonly(positive_vector("damping", d, jm.shape[0], strict=False))
+        )
         object.__setattr__(self, "stiffness", stiffness)
         object.__setattr__(self, "friction", NoFriction() if friction is None else friction)
         object.__setattr__(self, "coupling", coupling)

@@ -110,6 +110,8 @@ class FlexibleJointPlant:
         self._stiff = motor.stiffness
         self._fric = motor.friction
         self._has_friction = not motor.friction.is_zero
+        self._damp = np.array(motor.damping)
+        self._has_damping = bool(np.any(self._damp > 0))
 
     def __reduce__(self) -> tuple[Any, tuple[object, ...]]:
         """Pickle as (link, motor, name); the subclass is rebuilt from the coupling."""
@@ -310,11 +312,38 @@ class FlexibleJointPlant:
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
 
     def _spring_torques(
-        self, q: NDArray[np.float64], dq: NDArray[np.float64], qm: NDArray[np.float64]
+        self,
+        q: NDArray[np.float64],
+        dq: NDArray[np.float64],
+        qm: NDArray[np.float64],
+        dqm: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(L, L − f(q̇)): the spring torque and the net elastic torque on the links."""
+        """(L, L − f(q̇)): the transmission torque and the net torque on the links.
+
+        L = k(q_m − q) + d (q̇_m − q̇): the spring and its damping (none by default).
+        """
         L = self._stiff.torque(qm - q)
+        if self._has_damping:
+            L = L + self._damp * (dqm - dq)
         return L, (L - self._fric.torque(dq) if self._has_friction else L)
+
+    def dissipation(self, z: ArrayLike) -> float:
+        """Power the drive dissipates at state z (W): d (q̇_m − q̇)² + f(q̇)·q̇, summed.
+
+        With no external torque the energy (:meth:`energy`) falls at this rate.
+
+        Parameters
+        ----------
+        z : array_like
+            State, shape (state_size,).
+        """
+        zv = self.check_state(z)
+        n = self._n
+        dq, w = zv[2 * n : 3 * n], zv[3 * n : 4 * n] - zv[2 * n : 3 * n]
+        power = float(np.dot(self._damp * w, w))
+        if self._has_friction:
+            power += float(np.dot(self._fric.torque(dq), dq))
+        return power
 
     def acceleration_kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
         """A fast ``acc(τ, out) -> [q̈; q̈_m]`` at the state held in the buffer ``z``.
@@ -446,6 +475,7 @@ class FlexibleJointPlant:
             "motor_source": self.motor.source,
             "stiffness": {"model": type(st).__name__, **_fields(st)},
             "friction": {"model": type(fr).__name__, **_fields(fr)},
+            **({"damping": self._damp.tolist()} if self._has_damping else {}),
         }
 
 

@@ -65,7 +65,7 @@ class ConstantCouplingPlant(FlexibleJointPlant, coupling="constant"):
         tau: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(q̈, q̈_m) by CRBA, RNEA and a dense block elimination of (A1)–(A2)."""
-        L, tl = self._spring_torques(q, dq, qm)
+        L, tl = self._spring_torques(q, dq, qm, dqm)
         M = pin.crba(self._model, self._data, q)
         M = np.triu(M) + np.triu(M, 1).T + self._Mr
         b1 = tl - pin.rnea(self._model, self._data, q, dq, self._zero)
@@ -78,7 +78,7 @@ class ConstantCouplingPlant(FlexibleJointPlant, coupling="constant"):
 
     def _kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
         n = self._n
-        q, qm, dq = z[:n], z[n : 2 * n], z[2 * n : 3 * n]
+        q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
         inv_jm = self._inv_jm
         aba = pin.aba
         model = self.solver_model()
@@ -88,7 +88,7 @@ class ConstantCouplingPlant(FlexibleJointPlant, coupling="constant"):
         spring_torques = self._spring_torques
 
         def acc(tau: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
-            L, tl = spring_torques(q, dq, qm)
+            L, tl = spring_torques(q, dq, qm, dqm)
             b2 = tau - L
             ddq = aba(model, data, q, dq, tl - SJ @ b2)
             out[:n] = ddq

@@ -358,7 +358,8 @@ class FreeFloatingPlant(FlexibleJointPlant):
 
     def accelerations_full(
         self, qf: NDArray[np.float64], vf: NDArray[np.float64], q: NDArray[np.float64],
-        dq: NDArray[np.float64], qm: NDArray[np.float64], tau: NDArray[np.float64],
+        dq: NDArray[np.float64], qm: NDArray[np.float64], dqm: NDArray[np.float64],
+        tau: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
         """(base twist rate (6,), q̈ (n,), q̈_m (n,)) by one ABA call on the tree.
 
@@ -367,13 +368,13 @@ class FreeFloatingPlant(FlexibleJointPlant):
         qf, vf : numpy.ndarray
             The tree's configuration and velocity (:meth:`full_configuration`,
             :meth:`full_velocity`).
-        q, dq, qm : numpy.ndarray
-            Link angles and rates and motor angles, shape (n,) each (the springs and the
-            link friction).
+        q, dq, qm, dqm : numpy.ndarray
+            Link angles and rates, motor angles and rates, shape (n,) each (the springs,
+            their damping and the link friction).
         tau : numpy.ndarray
             Motor torque, shape (n,), N·m.
         """
-        L, tl = self._spring_torques(q, dq, qm)
+        L, tl = self._spring_torques(q, dq, qm, dqm)
         tf = np.zeros(self._fm.nv)
         tf[self.tree.link_v] = tl
         if self._rotor_bodies:
@@ -400,7 +401,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
             Motor torque, shape (n,), N·m.
         """
         qf, vf = self.tree_state(self.initial_state(q, dq, qm, dqm))
-        _, ddq, ddqm = self.accelerations_full(qf, vf, q, dq, qm, tau)
+        _, ddq, ddqm = self.accelerations_full(qf, vf, q, dq, qm, dqm, tau)
         return ddq, ddqm
 
     def rhs(self, z: NDArray[np.float64], tau: NDArray[np.float64]) -> NDArray[np.float64]:

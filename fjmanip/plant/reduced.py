@@ -39,18 +39,18 @@ class ReducedPlant(FlexibleJointPlant, coupling="none"):
         tau: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(q̈, q̈_m): q̈ = ABA(q, q̇, L − f), q̈_m = J_m⁻¹(τ − L), eqs. (1)–(2)."""
-        L, tl = self._spring_torques(q, dq, qm)
+        L, tl = self._spring_torques(q, dq, qm, dqm)
         ddq = np.array(pin.aba(self._model, self._data, q, dq, tl))
         return ddq, (tau - L) * self._inv_jm
 
     def _kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
         n = self._n
-        q, qm, dq = z[:n], z[n : 2 * n], z[2 * n : 3 * n]
+        q, qm, dq, dqm = z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n :]
         inv_jm = self._inv_jm
         aba = pin.aba
         model, data = self._model, self._data
         k = self._stiff.linear_coefficients
-        if k is not None and not self._has_friction:
+        if k is not None and not self._has_friction and not self._has_damping:
             # the common case: one ABA call and four small in-place vector operations
             sub, mul = np.subtract, np.multiply
             d = np.empty(n)
@@ -71,7 +71,7 @@ class ReducedPlant(FlexibleJointPlant, coupling="none"):
         spring_torques = self._spring_torques
 
         def acc(tau: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
-            L, tl = spring_torques(q, dq, qm)
+            L, tl = spring_torques(q, dq, qm, dqm)
             out[:n] = aba(model, data, q, dq, tl)
             out[n:] = (tau - L) * inv_jm
             return out

@@ -50,7 +50,7 @@ class RotorBodyPlant(FlexibleJointPlant, coupling="rotor_bodies"):
         tau: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(q̈, q̈_m) from one ABA call on the rotor-body tree."""
-        L, tl = self._spring_torques(q, dq, qm)
+        L, tl = self._spring_torques(q, dq, qm, dqm)
         li, ri, qa, va, ta = self._li, self._ri, self._qa, self._va, self._ta
         qa[li], qa[ri], va[li], va[ri], ta[li], ta[ri] = q, qm, dq, dqm, tl, tau - L
         a = pin.aba(self._aug, self._aug_data, qa, va, ta)
@@ -67,7 +67,7 @@ class RotorBodyPlant(FlexibleJointPlant, coupling="rotor_bodies"):
         spring_torques = self._spring_torques
 
         def acc(tau: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
-            L, tl = spring_torques(q, dq, qm)
+            L, tl = spring_torques(q, dq, qm, dqm)
             qa[li], qa[ri], va[li], va[ri] = q, qm, dq, dqm
             ta[li], ta[ri] = tl, tau - L
             a = aba(aug, aug_data, qa, va, ta)

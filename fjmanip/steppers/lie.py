@@ -99,7 +99,8 @@ class LieRK4Stepper(Stepper):
         qf = pin.integrate(self._model, q0, xi[:nv])
         q, dq = qf[tree.link_q], vf[tree.link_v]
         qm = qf[tree.rotor_q] if self._rotor_bodies else qx0 + xi[nv:]
-        ab, ddq, ddqm = p.accelerations_full(qf, vf, q, dq, qm, tau)
+        dqm = vf[tree.rotor_v] if self._rotor_bodies else w[nv:]
+        ab, ddq, ddqm = p.accelerations_full(qf, vf, q, dq, qm, dqm, tau)
         dxi = w.copy()  # the joints' (and flat coordinates') ξ̇ is their rate
         # dexp⁻¹: the inverse of the right Jacobian of exp at ξ is Jlog6 at exp(ξ)
         dxi[:6] = pin.Jlog6(pin.exp6(xi[:6])) @ w[:6]

@@ -64,7 +64,7 @@ __all__ = [
 ]
 
 _MODULE = "fjmanip.steppers._core"
-_ABI = 6
+_ABI = 7
 # the joint-type codes of make_joint() in plant.hpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
@@ -325,7 +325,8 @@ def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None
         rotor_bodies=bool(t.rotor_v.size), link_q=i32(t.link_q), link_v=i32(t.link_v),
         rotor_q=i32(t.rotor_q), rotor_v=i32(t.rotor_v),
         inv_jm=_c(1.0 / np.asarray(plant.motor.rotor_inertia, float)), stiffness_kind=sk,
-        stiffness=sp, friction_kind=fk, friction=fp, h=dt / substeps, substeps=substeps,
+        stiffness=sp, friction_kind=fk, friction=fp, damping=_c(plant.motor.damping),
+        h=dt / substeps, substeps=substeps,
     )  # fmt: skip
 
 
@@ -385,8 +386,8 @@ class NativeStepper(Stepper):
             rotor_index=np.ascontiguousarray(ri, dtype=np.int32),
             S=np.ascontiguousarray(plant.coupling_matrix, dtype=float),
             inv_jm=np.ascontiguousarray(1.0 / np.asarray(plant.motor.rotor_inertia, float)),
-            stiffness_kind=sk, stiffness=sp, friction_kind=fk, friction=fp, h=self.h,
-            substeps=self.substeps,
+            stiffness_kind=sk, stiffness=sp, friction_kind=fk, friction=fp,
+            damping=_c(plant.motor.damping), h=self.h, substeps=self.substeps,
         )  # fmt: skip
 
     @property

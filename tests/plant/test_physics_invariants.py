@@ -87,6 +87,37 @@ def test_friction_makes_energy_decrease_monotonically(paper_robot):
     assert energies[-1] < 0.7 * energies[0]  # 2 s of friction removes a visible share
 
 
+@pytest.mark.parametrize("coupling", ["none", "constant", "rotor_bodies"])
+@pytest.mark.parametrize("with_friction", [False, True], ids=["damping", "damping+friction"])
+def test_the_energy_lost_is_the_integral_of_the_dissipation(paper_robot, coupling, with_friction):
+    """E(0) − E(T) = ∫ [d (q̇_m − q̇)² + f(q̇)·q̇] dt (unforced, the paper's plant damped)."""
+    fric = TanhFriction([0.5, 150, 50, 2, 100, 0.5]) if with_friction else NoFriction()
+    motor = paper_motor_layer("nominal").replace(
+        damping=[8.0, 3.0], friction=fric, coupling=coupling
+    )
+    plant = FlexibleJointPlant(paper_robot, motor)
+    x = plant.initial_state([-0.6, 0.3], [0.4, -0.5], [-0.55, 0.28], [0.0, 0.2])
+    h, steps = 1e-4, 5000
+    e0, power, lost = plant.energy(x), [plant.dissipation(x)], 0.0
+    for _ in range(steps):
+        x = _run(plant, x, h, h)
+        power.append(plant.dissipation(x))
+    p = np.array(power)
+    lost = h / 3 * (p[0] + p[-1] + 4 * p[1:-1:2].sum() + 2 * p[2:-1:2].sum())  # Simpson
+    assert e0 - plant.energy(x) > 0.05 * e0  # the damping takes a visible share in 0.5 s
+    assert abs((e0 - plant.energy(x)) - lost) < 1e-6 * e0
+    assert np.all(p >= 0)
+
+
+def test_zero_damping_changes_nothing(paper_robot):
+    base = paper_motor_layer("nominal")
+    a = FlexibleJointPlant(paper_robot, base)
+    b = FlexibleJointPlant(paper_robot, base.replace(damping=[0.0, 0.0]))
+    x = a.initial_state([-0.6, 0.3], [0.4, -0.5], [-0.55, 0.28], [0.0, 0.2])
+    assert np.array_equal(_run(a, x, 0.05, 1e-3), _run(b, x, 0.05, 1e-3))
+    assert "damping" not in a.describe() and a.dissipation(x) == 0.0
+
+
 def test_infinite_stiffness_limit_is_the_rigid_model(paper_robot):
     """k → ∞: link motion of eqs. (1)–(2) approaches H q̈ + C q̇ = τ (13)–(14)."""
     tau = np.array([3.0, -1.0])

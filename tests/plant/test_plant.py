@@ -94,3 +94,21 @@ def test_toml_errors(tmp_path):
     bad.write_text("[motor\n")
     with pytest.raises(ParameterError, match="TOML"):
         load_motor_layer(bad)
+
+
+def test_transmission_damping_from_python_and_toml():
+    from fjmanip.errors import MotorConfigError
+
+    layer = motor_layer_from_dict(
+        {"motor": {"rotor_inertia": [1.0, 1.0], "damping": [0.5, 0.0]}, "stiffness": {"k": 1.0}}
+    )
+    assert layer.damping.tolist() == [0.5, 0.0]
+    assert MotorLayer([1.0, 1.0], LinearStiffness([1.0, 1.0])).damping.tolist() == [0.0, 0.0]
+    assert MotorLayer([1.0, 1.0], LinearStiffness([1.0, 1.0]), damping=2.0).damping[1] == 2.0
+    with pytest.raises(ParameterError, match="damping"):
+        MotorLayer([1.0, 1.0], LinearStiffness([1.0, 1.0]), damping=[-0.1, 0.0])
+    with pytest.raises(MotorConfigError, match=r"motor\.damping"):
+        motor_layer_from_dict(
+            {"motor": {"rotor_inertia": [1.0, 1.0], "damping": [1.0, 2.0, 3.0]},
+             "stiffness": {"k": 1.0}}
+        )  # fmt: skip

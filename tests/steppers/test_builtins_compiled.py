@@ -100,19 +100,22 @@ def test_a_subclass_of_a_built_in_model_runs_on_the_numpy_stepper():
     assert reason is not None and "Stiffer" in reason
 
 
-def _motor(stiffness, friction, coupling, n):
+def _motor(stiffness, friction, coupling, n, damped=False):
     return MotorLayer(np.linspace(0.02, 0.06, n), STIFFNESS_EXAMPLES[stiffness](n),
-                      FRICTION_EXAMPLES[friction](n), coupling=coupling)  # fmt: skip
+                      FRICTION_EXAMPLES[friction](n), coupling=coupling,
+                      damping=np.linspace(0.5, 2.0, n) if damped else None)  # fmt: skip
 
 
 CASES = list(itertools.product(STIFFNESS_MODELS.names(), FRICTION_MODELS.names()))
 
 
+@pytest.mark.parametrize("damped", [False, True], ids=["undamped", "damped"])
 @pytest.mark.parametrize("coupling", COUPLING_MODES)
 @pytest.mark.parametrize(("stiffness", "friction"), CASES)
-def test_compiled_step_equals_numpy_on_a_fixed_base(stiffness, friction, coupling, rng):
+def test_compiled_step_equals_numpy_on_a_fixed_base(stiffness, friction, coupling, damped, rng):
     link = fjmanip.load_robot("planar_three_link")  # planar: every coupling mode applies
-    plant = fjmanip.FlexibleJointPlant(link, _motor(stiffness, friction, coupling, link.n))
+    motor = _motor(stiffness, friction, coupling, link.n, damped)
+    plant = fjmanip.FlexibleJointPlant(link, motor)
     n = plant.n
     q = rng.uniform(-1, 1, n)
     z = np.concatenate([q, q + 0.02, rng.normal(size=n), rng.normal(size=n)])
@@ -124,11 +127,14 @@ def test_compiled_step_equals_numpy_on_a_fixed_base(stiffness, friction, couplin
         z = zb
 
 
+@pytest.mark.parametrize("damped", [False, True], ids=["undamped", "damped"])
 @pytest.mark.parametrize("coupling", [c for c in COUPLING_MODES if c != "constant"])
 @pytest.mark.parametrize(("stiffness", "friction"), CASES)
-def test_compiled_rkmk4_equals_the_lie_stepper_on_a_free_base(stiffness, friction, coupling, rng):
+def test_compiled_rkmk4_equals_the_lie_stepper_on_a_free_base(
+    stiffness, friction, coupling, damped, rng
+):
     link = fjmanip.load_robot("ur5", gravity=False)
-    plant = FreeFloatingPlant(link, _motor(stiffness, friction, coupling, link.n))
+    plant = FreeFloatingPlant(link, _motor(stiffness, friction, coupling, link.n, damped))
     n = plant.n
     q = rng.uniform(-1, 1, n)
     z = plant.initial_state(q, rng.normal(size=n), q + 0.02, rng.normal(size=n))

@@ -98,10 +98,16 @@ struct Drive {
   SpringFn spring_fn = linear_spring;
   FrictionFn friction_fn = nullptr;
   std::vector<double> spring_p, friction_p, defl, fric;  // defl, fric: n-long buffers
-  bool has_friction = false;
+  std::vector<double> damping, defl_rate;  // transmission damping d, and dq_m - dq
+  bool has_friction = false, has_damping = false;
 
-  // The elastic torques L (n) at the joints' deflections in defl.
-  void springs(double* L) const { spring_fn(spring_p.data(), n, defl.data(), L); }
+  // The transmission torques L (n): the springs at the deflections in defl, plus
+  // d (dq_m - dq) from defl_rate when the transmission is damped.
+  void springs(double* L) const {
+    spring_fn(spring_p.data(), n, defl.data(), L);
+    if (has_damping)
+      for (int i = 0; i < n; ++i) L[i] += damping[i] * defl_rate[i];
+  }
   // tl = L - f(w): the torques the links receive (friction on their side).
   void link_torques(const double* L, const double* w, double* tl) {
     if (!has_friction) {

@@ -125,6 +125,9 @@ struct FloatPlant : Stepper, Drive {
       qms[i] = rotor_bodies ? qf[rotor_q[i]] : qx0[i] + x[nv + i];
     }
     for (int i = 0; i < n; ++i) defl[i] = qms[i] - qs[i];
+    if (has_damping)
+      for (int i = 0; i < n; ++i)
+        defl_rate[i] = (rotor_bodies ? wv[rotor_v[i]] : wv[nv + i]) - dqs[i];
     springs(L.data());
     link_torques(L.data(), dqs.data(), tl.data());
     tf.setZero();

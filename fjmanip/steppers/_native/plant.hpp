@@ -74,6 +74,8 @@ struct Plant : Stepper, Drive {
   void acc(const double* z, const double* tau, double* out) {
     const Eigen::Map<const Vec> q(z, n), qm(z + n, n), dq(z + 2 * n, n), dqm(z + 3 * n, n);
     for (int i = 0; i < n; ++i) defl[i] = qm[i] - q[i];
+    if (has_damping)
+      for (int i = 0; i < n; ++i) defl_rate[i] = dqm[i] - dq[i];
     springs(L.data());
     link_torques(L.data(), dq.data(), tl.data());
     if (coupling == 0) {
