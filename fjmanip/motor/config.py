@@ -7,6 +7,8 @@ Format (every array has one entry per joint; a scalar is repeated)::
     coupling = "none"               # "none" | "constant" | "rotor_bodies"
     rotor_on_link_inertia = false   # with coupling = "constant" only
     damping = 0.0                   # transmission damping d, N m s/rad (optional)
+    backlash = 0.0                  # dead-zone half-width b, rad (optional)
+    backlash_smoothing = 0.0        # its smoothing width, rad; 0: exact (optional)
 
     [stiffness]
     model = "linear"                # or "cubic_soft_windup"
@@ -48,7 +50,8 @@ __all__ = ["load_motor_layer", "motor_layer_from_dict"]
 
 
 _TABLES = ("motor", "stiffness", "friction")
-_MOTOR_KEYS = ("rotor_inertia", "coupling", "rotor_on_link_inertia", "joints", "damping")
+_DRIVE_KEYS = ("damping", "backlash", "backlash_smoothing")
+_MOTOR_KEYS = ("rotor_inertia", "coupling", "rotor_on_link_inertia", "joints", *_DRIVE_KEYS)
 
 
 def _check_keys(source: str, table: str, keys: Any, known: tuple[str, ...]) -> None:
@@ -135,7 +138,7 @@ def motor_layer_from_dict(
     if jm.ndim != 1:
         raise MotorConfigError(source, "motor.rotor_inertia", motor["rotor_inertia"], "a list")
     n = jm.shape[0]
-    _check_numbers(source, "motor", motor, ("damping",), n)
+    _check_numbers(source, "motor", motor, _DRIVE_KEYS, n)
     st = cfg.get("stiffness", {})
     fr = cfg.get("friction", {"model": "none"})
     stiffness_cls = stiffness_models.lookup(st.get("model", "linear"), f"{source}: stiffness.model")
@@ -152,7 +155,7 @@ def motor_layer_from_dict(
             coupling=motor.get("coupling", "none"),
             rotor_on_link_inertia=bool(motor.get("rotor_on_link_inertia", False)),
             source=source,
-            damping=motor.get("damping"),
+            **{key: motor.get(key) for key in _DRIVE_KEYS},
         )
     except MotorConfigError:
         raise

@@ -73,6 +73,13 @@ class MotorLayer:
         spring's own damping, a torque d (q̇_m − q̇) carried with the spring torque
         (dissipating d (q̇_m − q̇)², :meth:`~fjmanip.FlexibleJointPlant.dissipation`);
         zero by default (the paper's springs), which leaves every result as it was.
+    backlash : array_like, optional
+        Half-width b of a dead zone in each transmission, shape (n,) or scalar, rad, ≥ 0:
+        no spring torque while |q_m − q| ≤ b, the spring on the excess beyond
+        (:mod:`fjmanip.motor.backlash`); zero (none) by default.
+    backlash_smoothing : array_like, optional
+        Width ε of the smooth dead zone, shape (n,) or scalar, rad, ≥ 0; 0 (default) is
+        the exact dead zone.
     """
 
     rotor_inertia: NDArray[np.float64]
@@ -82,6 +89,8 @@ class MotorLayer:
     rotor_on_link_inertia: bool
     source: str
     damping: NDArray[np.float64]
+    backlash: NDArray[np.float64]
+    backlash_smoothing: NDArray[np.float64]
 
     def __init__(
         self,
@@ -92,13 +101,17 @@ class MotorLayer:
         rotor_on_link_inertia: bool = False,
         source: str = "",
         damping: ArrayLike | None = None,
+        backlash: ArrayLike | None = None,
+        backlash_smoothing: ArrayLike | None = None,
     ) -> None:
         jm = readonly(positive_vector("rotor_inertia", rotor_inertia))
         object.__setattr__(self, "rotor_inertia", jm)
-        d = np.zeros(jm.shape[0]) if damping is None else damping
-        object.__setattr__(
-            self, "damping", readonly(positive_vector("damping", d, jm.shape[0], strict=False))
-        )
+        for name, value in (("damping", damping), ("backlash", backlash),
+                            ("backlash_smoothing", backlash_smoothing)):  # fmt: skip
+            v = np.zeros(jm.shape[0]) if value is None else value
+            object.__setattr__(
+                self, name, readonly(positive_vector(name, v, jm.shape[0], strict=False))
+            )
         object.__setattr__(self, "stiffness", stiffness)
         object.__setattr__(self, "friction", NoFriction() if friction is None else friction)
         object.__setattr__(self, "coupling", coupling)

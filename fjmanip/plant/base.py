@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_vector
 from ..errors import DimensionError, ParameterError
+from ..motor.backlash import dead_zone
 from ..motor.layer import MotorLayer
 from ..registry import Registry
 from ..robot.link_model import Kinematics, LinkModel
@@ -112,6 +113,8 @@ class FlexibleJointPlant:
         self._has_friction = not motor.friction.is_zero
         self._damp = np.array(motor.damping)
         self._has_damping = bool(np.any(self._damp > 0))
+        self._gap, self._gap_eps = np.array(motor.backlash), np.array(motor.backlash_smoothing)
+        self._has_backlash = bool(np.any(self._gap > 0))
 
     def __reduce__(self) -> tuple[Any, tuple[object, ...]]:
         """Pickle as (link, motor, name); the subclass is rebuilt from the coupling."""
@@ -320,12 +323,31 @@ class FlexibleJointPlant:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(L, L − f(q̇)): the transmission torque and the net torque on the links.
 
-        L = k(q_m − q) + d (q̇_m − q̇): the spring and its damping (none by default).
+        L = k(q_m − q) + d (q̇_m − q̇): the spring (through the backlash's dead zone, when
+        there is one) and its damping (none by default).
         """
-        L = self._stiff.torque(qm - q)
+        if self._has_backlash:
+            s, slope = dead_zone(qm - q, self._gap, self._gap_eps)
+            L = self._stiff.torque(s) * slope
+        else:
+            L = self._stiff.torque(qm - q)
         if self._has_damping:
             L = L + self._damp * (dqm - dq)
         return L, (L - self._fric.torque(dq) if self._has_friction else L)
+
+    def spring_energy(self, deflection: NDArray[np.float64]) -> float:
+        """The springs' potential energy (J) at deflections q_m − q (shape (n,), rad).
+
+        Through the backlash's dead zone when there is one (no energy inside the gap).
+
+        Parameters
+        ----------
+        deflection : numpy.ndarray
+            q_m − q, shape (n,), rad.
+        """
+        if self._has_backlash:
+            deflection = dead_zone(deflection, self._gap, self._gap_eps)[0]
+        return float(self._stiff.potential(deflection))
 
     def dissipation(self, z: ArrayLike) -> float:
         """Power the drive dissipates at state z (W): d (q̇_m − q̇)² + f(q̇)·q̇, summed.
@@ -440,7 +462,7 @@ class FlexibleJointPlant:
             State [q, q_m, q̇, q̇_m], shape (4n,).
         """
         q, qm, _, _ = self.split(z)
-        e = self._stiff.potential(qm - q)
+        e = self.spring_energy(qm - q)
         if np.any(self.link.gravity != 0.0):
             e += float(pin.computePotentialEnergy(self._model, self._data, q))
         return e
@@ -476,6 +498,11 @@ class FlexibleJointPlant:
             "stiffness": {"model": type(st).__name__, **_fields(st)},
             "friction": {"model": type(fr).__name__, **_fields(fr)},
             **({"damping": self._damp.tolist()} if self._has_damping else {}),
+            **(
+                {"backlash": self._gap.tolist(), "backlash_smoothing": self._gap_eps.tolist()}
+                if self._has_backlash
+                else {}
+            ),
         }
 
 

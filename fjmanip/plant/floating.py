@@ -600,7 +600,7 @@ class FreeFloatingPlant(FlexibleJointPlant):
             State, shape (4n + 13,).
         """
         n = self._n
-        return float(self._stiff.potential(z[n : 2 * n] - z[:n]))
+        return self.spring_energy(z[n : 2 * n] - z[:n])
 
     def describe(self) -> dict[str, Any]:
         """The fixed-base description plus the spacecraft and the base mode."""

@@ -75,6 +75,20 @@ def fastest_mode(plant: FlexibleJointPlant, z: ArrayLike) -> float:
         The plant.
     z : array_like
         The state, shape (4n,).
+
+    Notes
+    -----
+    With backlash the transmission is linearised in contact: each joint's motor angle
+    is moved by twice its gap, away from zero deflection, so the spring's stiffness (not
+    the gap's zero) sets the mode — the one the step size has to resolve when the
+    flanks meet.
     """
+    b = np.asarray(plant.motor.backlash, float)
+    if np.any(b > 0):
+        n = plant.n
+        zc = np.array(z, dtype=float)
+        defl = zc[n : 2 * n] - zc[:n]
+        zc[n : 2 * n] += 2.0 * b * np.where(defl < 0.0, -1.0, 1.0)
+        z = zc
     A, _ = linearize(plant, z)
     return float(np.abs(np.linalg.eigvals(A)).max())

@@ -64,7 +64,7 @@ __all__ = [
 ]
 
 _MODULE = "fjmanip.steppers._core"
-_ABI = 7
+_ABI = 8
 # the joint-type codes of make_joint() in plant.hpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
@@ -290,6 +290,11 @@ def motor_arrays(
     return sk, _c(stiff.native_parameters(n)), fk, _c(fric.native_parameters(n))
 
 
+def _backlash(plant: FlexibleJointPlant) -> NDArray[np.float64]:
+    """[b; ε] of the transmissions' dead zones, shape (2, n)."""
+    return _c(np.stack([plant.motor.backlash, plant.motor.backlash_smoothing]))
+
+
 def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None) -> Any:
     """The compiled free-floating plant (``_core.Plant``, RKMK4) of a ``FreeFloatingPlant``.
 
@@ -326,7 +331,7 @@ def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None
         rotor_q=i32(t.rotor_q), rotor_v=i32(t.rotor_v),
         inv_jm=_c(1.0 / np.asarray(plant.motor.rotor_inertia, float)), stiffness_kind=sk,
         stiffness=sp, friction_kind=fk, friction=fp, damping=_c(plant.motor.damping),
-        h=dt / substeps, substeps=substeps,
+        backlash=_backlash(plant), h=dt / substeps, substeps=substeps,
     )  # fmt: skip
 
 
@@ -387,7 +392,8 @@ class NativeStepper(Stepper):
             S=np.ascontiguousarray(plant.coupling_matrix, dtype=float),
             inv_jm=np.ascontiguousarray(1.0 / np.asarray(plant.motor.rotor_inertia, float)),
             stiffness_kind=sk, stiffness=sp, friction_kind=fk, friction=fp,
-            damping=_c(plant.motor.damping), h=self.h, substeps=self.substeps,
+            damping=_c(plant.motor.damping), backlash=_backlash(plant), h=self.h,
+            substeps=self.substeps,
         )  # fmt: skip
 
     @property

@@ -100,25 +100,34 @@ def test_a_subclass_of_a_built_in_model_runs_on_the_numpy_stepper():
     assert reason is not None and "Stiffer" in reason
 
 
-def _motor(stiffness, friction, coupling, n, damped=False):
+#: The drive elements beside the spring and friction, each alone (every one is compiled).
+DRIVES = {
+    "plain": {},
+    "damped": {"damping": 1.2},
+    "backlash": {"backlash": 0.01},
+    "smooth_backlash": {"backlash": 0.01, "backlash_smoothing": 1e-3, "damping": 0.5},
+}
+
+
+def _motor(stiffness, friction, coupling, n, drive="plain"):
+    extra = {k: np.full(n, v) * np.linspace(0.5, 1.5, n) for k, v in DRIVES[drive].items()}
     return MotorLayer(np.linspace(0.02, 0.06, n), STIFFNESS_EXAMPLES[stiffness](n),
-                      FRICTION_EXAMPLES[friction](n), coupling=coupling,
-                      damping=np.linspace(0.5, 2.0, n) if damped else None)  # fmt: skip
+                      FRICTION_EXAMPLES[friction](n), coupling=coupling, **extra)  # fmt: skip
 
 
 CASES = list(itertools.product(STIFFNESS_MODELS.names(), FRICTION_MODELS.names()))
 
 
-@pytest.mark.parametrize("damped", [False, True], ids=["undamped", "damped"])
+@pytest.mark.parametrize("drive", DRIVES)
 @pytest.mark.parametrize("coupling", COUPLING_MODES)
 @pytest.mark.parametrize(("stiffness", "friction"), CASES)
-def test_compiled_step_equals_numpy_on_a_fixed_base(stiffness, friction, coupling, damped, rng):
+def test_compiled_step_equals_numpy_on_a_fixed_base(stiffness, friction, coupling, drive, rng):
     link = fjmanip.load_robot("planar_three_link")  # planar: every coupling mode applies
-    motor = _motor(stiffness, friction, coupling, link.n, damped)
+    motor = _motor(stiffness, friction, coupling, link.n, drive)
     plant = fjmanip.FlexibleJointPlant(link, motor)
     n = plant.n
     q = rng.uniform(-1, 1, n)
-    z = np.concatenate([q, q + 0.02, rng.normal(size=n), rng.normal(size=n)])
+    z = np.concatenate([q, q + np.linspace(-0.02, 0.02, n), rng.normal(size=n), rng.normal(size=n)])
     tau = rng.normal(size=n)
     a, b = NativeStepper(plant, 1e-3, 2), RK4Stepper(plant, 1e-3, 2)
     for _ in range(5):
@@ -127,17 +136,19 @@ def test_compiled_step_equals_numpy_on_a_fixed_base(stiffness, friction, couplin
         z = zb
 
 
-@pytest.mark.parametrize("damped", [False, True], ids=["undamped", "damped"])
+@pytest.mark.parametrize("drive", DRIVES)
 @pytest.mark.parametrize("coupling", [c for c in COUPLING_MODES if c != "constant"])
 @pytest.mark.parametrize(("stiffness", "friction"), CASES)
 def test_compiled_rkmk4_equals_the_lie_stepper_on_a_free_base(
-    stiffness, friction, coupling, damped, rng
+    stiffness, friction, coupling, drive, rng
 ):
     link = fjmanip.load_robot("ur5", gravity=False)
-    plant = FreeFloatingPlant(link, _motor(stiffness, friction, coupling, link.n, damped))
+    plant = FreeFloatingPlant(link, _motor(stiffness, friction, coupling, link.n, drive))
     n = plant.n
     q = rng.uniform(-1, 1, n)
-    z = plant.initial_state(q, rng.normal(size=n), q + 0.02, rng.normal(size=n))
+    z = plant.initial_state(
+        q, rng.normal(size=n), q + np.linspace(-0.02, 0.02, n), rng.normal(size=n)
+    )
     z[-6:] += 0.2 * rng.normal(size=6)
     tau = rng.normal(size=n)
     a, b = native_floating_plant(plant, 1e-3, 2), LieRK4Stepper(plant, 1e-3, 2)

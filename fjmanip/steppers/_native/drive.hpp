@@ -99,14 +99,36 @@ struct Drive {
   FrictionFn friction_fn = nullptr;
   std::vector<double> spring_p, friction_p, defl, fric;  // defl, fric: n-long buffers
   std::vector<double> damping, defl_rate;  // transmission damping d, and dq_m - dq
-  bool has_friction = false, has_damping = false;
+  std::vector<double> gap, gap_eps, slope;  // backlash half-width b, smoothing, s'(delta)
+  bool has_friction = false, has_damping = false, has_backlash = false;
 
-  // The transmission torques L (n): the springs at the deflections in defl, plus
-  // d (dq_m - dq) from defl_rate when the transmission is damped.
-  void springs(double* L) const {
+  // The transmission torques L (n): the springs at the deflections in defl (through the
+  // backlash's dead zone, fjmanip.motor.backlash, which rewrites defl), plus d (dq_m - dq)
+  // from defl_rate when the transmission is damped.
+  void springs(double* L) {
+    if (has_backlash) dead_zone();
     spring_fn(spring_p.data(), n, defl.data(), L);
+    if (has_backlash)
+      for (int i = 0; i < n; ++i) L[i] *= slope[i];
     if (has_damping)
       for (int i = 0; i < n; ++i) L[i] += damping[i] * defl_rate[i];
+  }
+
+  // defl <- s(defl), slope <- s'(defl): exact (gap_eps 0) or smooth dead zone.
+  void dead_zone() {
+    for (int i = 0; i < n; ++i) {
+      const double d = defl[i], b = gap[i], e = gap_eps[i];
+      if (e > 0.0) {
+        const double r1 = std::sqrt((d - b) * (d - b) + e * e);
+        const double r2 = std::sqrt((d + b) * (d + b) + e * e);
+        defl[i] = 0.5 * ((d - b) + r1) - 0.5 * ((-d - b) + r2);
+        slope[i] = 1.0 + 0.5 * ((d - b) / r1 - (d + b) / r2);
+      } else {
+        const double a = std::abs(d) - b;
+        defl[i] = a <= 0.0 ? 0.0 : std::copysign(a, d);
+        slope[i] = a <= 0.0 ? 0.0 : 1.0;
+      }
+    }
   }
   // tl = L - f(w): the torques the links receive (friction on their side).
   void link_torques(const double* L, const double* w, double* tl) {
