@@ -15,9 +15,12 @@ Format (every array has one entry per joint; a scalar is repeated)::
     k = [500.0, 500.0]              # N m/rad  (linear)
     # a1 = ..., a2 = ..., k_sw = ..., a_sw = ...   (cubic_soft_windup)
 
-    [friction]
+    [friction]                      # on the link side of the spring: f(q̇)
     model = "none"                  # or "tanh" (gamma = [6 values]), "viscous" (b),
                                     # "coulomb_viscous" or "stribeck" (their keys)
+
+    [motor_friction]                # on the motor side: f_m(q̇_m), the same models
+    model = "none"
 
 Every table and key is checked: an unknown one (a typo) is refused with the known ones
 and the closest match, a value that is not a number or has the wrong number of entries
@@ -49,7 +52,7 @@ else:  # pragma: no cover
 __all__ = ["load_motor_layer", "motor_layer_from_dict"]
 
 
-_TABLES = ("motor", "stiffness", "friction")
+_TABLES = ("motor", "stiffness", "friction", "motor_friction")
 _DRIVE_KEYS = ("damping", "backlash", "backlash_smoothing")
 _MOTOR_KEYS = ("rotor_inertia", "coupling", "rotor_on_link_inertia", "joints", *_DRIVE_KEYS)
 
@@ -141,9 +144,14 @@ def motor_layer_from_dict(
     _check_numbers(source, "motor", motor, _DRIVE_KEYS, n)
     st = cfg.get("stiffness", {})
     fr = cfg.get("friction", {"model": "none"})
+    mf = cfg.get("motor_friction", {"model": "none"})
     stiffness_cls = stiffness_models.lookup(st.get("model", "linear"), f"{source}: stiffness.model")
     friction_cls = friction_models.lookup(fr.get("model", "none"), f"{source}: friction.model")
-    for table, d, cls in (("stiffness", st, stiffness_cls), ("friction", fr, friction_cls)):
+    motor_friction_cls = friction_models.lookup(
+        mf.get("model", "none"), f"{source}: motor_friction.model"
+    )
+    for table, d, cls in (("stiffness", st, stiffness_cls), ("friction", fr, friction_cls),
+                          ("motor_friction", mf, motor_friction_cls)):  # fmt: skip
         if cls.toml_keys is not None:
             _check_keys(source, table, d, ("model", *cls.toml_keys))
             _check_numbers(source, table, d, cls.toml_keys, n)
@@ -153,6 +161,7 @@ def motor_layer_from_dict(
             stiffness_cls.from_table(st, n),
             friction_cls.from_table(fr, n),
             coupling=motor.get("coupling", "none"),
+            motor_friction=motor_friction_cls.from_table(mf, n),
             rotor_on_link_inertia=bool(motor.get("rotor_on_link_inertia", False)),
             source=source,
             **{key: motor.get(key) for key in _DRIVE_KEYS},
@@ -162,7 +171,8 @@ def motor_layer_from_dict(
     except FjmanipError as exc:
         name = getattr(exc, "name", "")
         table = "motor"
-        for t, cls in (("stiffness", stiffness_cls), ("friction", friction_cls)):
+        for t, cls in (("stiffness", stiffness_cls), ("friction", friction_cls),
+                       ("motor_friction", motor_friction_cls)):  # fmt: skip
             if name in (cls.toml_keys or ()):
                 table = t
         why = getattr(exc, "requirement", str(exc))

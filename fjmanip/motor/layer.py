@@ -80,6 +80,9 @@ class MotorLayer:
     backlash_smoothing : array_like, optional
         Width ε of the smooth dead zone, shape (n,) or scalar, rad, ≥ 0; 0 (default) is
         the exact dead zone.
+    motor_friction : FrictionModel, optional
+        Motor-side friction f_m(q̇_m) (bearings, brushes, the gear's input side), any
+        friction model; J_m q̈_m = τ − L − f_m(q̇_m). None by default.
     """
 
     rotor_inertia: NDArray[np.float64]
@@ -91,6 +94,7 @@ class MotorLayer:
     damping: NDArray[np.float64]
     backlash: NDArray[np.float64]
     backlash_smoothing: NDArray[np.float64]
+    motor_friction: FrictionModel
 
     def __init__(
         self,
@@ -103,6 +107,7 @@ class MotorLayer:
         damping: ArrayLike | None = None,
         backlash: ArrayLike | None = None,
         backlash_smoothing: ArrayLike | None = None,
+        motor_friction: FrictionModel | None = None,
     ) -> None:
         jm = readonly(positive_vector("rotor_inertia", rotor_inertia))
         object.__setattr__(self, "rotor_inertia", jm)
@@ -114,6 +119,8 @@ class MotorLayer:
             )
         object.__setattr__(self, "stiffness", stiffness)
         object.__setattr__(self, "friction", NoFriction() if friction is None else friction)
+        mf = NoFriction() if motor_friction is None else motor_friction
+        object.__setattr__(self, "motor_friction", mf)
         object.__setattr__(self, "coupling", coupling)
         object.__setattr__(self, "rotor_on_link_inertia", bool(rotor_on_link_inertia))
         object.__setattr__(self, "source", str(source))
@@ -121,6 +128,9 @@ class MotorLayer:
             raise ParameterError("stiffness", self.stiffness, "a StiffnessModel")
         if not isinstance(self.friction, FrictionModel):
             raise ParameterError("friction", self.friction, "a FrictionModel")
+        if not isinstance(self.motor_friction, FrictionModel):
+            raise ParameterError("motor_friction", self.motor_friction, "a FrictionModel")
+        self.motor_friction.check_size(self.n)
         self.stiffness.check_size(self.n)
         self.friction.check_size(self.n)
         if self.coupling not in COUPLING_MODES:

@@ -115,6 +115,8 @@ class FlexibleJointPlant:
         self._has_damping = bool(np.any(self._damp > 0))
         self._gap, self._gap_eps = np.array(motor.backlash), np.array(motor.backlash_smoothing)
         self._has_backlash = bool(np.any(self._gap > 0))
+        self._mfric = motor.motor_friction
+        self._has_motor_friction = not motor.motor_friction.is_zero
 
     def __reduce__(self) -> tuple[Any, tuple[object, ...]]:
         """Pickle as (link, motor, name); the subclass is rebuilt from the coupling."""
@@ -321,10 +323,11 @@ class FlexibleJointPlant:
         qm: NDArray[np.float64],
         dqm: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(L, L − f(q̇)): the transmission torque and the net torque on the links.
+        """(L + f_m(q̇_m), L − f(q̇)): the torques against the rotors and on the links.
 
         L = k(q_m − q) + d (q̇_m − q̇): the spring (through the backlash's dead zone, when
-        there is one) and its damping (none by default).
+        there is one) and its damping (none by default); f and f_m the friction on the
+        link and the motor side. The rotors' equation is J_m q̈_m = τ − (L + f_m).
         """
         if self._has_backlash:
             s, slope = dead_zone(qm - q, self._gap, self._gap_eps)
@@ -333,7 +336,8 @@ class FlexibleJointPlant:
             L = self._stiff.torque(qm - q)
         if self._has_damping:
             L = L + self._damp * (dqm - dq)
-        return L, (L - self._fric.torque(dq) if self._has_friction else L)
+        tl = L - self._fric.torque(dq) if self._has_friction else L
+        return (L + self._mfric.torque(dqm) if self._has_motor_friction else L), tl
 
     def spring_energy(self, deflection: NDArray[np.float64]) -> float:
         """The springs' potential energy (J) at deflections q_m − q (shape (n,), rad).
@@ -350,7 +354,7 @@ class FlexibleJointPlant:
         return float(self._stiff.potential(deflection))
 
     def dissipation(self, z: ArrayLike) -> float:
-        """Power the drive dissipates at state z (W): d (q̇_m − q̇)² + f(q̇)·q̇, summed.
+        """Power the drive dissipates at state z (W): d (q̇_m − q̇)² + f(q̇)·q̇ + f_m(q̇_m)·q̇_m.
 
         With no external torque the energy (:meth:`energy`) falls at this rate.
 
@@ -365,6 +369,9 @@ class FlexibleJointPlant:
         power = float(np.dot(self._damp * w, w))
         if self._has_friction:
             power += float(np.dot(self._fric.torque(dq), dq))
+        if self._has_motor_friction:
+            dqm = zv[3 * n : 4 * n]
+            power += float(np.dot(self._mfric.torque(dqm), dqm))
         return power
 
     def acceleration_kernel(self, z: NDArray[np.float64]) -> AccelerationKernel:
@@ -497,6 +504,11 @@ class FlexibleJointPlant:
             "motor_source": self.motor.source,
             "stiffness": {"model": type(st).__name__, **_fields(st)},
             "friction": {"model": type(fr).__name__, **_fields(fr)},
+            **(
+                {"motor_friction": {"model": type(self._mfric).__name__, **_fields(self._mfric)}}
+                if self._has_motor_friction
+                else {}
+            ),
             **({"damping": self._damp.tolist()} if self._has_damping else {}),
             **(
                 {"backlash": self._gap.tolist(), "backlash_smoothing": self._gap_eps.tolist()}

@@ -50,7 +50,10 @@ class ReducedPlant(FlexibleJointPlant, coupling="none"):
         aba = pin.aba
         model, data = self._model, self._data
         k = self._stiff.linear_coefficients
-        plain = not (self._has_friction or self._has_damping or self._has_backlash)
+        plain = not (
+            self._has_friction or self._has_damping or self._has_backlash
+            or self._has_motor_friction
+        )  # fmt: skip
         if k is not None and plain:
             # the common case: one ABA call and four small in-place vector operations
             sub, mul = np.subtract, np.multiply

@@ -69,7 +69,9 @@ class RigidPlant(FlexibleJointPlant):
         return z
 
     def _friction(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
-        return self._fric.torque(dq) if self._has_friction else self._zero
+        """Both sides' friction at the common rate (the rotor moves with the link)."""
+        f = self._fric.torque(dq) if self._has_friction else self._zero
+        return f + self._mfric.torque(dq) if self._has_motor_friction else f
 
     def accelerations(
         self,

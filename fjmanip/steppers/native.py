@@ -51,10 +51,10 @@ __all__ = [
     "NATIVE_PLANTS",
     "NATIVE_STIFFNESS",
     "NativeStepper",
+    "drive_arguments",
     "drive_unsupported_reason",
     "load_module",
     "model_arrays",
-    "motor_arrays",
     "native_available",
     "native_floating_plant",
     "native_ideal_states",
@@ -64,7 +64,7 @@ __all__ = [
 ]
 
 _MODULE = "fjmanip.steppers._core"
-_ABI = 8
+_ABI = 9
 # the joint-type codes of make_joint() in plant.hpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}
@@ -207,10 +207,11 @@ def drive_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
     compiled = {} if lib is None else {"stiffness": _codes(lib, "stiffness")}
     if lib is not None:
         compiled["friction"] = _codes(lib, "friction")
-    stiff, fric = plant.motor.stiffness, plant.motor.friction
+    stiff, fric, mfric = plant.motor.stiffness, plant.motor.friction, plant.motor.motor_friction
     for family, model, name in (
         ("stiffness", stiff, NATIVE_STIFFNESS.get(type(stiff))),
         ("friction", fric, NATIVE_FRICTION.get(type(fric))),
+        ("friction", mfric, NATIVE_FRICTION.get(type(mfric))),
     ):
         if name is None:
             return f"{family} model {type(model).__name__} is not built in"
@@ -277,22 +278,33 @@ def native_tree(model: pin.Model) -> Any:
     return lib.tree(*model_arrays(model))
 
 
-def motor_arrays(
-    plant: FlexibleJointPlant,
-) -> tuple[int, NDArray[np.float64], int, NDArray[np.float64]]:
-    """(stiffness code, (rows, n) table, friction code, table) of the drive's forms."""
+def drive_arguments(plant: FlexibleJointPlant) -> dict[str, Any]:
+    """The drive's compiled form, as the compiled plants' keyword arguments.
+
+    Rotor inertias (their inverses), each friction and stiffness model's form code and
+    (rows, n) table, the transmission damping (n) and the backlash's [b; ε] (2, n).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        A plant of built-in drive models (:func:`drive_unsupported_reason`).
+    """
     lib = _library()
     assert lib is not None
-    n = plant.n
-    stiff, fric = plant.motor.stiffness, plant.motor.friction
-    sk = _codes(lib, "stiffness")[NATIVE_STIFFNESS[type(stiff)]][0]
-    fk = _codes(lib, "friction")[NATIVE_FRICTION[type(fric)]][0]
-    return sk, _c(stiff.native_parameters(n)), fk, _c(fric.native_parameters(n))
-
-
-def _backlash(plant: FlexibleJointPlant) -> NDArray[np.float64]:
-    """[b; ε] of the transmissions' dead zones, shape (2, n)."""
-    return _c(np.stack([plant.motor.backlash, plant.motor.backlash_smoothing]))
+    n, motor = plant.n, plant.motor
+    stiff, fric, mfric = motor.stiffness, motor.friction, motor.motor_friction
+    friction_codes = _codes(lib, "friction")
+    return {
+        "inv_jm": _c(1.0 / np.asarray(motor.rotor_inertia, float)),
+        "stiffness_kind": _codes(lib, "stiffness")[NATIVE_STIFFNESS[type(stiff)]][0],
+        "stiffness": _c(stiff.native_parameters(n)),
+        "friction_kind": friction_codes[NATIVE_FRICTION[type(fric)]][0],
+        "friction": _c(fric.native_parameters(n)),
+        "damping": _c(motor.damping),
+        "backlash": _c(np.stack([motor.backlash, motor.backlash_smoothing])),
+        "motor_friction_kind": friction_codes[NATIVE_FRICTION[type(mfric)]][0],
+        "motor_friction": _c(mfric.native_parameters(n)),
+    }
 
 
 def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None) -> Any:
@@ -320,7 +332,6 @@ def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None
     if reason is not None:
         raise ParameterError("plant", plant.name, f"built-in stiffness and friction ({reason})")
     t = plant.tree
-    sk, sp, fk, fp = motor_arrays(plant)
 
     def i32(a: Any) -> NDArray[np.int32]:
         return np.ascontiguousarray(a, dtype=np.int32)
@@ -328,10 +339,8 @@ def native_floating_plant(plant: Any, dt: float, substeps: int, tree: Any = None
     return lib.floating_plant(
         native_tree(plant.solver_model()) if tree is None else tree, n=plant.n,
         rotor_bodies=bool(t.rotor_v.size), link_q=i32(t.link_q), link_v=i32(t.link_v),
-        rotor_q=i32(t.rotor_q), rotor_v=i32(t.rotor_v),
-        inv_jm=_c(1.0 / np.asarray(plant.motor.rotor_inertia, float)), stiffness_kind=sk,
-        stiffness=sp, friction_kind=fk, friction=fp, damping=_c(plant.motor.damping),
-        backlash=_backlash(plant), h=dt / substeps, substeps=substeps,
+        rotor_q=i32(t.rotor_q), rotor_v=i32(t.rotor_v), **drive_arguments(plant),
+        h=dt / substeps, substeps=substeps,
     )  # fmt: skip
 
 
@@ -384,16 +393,12 @@ class NativeStepper(Stepper):
         super().__init__(plant, dt, substeps)
         n = plant.n
         li, ri = plant.rotor_indices()
-        sk, sp, fk, fp = motor_arrays(plant)
         self._plant = lib.plant(
             native_tree(plant.solver_model()), n=n, coupling=NATIVE_PLANTS[type(plant)],
             link_index=np.ascontiguousarray(li, dtype=np.int32),
             rotor_index=np.ascontiguousarray(ri, dtype=np.int32),
             S=np.ascontiguousarray(plant.coupling_matrix, dtype=float),
-            inv_jm=np.ascontiguousarray(1.0 / np.asarray(plant.motor.rotor_inertia, float)),
-            stiffness_kind=sk, stiffness=sp, friction_kind=fk, friction=fp,
-            damping=_c(plant.motor.damping), backlash=_backlash(plant), h=self.h,
-            substeps=self.substeps,
+            **drive_arguments(plant), h=self.h, substeps=self.substeps,
         )  # fmt: skip
 
     @property

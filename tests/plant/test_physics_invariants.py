@@ -88,12 +88,15 @@ def test_friction_makes_energy_decrease_monotonically(paper_robot):
 
 
 @pytest.mark.parametrize("coupling", ["none", "constant", "rotor_bodies"])
-@pytest.mark.parametrize("with_friction", [False, True], ids=["damping", "damping+friction"])
-def test_the_energy_lost_is_the_integral_of_the_dissipation(paper_robot, coupling, with_friction):
-    """E(0) − E(T) = ∫ [d (q̇_m − q̇)² + f(q̇)·q̇] dt (unforced, the paper's plant damped)."""
-    fric = TanhFriction([0.5, 150, 50, 2, 100, 0.5]) if with_friction else NoFriction()
+@pytest.mark.parametrize("friction", ["none", "link", "both sides"])
+def test_the_energy_lost_is_the_integral_of_the_dissipation(paper_robot, coupling, friction):
+    """E(0) − E(T) = ∫ [d (q̇_m − q̇)² + f(q̇)·q̇ + f_m(q̇_m)·q̇_m] dt (unforced, damped)."""
+    from fjmanip.motor import CoulombViscousFriction
+
+    fric = NoFriction() if friction == "none" else TanhFriction([0.5, 150, 50, 2, 100, 0.5])
+    mfric = CoulombViscousFriction(0.3, 0.4, 0.2, 0.25, 0.05) if friction == "both sides" else None
     motor = paper_motor_layer("nominal").replace(
-        damping=[8.0, 3.0], friction=fric, coupling=coupling
+        damping=[8.0, 3.0], friction=fric, coupling=coupling, motor_friction=mfric
     )
     plant = FlexibleJointPlant(paper_robot, motor)
     x = plant.initial_state([-0.6, 0.3], [0.4, -0.5], [-0.55, 0.28], [0.0, 0.2])

@@ -112,3 +112,41 @@ def test_transmission_damping_from_python_and_toml():
             {"motor": {"rotor_inertia": [1.0, 1.0], "damping": [1.0, 2.0, 3.0]},
              "stiffness": {"k": 1.0}}
         )  # fmt: skip
+
+
+def test_motor_side_friction_from_python_and_toml():
+    from fjmanip.motor import StribeckFriction
+
+    layer = motor_layer_from_dict(
+        {"motor": {"rotor_inertia": [1.0, 1.0]}, "stiffness": {"k": 1.0},
+         "motor_friction": {"model": "stribeck", "coulomb": 0.1, "static": 0.2,
+                            "v_stribeck": 0.05, "viscous": 0.01}}
+    )  # fmt: skip
+    assert isinstance(layer.motor_friction, StribeckFriction)
+    from fjmanip.motor import NoFriction
+
+    assert isinstance(MotorLayer([1.0], LinearStiffness([1.0])).motor_friction, NoFriction)
+    with pytest.raises(ParameterError, match="motor_friction"):
+        MotorLayer([1.0], LinearStiffness([1.0]), motor_friction="stribeck")
+
+
+def test_motor_side_friction_brakes_the_rotor_not_the_link(paper_robot):
+    """J_m q̈_m = τ − L − f_m(q̇_m); the links see L alone (no link-side friction here)."""
+    from fjmanip.motor import ViscousFriction
+
+    base = MotorLayer([0.5, 0.5], LinearStiffness([400.0, 300.0]))
+    plant = FlexibleJointPlant(paper_robot, base)
+    braked = FlexibleJointPlant(
+        paper_robot, base.replace(motor_friction=ViscousFriction([2.0, 3.0]))
+    )
+    q, dq, qm, dqm = (
+        np.array([0.3, -0.2]),
+        np.array([0.1, 0.2]),
+        np.array([0.31, -0.19]),
+        np.array([1.0, -2.0]),
+    )
+    tau = np.array([0.4, -0.1])
+    a, am = plant.accelerations(q, dq, qm, dqm, tau)
+    b, bm = braked.accelerations(q, dq, qm, dqm, tau)
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_allclose(0.5 * (am - bm), [2.0 * 1.0, 3.0 * -2.0], rtol=1e-12)

@@ -106,11 +106,17 @@ DRIVES = {
     "damped": {"damping": 1.2},
     "backlash": {"backlash": 0.01},
     "smooth_backlash": {"backlash": 0.01, "backlash_smoothing": 1e-3, "damping": 0.5},
+    "motor_friction": {"motor_friction": "stribeck"},
 }
 
 
 def _motor(stiffness, friction, coupling, n, drive="plain"):
-    extra = {k: np.full(n, v) * np.linspace(0.5, 1.5, n) for k, v in DRIVES[drive].items()}
+    extra = {
+        k: FRICTION_EXAMPLES[v](n)
+        if isinstance(v, str)
+        else np.full(n, v) * np.linspace(0.5, 1.5, n)
+        for k, v in DRIVES[drive].items()
+    }
     return MotorLayer(np.linspace(0.02, 0.06, n), STIFFNESS_EXAMPLES[stiffness](n),
                       FRICTION_EXAMPLES[friction](n), coupling=coupling, **extra)  # fmt: skip
 

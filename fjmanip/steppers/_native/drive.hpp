@@ -100,7 +100,10 @@ struct Drive {
   std::vector<double> spring_p, friction_p, defl, fric;  // defl, fric: n-long buffers
   std::vector<double> damping, defl_rate;  // transmission damping d, and dq_m - dq
   std::vector<double> gap, gap_eps, slope;  // backlash half-width b, smoothing, s'(delta)
+  FrictionFn motor_friction_fn = nullptr;   // motor-side friction f_m(dq_m)
+  std::vector<double> motor_friction_p, mfric;
   bool has_friction = false, has_damping = false, has_backlash = false;
+  bool has_motor_friction = false;
 
   // The transmission torques L (n): the springs at the deflections in defl (through the
   // backlash's dead zone, fjmanip.motor.backlash, which rewrites defl), plus d (dq_m - dq)
@@ -130,14 +133,19 @@ struct Drive {
       }
     }
   }
-  // tl = L - f(w): the torques the links receive (friction on their side).
-  void link_torques(const double* L, const double* w, double* tl) {
+  // tl = L - f(w): the torques the links receive (friction on their side); then, with
+  // motor-side friction, L += f_m(wm): the torque against the rotors (J_m q_m'' = tau - L).
+  void link_torques(double* L, const double* w, const double* wm, double* tl) {
     if (!has_friction) {
       for (int i = 0; i < n; ++i) tl[i] = L[i];
-      return;
+    } else {
+      friction_fn(friction_p.data(), n, w, fric.data());
+      for (int i = 0; i < n; ++i) tl[i] = L[i] - fric[i];
     }
-    friction_fn(friction_p.data(), n, w, fric.data());
-    for (int i = 0; i < n; ++i) tl[i] = L[i] - fric[i];
+    if (has_motor_friction) {
+      motor_friction_fn(motor_friction_p.data(), n, wm, mfric.data());
+      for (int i = 0; i < n; ++i) L[i] += mfric[i];
+    }
   }
 };
 

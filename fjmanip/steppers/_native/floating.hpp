@@ -75,7 +75,7 @@ struct FloatPlant : Stepper, Drive {
   int nq = 0, nv = 0, nw = 0;  // nw: nv plus the flat rotor coordinates
   // work buffers
   Vec q0, qf, xi, w0, w, qx0, dxi, dw, tf, L, tl, zc, K1x, K2x, K3x, K4x, K1w, K2w, K3w, K4w;
-  Vec qs, dqs, qms, acc;
+  Vec qs, dqs, qms, dqms, acc;
   pinocchio::SE3 M0;
   FreeRootABA dynamics;  // the accelerations on the tree (the same as pinocchio::aba)
 
@@ -87,7 +87,7 @@ struct FloatPlant : Stepper, Drive {
     for (Vec* v : {&xi, &w0, &w, &dxi, &dw, &K1x, &K2x, &K3x, &K4x, &K1w, &K2w, &K3w, &K4w})
       v->setZero(nw);
     tf.setZero(nv), L.setZero(n), tl.setZero(n), qx0.setZero(n), zc.setZero(4 * n + 13);
-    qs.setZero(n), dqs.setZero(n), qms.setZero(n), acc.setZero(nv);
+    qs.setZero(n), dqs.setZero(n), qms.setZero(n), dqms.setZero(n), acc.setZero(nv);
     dynamics.init(model);
   }
 
@@ -123,13 +123,13 @@ struct FloatPlant : Stepper, Drive {
       qs[i] = qf[link_q[i]];
       dqs[i] = wv[link_v[i]];
       qms[i] = rotor_bodies ? qf[rotor_q[i]] : qx0[i] + x[nv + i];
+      dqms[i] = rotor_bodies ? wv[rotor_v[i]] : wv[nv + i];
     }
     for (int i = 0; i < n; ++i) defl[i] = qms[i] - qs[i];
     if (has_damping)
-      for (int i = 0; i < n; ++i)
-        defl_rate[i] = (rotor_bodies ? wv[rotor_v[i]] : wv[nv + i]) - dqs[i];
+      for (int i = 0; i < n; ++i) defl_rate[i] = dqms[i] - dqs[i];
     springs(L.data());
-    link_torques(L.data(), dqs.data(), tl.data());
+    link_torques(L.data(), dqs.data(), dqms.data(), tl.data());
     tf.setZero();
     for (int i = 0; i < n; ++i) tf[link_v[i]] = tl[i];
     if (rotor_bodies)

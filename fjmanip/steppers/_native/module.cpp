@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 8;
+constexpr int kAbi = 9;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -160,12 +160,14 @@ nb::list forms_list(const Table& table) {
 // The drive (drive.hpp) from its forms' indices and parameter tables (shapes checked).
 void fill_drive(Drive& p, int n, const Array& inv_jm, int stiffness_kind, const Array& stiffness,
                 int friction_kind, const Array& friction, const Array& damping,
-                const Array& backlash) {
+                const Array& backlash, int motor_friction_kind, const Array& motor_friction) {
   const int ns = static_cast<int>(kSpringForms.size()), nf = static_cast<int>(kFrictionForms.size());
   if (stiffness_kind < 0 || stiffness_kind >= ns)
     throw std::invalid_argument("stiffness code: an index of stiffness_forms()");
   if (friction_kind < 0 || friction_kind >= nf)
     throw std::invalid_argument("friction code: an index of friction_forms()");
+  if (motor_friction_kind < 0 || motor_friction_kind >= nf)
+    throw std::invalid_argument("motor friction code: an index of friction_forms()");
   p.n = n;
   p.defl.assign(n, 0.0), p.fric.assign(n, 0.0), p.defl_rate.assign(n, 0.0);
   const double* d = data_of<double>(damping, "damping", {n});
@@ -176,6 +178,13 @@ void fill_drive(Drive& p, int n, const Array& inv_jm, int stiffness_kind, const 
   p.gap.assign(g, g + n), p.gap_eps.assign(g + n, g + 2 * n), p.slope.assign(n, 1.0);
   p.has_backlash = false;
   for (int i = 0; i < n; ++i) p.has_backlash = p.has_backlash || g[i] != 0.0;
+  const FrictionForm& mf = kFrictionForms[motor_friction_kind];
+  p.motor_friction_fn = mf.torque, p.has_motor_friction = mf.torque != nullptr;
+  p.mfric.assign(n, 0.0);
+  if (mf.rows > 0) {
+    const double* f = data_of<double>(motor_friction, "motor_friction", {mf.rows, n});
+    p.motor_friction_p.assign(f, f + static_cast<long>(mf.rows) * n);
+  }
   p.inv_jm = copy_vec(data_of<double>(inv_jm, "inv_jm", {n}), n);
   const SpringForm& sf = kSpringForms[stiffness_kind];
   const double* s = data_of<double>(stiffness, "stiffness", {sf.rows, n});
@@ -191,7 +200,8 @@ void fill_drive(Drive& p, int n, const Array& inv_jm, int stiffness_kind, const 
 PlantHandle make_plant(std::shared_ptr<Tree> tree, int n, int coupling, const Array& link_index,
                        const Array& rotor_index, const Array& S, const Array& inv_jm,
                        int stiffness_kind, const Array& stiffness, int friction_kind,
-                       const Array& friction, const Array& damping, const Array& backlash, double h,
+                       const Array& friction, const Array& damping, const Array& backlash,
+                       int motor_friction_kind, const Array& motor_friction, double h,
                        int substeps) {
   if (n <= 0) throw std::invalid_argument("n must be > 0");
   if (coupling < 0 || coupling > 2) throw std::invalid_argument("coupling code 0, 1 or 2");
@@ -202,7 +212,7 @@ PlantHandle make_plant(std::shared_ptr<Tree> tree, int n, int coupling, const Ar
                      std::to_string(nv) + " joints");
   auto p = std::make_shared<Plant>();
   fill_drive(*p, n, inv_jm, stiffness_kind, stiffness, friction_kind, friction, damping,
-             backlash);
+             backlash, motor_friction_kind, motor_friction);
   p->model = tree->model;
   p->data = pinocchio::Data(p->model);
   p->coupling = coupling;
@@ -235,7 +245,8 @@ PlantHandle make_floating_plant(std::shared_ptr<Tree> tree, int n, bool rotor_bo
                                 const Array& link_q, const Array& link_v, const Array& rotor_q,
                                 const Array& rotor_v, const Array& inv_jm, int stiffness_kind,
                                 const Array& stiffness, int friction_kind, const Array& friction,
-                                const Array& damping, const Array& backlash, double h,
+                                const Array& damping, const Array& backlash,
+                                int motor_friction_kind, const Array& motor_friction, double h,
                                 int substeps) {
   if (n <= 0) throw std::invalid_argument("n must be > 0");
   if (!(h > 0.0) || substeps < 1) throw std::invalid_argument("h > 0 and substeps >= 1");
@@ -248,7 +259,7 @@ PlantHandle make_floating_plant(std::shared_ptr<Tree> tree, int n, bool rotor_bo
   if (nq != nv + 1) throw std::invalid_argument("single-axis joints below the free flyer");
   auto p = std::make_shared<FloatPlant>();
   fill_drive(*p, n, inv_jm, stiffness_kind, stiffness, friction_kind, friction, damping,
-             backlash);
+             backlash, motor_friction_kind, motor_friction);
   p->model = md;
   p->data = pinocchio::Data(p->model);
   p->rotor_bodies = rotor_bodies;
@@ -628,13 +639,15 @@ NB_MODULE(_core, mod) {
   mod.def("plant", &make_plant, nb::arg("tree"), nb::arg("n"), nb::arg("coupling"),
           nb::arg("link_index"), nb::arg("rotor_index"), nb::arg("S"), nb::arg("inv_jm"),
           nb::arg("stiffness_kind"), nb::arg("stiffness"), nb::arg("friction_kind"),
-          nb::arg("friction"), nb::arg("damping"), nb::arg("backlash"), nb::arg("h"),
+          nb::arg("friction"), nb::arg("damping"), nb::arg("backlash"),
+          nb::arg("motor_friction_kind"), nb::arg("motor_friction"), nb::arg("h"),
           nb::arg("substeps"));
   mod.def("floating_plant", &make_floating_plant, nb::arg("tree"), nb::arg("n"),
           nb::arg("rotor_bodies"), nb::arg("link_q"), nb::arg("link_v"), nb::arg("rotor_q"),
           nb::arg("rotor_v"), nb::arg("inv_jm"), nb::arg("stiffness_kind"), nb::arg("stiffness"),
           nb::arg("friction_kind"), nb::arg("friction"), nb::arg("damping"),
-          nb::arg("backlash"), nb::arg("h"), nb::arg("substeps"), "The free-floating plant (floating.hpp), stepped by RKMK4 on the free-flyer tree.");
+          nb::arg("backlash"), nb::arg("motor_friction_kind"), nb::arg("motor_friction"),
+          nb::arg("h"), nb::arg("substeps"), "The free-floating plant (floating.hpp), stepped by RKMK4 on the free-flyer tree.");
 
   nb::class_<LoopConfig>(mod, "LoopConfig", "The closed loop's sizes and switches, by name.")
       .def(nb::init<>())

@@ -77,7 +77,7 @@ struct Plant : Stepper, Drive {
     if (has_damping)
       for (int i = 0; i < n; ++i) defl_rate[i] = dqm[i] - dq[i];
     springs(L.data());
-    link_torques(L.data(), dq.data(), tl.data());
+    link_torques(L.data(), dq.data(), dqm.data(), tl.data());
     if (coupling == 0) {
       const Vec& ddq = pinocchio::aba(model, data, q, dq, tl, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) {
