@@ -9,6 +9,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any, ClassVar
 
 import numpy as np
@@ -239,31 +240,67 @@ class TanhFriction(FrictionModel):
         return (self._coefs * th).sum(axis=0) + self._viscous * dq  # type: ignore[attr-defined]
 
 
-def _joint_parameters(
-    model: str, values: Mapping[str, ArrayLike], positive: tuple[str, ...] = ()
-) -> dict[str, NDArray[np.float64]]:
-    """Each parameter as a read-only 1-D array of one common length: 1 (shared) or n.
+#: Default regularisation velocity v_ε of the sign, rad/s.
+DEFAULT_V_EPS = 1e-3
+#: Default Stribeck exponent δ (the Gaussian shape).
+DEFAULT_DELTA = 2.0
 
-    Every entry must be finite and ≥ 0; those named in ``positive`` > 0.
+
+class _JointParameterFriction(FrictionModel):
+    """A friction model whose parameters are its ``toml_keys``, each one value or n.
+
+    The parameters are read-only 1-D arrays of one common length (1: shared by every
+    joint), validated once (finite, ≥ 0; those in :attr:`positive` > 0); their order in
+    ``toml_keys`` is the rows of the compiled form's table.
     """
-    out = {k: np.atleast_1d(as_vector(k, np.atleast_1d(v))) for k, v in values.items()}
-    sizes = {a.shape[0] for a in out.values()} - {1}
-    if len(sizes) > 1:
-        raise DimensionError(
-            f"{model} parameters", "one entry or n entries each",
-            {k: a.shape for k, a in out.items()}, "the same number of joints in each",
-        )  # fmt: skip
-    size = sizes.pop() if sizes else 1
-    for k, a in out.items():
-        strict = k in positive
-        if not np.all(a > 0 if strict else a >= 0):
-            raise ParameterError(k, a.tolist(), "> 0 in every entry" if strict else ">= 0")
-        out[k] = readonly(np.array(np.broadcast_to(a, (size,)), dtype=float))
-    return out
+
+    toml_keys: ClassVar[tuple[str, ...]]
+    #: Parameters that must be > 0 (the others ≥ 0).
+    positive: ClassVar[tuple[str, ...]] = ()
+    #: TOML entries that may be left out, with their values.
+    defaults: ClassVar[Mapping[str, float]] = {}
+
+    def _set(self, **values: ArrayLike) -> None:
+        name = type(self).__name__
+        out = {k: np.atleast_1d(as_vector(k, np.atleast_1d(v))) for k, v in values.items()}
+        sizes = {a.shape[0] for a in out.values()} - {1}
+        if len(sizes) > 1:
+            raise DimensionError(
+                f"{name} parameters", "one entry or n entries each",
+                {k: a.shape for k, a in out.items()}, "the same number of joints in each",
+            )  # fmt: skip
+        size = sizes.pop() if sizes else 1
+        for k, a in out.items():
+            strict = k in self.positive
+            if not np.all(a > 0 if strict else a >= 0):
+                raise ParameterError(k, a.tolist(), "> 0 in every entry" if strict else ">= 0")
+            object.__setattr__(self, k, readonly(np.array(np.broadcast_to(a, (size,)), float)))
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], n: int) -> FrictionModel:
+        """The parameters: scalars or one entry per joint (those in ``defaults`` optional)."""
+        full = {**cls.defaults, **table}
+        return cls(**{k: table_vector(full, k, n) for k in cls.toml_keys})
+
+    @property
+    def n(self) -> int | None:
+        """Number of joints, or ``None`` when one parameter set is shared."""
+        k = getattr(self, self.toml_keys[0]).shape[0]
+        return None if k == 1 else int(k)
+
+    def native_parameters(self, n: int) -> NDArray[np.float64]:
+        """The parameters in ``toml_keys`` order, shape (len(toml_keys), n).
+
+        Parameters
+        ----------
+        n : int
+            Number of joints.
+        """
+        return per_joint_rows(n, *(getattr(self, k) for k in self.toml_keys))
 
 
 @dataclass(frozen=True, init=False, eq=False)
-class CoulombViscousFriction(FrictionModel):
+class CoulombViscousFriction(_JointParameterFriction):
     """Coulomb + viscous friction with its own levels for each direction of motion.
 
     f(v) = F_c± tanh(v / v_ε) + b± v, with (F_c+, b+) for v ≥ 0 and (F_c−, b−) for v < 0
@@ -285,6 +322,8 @@ class CoulombViscousFriction(FrictionModel):
 
     toml_keys = ("coulomb_pos", "coulomb_neg", "viscous_pos", "viscous_neg", "v_eps")
     native_name = "coulomb_viscous"
+    positive = ("v_eps",)
+    defaults = MappingProxyType({"v_eps": DEFAULT_V_EPS})
 
     coulomb_pos: NDArray[np.float64]
     coulomb_neg: NDArray[np.float64]
@@ -298,25 +337,10 @@ class CoulombViscousFriction(FrictionModel):
         coulomb_neg: ArrayLike,
         viscous_pos: ArrayLike,
         viscous_neg: ArrayLike,
-        v_eps: ArrayLike = 1e-3,
+        v_eps: ArrayLike = DEFAULT_V_EPS,
     ) -> None:
-        named = dict(coulomb_pos=coulomb_pos, coulomb_neg=coulomb_neg,
-                     viscous_pos=viscous_pos, viscous_neg=viscous_neg, v_eps=v_eps)  # fmt: skip
-        for k, a in _joint_parameters(type(self).__name__, named, ("v_eps",)).items():
-            object.__setattr__(self, k, a)
-
-    @classmethod
-    def from_table(cls, table: Mapping[str, Any], n: int) -> CoulombViscousFriction:
-        """The five parameters: scalars or one entry per joint (``v_eps`` optional)."""
-        full = {"v_eps": 1e-3, **table}
-        cp, cn, bp, bn, eps = (table_vector(full, k, n) for k in cls.toml_keys or ())
-        return cls(cp, cn, bp, bn, eps)
-
-    @property
-    def n(self) -> int | None:
-        """Number of joints, or ``None`` when one parameter set is shared."""
-        k = self.coulomb_pos.shape[0]
-        return None if k == 1 else int(k)
+        self._set(coulomb_pos=coulomb_pos, coulomb_neg=coulomb_neg, viscous_pos=viscous_pos,
+                  viscous_neg=viscous_neg, v_eps=v_eps)  # fmt: skip
 
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """F_c± tanh(q̇ / v_ε) + b± q̇, element-wise."""
@@ -325,20 +349,9 @@ class CoulombViscousFriction(FrictionModel):
         b = np.where(pos, self.viscous_pos, self.viscous_neg)
         return fc * np.tanh(dq / self.v_eps) + b * dq
 
-    def native_parameters(self, n: int) -> NDArray[np.float64]:
-        """[F_c+; F_c−; b+; b−; v_ε], shape (5, n).
-
-        Parameters
-        ----------
-        n : int
-            Number of joints.
-        """
-        return per_joint_rows(n, self.coulomb_pos, self.coulomb_neg, self.viscous_pos,
-                              self.viscous_neg, self.v_eps)  # fmt: skip
-
 
 @dataclass(frozen=True, init=False, eq=False)
-class StribeckFriction(FrictionModel):
+class StribeckFriction(_JointParameterFriction):
     """Stribeck friction: Coulomb, static break-away and viscous levels.
 
     f(v) = [F_c + (F_s − F_c) exp(−|v / v_s|^δ)] tanh(v / v_ε) + F_v v
@@ -366,6 +379,8 @@ class StribeckFriction(FrictionModel):
 
     toml_keys = ("coulomb", "static", "v_stribeck", "viscous", "delta", "v_eps")
     native_name = "stribeck"
+    positive = ("v_stribeck", "delta", "v_eps")
+    defaults = MappingProxyType({"delta": DEFAULT_DELTA, "v_eps": DEFAULT_V_EPS})
 
     coulomb: NDArray[np.float64]
     static: NDArray[np.float64]
@@ -380,26 +395,11 @@ class StribeckFriction(FrictionModel):
         static: ArrayLike,
         v_stribeck: ArrayLike,
         viscous: ArrayLike,
-        delta: ArrayLike = 2.0,
-        v_eps: ArrayLike = 1e-3,
+        delta: ArrayLike = DEFAULT_DELTA,
+        v_eps: ArrayLike = DEFAULT_V_EPS,
     ) -> None:
-        named = dict(coulomb=coulomb, static=static, v_stribeck=v_stribeck, viscous=viscous,
-                     delta=delta, v_eps=v_eps)  # fmt: skip
-        positive = ("v_stribeck", "delta", "v_eps")
-        for k, a in _joint_parameters(type(self).__name__, named, positive).items():
-            object.__setattr__(self, k, a)
-
-    @classmethod
-    def from_table(cls, table: Mapping[str, Any], n: int) -> StribeckFriction:
-        """The six parameters: scalars or one entry per joint (``delta``, ``v_eps`` optional)."""
-        full = {"delta": 2.0, "v_eps": 1e-3, **table}
-        return cls(*(table_vector(full, k, n) for k in cls.toml_keys or ()))
-
-    @property
-    def n(self) -> int | None:
-        """Number of joints, or ``None`` when one parameter set is shared."""
-        k = self.coulomb.shape[0]
-        return None if k == 1 else int(k)
+        self._set(coulomb=coulomb, static=static, v_stribeck=v_stribeck, viscous=viscous,
+                  delta=delta, v_eps=v_eps)  # fmt: skip
 
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """The regularised Stribeck curve, element-wise."""
@@ -407,17 +407,6 @@ class StribeckFriction(FrictionModel):
             -(np.abs(dq / self.v_stribeck) ** self.delta)
         )
         return g * np.tanh(dq / self.v_eps) + self.viscous * dq
-
-    def native_parameters(self, n: int) -> NDArray[np.float64]:
-        """[F_c; F_s; v_s; F_v; δ; v_ε], shape (6, n).
-
-        Parameters
-        ----------
-        n : int
-            Number of joints.
-        """
-        return per_joint_rows(n, self.coulomb, self.static, self.v_stribeck, self.viscous,
-                              self.delta, self.v_eps)  # fmt: skip
 
 
 #: Friction models by their TOML name (``[friction] model = "..."``).
