@@ -204,9 +204,6 @@ def drive_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
         The plant (fixed or free base).
     """
     lib = _library()
-    compiled = {} if lib is None else {"stiffness": _codes(lib, "stiffness")}
-    if lib is not None:
-        compiled["friction"] = _codes(lib, "friction")
     stiff, fric, mfric = plant.motor.stiffness, plant.motor.friction, plant.motor.motor_friction
     for family, model, name in (
         ("stiffness", stiff, NATIVE_STIFFNESS.get(type(stiff))),
@@ -215,20 +212,16 @@ def drive_unsupported_reason(plant: FlexibleJointPlant) -> str | None:
     ):
         if name is None:
             return f"{family} model {type(model).__name__} is not built in"
-        if lib is not None and name not in compiled[family]:
+        if lib is not None and name not in _codes(lib, family):
             return f"{family} model {type(model).__name__}: no form {name!r} in this build"
     return None
 
 
 @functools.lru_cache(maxsize=4)
-def _codes_of(lib: Any, family: str) -> Mapping[str, tuple[int, int]]:
-    forms = lib.stiffness_forms() if family == "stiffness" else lib.friction_forms()
-    return MappingProxyType({name: (code, rows) for code, (name, rows) in enumerate(forms)})
-
-
 def _codes(lib: Any, family: str) -> Mapping[str, tuple[int, int]]:
     """{form name: (code, parameter rows)} of the compiled build's ``drive.hpp`` tables."""
-    return _codes_of(lib, family)
+    forms = lib.stiffness_forms() if family == "stiffness" else lib.friction_forms()
+    return MappingProxyType({name: (code, rows) for code, (name, rows) in enumerate(forms)})
 
 
 def model_arrays(model: pin.Model) -> list[NDArray[np.generic]]:

@@ -67,7 +67,6 @@ inline void jlog6_at_exp(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::Vec
 
 struct FloatPlant : Stepper, Drive {
   pinocchio::Model model;
-  pinocchio::Data data;
   bool rotor_bodies = false;
   std::vector<int> link_q, link_v, rotor_q, rotor_v;  // in the tree's q and v
   double h = 1e-3;

@@ -261,7 +261,6 @@ PlantHandle make_floating_plant(std::shared_ptr<Tree> tree, int n, bool rotor_bo
   fill_drive(*p, n, inv_jm, stiffness_kind, stiffness, friction_kind, friction, damping,
              backlash, motor_friction_kind, motor_friction);
   p->model = md;
-  p->data = pinocchio::Data(p->model);
   p->rotor_bodies = rotor_bodies;
   auto indices = [&](const Array& a, const char* name, int size, int hi, std::vector<int>& out) {
     const int* v = data_of<int>(a, name, {size});
