@@ -5,7 +5,18 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from . import against, baselines, campaign, drives, engines, floating, paper_cases, scaling, startup
+from . import (
+    against,
+    baselines,
+    campaign,
+    drives,
+    engines,
+    floating,
+    paper_cases,
+    scaling,
+    startup,
+    urdf_parse,
+)
 from .common import write_json
 
 SUITES = {
@@ -18,6 +29,7 @@ SUITES = {
     "drives": drives.run,
     "startup": startup.run,
     "against": against.run,
+    "urdf": urdf_parse.run,
 }
 
 

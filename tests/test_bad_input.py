@@ -291,8 +291,12 @@ def test_cli_flags_that_do_not_apply_or_bad_files_exit_2_with_the_option(
             '<mass value="x"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>',
             "not a number",
         ),
+        (
+            '<mass value="0"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>',
+            "zero mass but rotational inertia",
+        ),
     ],
-    ids=["inf", "negative-mass", "not-psd", "not-a-number"],
+    ids=["inf", "negative-mass", "not-psd", "not-a-number", "zero-mass-with-inertia"],
 )
 def test_impossible_inertials_are_refused_at_load_with_the_link(tmp_path, inertial, match):
     urdf = tmp_path / "bad.urdf"
@@ -305,3 +309,18 @@ def test_impossible_inertials_are_refused_at_load_with_the_link(tmp_path, inerti
     with pytest.raises(errors.RobotLoadError, match=match) as ei:
         fjmanip.load_robot(urdf)
     assert "link 'arm'" in str(ei.value) or match == "not a number"
+
+
+def test_a_massless_link_with_inertia_welded_to_a_massive_one_loads(tmp_path):
+    """Its inertia joins the body it is welded to (example-robot-data's Bolt has such feet)."""
+    urdf = tmp_path / "welded.urdf"
+    urdf.write_text(
+        '<robot name="welded"><link name="base"/><link name="arm"><inertial>'
+        '<mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>'
+        '</inertial></link><link name="foot"><inertial><mass value="0"/>'
+        '<inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        '<joint name="weld" type="fixed"><parent link="arm"/><child link="foot"/></joint></robot>'
+    )
+    assert fjmanip.load_robot(urdf).model.nv == 1

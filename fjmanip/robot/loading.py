@@ -10,13 +10,12 @@ import fnmatch
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TypeAlias
-from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ..errors import JointNotFoundError, ParameterError, RobotLoadError
+from ..errors import JointNotFoundError, ParameterError
 from .link_model import LinkModel
 from .resources import (
     bundled_end_effector,
@@ -25,19 +24,11 @@ from .resources import (
     example_robot_urdf_path,
 )
 from .tree import chain_tip, find_frame, joints_between, leaf_joints
+from .urdf_file import load_urdf
 
 __all__ = ["RobotSource", "as_link_model", "build_model", "load_robot"]
 
 RobotSource: TypeAlias = "str | Path | pin.Model"
-
-
-def _parse_check(path: Path) -> None:
-    try:
-        root = ElementTree.parse(path).getroot()
-    except ElementTree.ParseError as exc:
-        raise RobotLoadError(str(path), f"malformed XML ({exc})") from exc
-    if root.tag != "robot":
-        raise RobotLoadError(str(path), f"root element is <{root.tag}>, expected <robot>")
 
 
 def build_model(source: str | Path) -> pin.Model:
@@ -52,98 +43,10 @@ def build_model(source: str | Path) -> pin.Model:
     """
     text = str(source)
     if text.endswith(".urdf") or Path(text).is_file():
-        return _build_from_urdf(Path(text))
+        return load_urdf(Path(text))[0]
     if text in bundled_robot_names():
-        return _build_from_urdf(bundled_urdf_path(text))
-    return _build_from_urdf(example_robot_urdf_path(text)[0])
-
-
-#: A URDF larger than this is not parsed again in Python to explain why Pinocchio refused
-#: it (Python's XML parser takes minutes, uninterruptibly, on a file of hundreds of MB).
-_DIAGNOSE_BYTES = 32 * 2**20
-
-
-def _build_from_urdf(path: Path) -> pin.Model:
-    """Pinocchio's model of a URDF file; a refused file is explained (malformed XML, root).
-
-    Its ``<inertial>`` entries are checked too (:func:`_check_inertials`), where the file
-    is small enough to read again.
-    """
-    if not path.is_file():
-        raise RobotLoadError(str(path), "no such file")
-    try:
-        model = pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError) as exc:
-        if path.stat().st_size <= _DIAGNOSE_BYTES:
-            _parse_check(path)  # the clearer reason, where the XML itself is broken
-        raise RobotLoadError(str(path), f"Pinocchio could not build a model ({exc})") from exc
-    if path.stat().st_size <= _DIAGNOSE_BYTES:
-        _check_inertials(path)
-    return model
-
-
-_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-#: A link's rotational inertia whose smallest eigenvalue is below −(this × its largest +
-#: :data:`_PSD_FLOOR`) is not positive semi-definite: CAD exports leave rounding-level
-#: negatives on small links (iCub's, TIAGo's antennas), which pass.
-_PSD_TOLERANCE, _PSD_FLOOR = 1e-6, 1e-6  # -, kg·m²
-
-
-def _mimic_joints(path: Path) -> dict[str, str]:
-    """The URDF's mimic joints and the joint each follows (empty for a very large file)."""
-    if path.stat().st_size > _DIAGNOSE_BYTES:
-        return {}
-    out: dict[str, str] = {}
-    for _, el in ElementTree.iterparse(path, events=("end",)):
-        if el.tag == "joint":
-            mimic = el.find("mimic")
-            if mimic is not None:
-                out[el.get("name", "?")] = mimic.get("joint", "?")
-    return out
-
-
-def _check_inertials(path: Path) -> None:
-    """Refuse ``<inertial>`` entries no body can have: non-finite, negative mass, not PSD.
-
-    Pinocchio's URDF reader (urdfdom) replaces a value it cannot read (``inf``) by zero
-    and goes on, and a negative mass would only show later as a singular M(q); this
-    reads the numbers as written. Triangle-inequality violations are left alone: CAD
-    exports of arms in wide use (the PR2's, Romeo's) carry them.
-    """
-    for _, el in ElementTree.iterparse(path, events=("end",)):
-        if el.tag != "link":
-            continue
-        inertial = el.find("inertial")
-        name = el.get("name", "?")
-        if inertial is None:
-            continue
-        mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
-        where = f"link {name!r}"
-        try:
-            mass = float(mass_el.get("value", "0")) if mass_el is not None else 0.0
-            values = [
-                float(inertia_el.get(k, "0")) if inertia_el is not None else 0.0
-                for k in _INERTIA_KEYS
-            ]
-        except ValueError as exc:
-            raise RobotLoadError(str(path), f"{where}: an <inertial> value is not a number "
-                                            f"({exc}); give numbers") from None  # fmt: skip
-        if not (np.isfinite(mass) and np.all(np.isfinite(values))):
-            raise RobotLoadError(
-                str(path), f"{where}: <inertial> mass {mass} and inertia "
-                f"{dict(zip(_INERTIA_KEYS, values, strict=True))} must be finite",
-            )  # fmt: skip
-        if mass < 0:
-            raise RobotLoadError(str(path), f"{where}: mass {mass} kg; a mass is >= 0")
-        xx, xy, xz, yy, yz, zz = values
-        eig = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
-        if eig[0] < -(_PSD_TOLERANCE * abs(eig[-1]) + _PSD_FLOOR):
-            raise RobotLoadError(
-                str(path), f"{where}: its rotational inertia has a negative principal "
-                f"moment ({eig[0]:.3g} kg·m²): not a body's; check the signs of ixy, ixz, iyz "
-                "(URDF gives the inertia tensor's entries, not the products of inertia)",
-            )  # fmt: skip
-        el.clear()
+        return load_urdf(bundled_urdf_path(text))[0]
+    return load_urdf(example_robot_urdf_path(text)[0])[0]
 
 
 def load_robot(
@@ -163,7 +66,7 @@ def load_robot(
     source : str, pathlib.Path or pinocchio.Model
         A path to a ``.urdf`` file; the name of a bundled robot (``"paper_two_link"``,
         ...); the name of an ``example-robot-data`` robot (``"ur5"``, ``"talos"``, see
-        :func:`fjmanip.robot.catalog.robot_names`); or a Pinocchio model (copied).
+        :func:`fjmanip.robot.resources.example_robot_catalog`); or a Pinocchio model (copied).
     end_effector : str, optional
         End-effector frame; by default the robot's registered one when the kept chain
         still ends there, else the tip of the kept chain
@@ -202,6 +105,7 @@ def load_robot(
     user_ee = end_effector
     name = ""
     urdf: Path | None = None
+    mimics: dict[str, str] = {}
     if isinstance(source, pin.Model):
         model = source
         name = source.name
@@ -209,16 +113,16 @@ def load_robot(
         text = str(source)
         path = Path(text)
         if text.endswith(".urdf") or path.is_file():
-            model = _build_from_urdf(path)
+            model, mimics = load_urdf(path)
             name, urdf = path.stem, path
         elif text in bundled_robot_names():
             urdf = bundled_urdf_path(text)
-            model = _build_from_urdf(urdf)
+            model, mimics = load_urdf(urdf)
             name = text
             end_effector = end_effector or bundled_end_effector(text)
         else:  # an example-robot-data robot (raises with the known names otherwise)
             p, spec = example_robot_urdf_path(text)
-            model = _build_from_urdf(p)
+            model, mimics = load_urdf(p)
             urdf = p
             name = text
             end_effector = end_effector or spec.end_effector or None
@@ -235,7 +139,6 @@ def load_robot(
         keep = [j for j in all_joints if j not in default_locked]
     dropped = set(_match(lock, all_joints, "lock")) if lock else set()
     keep = [j for j in keep if j not in dropped]
-    mimics = _mimic_joints(urdf) if urdf is not None else {}
     explicit = chain is not None or actuated_joints is not None
     if explicit:
         coupled = [j for j in keep if j in mimics]

@@ -90,20 +90,3 @@ def test_every_example_robot_is_known_by_name():
     assert all(p.suffix == ".urdf" and p.is_file() for p in catalog.values())
     with pytest.raises(fjmanip.errors.RobotLoadError, match="did you mean talos"):
         fjmanip.load_robot("talos_redcued")
-
-
-def test_a_large_urdf_is_parsed_by_pinocchio_not_by_python_first(tmp_path, monkeypatch):
-    """Python's XML parser is only asked to explain a file Pinocchio refused."""
-    import fjmanip.robot.loading as loading
-
-    def boom(path):
-        raise AssertionError("parsed in Python before Pinocchio")
-
-    monkeypatch.setattr(loading, "_parse_check", boom)
-    urdf = fjmanip.write_planar_chain(tmp_path / "c.urdf", [0.4, 0.3], [1.0, 0.5])
-    assert fjmanip.load_robot(urdf).n == 2
-    broken = tmp_path / "broken.urdf"
-    broken.write_text("<robot name='x'><link name='a'>")
-    monkeypatch.undo()
-    with pytest.raises(fjmanip.errors.RobotLoadError, match="malformed XML"):
-        fjmanip.load_robot(broken)

@@ -1,0 +1,210 @@
+"""Reading a URDF file: Pinocchio's model of it, and the checks Pinocchio's reader omits.
+
+Pinocchio's URDF reader (urdfdom) takes an unreadable number (``inf``) as zero, accepts a
+negative mass or an inertia no body has, and ignores ``<mimic>``; one linear pass over the
+file (:func:`scan_urdf`) reads the numbers as written and lists the mimic joints, and the
+bodies Pinocchio built are checked too (:func:`check_bodies`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import BinaryIO
+from xml.etree import ElementTree
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import RobotLoadError
+
+__all__ = ["check_bodies", "load_urdf", "scan_urdf"]
+
+
+def load_urdf(path: Path) -> tuple[pin.Model, dict[str, str]]:
+    """Pinocchio's model of a URDF file and its mimic joints, the file checked.
+
+    A file Pinocchio refuses is explained where the XML itself is broken; the
+    ``<inertial>`` entries are checked as written (:func:`scan_urdf`) and the bodies as
+    Pinocchio built them (:func:`check_bodies`).
+    """
+    if not path.is_file():
+        raise RobotLoadError(str(path), "no such file")
+    try:
+        model = pin.buildModelFromUrdf(str(path))
+    except (RuntimeError, ValueError) as exc:
+        scan_urdf(path)  # the clearer reason, where the XML itself is broken
+        raise RobotLoadError(str(path), f"Pinocchio could not build a model ({exc})") from exc
+    mimics = scan_urdf(path)
+    check_bodies(model, path)
+    return model, mimics
+
+
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+#: A link's rotational inertia whose smallest eigenvalue is below −(this × its largest +
+#: :data:`_PSD_FLOOR`) is not positive semi-definite: CAD exports leave rounding-level
+#: negatives on small links (iCub's, TIAGo's antennas), which pass.
+_PSD_TOLERANCE, _PSD_FLOOR = 1e-6, 1e-6  # -, kg·m²
+#: The first read of a URDF (bytes); each next read is as long as all before it.
+_FIRST_READ = 2**20
+
+
+def _doubling_reads(f: BinaryIO, first: int) -> Iterator[bytes]:
+    """A file's bytes in reads of ``first`` bytes, then each as long as all before it.
+
+    A parser fed this way rescans an unfinished token (a long comment) at most a
+    logarithmic number of times, so that the whole pass is linear in the file's size.
+    """
+    fed = 0
+    while chunk := f.read(max(first, fed)):
+        fed += len(chunk)
+        yield chunk
+
+
+class _UrdfScan:
+    """The target of one pass over a URDF's XML (:func:`scan_urdf`): a stack of open tags."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.stack: list[str] = []
+        self.mimics: dict[str, str] = {}
+        self.joint = self.link = "?"
+        self.inertial: dict[str, dict[str, str]] = {}
+
+    def start(self, tag: str, attrs: dict[str, str]) -> None:
+        stack = self.stack
+        parent = stack[-1] if stack else None
+        if parent is None and tag != "robot":
+            raise RobotLoadError(str(self.path), f"root element is <{tag}>, expected <robot>")
+        if parent == "robot":
+            if tag == "joint":
+                self.joint = attrs.get("name", "?")
+            elif tag == "link":
+                self.link, self.inertial = attrs.get("name", "?"), {}
+        elif parent == "inertial" and tag in ("mass", "inertia") and stack[-2] == "link":
+            self.inertial[tag] = attrs
+        elif parent == "joint" and tag == "mimic" and stack[-2] == "robot":
+            self.mimics[self.joint] = attrs.get("joint", "?")
+        stack.append(tag)
+
+    def end(self, tag: str) -> None:
+        self.stack.pop()
+        if tag == "link" and self.stack == ["robot"] and self.inertial:
+            _check_inertial(self.path, self.link, self.inertial)
+
+    def close(self) -> None:
+        """The end of the document (nothing to return)."""
+
+
+def scan_urdf(path: Path) -> dict[str, str]:
+    """One pass over a URDF: refuse broken XML and impossible inertials, list the mimics.
+
+    The file is fed to the XML parser (expat, with a :class:`_UrdfScan` as its target:
+    no tree is kept) in reads that double in length, so that the pass is linear in the
+    file's size and costs about what Pinocchio's own parse does (``python -m benchmarks
+    urdf``). Python's incremental parse in fixed reads (``ElementTree.iterparse``) is
+    quadratic in the length of one long token: minutes on a comment of tens of MB.
+
+    Returns
+    -------
+    dict of str to str
+        Each mimic joint and the joint it follows.
+
+    Raises
+    ------
+    RobotLoadError
+        Malformed XML, a root other than ``<robot>``, or an impossible ``<inertial>``
+        (:func:`_check_inertial`).
+    """
+    scan = _UrdfScan(path)
+    parser = ElementTree.XMLParser(target=scan)
+    try:
+        with path.open("rb") as f:
+            for chunk in _doubling_reads(f, _FIRST_READ):
+                parser.feed(chunk)
+        parser.close()
+    except ElementTree.ParseError as exc:
+        raise RobotLoadError(str(path), f"malformed XML ({exc})") from None
+    return scan.mimics
+
+
+def _check_inertial(path: Path, link: str, inertial: dict[str, dict[str, str]]) -> None:
+    """Refuse an ``<inertial>`` no body can have: non-finite, negative mass, not PSD.
+
+    Pinocchio's URDF reader (urdfdom) replaces a value it cannot read (``inf``) by zero
+    and goes on, and a negative mass would only show later as a singular M(q); this
+    reads the numbers as written. Triangle-inequality violations are left alone: CAD
+    exports of arms in wide use (the PR2's, Romeo's) carry them.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file, for messages.
+    link : str
+        The link's name.
+    inertial : dict
+        The attributes of its ``<mass>`` and ``<inertia>`` (either may be missing).
+    """
+    where = f"link {link!r}"
+    moments = inertial.get("inertia", {})
+    try:
+        mass = float(inertial.get("mass", {}).get("value", "0"))
+        values = [float(moments.get(k, "0")) for k in _INERTIA_KEYS]
+    except ValueError as exc:
+        raise RobotLoadError(str(path), f"{where}: an <inertial> value is not a number "
+                                        f"({exc}); give numbers") from None  # fmt: skip
+    if not (np.isfinite(mass) and np.all(np.isfinite(values))):
+        raise RobotLoadError(
+            str(path), f"{where}: <inertial> mass {mass} and inertia "
+            f"{dict(zip(_INERTIA_KEYS, values, strict=True))} must be finite",
+        )  # fmt: skip
+    if mass < 0:
+        raise RobotLoadError(str(path), f"{where}: mass {mass} kg; a mass is >= 0")
+    xx, xy, xz, yy, yz, zz = values
+    eig = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+    if eig[0] < -(_PSD_TOLERANCE * abs(eig[-1]) + _PSD_FLOOR):
+        raise RobotLoadError(
+            str(path), f"{where}: its rotational inertia has a negative principal "
+            f"moment ({eig[0]:.3g} kg·m²): not a body's; check the signs of ixy, ixz, iyz "
+            "(URDF gives the inertia tensor's entries, not the products of inertia)",
+        )  # fmt: skip
+
+
+def _body_name(model: pin.Model, joint: int) -> str:
+    """The link a joint moves (its first body frame), for messages."""
+    for f in model.frames:
+        if int(f.parentJoint) == joint and f.type == pin.FrameType.BODY:
+            return str(f.name)
+    return str(model.names[joint])
+
+
+def check_bodies(model: pin.Model, path: Path) -> None:
+    """Refuse a moving body no matter can be: massless but with rotational inertia, and so on.
+
+    A body is what Pinocchio moves with one joint: the joint's child link and every link
+    welded to it by fixed joints, their inertias summed. A link of zero mass with inertia
+    welded to a massive one is harmless (example-robot-data's Bolt has such feet) and
+    passes; a body with no mass but rotational inertia is refused (no distribution of
+    matter has it). The checks of :func:`_check_inertial` are repeated on the bodies (finite,
+    mass >= 0, positive semi-definite), which a sum of valid links always passes.
+    """
+    for j in range(1, model.njoints):
+        body = model.inertias[j]
+        mass, inertia = float(body.mass), np.array(body.inertia)
+        where = f"the body moved by joint {model.names[j]!r} (link {_body_name(model, j)!r})"
+        if not (np.isfinite(mass) and np.all(np.isfinite(inertia))):
+            raise RobotLoadError(str(path), f"{where}: its mass or inertia is not finite")
+        if mass < 0:
+            raise RobotLoadError(str(path), f"{where}: mass {mass} kg; a mass is >= 0")
+        eig = np.linalg.eigvalsh(inertia)
+        if eig[0] < -(_PSD_TOLERANCE * abs(eig[-1]) + _PSD_FLOOR):
+            raise RobotLoadError(
+                str(path), f"{where}: its rotational inertia has a negative principal "
+                f"moment ({eig[0]:.3g} kg·m²): not a body's",
+            )  # fmt: skip
+        if mass == 0 and np.any(inertia != 0):
+            raise RobotLoadError(
+                str(path), f"{where}: zero mass but rotational inertia "
+                f"(principal moments {np.round(eig, 9).tolist()} kg·m²), which no body "
+                "has: give the link its mass, or zero its <inertia> as well",
+            )  # fmt: skip
