@@ -22,6 +22,9 @@ from typing import Any
 
 from fjmanip.analysis.stability import boundary_layer
 from fjmanip.arm_run import BATTERY, LARGER_ROBOT_ARMS, OTHER_ARMS, run_battery
+from fjmanip.campaign.arm_report import run_arm_study
+from fjmanip.campaign.arm_study import ArmStudy
+from fjmanip.campaign.space import space_from_specs
 from fjmanip.campaign.studies import run_study
 from fjmanip.identify.demo import quanser_loop
 from fjmanip.paper.benchmark import ALL_CASES, CaseOutcome, run_case
@@ -212,6 +215,18 @@ VOLATILE_COLUMN: dict[str, int] = {
 }
 
 
+#: The README's arm study: ``fjmanip campaign ur5 --controller dsac,dmsac --vary
+#: stiffness_scale=0.3:1.5:7 --vary payload_mass=0,1,2`` (and the same with ``--gravity``).
+ARM_STUDY = ("ur5", ["dsac", "dmsac"], ["stiffness_scale=0.3:1.5:7", "payload_mass=0,1,2"])
+
+
+def _arm_study(duration: float | None, gravity: bool = False) -> str:
+    robot, laws, vary = ARM_STUDY
+    space = space_from_specs(vary, grid={"controller": laws})
+    study = ArmStudy(robot, controller=laws[0], duration=duration, gravity=gravity)
+    return run_arm_study(study, space, None, progress=False)[1]
+
+
 def _runs(variant: str, duration: float | None) -> list[CaseOutcome]:
     return [run_case(p, c, duration=duration, variant=variant) for p, c in ALL_CASES]
 
@@ -228,6 +243,8 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "campaign-montecarlo": lambda d: run_study(
         "paper-montecarlo", None, duration=d, progress=False
     )[1],
+    "campaign-arm": lambda d: _arm_study(d),
+    "campaign-arm-gravity": lambda d: _arm_study(d, gravity=True),
     "any-arm": lambda d: arm_table(run_battery(BATTERY)),
     "other-arms": lambda d: arm_table(run_battery(OTHER_ARMS)),
     "larger-robots": lambda d: arm_table(run_battery(LARGER_ROBOT_ARMS)),

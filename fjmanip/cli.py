@@ -223,9 +223,20 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _cmd_campaign(args: argparse.Namespace) -> int:
     from .campaign import STUDIES, run_study
 
-    names = list(STUDIES) if args.study == "paper" else [args.study]
+    if args.action and args.action[0] not in ("status", "export", "plot"):
+        return _arm_campaign(args)
+    if args.action:
+        return _campaign_action(args)
+    if args.controller or args.vary:
+        from .errors import ParameterError
+
+        raise ParameterError(
+            "--controller/--vary", args.controller or args.vary,
+            "an arm study's: give the ROBOT (fjmanip campaign ur5 --vary ...)",
+        )  # fmt: skip
+    names = list(STUDIES) if args.study in (None, "paper") else [args.study]
     for name in names:
-        folder = Path(args.out) / name
+        folder = Path(args.out or "campaign_results") / name
         result, table = run_study(
             name,
             folder,
@@ -243,6 +254,83 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
             f"{result.wall_time_s:.1f} s -> {folder}/table.csv"
         )
     return 0
+
+
+#: Failed or diverged runs ``fjmanip campaign status`` lists, at most.
+_STATUS_LISTED = 20
+
+
+def _arm_campaign(args: argparse.Namespace) -> int:
+    """``fjmanip campaign ROBOT --controller ... --vary NAME=SPEC ...``: an arm study."""
+    from .campaign.arm_report import run_arm_study
+    from .campaign.arm_study import ArmStudy
+    from .campaign.space import space_from_specs
+    from .errors import ParameterError
+
+    if len(args.action) != 1 or args.study is not None:
+        raise ParameterError(
+            "campaign", " ".join(args.action) or args.study, "one ROBOT, or --study alone "
+            "(fjmanip campaign ur5 --vary stiffness_scale=0.3:1.5:7)",
+        )  # fmt: skip
+    robot = args.action[0]
+    laws = args.controller or ["dsac"]
+    study = ArmStudy(
+        robot, controller=laws[0], duration=args.duration, output=args.output or "joint",
+        lock=args.lock, keep=args.keep or None, chain=args.chain, end_effector=args.end_effector,
+        gravity=args.gravity, motor=args.motor, trajectory=args.trajectory or "demo",
+        alpha=1.0 if args.alpha is None else args.alpha, base=args.base,
+    )  # fmt: skip
+    space = space_from_specs(args.vary, args.samples, args.seed, grid={"controller": laws})
+    folder = Path(args.out) if args.out else Path("campaign_results") / Path(robot).stem
+    result, table = run_arm_study(
+        study, space, folder, executor=args.executor, workers=args.workers,
+        scheduler=args.scheduler, keep_results=args.keep_results, progress=not args.quiet,
+    )  # fmt: skip
+    print(table)
+    failed = sum(1 for r in result.iter_rows() if r["status"] == "failed")
+    print(
+        f"{robot}: {result.computed} runs computed, {result.skipped} already done, "
+        f"{failed} failed, {result.wall_time_s:.1f} s -> {folder}/table.csv"
+    )
+    return 1 if failed else 0
+
+
+def _campaign_action(args: argparse.Namespace) -> int:
+    """``fjmanip campaign status DIR`` (exit 1 if a run failed), ``... export DIR [FILE]``."""
+    from .campaign.runner import campaign_status, export_table
+    from .errors import ParameterError
+
+    action, *rest = args.action
+    if action == "export" and len(rest) in (1, 2):
+        print(f"wrote {export_table(*rest)}")
+        return 0
+    if action == "plot" and len(rest) in (1, 2):
+        from .campaign.figures import plot_folder
+
+        print(f"wrote {plot_folder(*rest, x=args.x, y=args.y, metric=args.metric)}")
+        return 0
+    if action != "status" or len(rest) != 1:
+        raise ParameterError(
+            "campaign", " ".join(args.action), "'status DIR', 'export DIR [FILE.csv|"
+            "FILE.parquet]' or 'plot DIR [FILE.png] --x NAME [--y NAME] [--metric NAME]' "
+            "(e.g. fjmanip campaign status campaign_results/paper-stiffness), or no "
+            "argument and --study to run one",
+        )  # fmt: skip
+    st = campaign_status(rest[0])
+    share = 100.0 * st.finished / st.runs if st.runs else 100.0
+    where = f"running (process {st.writer})" if st.writer else "not running"
+    print(f"{st.folder}: {st.finished} of {st.runs} runs recorded ({share:.1f} %), {where}")
+    print("by status: " + (", ".join(f"{k} {v}" for k, v in sorted(st.counts.items())) or "-"))
+    for row in st.problems[:_STATUS_LISTED]:
+        params = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                           for k, v in row.items() if k not in
+                           ("run_id", "status", "diverged_at_s", "diverged_quantity"))  # fmt: skip
+        at = f" at {row['diverged_at_s']:.4g} s" if row.get("diverged_at_s") is not None else ""
+        why = f" ({row['diverged_quantity']})" if row.get("diverged_quantity") else ""
+        print(f"  run {row['run_id']} [{params}]: {row['status']}{at}{why}")
+    if len(st.problems) > _STATUS_LISTED:
+        print(f"  ... and {len(st.problems) - _STATUS_LISTED} more (table.csv, runs.sqlite)")
+    return 1 if st.counts.get("failed") else 0
 
 
 def _cmd_robots(args: argparse.Namespace) -> int:
@@ -432,25 +520,8 @@ def _add_paper(sub: Any) -> None:
     p.set_defaults(func=_cmd_paper)
 
 
-def _add_simulate(sub: Any) -> None:
-    """The ``fjmanip simulate`` subcommand."""
-    p = sub.add_parser(
-        "simulate",
-        help="one closed-loop run on any arm, with gains designed for it",
-        description="One closed-loop run. On the paper's arm with no other choice: the "
-        "paper's case (its plant, gains, square, 60 s). On any other arm, or with an output, "
-        "trajectory or motor file: a flexible model of the arm (its bundled or a "
-        "representative motor layer), a demo path fitted to it, and DSAC/DMSAC gains "
-        "designed from the nominal model and verified in closed loop. Writes "
-        "DIR/result.npz, figures and DIR/summary.json.",
-    )
-    p.add_argument("robot", help="a URDF path, or a bundled or example-robot-data name")
-    p.add_argument(
-        "--controller",
-        choices=("dsac", "dmsac"),
-        default="dsac",
-        help="the composite law: DSAC (23) or DMSAC (24) (default: %(default)s)",
-    )
+def _add_arm_options(p: argparse.ArgumentParser) -> None:
+    """The options that choose and equip an arm (``simulate``, an arm ``campaign``)."""
     p.add_argument(
         "--output",
         default=None,
@@ -496,6 +567,28 @@ def _add_simulate(sub: Any) -> None:
         "--alpha", type=float, default=None,
         help="output gain alpha, 1/s (default: 1; the paper's case keeps its own)",
     )  # fmt: skip
+
+
+def _add_simulate(sub: Any) -> None:
+    """The ``fjmanip simulate`` subcommand."""
+    p = sub.add_parser(
+        "simulate",
+        help="one closed-loop run on any arm, with gains designed for it",
+        description="One closed-loop run. On the paper's arm with no other choice: the "
+        "paper's case (its plant, gains, square, 60 s). On any other arm, or with an output, "
+        "trajectory or motor file: a flexible model of the arm (its bundled or a "
+        "representative motor layer), a demo path fitted to it, and DSAC/DMSAC gains "
+        "designed from the nominal model and verified in closed loop. Writes "
+        "DIR/result.npz, figures and DIR/summary.json.",
+    )
+    p.add_argument("robot", help="a URDF path, or a bundled or example-robot-data name")
+    p.add_argument(
+        "--controller",
+        choices=("dsac", "dmsac"),
+        default="dsac",
+        help="the composite law: DSAC (23) or DMSAC (24) (default: %(default)s)",
+    )
+    _add_arm_options(p)
     p.add_argument(
         "--plant",
         default=None,
@@ -567,16 +660,52 @@ def _add_campaign(sub: Any) -> None:
     p = sub.add_parser(
         "campaign",
         help="parameter sweeps and Monte-Carlo studies (local processes or Dask)",
-        description="Run a campaign study; an interrupted one resumes from its folder.",
+        description="Run a campaign study; an interrupted one resumes from its folder. "
+        "'fjmanip campaign status DIR' prints a folder's progress and its failures so far "
+        "(while it runs too); it exits 1 if a run failed. 'fjmanip campaign export DIR "
+        "[FILE]' writes its rows as .parquet (default DIR/table.parquet) or .csv; "
+        "'fjmanip campaign plot DIR [FILE] --x NAME [--y NAME] [--metric NAME]' draws a "
+        "stability map of any metric over one or two parameters, a panel per controller.",
     )
+    p.add_argument(
+        "action",
+        nargs="*",
+        metavar="ROBOT | status DIR | export DIR [FILE] | plot DIR [FILE]",
+        help="ROBOT: an arm study of that arm (--controller, --vary, the arm options of "
+        "'fjmanip simulate'); status/export/plot: report on, export or draw the campaign "
+        "in DIR",
+    )
+    p.add_argument(
+        "--x", default=None, help="plot: the parameter across (default: the first varied)"
+    )
+    p.add_argument("--y", default=None, help="plot: a second parameter, up (colour: the metric)")
+    p.add_argument(
+        "--metric", default="rms_error",
+        help="plot: the column shown (default: rms_error; any of table.csv's numbers)",
+    )  # fmt: skip
     p.add_argument(
         "--study",
         choices=("paper", "paper-stiffness", "paper-montecarlo"),
-        default="paper",
+        default=None,
         help="paper-stiffness: k in 50-2000 N·m/rad x gain scale; paper-montecarlo: "
-        "±30 %% stiffness, ±20 %% link mass; paper: both (default)",
+        "±30 %% stiffness, ±20 %% link mass; paper: both (default, without ROBOT)",
     )
-    p.add_argument("--out", default="campaign_results", help="output folder (default: %(default)s)")
+    p.add_argument(
+        "--controller", type=_names, default=None, metavar="LAW[,LAW]",
+        help="an arm study's laws, designed once on the nominal plant: dsac, dmsac "
+        "(default: dsac)",
+    )  # fmt: skip
+    p.add_argument(
+        "--vary", action="append", default=[], metavar="NAME=SPEC",
+        help="an arm study's parameter and its values: a,b,c | a:b:n | a:b:n:log | "
+        "uniform(a,b) | loguniform(a,b) | normal(mean,std[,low,high]); repeatable "
+        "(names: fjmanip.campaign.ARM_PARAMETERS, NAME[i] for joint i)",
+    )  # fmt: skip
+    _add_arm_options(p)
+    p.add_argument(
+        "--out", default=None,
+        help="output folder (default: campaign_results, or campaign_results/ROBOT)",
+    )  # fmt: skip
     p.add_argument("--executor", choices=("local", "dask"), default="local",
                     help="local processes (default) or a Dask cluster")  # fmt: skip
     p.add_argument(
@@ -589,7 +718,12 @@ def _add_campaign(sub: Any) -> None:
     p.add_argument(
         "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
     )
-    p.add_argument("--samples", type=int, default=30, help="Monte-Carlo samples per controller")
+    p.add_argument(
+        "--samples",
+        type=_whole_number(1, ": give 1 or more samples"),
+        default=30,
+        help="Monte-Carlo samples per controller (per grid point in an arm study)",
+    )
     p.add_argument(
         "--seed",
         type=_whole_number(0, ": a seed is a whole number >= 0"),

@@ -31,6 +31,7 @@ __all__ = [
     "PathError",
     "ResultFileError",
     "RobotLoadError",
+    "RunStoreError",
     "SamplingWarning",
     "SignalNotFoundError",
     "SimulationDiverged",
@@ -114,6 +115,23 @@ class ResultFileError(FjmanipError, OSError):
         self.path = str(path)
         self.reason = reason
         super().__init__(f"cannot read result {self.path!r}: {reason}")
+
+
+class RunStoreError(ResultFileError):
+    """A campaign's run store (``runs.sqlite``) cannot be used: not one, corrupted, newer.
+
+    Attributes
+    ----------
+    path : str
+        The store's file.
+    reason : str
+        What is wrong with it.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = str(path)
+        self.reason = reason
+        OSError.__init__(self, f"cannot use the run store {self.path!r}: {reason}")
 
 
 class _NameNotFoundError(FjmanipError, KeyError):

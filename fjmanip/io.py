@@ -16,7 +16,13 @@ import numpy as np
 
 from .errors import OutputPathError
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "ensure_directory", "to_jsonable"]
+__all__ = [
+    "atomic_write_bytes",
+    "atomic_write_stream",
+    "atomic_write_text",
+    "ensure_directory",
+    "to_jsonable",
+]
 
 
 def _reason(exc: OSError) -> str:
@@ -56,7 +62,9 @@ def ensure_directory(path: str | Path) -> Path:
     return p
 
 
-def _atomic_write(path: Path, write: Callable[[IO[Any]], object], mode: str) -> None:
+def _atomic_write(
+    path: Path, write: Callable[[IO[Any]], object], mode: str, newline: str | None = None
+) -> None:
     path = Path(path)
     if path.is_dir():
         raise OutputPathError(str(path), "it is a folder (give a file path)")
@@ -69,7 +77,9 @@ def _atomic_write(path: Path, write: Callable[[IO[Any]], object], mode: str) -> 
         # mkstemp makes the file private (0600); give it the mode an ordinary write would
         # (an existing file's mode, else rw-r--r--)
         os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o644)
-        with os.fdopen(fd, mode) as fh:
+        binary = "b" in mode
+        encoding = None if binary else "utf-8"
+        with os.fdopen(fd, mode, encoding=encoding, newline=None if binary else newline) as fh:
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
@@ -111,6 +121,27 @@ def atomic_write_text(path: str | Path, text: str) -> None:
         Its whole content.
     """
     _atomic_write(Path(path), lambda fh: fh.write(text), "w")
+
+
+def atomic_write_stream(path: str | Path, write: Callable[[IO[str]], object]) -> None:
+    """Write a text file atomically, piece by piece (UTF-8, line ends as written).
+
+    For a file too large to build as one string first, such as a campaign's table.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target file; its folder is created if needed.
+    write : callable
+        ``write(fh)`` writes the content to the open temporary file ``fh`` (opened with
+        ``newline=""``, as the ``csv`` module wants).
+
+    Raises
+    ------
+    OutputPathError
+        If the file cannot be written there (the target is untouched).
+    """
+    _atomic_write(Path(path), write, "w", newline="")
 
 
 def to_jsonable(obj: Any) -> Any:

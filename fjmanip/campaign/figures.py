@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -13,7 +14,7 @@ from matplotlib.figure import Figure
 from ..errors import ParameterError
 from .runner import CampaignResult
 
-__all__ = ["monte_carlo_curves", "stability_map"]
+__all__ = ["monte_carlo_curves", "plot_folder", "stability_map"]
 
 
 def _groups(result: CampaignResult, by: str | None) -> list[tuple[str, list[dict[str, Any]]]]:
@@ -159,3 +160,55 @@ def monte_carlo_curves(
         ax.legend(fontsize=7)
     axes[0].set_ylabel(metric)
     return fig
+
+
+def plot_folder(
+    folder: str | Path,
+    path: str | Path | None = None,
+    *,
+    x: str | None = None,
+    y: str | None = None,
+    metric: str = "rms_error",
+) -> Path:
+    """Draw a campaign folder's rows so far, a panel per controller.
+
+    :func:`stability_map` over one or two parameters, or :func:`monte_carlo_curves` for a
+    drawn parameter alone.
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        The campaign's folder (``fjmanip campaign plot DIR``).
+    path : str or pathlib.Path, optional
+        The PNG to write; ``FOLDER/plot_METRIC_X[_Y].png`` by default.
+    x, y : str, optional
+        The parameters across and up; ``x`` defaults to the first varied one.
+    metric : str, optional
+        The column shown.
+
+    Raises
+    ------
+    ParameterError
+        A name that is not one of the table's columns (``--x``, ``--y``, ``--metric``).
+    """
+    from ..result.figures import save_figure
+    from .store import open_store
+
+    store, meta = open_store(Path(folder))
+    with store:
+        rows = list(store.rows())
+        columns = store.columns
+    space = meta.get("space", {})
+    varied = [k for k in [*space.get("grid", {}), *space.get("random", {})] if k != "controller"]
+    x = x or (varied[0] if varied else None)
+    if x is None:
+        raise ParameterError("--x", None, "a parameter to plot against (the study varies none)")
+    for option, name in (("--x", x), ("--y", y), ("--metric", metric)):
+        if name is not None and name not in columns:
+            raise ParameterError(option, name, f"one of the table's columns: {', '.join(columns)}")
+    result = CampaignResult(rows, columns, 0, 0, 0.0, None, meta)
+    drawn = x in space.get("random", {}) and y is None
+    fig = monte_carlo_curves(result, x, metric) if drawn else stability_map(result, x, y, metric)
+    target = Path(path) if path else Path(folder) / f"plot_{metric}_{x}{'_' + y if y else ''}.png"
+    save_figure(fig, target)
+    return target

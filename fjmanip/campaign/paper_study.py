@@ -12,7 +12,6 @@ from dataclasses import fields
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from ..controllers.base import Controller
 from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
@@ -36,7 +35,7 @@ from ..paper.preset import (
 )
 from ..plant.base import FlexibleJointPlant
 from ..plant.rigid import RigidPlant
-from ..robot.link_model import LinkModel
+from .perturb import per_joint, scaled_link
 from .scenario import Parameter, Scenario
 from .space import ParameterSpace
 
@@ -59,25 +58,6 @@ _PARAMETERS = {
     "noise_q": Parameter("encoder noise std, rad (seeded by the run)", "nonnegative"),
     "noise_dq": Parameter("tachometer noise std, rad/s (seeded by the run)", "nonnegative"),
 }
-
-
-def _scaled_link(link: LinkModel, s: float) -> LinkModel:
-    model = pin.Model(link.model)
-    for j in range(1, model.njoints):
-        Y = model.inertias[j]
-        model.inertias[j] = pin.Inertia(Y.mass * s, np.array(Y.lever), np.array(Y.inertia) * s)
-    return LinkModel(model, link.end_effector, link.gravity, link.name)
-
-
-def _per_joint(point: Mapping[str, Any], name: str, base: np.ndarray) -> np.ndarray:
-    """``base`` (one entry per joint), replaced by ``point[name]`` and ``point[name[i]]``."""
-    out = np.array(base, dtype=float)
-    if name in point:
-        out[:] = float(point[name])
-    for i in range(len(out)):
-        if f"{name}[{i}]" in point:
-            out[i] = float(point[f"{name}[{i}]"])
-    return out
 
 
 class PaperStudy(Scenario):
@@ -133,7 +113,7 @@ class PaperStudy(Scenario):
     def _plant(self, point: Mapping[str, Any]) -> FlexibleJointPlant:
         link = paper_robot()
         if "link_mass_scale" in point:
-            link = _scaled_link(link, float(point["link_mass_scale"]))
+            link = scaled_link(link, float(point["link_mass_scale"]))
         base = plant_from_name("nominal" if self.plant == "rigid" else self.plant, link)
         motor, n = base.motor, base.n
         stiffness = motor.stiffness
@@ -141,7 +121,7 @@ class PaperStudy(Scenario):
             k = stiffness.linear_coefficients
             if k is None:
                 raise ParameterError("stiffness", self.plant, "a plant with linear springs")
-            stiffness = LinearStiffness(_per_joint(point, "stiffness", k))
+            stiffness = LinearStiffness(per_joint(point, "stiffness", k))
         coeffs = {k: float(point[k]) for k in ("a1", "a2", "k_sw") if k in point}
         if coeffs:
             if not isinstance(stiffness, CubicSoftWindupStiffness):
@@ -150,7 +130,7 @@ class PaperStudy(Scenario):
             c.update({k: np.full(n, v) for k, v in coeffs.items()})
             stiffness = CubicSoftWindupStiffness(c["a1"], c["a2"], c["k_sw"], stiffness.a_sw)
         if "stiffness_scale" in point or any(k.startswith("stiffness_scale[") for k in point):
-            stiffness = stiffness.scaled(_per_joint(point, "stiffness_scale", np.ones(n)))
+            stiffness = stiffness.scaled(per_joint(point, "stiffness_scale", np.ones(n)))
         friction = motor.friction
         if "friction_scale" in point:
             if not isinstance(friction, TanhFriction):

@@ -1,139 +1,68 @@
 """Running a campaign: every point of a space on a scenario, locally or on a Dask cluster.
 
 Each run is reduced to its metrics inside the worker (full results only on request) and
-becomes one row of a tidy table (parameters, seed, metrics, versions). Rows are appended to
-``runs.csv`` as they finish, one complete line each, flushed and synced: an interrupted
+becomes one typed row (parameters, seed, metrics, versions) of the folder's run store
+(:mod:`~fjmanip.campaign.store`, SQLite, one transaction per finished run): an interrupted
 campaign loses at most the runs in flight, and :func:`campaign` on the same folder
-**resumes**, skipping finished runs (a torn last line is dropped). CSV rather than Parquet:
-one line per run can be appended and synced as it finishes, the file opens anywhere, and
-it needs no extra dependency. When every run is done, ``table.csv`` (sorted by run) is
-written atomically. The same scenario, space and seed give the same table.
+**resumes**, skipping finished runs. Points are drawn as they are run and rows stay on
+disk, so a campaign's memory does not grow with its number of runs. When every run is
+done, ``table.csv`` (sorted by run) is exported atomically. The same scenario, space and
+seed give the same table.
 """
 
 from __future__ import annotations
 
 import contextlib
-import csv
 import hashlib
-import io
 import json
 import os
 import time
-import warnings
 from collections.abc import Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._optional import optional_import
-from ..analysis.metrics import gain_peaks, polyline_metrics, settled
-from ..errors import (
-    ClusterError,
-    ControllerError,
-    FjmanipWarning,
-    OutputPathError,
-    ParameterError,
-    SimulationDiverged,
-)
-from ..io import atomic_write_text, ensure_directory, to_jsonable
-from ..loop.engine import run_loop
-from ..loop.trajectories import PolylineTrajectory
+from ..errors import MemoryLimitError, OutputPathError, ParameterError
+from ..io import atomic_write_bytes, atomic_write_text, ensure_directory, to_jsonable
+from ..loop.closed_loop import _physical_memory, process_memory
 from ..versions import versions
+from .executors import Task, iter_dask, iter_local
+from .point import columns as _columns
+from .point import failed_row, run_point
 from .progress import Progress
 from .scenario import Scenario
 from .space import ParameterSpace
+from .store import STORE_FILE, RunStore, open_store
 
-__all__ = ["EXECUTORS", "CampaignResult", "campaign", "failed_row", "folder_lock", "run_point"]
+__all__ = [
+    "EXECUTORS",
+    "CampaignResult",
+    "CampaignStatus",
+    "campaign",
+    "campaign_status",
+    "export_table",
+    "failed_row",
+    "folder_lock",
+    "run_point",
+]
 
 #: Where runs execute.
 EXECUTORS: tuple[str, ...] = ("local", "dask")
 
-_TABLE = "runs.csv"
 _LOCK = ".campaign.lock"
+#: Bytes one row takes in memory per column, at most (a Python dict of typed values, and
+#: its copy in the in-memory store of a campaign without a folder).
+ROW_BYTES_PER_COLUMN = 200
 
 
-def _columns(space: ParameterSpace, n: int) -> list[str]:
-    metrics = ["status", "diverged_at_s", "diverged_quantity", "overshoot_1_m", "overshoot_2_m",
-               "overshoot_3_m", "rms_error", "max_error", "settled"]  # fmt: skip
-    metrics += [f"peak_torque_{i + 1}_Nm" for i in range(n)]
-    metrics += ["peak_deflection_rad", "gain_peak_K_e", "gain_peak_K_x", "gain_peak_K_u"]
-    metrics += ["warning", "wall_time_s", "fjmanip_version", "pinocchio_version"]
-    return ["run_id", *space.names, "seed", *metrics]
-
-
-def run_point(
-    scenario: Scenario, point: dict[str, Any], run_id: int, seed: int, keep: str | None = None
-) -> dict[str, Any]:
-    """One run, reduced to its row of metrics (executed by the workers).
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The base run.
-    point : dict
-        This run's parameters.
-    run_id : int
-        Its index in the space.
-    seed : int
-        Its seed.
-    keep : str, optional
-        A folder to save the full result in (``run_<id>.npz``).
-    """
-    t0 = time.perf_counter()
-    loop = scenario.build(point, seed)
-    quantity = ""
-    with warnings.catch_warnings(record=True) as caught:  # kept in the row, not printed
-        warnings.simplefilter("always", FjmanipWarning)
-        try:
-            result = run_loop(loop)
-        except SimulationDiverged as exc:
-            result, quantity = exc.result, exc.quantity
-        except ControllerError as exc:
-            result, quantity = exc.result, f"controller: {exc.reason}"
-    wall = time.perf_counter() - t0
-    row: dict[str, Any] = {"run_id": run_id, **point, "seed": seed, "status": result.status}
-    row["diverged_at_s"] = result.diverged_at
-    row["diverged_quantity"] = quantity
-    if isinstance(loop.trajectory, PolylineTrajectory) and len(result) > 1:
-        m = polyline_metrics(result, loop.trajectory)
-        over = list(m["overshoot_m"]) + [float("nan")] * 3
-        row.update({f"overshoot_{i + 1}_m": over[i] for i in range(3)})
-        row["rms_error"], row["max_error"] = m["rms_error_m"], m["max_error_m"]
-        row["settled"] = "yes" if m["settled"] else "no"
-    elif len(result):
-        cmd = result.u_m[:, : result.x.shape[1]]
-        e = np.linalg.norm(result.x - cmd, axis=1)
-        row["rms_error"], row["max_error"] = float(np.sqrt(np.mean(e**2))), float(e.max())
-        size = float(np.linalg.norm(cmd.max(axis=0) - cmd.min(axis=0)))
-        start = result.t[-1] - 0.1 * (result.t[-1] - result.t[0])  # the run's last tenth
-        row["settled"] = "yes" if size > 0 and settled(result.t, e, size, start=start) else "no"
-    if len(result):
-        peaks = np.abs(result.tau).max(axis=0)
-        row.update({f"peak_torque_{i + 1}_Nm": float(p) for i, p in enumerate(peaks)})
-        row["peak_deflection_rad"] = float(np.abs(result.qm - result.q).max())
-    for k, v in gain_peaks(result.controller_log).items():
-        row[f"gain_peak_{k}"] = v
-    mine = [w for w in caught if issubclass(w.category, FjmanipWarning)]
-    row["warning"] = f"{mine[0].category.__name__}: {mine[0].message}"[:200] if mine else ""
-    row["wall_time_s"] = wall
-    ver = versions()
-    row["fjmanip_version"], row["pinocchio_version"] = ver["fjmanip"], ver["pinocchio"]
-    if keep is not None:
-        result.save(Path(keep) / f"run_{run_id}.npz")
-    return row
-
-
-@dataclass
 class CampaignResult:
     """A campaign's table and how it was made.
 
     Attributes
     ----------
-    rows : list of dict
-        One row per run, sorted by ``run_id``.
     columns : list of str
         The table's columns.
     computed : int
@@ -143,16 +72,52 @@ class CampaignResult:
     wall_time_s : float
         This call's wall time, s.
     path : pathlib.Path or None
-        The table file, if the campaign had a folder.
+        The exported ``table.csv``, if the campaign had a folder.
+    metadata : dict
+        The campaign's description (scenario, space, runs, versions, fingerprint).
     """
 
-    rows: list[dict[str, Any]]
-    columns: list[str]
-    computed: int
-    skipped: int
-    wall_time_s: float
-    path: Path | None = None
-    metadata: dict[str, Any] = field(default_factory=dict)
+    def __init__(
+        self,
+        rows: list[dict[str, Any]] | None,
+        columns: list[str],
+        computed: int,
+        skipped: int,
+        wall_time_s: float,
+        path: Path | None = None,
+        metadata: dict[str, Any] | None = None,
+        store: Path | None = None,
+    ) -> None:
+        self._rows = rows
+        self.columns = columns
+        self.computed, self.skipped, self.wall_time_s = computed, skipped, wall_time_s
+        self.path = path
+        self.metadata = dict(metadata or {})
+        self.store = store
+
+    def iter_rows(self) -> Iterator[dict[str, Any]]:
+        """The rows by ``run_id``, one at a time (from the folder's store when it has one)."""
+        if self._rows is not None:
+            yield from self._rows
+            return
+        assert self.store is not None
+        store, _ = open_store(self.store.parent)
+        with store:
+            yield from store.rows()
+
+    @property
+    def rows(self) -> list[dict[str, Any]]:
+        """One row per run, sorted by ``run_id`` (typed values, None where not computed).
+
+        A folder's rows are read from its store on first use, after checking that they
+        fit in memory (:class:`~fjmanip.errors.MemoryLimitError` otherwise: use
+        :meth:`iter_rows` or ``table.csv``).
+        """
+        if self._rows is None:
+            _check_rows_fit(int(self.metadata.get("runs", 0)), len(self.columns),
+                            "iterate CampaignResult.iter_rows() or read table.csv")  # fmt: skip
+            self._rows = list(self.iter_rows())
+        return self._rows
 
     def to_pandas(self) -> Any:
         """The table as a pandas DataFrame (extra ``data``), ``attrs`` holding the metadata."""
@@ -161,296 +126,52 @@ class CampaignResult:
         frame.attrs = dict(self.metadata)
         return frame
 
+    def to_parquet(self, path: str | Path) -> Path:
+        """Write the table as Parquet (pandas with pyarrow, extra ``data``), atomically.
 
-def _fingerprint(
-    scenario: Scenario, space: ParameterSpace, points: list[dict[str, Any]], columns: Sequence[str]
-) -> str:
-    spec = {"scenario": scenario.describe(), "points": points, "seed": space.seed,
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write.
+        """
+        optional_import("pyarrow", "data")
+        target = Path(path)
+        frame = self.to_pandas()
+        frame.attrs = {}  # the description is campaign.json's and the store's
+        atomic_write_bytes(target, lambda fh: frame.to_parquet(fh, index=False))
+        return target
+
+    def __repr__(self) -> str:
+        return (
+            f"CampaignResult({self.metadata.get('runs', '?')} runs, {self.computed} computed, "
+            f"{self.skipped} skipped, {self.wall_time_s:.3g} s, path={self.path})"
+        )
+
+
+def _check_rows_fit(runs: int, n_columns: int, hint: str) -> None:
+    """Refuse to hold ``runs`` rows in memory where they would not fit (80 % of it)."""
+    needed = runs * n_columns * ROW_BYTES_PER_COLUMN
+    avail = _physical_memory()
+    if avail and needed > 0.8 * avail - process_memory():
+        raise MemoryLimitError(needed, avail, f"{runs} rows do not fit in memory: {hint}")
+
+
+def _fingerprint(scenario: Scenario, space: ParameterSpace, columns: Sequence[str]) -> str:
+    """The campaign's identity: its scenario, its space's definition and its columns."""
+    spec = {"scenario": scenario.describe(), "space": space.describe(),
             "columns": list(columns)}  # fmt: skip
     return hashlib.sha256(json.dumps(to_jsonable(spec), sort_keys=True).encode()).hexdigest()
 
 
-def _read_done(
-    path: Path, columns: list[str], runs: int | None = None, seed0: int | None = None
-) -> dict[int, dict[str, Any]]:
-    """Finished rows of an interrupted campaign; a torn, foreign or garbled line is dropped.
-
-    A row counts as finished only if it is complete: every column (the last, the versions,
-    written last, non-empty), a ``run_id`` of this campaign (below ``runs``, not seen
-    before), its ``seed`` (``seed0 + run_id``) and a status. Anything else — the torn
-    last line of a killed run (with or without its newline), a line an editor or another
-    program left — is dropped, said in a warning, and its run computed again.
-    """
-    if not path.is_file():
-        return {}
-    text = path.read_text(encoding="utf-8", errors="replace")
-    lines = text.split("\n")
-    if lines[0] != ",".join(columns):
-        if text.strip() == "":
-            return {}
-        raise ParameterError("out", str(path), "a folder of the same campaign (columns differ)")
-    kept: dict[int, dict[str, Any]] = {}
-    good, dropped = [lines[0]], 0
-    at = {c: k for k, c in enumerate(columns)}
-    for line in lines[1:]:
-        if line == "":
+def _todo(points: Iterator[dict[str, Any]], done: np.ndarray) -> Iterator[Task]:
+    """The points not yet done, numbered; ``done`` holds the finished ids, ascending."""
+    k = 0
+    for i, point in enumerate(points):
+        while k < len(done) and done[k] < i:
+            k += 1
+        if k < len(done) and done[k] == i:
             continue
-        try:
-            (fields,) = list(csv.reader([line]))
-            ok = len(fields) == len(columns) and fields[-1] != "" and fields[at["status"]] != ""
-            run_id = int(fields[at["run_id"]]) if ok else -1
-            ok = ok and run_id >= 0 and (runs is None or run_id < runs) and run_id not in kept
-            ok = ok and (seed0 is None or fields[at["seed"]] == str(seed0 + run_id))
-        except (ValueError, csv.Error):
-            ok = False
-        if not ok:
-            dropped += 1
-            continue
-        kept[run_id] = dict(zip(columns, fields, strict=True))
-        good.append(line)
-    if dropped or not text.endswith("\n"):
-        atomic_write_text(path, "\n".join(good) + "\n")  # keep only the finished rows
-    if dropped:
-        warnings.warn(
-            f"{path}: {dropped} incomplete or foreign line(s) dropped; their runs are "
-            "computed again", FjmanipWarning, stacklevel=3,
-        )  # fmt: skip
-    return kept
-
-
-def _csv_line(columns: list[str], row: dict[str, Any]) -> str:
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, columns, extrasaction="ignore", lineterminator="\n")
-    writer.writerow({c: _cell(row.get(c)) for c in columns})
-    return buf.getvalue()
-
-
-def _cell(v: Any) -> Any:
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return ""
-    return v
-
-
-def _iter_local(
-    tasks: list[tuple[int, dict[str, Any]]], args: tuple[Any, ...], workers: int
-) -> Iterator[dict[str, Any]]:
-    """Rows of ``tasks`` on ``workers`` local processes (inline for one).
-
-    A run that raises is its own failed row (:func:`failed_row`), never the campaign's
-    end. A worker that dies (killed, or crashed in native code) breaks the pool: the runs
-    in flight then are run again one at a time, each in a pool of its own, so the one
-    that kills its worker again is the failed row and the others finish; then the rest
-    go on in a new pool. Workers exit by themselves when the campaign's process is gone
-    (:func:`_exit_with_parent`), so a killed campaign leaves no process behind.
-    """
-    scenario, seed0, keep = args
-    if workers <= 1:
-        for i, point in tasks:
-            try:
-                yield run_point(scenario, point, i, seed0 + i, keep)
-            except Exception as exc:  # the run's own failure, not the campaign's
-                yield _raised_row(point, i, seed0 + i, exc)
-        return
-    queue = list(tasks)
-    while queue:
-        suspects: list[tuple[int, dict[str, Any]]] = []
-        with _pool(workers) as pool:
-            pending: dict[Future[dict[str, Any]], tuple[int, dict[str, Any]]] = {}
-            while (queue or pending) and not suspects:
-                while queue and len(pending) < 2 * workers:  # a few in flight per worker
-                    i, point = queue.pop(0)
-                    job = pool.submit(run_point, scenario, point, i, seed0 + i, keep)
-                    pending[job] = (i, point)
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for f in done:
-                    i, point = pending.pop(f)
-                    row = _row_of(f, point, i, seed0 + i)
-                    if row is None:  # the pool broke: every run in flight is a suspect
-                        suspects.append((i, point))
-                    else:
-                        yield row
-            if suspects:
-                suspects += list(pending.values())
-        for i, point in sorted(suspects, key=lambda s: s[0]):  # alone, to find the culprit
-            with _pool(1) as alone:
-                row = _row_of(alone.submit(run_point, scenario, point, i, seed0 + i, keep),
-                              point, i, seed0 + i)  # fmt: skip
-            yield row if row is not None else failed_row(
-                point, i, seed0 + i, "its worker process died while running it (killed, or "
-                "crashed in native code); the other runs went on",
-            )  # fmt: skip
-
-
-def _pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(
-        max_workers=workers, initializer=_exit_with_parent, initargs=(os.getpid(),)
-    )
-
-
-def _row_of(
-    future: Future[dict[str, Any]], point: dict[str, Any], run_id: int, seed: int
-) -> dict[str, Any] | None:
-    """The finished future's row, its failed row if it raised, None if its pool broke."""
-    from concurrent.futures.process import BrokenProcessPool
-
-    try:
-        return future.result()
-    except BrokenProcessPool:
-        return None
-    except Exception as exc:  # raised in the worker: that run failed, the others go on
-        return _raised_row(point, run_id, seed, exc)
-
-
-def failed_row(point: dict[str, Any], run_id: int, seed: int, reason: str) -> dict[str, Any]:
-    """The row of a run that could not be run to its end: status ``failed`` and why.
-
-    Parameters
-    ----------
-    point : dict
-        The run's parameters.
-    run_id, seed : int
-        Its number and seed.
-    reason : str
-        What happened (kept in the row's ``diverged_quantity`` column, 200 characters).
-    """
-    ver = versions()
-    return {"run_id": run_id, **point, "seed": seed, "status": "failed",
-            "diverged_quantity": reason[:200], "fjmanip_version": ver["fjmanip"],
-            "pinocchio_version": ver["pinocchio"]}  # fmt: skip
-
-
-def _raised_row(point: dict[str, Any], run_id: int, seed: int, exc: Exception) -> dict[str, Any]:
-    """The failed row of a run that raised ``exc`` (its type and message as the reason)."""
-    return failed_row(point, run_id, seed, f"{type(exc).__name__}: {exc}")
-
-
-def _exit_with_parent(parent: int) -> None:
-    """A worker's initializer: exit as soon as the campaign's process ``parent`` is gone.
-
-    A pool worker blocks reading its task pipe, and the pipe stays open when its parent
-    is killed (SIGKILL, SIGTERM), so without this it would wait forever; a daemon thread
-    checks four times a second that the process that started it is still its parent and
-    still alive.
-    """
-    import threading
-
-    start = os.getppid()
-
-    def alive() -> bool:
-        try:
-            os.kill(parent, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:  # pragma: no cover - exists, owned by someone else
-            pass
-        return True
-
-    def watch() -> None:
-        while os.getppid() == start and alive():
-            time.sleep(0.25)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="fjmanip-exit-with-parent", daemon=True).start()
-
-
-def _iter_dask(
-    tasks: list[tuple[int, dict[str, Any]]],
-    args: tuple[Any, ...],
-    workers: int,
-    scheduler: str | None,
-) -> Iterator[dict[str, Any]]:
-    distributed = optional_import("distributed", "dask")
-    scenario, seed0, keep = args
-    if scheduler:
-        client = _connect(distributed, scheduler)
-        cluster = None
-    else:
-        cluster = distributed.LocalCluster(
-            n_workers=max(1, workers), threads_per_worker=1, processes=True,
-            dashboard_address=None,
-        )  # fmt: skip
-        client = distributed.Client(cluster)
-    finished = 0
-    try:
-        futures = {
-            client.submit(run_point, scenario, p, i, seed0 + i, keep, pure=False): (i, p)
-            for i, p in tasks
-        }
-        for f in distributed.as_completed(futures):
-            i, point = futures[f]
-            try:
-                row = f.result()
-            except Exception as exc:  # raised in the worker: that run failed, not the campaign
-                if _cluster_failure(exc, comm=False):
-                    raise  # the cluster's own failure (a lost scheduler), not the run's
-                row = _raised_row(point, i, seed0 + i, exc)
-            finished += 1
-            yield row
-    except KeyboardInterrupt:
-        _quiet_dask()  # Ctrl-C: one line from the command, not the cluster's shutdown noise
-        raise
-    except Exception as exc:
-        if not _cluster_failure(exc):
-            raise
-        raise ClusterError(
-            scheduler or "the local cluster",
-            f"it stopped answering after {finished} of {len(tasks)} runs "
-            f"({type(exc).__name__}: {exc}); the finished rows are kept and the campaign "
-            "resumes from them when run again (check the scheduler and its workers)",
-        ) from None  # fmt: skip
-    finally:
-        with contextlib.suppress(Exception):  # a lost scheduler cannot be closed cleanly
-            client.close()
-            if cluster is not None:
-                cluster.close()
-
-
-def _cluster_failure(exc: BaseException, comm: bool = True) -> bool:
-    """Whether ``exc`` is the cluster's own failure (lost scheduler, closed comm).
-
-    With ``comm=False`` (an exception a run's future holds) an ``OSError`` is the run's own
-    (a file its scenario reads), not the cluster's.
-    """
-    from concurrent.futures import CancelledError
-
-    if type(exc).__module__.startswith(("distributed", "tornado", "asyncio")):
-        return True
-    return isinstance(exc, (CancelledError, OSError, TimeoutError) if comm else CancelledError)
-
-
-def _quiet_dask() -> None:
-    """Silence the cluster's loggers while it is torn down after an interrupt."""
-    import logging
-
-    for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
-
-
-#: Seconds a campaign waits for a Dask scheduler to answer.
-SCHEDULER_TIMEOUT_S = 10.0
-
-
-def _connect(distributed: Any, scheduler: str) -> Any:
-    """A client of the scheduler at ``scheduler``, or a clear error naming --scheduler."""
-    want = "a Dask scheduler address, tcp://HOST:PORT, that answers (--scheduler)"
-    try:
-        return distributed.Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S:g}s")
-    except ValueError as exc:
-        raise ParameterError("scheduler", scheduler, f"{want}: it is malformed ({exc})") from None
-    except (OSError, TimeoutError) as exc:
-        raise ParameterError(
-            "scheduler",
-            scheduler,
-            f"{want}: none answered within {SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})",
-        ) from None
-    except Exception as exc:  # the client's own start-up failed (e.g. its IO loop, on a
-        # loaded machine, did not start in time: a bare AssertionError from distributed)
-        raise ParameterError(
-            "scheduler",
-            scheduler,
-            f"{want}: the Dask client could not start or none answered "
-            f"({type(exc).__name__}: {exc}); check the address and that the scheduler runs",
-        ) from None
+        yield i, point
 
 
 def campaign(
@@ -472,9 +193,12 @@ def campaign(
         The base run (e.g. :class:`~fjmanip.campaign.PaperStudy`), picklable.
     space : ParameterSpace
         The points; names and ranges are checked against the scenario before any run.
+        They are drawn as they are run: a space of any size costs no memory of its own.
     out : str or pathlib.Path, optional
-        A folder for ``runs.csv`` (incremental), ``table.csv`` and ``campaign.json``; an
-        existing folder of the same campaign is resumed. ``None``: keep nothing on disk.
+        A folder for the run store ``runs.sqlite`` (one transaction per finished run),
+        ``table.csv`` (exported at the end) and ``campaign.json``; an existing folder of
+        the same campaign is resumed. ``None``: keep nothing on disk (the rows are then
+        held in memory, and a space whose rows would not fit is refused at once).
     executor : {"local", "dask"}, optional
         ``"local"``: processes on this machine (``workers`` of them; inline for one);
         ``"dask"``: a Dask cluster (extra ``dask``), local unless ``scheduler`` is given.
@@ -486,6 +210,17 @@ def campaign(
         Also save every run's full result in ``out/results/``.
     progress : bool, optional
         Show a progress bar on standard error.
+
+    Raises
+    ------
+    ParameterError
+        A bad option, or a folder that holds another campaign.
+    RunStoreError
+        The folder's store is not one, is corrupted, or is of a newer layout.
+    OutputPathError
+        Another campaign is writing to the folder, or it cannot be written.
+    MemoryLimitError
+        ``out=None`` and the rows would not fit in memory.
     """
     if executor not in EXECUTORS:
         raise ParameterError("executor", executor, f"one of {', '.join(EXECUTORS)}")
@@ -493,65 +228,167 @@ def campaign(
         raise ParameterError("scheduler", scheduler, "used with executor='dask'")
     scenario.check(space)
     scenario = scenario.prepare(space)
-    points = space.points()
-    probe = scenario.build(points[0], space.seed)  # sizes for the columns; nothing runs
+    first = next(space.iter_points())
+    probe = scenario.build(first, space.seed)  # sizes for the columns; nothing runs
     columns = _columns(space, probe.n)
+    runs = len(space)
+    if out is None:
+        _check_rows_fit(runs, len(columns), "give the campaign a folder (out=, --out)")
     t0 = time.perf_counter()
     folder = None if out is None else ensure_directory(out)
-    done: dict[int, dict[str, Any]] = {}
-    meta = {"scenario": scenario.describe(), "space": {"grid": dict(space.grid), "random":
-            {k: repr(v) for k, v in space.random.items()}, "samples": space.samples,
-            "seed": space.seed}, "runs": len(points), "versions": versions(),
-            "fingerprint": _fingerprint(scenario, space, points, columns)}  # fmt: skip
+    meta = {
+        "scenario": scenario.describe(),
+        "space": space.describe(),
+        "runs": runs,
+        "versions": versions(),
+        "fingerprint": _fingerprint(scenario, space, columns),
+    }
     with contextlib.ExitStack() as held:
         keep = None
         if folder is not None:
             held.enter_context(folder_lock(folder))  # one campaign at a time in a folder
-            done = _open_folder(folder, meta, columns)
+            store = held.enter_context(_open_folder(folder, meta, columns, space.names))
             keep = str(ensure_directory(folder / "results")) if keep_results else None
-        tasks = [(i, p) for i, p in enumerate(points) if i not in done]
-        bar = Progress(len(points), len(points) - len(tasks), enabled=progress)
+        else:
+            store = held.enter_context(RunStore(None, meta, columns, space.names))
+        done = np.fromiter(store.done_ids(), dtype=np.int64)
+        tasks = _todo(space.iter_points(), done)
+        bar = Progress(runs, len(done), enabled=progress)
         n_workers = workers or os.cpu_count() or 1
         args = (scenario, space.seed, keep)
         it = (
-            _iter_dask(tasks, args, n_workers, scheduler)
+            iter_dask(tasks, args, n_workers, scheduler, runs - len(done))
             if executor == "dask"
-            else _iter_local(tasks, args, n_workers)
+            else iter_local(tasks, args, n_workers)
         )
-        rows = dict(done)
-        handle = None
-        if folder is not None:
-            path = folder / _TABLE
-            fresh = not path.is_file() or path.stat().st_size == 0
-            handle = open(path, "a", newline="")
-            if fresh:
-                handle.write(",".join(columns) + "\n")
-        try:
-            for row in it:
-                rows[int(row["run_id"])] = row
-                if handle is not None:
-                    try:
-                        handle.write(_csv_line(columns, row))
-                        handle.flush()
-                        os.fsync(handle.fileno())
-                    except OSError as exc:  # a full disk, a folder made read-only mid-run
-                        kept = len(rows) - 1
-                        raise OutputPathError(
-                            str(path), f"{exc.strerror or exc} after {kept} of {len(points)} "
-                            f"runs were written; those rows are kept and the campaign resumes "
-                            "from them when run again on this folder once it can be written",
-                        ) from None  # fmt: skip
-                bar.update()
-        finally:
-            if handle is not None:
-                with contextlib.suppress(OSError):  # what could not be written is said above
-                    handle.close()
-        ordered = [_normalise(rows[i], columns) for i in sorted(rows)]
-        table_path = (
-            None if folder is None else _write_table(folder / "table.csv", columns, ordered)
-        )
-        wall = time.perf_counter() - t0
-        return CampaignResult(ordered, columns, len(tasks), len(done), wall, table_path, meta)
+        computed = 0
+        for row in it:
+            try:
+                store.add(row)
+            except OutputPathError as exc:  # a full disk, a folder made read-only mid-run
+                raise OutputPathError(
+                    exc.path, f"{exc.reason} after {len(done) + computed} of {runs} runs "
+                    "were recorded; those rows are kept and the campaign resumes from them "
+                    "when run again on this folder once it can be written",
+                ) from None  # fmt: skip
+            computed += 1
+            bar.update()
+        if folder is None:
+            return CampaignResult(list(store.rows()), columns, computed, len(done),
+                                  time.perf_counter() - t0, None, meta)  # fmt: skip
+        table = store.export_csv(folder / "table.csv")
+    wall = time.perf_counter() - t0
+    return CampaignResult(None, columns, computed, len(done), wall, table, meta,
+                          store=folder / STORE_FILE)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class CampaignStatus:
+    """Where a campaign folder stands (:func:`campaign_status`, ``fjmanip campaign status``).
+
+    Attributes
+    ----------
+    folder : pathlib.Path
+        The folder.
+    runs : int
+        Runs in the campaign.
+    finished : int
+        Runs recorded.
+    counts : dict of str to int
+        Recorded runs by status (``ok``, ``diverged``, ``failed``, ...).
+    problems : list of dict
+        The recorded runs that did not end ``ok`` (``run_id``, the parameters, ``status``,
+        ``diverged_at_s``, ``diverged_quantity``), by run.
+    writer : int or None
+        The process id of a campaign writing to the folder now, if any.
+    metadata : dict
+        The campaign's description as stored.
+    """
+
+    folder: Path
+    runs: int
+    finished: int
+    counts: dict[str, int]
+    problems: list[dict[str, Any]]
+    writer: int | None
+    metadata: dict[str, Any]
+
+
+def campaign_status(folder: str | Path) -> CampaignStatus:
+    """Read a campaign folder's progress and its failures so far; safe while it runs.
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        The campaign's folder (``--out``).
+
+    Raises
+    ------
+    RunStoreError
+        No run store there, or one that cannot be read.
+    """
+    folder = Path(folder)
+    store, meta = open_store(folder)
+    with store:
+        keep = ["run_id", *meta["space"]["grid"], *meta["space"]["random"], "status",
+                "diverged_at_s", "diverged_quantity"]  # fmt: skip
+        problems = [{k: r[k] for k in keep if k in r} for r in store.rows("status != 'ok'")]
+        counts, finished = store.counts(), len(store)
+    return CampaignStatus(folder, int(meta["runs"]), finished, counts, problems,
+                          _writer(folder), meta)  # fmt: skip
+
+
+def export_table(folder: str | Path, path: str | Path | None = None) -> Path:
+    """Write a campaign folder's finished rows as CSV or Parquet, by ``path``'s suffix.
+
+    Safe while the campaign runs (the rows finished so far). CSV is streamed from the
+    store; Parquet needs pandas and pyarrow (extra ``data``) and the rows in memory.
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        The campaign's folder.
+    path : str or pathlib.Path, optional
+        The file to write; ``FOLDER/table.parquet`` by default.
+
+    Raises
+    ------
+    ParameterError
+        A suffix other than ``.csv`` or ``.parquet``.
+    RunStoreError
+        No readable store in ``folder``.
+    """
+    folder = Path(folder)
+    target = folder / "table.parquet" if path is None else Path(path)
+    if target.suffix not in (".csv", ".parquet"):
+        raise ParameterError("path", str(target), "a .csv or .parquet file")
+    store, meta = open_store(folder)
+    with store:
+        if target.suffix == ".csv":
+            return store.export_csv(target)
+        _check_rows_fit(len(store), len(store.columns), "export to .csv instead")
+        rows = list(store.rows())
+    return CampaignResult(rows, store.columns, 0, 0, 0.0, None, meta).to_parquet(target)
+
+
+def _writer(folder: Path) -> int | None:
+    """The process holding ``folder``'s lock (a campaign writing to it), or None."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        return None
+    lock = folder / _LOCK
+    if not lock.is_file():
+        return None
+    fd = os.open(lock, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        text = os.pread(fd, 32, 0).decode(errors="replace").strip()
+        return int(text) if text.isdigit() else -1
+    finally:
+        os.close(fd)  # releases a lock taken here
+    return None
 
 
 @contextlib.contextmanager
@@ -594,34 +431,23 @@ def folder_lock(folder: Path) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
-def _open_folder(folder: Path, meta: dict[str, Any], columns: list[str]) -> dict[int, Any]:
-    """Check the folder holds this campaign (or none), record it, return its finished rows."""
+def _open_folder(
+    folder: Path, meta: dict[str, Any], columns: list[str], parameters: Sequence[str]
+) -> RunStore:
+    """The folder's run store (made if new), after checking it holds this campaign."""
+    if (folder / "runs.csv").is_file() and not (folder / STORE_FILE).is_file():
+        raise ParameterError(
+            "out", str(folder), "a new folder, or this one without runs.csv: it holds a "
+            "campaign of fjmanip < 0.5, whose rows runs.csv keeps (their table.csv is final)",
+        )  # fmt: skip
     info = folder / "campaign.json"
-    if info.is_file() and json.loads(info.read_text()).get("fingerprint") != meta["fingerprint"]:
-        raise ParameterError("out", str(folder), "a new folder: it holds a different campaign")
-    atomic_write_text(info, json.dumps(to_jsonable(meta), indent=2))
-    return _read_done(folder / _TABLE, columns, meta["runs"], meta["space"]["seed"])
-
-
-def _write_table(path: Path, columns: list[str], rows: list[dict[str, Any]]) -> Path:
-    """The sorted table, written atomically."""
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, columns, extrasaction="ignore", lineterminator="\n")
-    writer.writeheader()
-    writer.writerows({c: _cell(r.get(c)) for c in columns} for r in rows)
-    atomic_write_text(path, buf.getvalue())
-    return path
-
-
-def _normalise(row: dict[str, Any], columns: list[str]) -> dict[str, Any]:
-    """A row as it reads back from the CSV: strings for text, floats for numbers."""
-    out: dict[str, Any] = {}
-    for c in columns:
-        v = row.get(c)
-        text = "" if v is None else str(_cell(v))
+    if info.is_file():
         try:
-            out[c] = float(text) if text != "" else None
-        except ValueError:
-            out[c] = text
-    out["run_id"] = int(out["run_id"])
-    return out
+            known = json.loads(info.read_text()).get("fingerprint")
+        except (ValueError, OSError):
+            known = None  # the store decides
+        if known is not None and known != meta["fingerprint"]:
+            raise ParameterError("out", str(folder), "a new folder: it holds a different campaign")
+    store = RunStore(folder / STORE_FILE, meta, columns, parameters)
+    atomic_write_text(info, json.dumps(to_jsonable(meta), indent=2))
+    return store

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -89,6 +90,22 @@ def test_a_diverging_run_is_recorded_not_fatal(study, tmp_path):
         assert [row["status"] for row in csv.DictReader(fh)] == ["ok", "diverged"]
 
 
+def _finished(folder):
+    """Rows in a campaign folder's store, read as another process would (0 before it exists)."""
+    import sqlite3
+
+    path = folder / "runs.sqlite"
+    if not path.is_file():
+        return 0, 0
+    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
+    try:
+        return db.execute("SELECT COUNT(*), COUNT(DISTINCT run_id) FROM runs").fetchone()
+    except sqlite3.OperationalError:  # the table is being made
+        return 0, 0
+    finally:
+        db.close()
+
+
 _KILLED = """
 import sys
 from fjmanip.campaign import PaperStudy, ParameterSpace, campaign
@@ -101,16 +118,15 @@ campaign(PaperStudy(duration=2.0).prepare(), space, sys.argv[1], workers=1, prog
 def test_a_killed_campaign_resumes_with_only_the_missing_runs(tmp_path):
     out = tmp_path / "c"
     proc = subprocess.Popen([sys.executable, "-c", _KILLED, str(out)])
-    runs = out / "runs.csv"
     deadline = time.time() + 120
     while time.time() < deadline:  # wait for some finished rows, then kill it hard
-        if runs.is_file() and runs.read_text().count("\n") >= 3:
+        if _finished(out)[0] >= 2:
             break
         time.sleep(0.02)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    finished = runs.read_text().count("\n") - 1
-    assert 2 <= finished < 8
+    finished, distinct = _finished(out)
+    assert 2 <= finished < 8 and distinct == finished
     space = ParameterSpace(
         grid={"stiffness": [150.0, 200.0, 300.0, 400.0, 500.0, 600.0, 800.0, 1000.0]}
     )
@@ -121,6 +137,7 @@ def test_a_killed_campaign_resumes_with_only_the_missing_runs(tmp_path):
     assert _strip(resumed.rows) == _strip(fresh.rows)
     again = campaign(study, space, out, workers=1, progress=False)
     assert again.computed == 0 and again.skipped == 8
+    assert _finished(out) == (8, 8)  # no run twice
 
 
 def test_a_folder_of_another_campaign_is_refused(study, tmp_path):
@@ -147,15 +164,40 @@ def test_progress_line():
     assert "4/4 runs" in buf.getvalue() and "runs/s" in buf.getvalue()
 
 
-def test_a_space_too_large_to_hold_is_refused_at_once():
-    from fjmanip.campaign.space import MAX_POINTS
+def test_a_space_whose_rows_cannot_be_held_is_refused_at_once_without_a_folder(study):
+    from fjmanip.errors import MemoryLimitError
 
-    with pytest.raises(ParameterError, match="--samples"):  # before a point is drawn
-        ParameterSpace(
-            grid={"controller": ["dsac", "dmsac"]},
-            random={"stiffness_scale": Uniform(0.7, 1.3)},
-            samples=MAX_POINTS,
-        )
+    huge = ParameterSpace(random={"stiffness": Uniform(150.0, 1000.0)}, samples=10**12)
+    with pytest.raises(MemoryLimitError, match=r"give the campaign a folder \(out=, --out\)"):
+        campaign(study, huge, None, workers=1, progress=False)
+
+
+def test_a_huge_space_is_streamed_into_its_folder(study, tmp_path, monkeypatch):
+    """10⁸ points: drawn as they run, rows on disk; memory stays that of a few runs."""
+    import tracemalloc
+
+    from fjmanip.campaign.store import RunStore
+
+    huge = ParameterSpace(random={"stiffness": Uniform(150.0, 1000.0)}, samples=10**8)
+    assert len(huge) == 10**8
+    real, added = RunStore.add, []
+
+    def add(self, row):
+        real(self, row)
+        added.append(row["run_id"])
+        if len(added) == 3:
+            raise KeyboardInterrupt  # stop the campaign after three runs
+
+    monkeypatch.setattr(RunStore, "add", add)
+    tracemalloc.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            campaign(study, huge, tmp_path, workers=1, progress=False)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert added == [0, 1, 2] and _finished(tmp_path) == (3, 3)
+    assert peak < 64 * 2**20  # a list of 10⁸ points alone would take tens of GB
 
 
 def test_a_second_campaign_on_a_folder_in_use_is_refused_and_a_killed_one_frees_it(tmp_path):
@@ -163,9 +205,8 @@ def test_a_second_campaign_on_a_folder_in_use_is_refused_and_a_killed_one_frees_
 
     out = tmp_path / "c"
     proc = subprocess.Popen([sys.executable, "-c", _KILLED, str(out)])
-    runs = out / "runs.csv"
     deadline = time.time() + 120
-    while time.time() < deadline and not (runs.is_file() and runs.read_text().count("\n") >= 2):
+    while time.time() < deadline and _finished(out)[0] < 1:
         time.sleep(0.02)
     space = ParameterSpace(
         grid={"stiffness": [150.0, 200.0, 300.0, 400.0, 500.0, 600.0, 800.0, 1000.0]}
@@ -174,66 +215,104 @@ def test_a_second_campaign_on_a_folder_in_use_is_refused_and_a_killed_one_frees_
     try:
         with pytest.raises(OutputPathError, match=rf"another campaign \(process {proc.pid}\)"):
             campaign(study, space, out, workers=1, progress=False)
-        lines = runs.read_text().splitlines()
-        assert lines.count(lines[0]) == 1  # one header: the refused campaign wrote nothing
     finally:
         os.kill(proc.pid, signal.SIGKILL)  # the kernel drops its lock with it
         proc.wait()
     resumed = campaign(study, space, out, workers=1, progress=False)
     assert resumed.computed + resumed.skipped == 8
     ids = [r["run_id"] for r in resumed.rows]
-    assert ids == sorted(set(ids))  # every run once
+    assert ids == list(range(8)) and _finished(out) == (8, 8)  # every run once
 
 
 @pytest.mark.parametrize(
-    "damage",
-    ["torn last row, then a newline", "a garbage line", "a row of another campaign", "NUL bytes"],
+    ("damage", "error", "says"),
+    [
+        ("another file in its place", "RunStoreError", "not an SQLite database"),
+        ("pages overwritten", "RunStoreError", "run store"),
+        ("truncated", "RunStoreError", "run store"),
+        ("a newer layout", "RunStoreError", "newer than this fjmanip"),
+        ("another campaign's store", "ParameterError", "different campaign"),
+    ],
 )
-def test_torn_or_foreign_rows_are_dropped_and_recomputed(study, tmp_path, damage):
-    from fjmanip.errors import FjmanipWarning
+def test_a_damaged_or_foreign_store_is_refused_with_its_reason(
+    study, tmp_path, damage, error, says
+):
+    import sqlite3
 
-    space = ParameterSpace(grid={"stiffness": [300.0, 500.0, 800.0]})
-    fresh = campaign(study, space, tmp_path, workers=1, progress=False)
-    runs = tmp_path / "runs.csv"
-    lines = runs.read_text().splitlines()
-    if damage == "torn last row, then a newline":
-        lines[-1] = lines[-1][: len(lines[-1]) // 2]  # what an editor saves of a torn line
-    elif damage == "a garbage line":
-        lines.insert(2, "this is not a row")
-    elif damage == "a row of another campaign":
-        cells = lines[1].split(",")
-        cells[0], cells[cells.index("ok") - 1] = "1", "999"  # run 1 with a seed not its own
-        lines[2] = ",".join(cells)
+    from fjmanip import errors
+
+    space = ParameterSpace(grid={"stiffness": [300.0, 500.0]})
+    campaign(study, space, tmp_path, workers=1, progress=False)
+    path = tmp_path / "runs.sqlite"
+    data = bytearray(path.read_bytes())
+    if damage == "another file in its place":
+        path.write_text("run_id,stiffness\n0,300\n")
+    elif damage == "pages overwritten":
+        data[100 : len(data) - 100] = b"\xff" * (len(data) - 200)
+        path.write_bytes(bytes(data))
+    elif damage == "truncated":
+        path.write_bytes(bytes(data[: len(data) // 2 + 7]))
+    elif damage == "a newer layout":
+        db = sqlite3.connect(path)
+        db.execute("PRAGMA user_version = 99")
+        db.close()
     else:
-        lines.insert(1, "\x00\x00\x00")
-    runs.write_text("\n".join(lines) + "\n")
-    with pytest.warns(FjmanipWarning, match="dropped"):
-        again = campaign(study, space, tmp_path, workers=1, progress=False)
-    lost = 0 if damage in ("a garbage line", "NUL bytes") else 1  # a row it replaced
-    assert again.computed == lost and again.skipped == 3 - lost
-    assert _strip(again.rows) == _strip(fresh.rows)
-    assert runs.read_text().count("\n") == 4  # header + one line per run
-
-
-@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs Linux's /proc")
-def test_a_full_disk_mid_campaign_is_one_error_saying_what_was_kept(study, tmp_path, monkeypatch):
-    import errno
-
-    from fjmanip.errors import OutputPathError
-
-    real, synced = os.fsync, []
-
-    def fsync(fd):
-        if os.readlink(f"/proc/self/fd/{fd}").endswith("runs.csv"):
-            synced.append(fd)
-            if len(synced) > 2:
-                raise OSError(errno.ENOSPC, "No space left on device")
-        real(fd)
-
-    space = ParameterSpace(grid={"stiffness": [300.0, 400.0, 500.0, 800.0]})
-    monkeypatch.setattr(os, "fsync", fsync)
-    with pytest.raises(OutputPathError, match=r"No space left on device after 2 of 4 runs"):
+        other = tmp_path / "other"
+        campaign(study, ParameterSpace(grid={"stiffness": [400.0]}), other, progress=False)
+        (tmp_path / "campaign.json").unlink()  # only the store can tell
+        path.write_bytes((other / "runs.sqlite").read_bytes())
+    with pytest.raises(getattr(errors, error), match=says):
         campaign(study, space, tmp_path, workers=1, progress=False)
-    monkeypatch.setattr(os, "fsync", real)
+
+
+def test_rows_keep_their_types_in_the_store(study, tmp_path):
+    space = ParameterSpace(grid={"controller": ["dsac"], "stiffness": [300.0, 500.0]})
+    fresh = campaign(study, space, None, workers=1, progress=False)
+    stored = campaign(study, space, tmp_path, workers=1, progress=False)
+    again = campaign(study, space, tmp_path, workers=1, progress=False)
+    for r in (fresh.rows, stored.rows, again.rows):
+        assert [type(r[0][c]) for c in ("run_id", "controller", "stiffness", "seed")] == [
+            int, str, float, int,
+        ]  # fmt: skip
+        assert isinstance(r[0]["rms_error"], float) and r[0]["status"] == "ok"
+    assert _strip(fresh.rows) == _strip(stored.rows) == _strip(again.rows)
+
+
+_FULL_DISK = """
+import resource, signal, sys
+from pathlib import Path
+from fjmanip.campaign import PaperStudy, ParameterSpace, campaign
+from fjmanip.campaign.store import RunStore
+from fjmanip.errors import OutputPathError
+
+real, calls = RunStore.add, []
+
+def add(self, row):
+    calls.append(row["run_id"])
+    if len(calls) == 3:  # the disk fills up: no file may grow any more
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails instead
+        wal = (Path(sys.argv[1]) / "runs.sqlite-wal").stat().st_size
+        resource.setrlimit(resource.RLIMIT_FSIZE, (wal, resource.RLIM_INFINITY))
+    real(self, row)
+
+RunStore.add = add
+space = ParameterSpace(grid={"stiffness": [300.0, 400.0, 500.0, 800.0]})
+try:
+    campaign(PaperStudy(duration=1.0).prepare(), space, sys.argv[1], workers=1, progress=False)
+except OutputPathError as exc:
+    print(exc)
+    sys.exit(3)
+"""
+
+
+def test_a_full_disk_mid_campaign_is_one_error_saying_what_was_kept(study, tmp_path):
+    """A real write failure: the process may not grow any file (RLIMIT_FSIZE) after 2 runs."""
+    done = subprocess.run(
+        [sys.executable, "-c", _FULL_DISK, str(tmp_path)], capture_output=True, text=True
+    )
+    assert done.returncode == 3, done.stderr
+    assert re.search(r"after 2 of 4 runs were recorded; those rows are kept", done.stdout)
+    assert _finished(tmp_path) == (2, 2)
+    space = ParameterSpace(grid={"stiffness": [300.0, 400.0, 500.0, 800.0]})
     resumed = campaign(study, space, tmp_path, workers=1, progress=False)
-    assert resumed.skipped >= 2 and resumed.computed + resumed.skipped == 4
+    assert resumed.skipped == 2 and resumed.computed == 2

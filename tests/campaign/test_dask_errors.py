@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-import fjmanip.campaign.runner as runner
+import fjmanip.campaign.executors as executors
 from fjmanip.errors import ParameterError
 
 distributed = pytest.importorskip("distributed")
@@ -14,9 +14,9 @@ distributed = pytest.importorskip("distributed")
     ("address", "says"), [("not a url:::", "malformed"), ("tcp://127.0.0.1:1", "none answered")]
 )
 def test_a_bad_scheduler_address_is_a_clear_error(monkeypatch, address, says):
-    monkeypatch.setattr(runner, "SCHEDULER_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(executors, "SCHEDULER_TIMEOUT_S", 1.0)
     with pytest.raises(ParameterError, match=f"--scheduler.*{says}"):
-        runner._connect(distributed, address)
+        executors._connect(distributed, address)
 
 
 def test_a_client_that_cannot_start_is_the_same_clear_error():
@@ -26,7 +26,7 @@ def test_a_client_that_cannot_start_is_the_same_clear_error():
             raise AssertionError
 
     with pytest.raises(ParameterError, match=r"--scheduler.*could not start.*AssertionError"):
-        runner._connect(Broken, "tcp://127.0.0.1:8786")
+        executors._connect(Broken, "tcp://127.0.0.1:8786")
 
 
 class _Future:
@@ -51,19 +51,28 @@ class _Client:
 
 
 def _rows(monkeypatch, outcomes, lost_after=None):
-    """_iter_dask over a fake cluster: each run's outcome; the comm lost after some."""
+    """iter_dask over a fake cluster: each run's outcome; the comm lost after some."""
     client = _Client(outcomes)
-    monkeypatch.setattr(runner, "_connect", lambda d, s: client)
+    monkeypatch.setattr(executors, "_connect", lambda d, s: client)
 
-    def as_completed(futures):
-        for k, f in enumerate(futures):
-            if lost_after is not None and k == lost_after:
-                raise distributed.comm.core.CommClosedError("in <TCP ...>: Stream is closed")
-            yield f
+    class as_completed:  # stands in for distributed.as_completed
+        def __init__(self, futures):
+            self.futures = list(futures)
+
+        def add(self, future):
+            self.futures.append(future)
+
+        def __iter__(self):
+            k = 0
+            while k < len(self.futures):
+                if lost_after is not None and k == lost_after:
+                    raise distributed.comm.core.CommClosedError("in <TCP ...>: Stream is closed")
+                yield self.futures[k]
+                k += 1
 
     monkeypatch.setattr(distributed, "as_completed", as_completed)
     tasks = [(i, {"stiffness": 100.0 + i}) for i in range(len(outcomes))]
-    return runner._iter_dask(tasks, (None, 0, None), 1, "tcp://127.0.0.1:8786")
+    return executors.iter_dask(tasks, (None, 0, None), 1, "tcp://127.0.0.1:8786", len(tasks))
 
 
 def test_a_run_that_raises_on_the_cluster_is_its_failed_row(monkeypatch):

@@ -1,0 +1,256 @@
+"""Where a campaign's runs execute: local worker processes, or a Dask cluster.
+
+Both take the runs as an iterator of ``(run_id, point)`` and keep only a bounded number in
+flight, so that points are drawn as they are run; both turn a run that raises into its
+failed row (:func:`~fjmanip.campaign.point.failed_row`) and go on.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import os
+import time
+from collections.abc import Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any
+
+from .._optional import optional_import
+from ..errors import ClusterError, ParameterError
+from .point import failed_row, raised_row, run_point
+
+__all__ = ["DASK_WINDOW", "SCHEDULER_TIMEOUT_S", "iter_dask", "iter_local"]
+
+Task = tuple[int, dict[str, Any]]
+
+
+def iter_local(
+    tasks: Iterable[Task], args: tuple[Any, ...], workers: int
+) -> Iterator[dict[str, Any]]:
+    """Rows of ``tasks`` on ``workers`` local processes (inline for one).
+
+    At most two runs per worker are in flight; the next task is taken from ``tasks`` as
+    one finishes.
+
+    A run that raises is its own failed row (:func:`failed_row`), never the campaign's
+    end. A worker that dies (killed, or crashed in native code) breaks the pool: the runs
+    in flight then are run again one at a time, each in a pool of its own, so the one
+    that kills its worker again is the failed row and the others finish; then the rest
+    go on in a new pool. Workers exit by themselves when the campaign's process is gone
+    (:func:`_exit_with_parent`), so a killed campaign leaves no process behind.
+    """
+    scenario, seed0, keep = args
+    if workers <= 1:
+        for i, point in tasks:
+            try:
+                yield run_point(scenario, point, i, seed0 + i, keep)
+            except Exception as exc:  # the run's own failure, not the campaign's
+                yield raised_row(point, i, seed0 + i, exc)
+        return
+    queue = iter(tasks)
+    more = True
+    while more:
+        suspects: list[Task] = []
+        with _pool(workers) as pool:
+            pending: dict[Future[dict[str, Any]], Task] = {}
+            while (more or pending) and not suspects:
+                while more and len(pending) < 2 * workers:  # a few in flight per worker
+                    task = next(queue, None)
+                    if task is None:
+                        more = False
+                        break
+                    i, point = task
+                    job = pool.submit(run_point, scenario, point, i, seed0 + i, keep)
+                    pending[job] = task
+                if not pending:
+                    break
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for f in done:
+                    i, point = pending.pop(f)
+                    row = _row_of(f, point, i, seed0 + i)
+                    if row is None:  # the pool broke: every run in flight is a suspect
+                        suspects.append((i, point))
+                    else:
+                        yield row
+            if suspects:
+                suspects += list(pending.values())
+        for i, point in sorted(suspects, key=lambda s: s[0]):  # alone, to find the culprit
+            with _pool(1) as alone:
+                row = _row_of(alone.submit(run_point, scenario, point, i, seed0 + i, keep),
+                              point, i, seed0 + i)  # fmt: skip
+            yield row if row is not None else failed_row(
+                point, i, seed0 + i, "its worker process died while running it (killed, or "
+                "crashed in native code); the other runs went on",
+            )  # fmt: skip
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(
+        max_workers=workers, initializer=_exit_with_parent, initargs=(os.getpid(),)
+    )
+
+
+def _row_of(
+    future: Future[dict[str, Any]], point: dict[str, Any], run_id: int, seed: int
+) -> dict[str, Any] | None:
+    """The finished future's row, its failed row if it raised, None if its pool broke."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        return future.result()
+    except BrokenProcessPool:
+        return None
+    except Exception as exc:  # raised in the worker: that run failed, the others go on
+        return raised_row(point, run_id, seed, exc)
+
+
+def _exit_with_parent(parent: int) -> None:
+    """A worker's initializer: exit as soon as the campaign's process ``parent`` is gone.
+
+    A pool worker blocks reading its task pipe, and the pipe stays open when its parent
+    is killed (SIGKILL, SIGTERM), so without this it would wait forever; a daemon thread
+    checks four times a second that the process that started it is still its parent and
+    still alive.
+    """
+    import threading
+
+    start = os.getppid()
+
+    def alive() -> bool:
+        try:
+            os.kill(parent, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:  # pragma: no cover - exists, owned by someone else
+            pass
+        return True
+
+    def watch() -> None:
+        while os.getppid() == start and alive():
+            time.sleep(0.25)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="fjmanip-exit-with-parent", daemon=True).start()
+
+
+#: Runs a Dask campaign keeps submitted at once, at least (or 16 per local worker).
+DASK_WINDOW = 256
+
+
+def iter_dask(
+    tasks: Iterable[Task],
+    args: tuple[Any, ...],
+    workers: int,
+    scheduler: str | None,
+    total: int | None = None,
+) -> Iterator[dict[str, Any]]:
+    """Rows of ``tasks`` on a Dask cluster: ``scheduler``'s, or a local one of ``workers``.
+
+    ``total`` is the number of tasks, where known, for messages.
+
+    At most ``max(DASK_WINDOW, 16 x workers)`` runs are submitted at once, the next
+    submitted as one finishes, so that the points are drawn as they are run. A lost
+    scheduler is a :class:`~fjmanip.errors.ClusterError` (the rows so far are kept).
+    """
+    distributed = optional_import("distributed", "dask")
+    scenario, seed0, keep = args
+    if scheduler:
+        client = _connect(distributed, scheduler)
+        cluster = None
+    else:
+        cluster = distributed.LocalCluster(
+            n_workers=max(1, workers), threads_per_worker=1, processes=True,
+            dashboard_address=None,
+        )  # fmt: skip
+        client = distributed.Client(cluster)
+    finished = 0
+    try:
+        queue = iter(tasks)
+        futures: dict[Any, Task] = {}
+
+        def submit(n: int) -> list[Any]:
+            out = []
+            for i, p in itertools.islice(queue, n):
+                f = client.submit(run_point, scenario, p, i, seed0 + i, keep, pure=False)
+                futures[f] = (i, p)
+                out.append(f)
+            return out
+
+        running = distributed.as_completed(submit(max(DASK_WINDOW, 16 * workers)))
+        for f in running:
+            i, point = futures.pop(f)
+            for g in submit(1):
+                running.add(g)
+            try:
+                row = f.result()
+            except Exception as exc:  # raised in the worker: that run failed, not the campaign
+                if _cluster_failure(exc, comm=False):
+                    raise  # the cluster's own failure (a lost scheduler), not the run's
+                row = raised_row(point, i, seed0 + i, exc)
+            finished += 1
+            yield row
+    except KeyboardInterrupt:
+        _quiet_dask()  # Ctrl-C: one line from the command, not the cluster's shutdown noise
+        raise
+    except Exception as exc:
+        if not _cluster_failure(exc):
+            raise
+        raise ClusterError(
+            scheduler or "the local cluster",
+            f"it stopped answering after {finished}{'' if total is None else f' of {total}'} runs "
+            f"({type(exc).__name__}: {exc}); the finished rows are kept and the campaign "
+            "resumes from them when run again (check the scheduler and its workers)",
+        ) from None  # fmt: skip
+    finally:
+        with contextlib.suppress(Exception):  # a lost scheduler cannot be closed cleanly
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _cluster_failure(exc: BaseException, comm: bool = True) -> bool:
+    """Whether ``exc`` is the cluster's own failure (lost scheduler, closed comm).
+
+    With ``comm=False`` (an exception a run's future holds) an ``OSError`` is the run's own
+    (a file its scenario reads), not the cluster's.
+    """
+    from concurrent.futures import CancelledError
+
+    if type(exc).__module__.startswith(("distributed", "tornado", "asyncio")):
+        return True
+    return isinstance(exc, (CancelledError, OSError, TimeoutError) if comm else CancelledError)
+
+
+def _quiet_dask() -> None:
+    """Silence the cluster's loggers while it is torn down after an interrupt."""
+    import logging
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
+#: Seconds a campaign waits for a Dask scheduler to answer.
+SCHEDULER_TIMEOUT_S = 10.0
+
+
+def _connect(distributed: Any, scheduler: str) -> Any:
+    """A client of the scheduler at ``scheduler``, or a clear error naming --scheduler."""
+    want = "a Dask scheduler address, tcp://HOST:PORT, that answers (--scheduler)"
+    try:
+        return distributed.Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S:g}s")
+    except ValueError as exc:
+        raise ParameterError("scheduler", scheduler, f"{want}: it is malformed ({exc})") from None
+    except (OSError, TimeoutError) as exc:
+        raise ParameterError(
+            "scheduler",
+            scheduler,
+            f"{want}: none answered within {SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})",
+        ) from None
+    except Exception as exc:  # the client's own start-up failed (e.g. its IO loop, on a
+        # loaded machine, did not start in time: a bare AssertionError from distributed)
+        raise ParameterError(
+            "scheduler",
+            scheduler,
+            f"{want}: the Dask client could not start or none answered "
+            f"({type(exc).__name__}: {exc}); check the address and that the scheduler runs",
+        ) from None

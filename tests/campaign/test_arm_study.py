@@ -1,0 +1,142 @@
+"""Any arm's study: --vary specs, the true plant of a point, the designs made once, the command."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+from fjmanip.arm_run import prepare_arm, run_arm_loop
+from fjmanip.campaign import ParameterSpace, campaign
+from fjmanip.campaign.arm_study import ARM_PARAMETERS, ArmStudy
+from fjmanip.campaign.space import LogUniform, Normal, Uniform, parse_spec, space_from_specs
+from fjmanip.cli import main
+from fjmanip.errors import ParameterError, UnknownNameError
+from fjmanip.loop.engine import run_loop
+
+ARM = "planar_three_link"
+
+
+@pytest.fixture(scope="module")
+def study():
+    return ArmStudy(ARM, duration=2.0).prepare(
+        ParameterSpace(grid={"controller": ["dsac", "dmsac"]})
+    )
+
+
+@pytest.mark.parametrize(
+    ("spec", "values"),
+    [
+        ("0.5,1,2", [0.5, 1.0, 2.0]),
+        ("50:2000:3", [50.0, 1025.0, 2000.0]),
+        ("10:1000:3:log", [10.0, 100.0, 1000.0]),
+        ("dsac,dmsac", ["dsac", "dmsac"]),
+        ("uniform(0.7,1.3)", Uniform(0.7, 1.3)),
+        ("loguniform(1, 100)", LogUniform(1.0, 100.0)),
+        ("normal(1,0.1,0.5,1.5)", Normal(1.0, 0.1, 0.5, 1.5)),
+    ],
+)
+def test_vary_specs(spec, values):
+    got = parse_spec("k", spec)
+    numbers = isinstance(values, list) and not isinstance(values[0], str)
+    assert np.allclose(got, values) if numbers else got == values
+
+
+@pytest.mark.parametrize(
+    ("spec", "says"),
+    [
+        ("1:2", "a:b:n"),
+        ("1:2:0", "whole n"),
+        ("-1:2:3:log", "a, b > 0 for log"),
+        ("uniform(1)", "2 numbers"),
+        ("gauss(1,2)", "uniform"),
+        ("x:y:3", "numbers in the spec"),
+    ],
+)
+def test_a_bad_vary_spec_names_the_option(spec, says):
+    with pytest.raises(ParameterError, match=rf"--vary k.*{says}"):
+        parse_spec("k", spec)
+
+
+def test_a_space_from_specs_crosses_grids_and_draws():
+    s = space_from_specs(
+        ["a=1,2", "b=uniform(0,1)"], samples=5, seed=1, grid={"controller": ["dsac"]}
+    )
+    assert len(s) == 10 and s.names == ["controller", "a", "b"]
+    with pytest.raises(ParameterError, match="given twice"):
+        space_from_specs(["a=1", "a=2"])
+    with pytest.raises(ParameterError, match="NAME=SPEC"):
+        space_from_specs(["a"])
+
+
+def test_the_nominal_point_is_the_designed_run_itself(study):
+    """No parameter set: the same plant and law as fjmanip simulate, to the last bit."""
+    direct = run_arm_loop(prepare_arm(ARM, law="dsac", duration=2.0))
+    via = run_loop(study.build({"controller": "dsac"}, 0))
+    assert np.array_equal(direct.q, via.q) and np.array_equal(direct.tau, via.tau)
+
+
+def test_a_point_changes_the_true_plant_only(study):
+    nominal = study.runs["dsac"].plant
+    k0 = nominal.motor.stiffness.linear_coefficients
+    p = study.plant({"stiffness_scale": 0.5, "stiffness_scale[2]": 2.0, "rotor_inertia_scale": 3.0,
+                     "damping[0]": 0.7, "backlash": 0.01, "link_mass_scale": 1.5})  # fmt: skip
+    assert np.allclose(p.motor.stiffness.linear_coefficients, k0 * [0.5, 0.5, 2.0])
+    assert np.allclose(p.motor.rotor_inertia, 3.0 * nominal.motor.rotor_inertia)
+    assert np.allclose(p.motor.damping, [0.7, 0.0, 0.0]) and np.allclose(p.motor.backlash, 0.01)
+    m0 = [float(i.mass) for i in nominal.link.model.inertias[1:]]
+    assert np.allclose([float(i.mass) for i in p.link.model.inertias[1:]], 1.5 * np.array(m0))
+    assert np.allclose(nominal.motor.stiffness.linear_coefficients, k0)  # untouched
+    loop = study.build({"payload_mass": 1.0, "noise_q": 1e-4, "gain_scale": 2.0}, 7)
+    assert [type(e).__name__ for e in loop.events] == ["MeasurementNoise"]
+    masses = [float(i.mass) for i in loop.plant.link.model.inertias[1:]]
+    assert np.isclose(sum(masses), sum(m0) + 1.0)  # the payload is part of the true arm
+    g0, g2 = study.runs["dsac"].design.gains, loop.controller.gains
+    assert np.allclose(g2.gamma_pe, 2 * g0.gamma_pe) and np.allclose(g2.kv, g0.kv)
+
+
+def test_names_and_bases_are_checked_before_anything_runs(study):
+    with pytest.raises(UnknownNameError, match="stifness_scale"):
+        study.check(ParameterSpace(grid={"stifness_scale": [1.0]}))
+    with pytest.raises(ParameterError, match="free-floating base"):
+        study.check(ParameterSpace(grid={"spacecraft_mass": [100.0]}))
+    with pytest.raises(ParameterError, match="positive"):
+        study.check(ParameterSpace(grid={"stiffness_scale": [0.0]}))
+    assert set(ARM_PARAMETERS) >= {"stiffness_scale", "payload_mass", "backlash", "gain_scale"}
+
+
+def test_the_study_pickles_with_its_designs_and_workers_agree(study, tmp_path):
+    again = pickle.loads(pickle.dumps(study))
+    assert set(again.runs) == {"dsac", "dmsac"}
+    space = ParameterSpace(grid={"controller": ["dsac", "dmsac"], "stiffness_scale": [0.5, 1.0]})
+    inline = campaign(study, space, None, workers=1, progress=False)
+    pool = campaign(study, space, tmp_path, workers=2, progress=False)
+    strip = [{k: v for k, v in r.items() if k != "wall_time_s"} for r in inline.rows]
+    assert strip == [{k: v for k, v in r.items() if k != "wall_time_s"} for r in pool.rows]
+
+
+def test_the_command_runs_resumes_and_refuses_a_bad_name(tmp_path, capsys):
+    argv = ["campaign", ARM, "--controller", "dsac,dmsac", "--vary", "stiffness_scale=0.5,1",
+            "--vary", "payload_mass=0,0.5", "--duration", "1", "--workers", "1", "-q",
+            "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "| controller | stiffness_scale | payload_mass = 0 | payload_mass = 0.5 |" in out
+    assert "8 runs computed, 0 already done, 0 failed" in out
+    assert {p.name for p in tmp_path.iterdir()} >= {"runs.sqlite", "table.csv", "summary.md",
+                                                      "map.png", "campaign.json"}  # fmt: skip
+    assert main(argv) == 0 and "0 runs computed, 8 already done" in capsys.readouterr().out
+    plot = ["campaign", "plot", str(tmp_path), "--x", "stiffness_scale", "--y", "payload_mass",
+            "--metric", "peak_deflection_rad"]  # fmt: skip
+    assert main(plot) == 0
+    assert (tmp_path / "plot_peak_deflection_rad_stiffness_scale_payload_mass.png").is_file()
+    assert main(["campaign", "plot", str(tmp_path), str(tmp_path / "m.png")]) == 0
+    assert (tmp_path / "m.png").is_file()  # x: the first varied parameter
+    with pytest.raises(SystemExit) as ei:
+        raise SystemExit(main([*plot[:3], "--metric", "speed"]))
+    assert ei.value.code == 2 and "--metric" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as ei:
+        raise SystemExit(main(["campaign", ARM, "--vary", "stifness_scale=1", "--out",
+                               str(tmp_path / "b")]))  # fmt: skip
+    assert ei.value.code == 2 and "stifness_scale" in capsys.readouterr().err
