@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 import pytest
+from store_reader import finished as _finished
 
 from fjmanip.campaign import (
     LogUniform,
@@ -88,22 +89,6 @@ def test_a_diverging_run_is_recorded_not_fatal(study, tmp_path):
     assert bad["diverged_quantity"] == "tau" and 0 < bad["diverged_at_s"] < 1.0
     with open(tmp_path / "table.csv") as fh:
         assert [row["status"] for row in csv.DictReader(fh)] == ["ok", "diverged"]
-
-
-def _finished(folder):
-    """Rows in a campaign folder's store, read as another process would (0 before it exists)."""
-    import sqlite3
-
-    path = folder / "runs.sqlite"
-    if not path.is_file():
-        return 0, 0
-    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
-    try:
-        return db.execute("SELECT COUNT(*), COUNT(DISTINCT run_id) FROM runs").fetchone()
-    except sqlite3.OperationalError:  # the table is being made
-        return 0, 0
-    finally:
-        db.close()
 
 
 _KILLED = """

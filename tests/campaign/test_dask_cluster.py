@@ -12,6 +12,7 @@ import threading
 import time
 
 import pytest
+from store_reader import finished as _rows
 
 from fjmanip.campaign import PaperStudy, ParameterSpace, campaign
 
@@ -24,21 +25,6 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
-
-
-def _rows(folder):
-    import sqlite3
-
-    path = folder / "runs.sqlite"
-    if not path.is_file():
-        return 0, 0
-    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
-    try:
-        return db.execute("SELECT COUNT(*), COUNT(DISTINCT run_id) FROM runs").fetchone()
-    except sqlite3.OperationalError:
-        return 0, 0
-    finally:
-        db.close()
 
 
 @pytest.fixture
