@@ -20,6 +20,7 @@ __all__ = [
     "distance_to_polyline",
     "gain_peaks",
     "peak_torques",
+    "polyline_errors",
     "polyline_metrics",
     "segment_errors",
     "settled",
@@ -58,11 +59,16 @@ def distance_to_polyline(
     AB = B - A  # (S, d)
     L2 = np.einsum("sd,sd->s", AB, AB)
     L2 = np.where(L2 > 0, L2, 1.0)
-    AP = P[:, None, :] - A[None, :, :]  # (N, S, d)
-    s = np.clip(np.einsum("nsd,sd->ns", AP, AB) / L2, 0.0, 1.0)
-    closest = A[None] + s[..., None] * AB[None]
-    d = np.linalg.norm(P[:, None, :] - closest, axis=2)
-    return d.min(axis=1)
+    best: NDArray[np.float64] | None = None
+    for k in range(A.shape[0]):  # one segment at a time: (N, d) temporaries, not (N, S, d)
+        s = np.clip(np.einsum("nd,d->n", P - A[k], AB[k]) / L2[k], 0.0, 1.0)
+        diff = P - (A[k] + s[:, None] * AB[k])
+        d2 = np.add.reduce(diff * diff, axis=1)
+        best = d2 if best is None else np.minimum(best, d2)
+    if best is None:  # a single vertex
+        diff = P - V[0]
+        best = np.add.reduce(diff * diff, axis=1)
+    return np.asarray(np.sqrt(best), float)
 
 
 def corner_overshoots(
@@ -72,6 +78,7 @@ def corner_overshoots(
     change_times: ArrayLike,
     window: float | None = None,
     closed: bool = True,
+    distance: ArrayLike | None = None,
 ) -> list[float]:
     """Positioning overshoot at each direction change.
 
@@ -79,13 +86,20 @@ def corner_overshoots(
     t ∈ [t_c, t_c + window) (BENCHMARK.md). ``window`` defaults to the time to the
     next change (or to the end of the run for the last one).
 
+    ``distance``, the path's distance to the polyline at each sample (shape (N,), m),
+    saves computing it again where the caller has it.
+
     Returns
     -------
     list of float
         One value per change time, m (NaN where the window holds no sample).
     """
     tt = np.asarray(t, float)
-    d = distance_to_polyline(path, vertices, closed)
+    d = (
+        distance_to_polyline(path, vertices, closed)
+        if distance is None
+        else np.asarray(distance, float)
+    )
     tc = np.asarray(change_times, float)
     out = []
     for i, c in enumerate(tc):
@@ -169,24 +183,62 @@ def polyline_metrics(
     """
     t, path = result.t, result.x
     m = trajectory.dim
-    d = distance_to_polyline(path, trajectory.vertices, trajectory.closed)
+    errors = polyline_errors(t, path, trajectory)
+    d = errors.pop("distance")
     ideal = result.x_m[:, :m]
     e_ideal = np.linalg.norm(path - ideal, axis=1)
     e_time = np.linalg.norm(path - result.u_m[:, :m], axis=1)
     return {
-        "overshoot_m": corner_overshoots(
-            t, path, trajectory.vertices, trajectory.change_times, closed=trajectory.closed
-        ),
+        "overshoot_m": errors["overshoot_m"],
         "peak_torque_Nm": peak_torques(t, result.tau),
         "peak_torque_after_1s_Nm": peak_torques(t, result.tau, after=torque_after),
-        "rms_error_m": float(np.sqrt(np.mean(d**2))) if d.size else float("nan"),
-        "max_error_m": float(d.max()) if d.size else float("nan"),
+        "rms_error_m": errors["rms_error_m"],
+        "max_error_m": errors["max_error_m"],
         "segments": segment_errors(t, path, trajectory),
         "ideal_model_error_rms_m": float(np.sqrt(np.mean(e_ideal**2))) if d.size else None,
         "ideal_model_error_max_m": float(e_ideal.max()) if d.size else None,
         "time_error_rms_m": float(np.sqrt(np.mean(e_time**2))) if d.size else None,
         "gain_peaks": gain_peaks(result.controller_log),
-        "settled": _settled_on(trajectory, t, d) if d.size else False,
+        "settled": errors["settled"],
+    }
+
+
+def polyline_errors(
+    t: ArrayLike, path: ArrayLike, trajectory: PolylineTrajectory
+) -> dict[str, Any]:
+    """The path's errors against a polyline, its distance computed once.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times, shape (N,), s.
+    path : array_like
+        The achieved path, shape (N, m).
+    trajectory : PolylineTrajectory
+        The commanded polyline.
+
+    Returns
+    -------
+    dict
+        ``overshoot_m`` (per direction change), ``rms_error_m``, ``max_error_m``,
+        ``settled`` (:func:`settled`) and ``distance`` (per sample, shape (N,)), as in
+        :func:`polyline_metrics`.
+    """
+    tt = np.asarray(t, float)
+    d = distance_to_polyline(path, trajectory.vertices, trajectory.closed)
+    return {
+        "overshoot_m": corner_overshoots(
+            tt,
+            path,
+            trajectory.vertices,
+            trajectory.change_times,
+            closed=trajectory.closed,
+            distance=d,
+        ),
+        "rms_error_m": float(np.sqrt(np.mean(d**2))) if d.size else float("nan"),
+        "max_error_m": float(d.max()) if d.size else float("nan"),
+        "settled": _settled_on(trajectory, tt, d) if d.size else False,
+        "distance": d,
     }
 
 

@@ -8,6 +8,7 @@ failed row (:func:`~fjmanip.campaign.point.failed_row`) and go on.
 from __future__ import annotations
 
 import contextlib
+import functools
 import itertools
 import os
 import time
@@ -19,7 +20,15 @@ from .._optional import optional_import
 from ..errors import ClusterError, ParameterError
 from .point import failed_row, raised_row, run_point
 
-__all__ = ["DASK_WINDOW", "SCHEDULER_TIMEOUT_S", "iter_dask", "iter_local"]
+__all__ = [
+    "DASK_BATCH_MAX",
+    "DASK_BATCH_S",
+    "DASK_WINDOW",
+    "SCHEDULER_TIMEOUT_S",
+    "iter_dask",
+    "iter_local",
+    "run_batch",
+]
 
 Task = tuple[int, dict[str, Any]]
 
@@ -86,8 +95,19 @@ def iter_local(
 
 def _pool(workers: int) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(
-        max_workers=workers, initializer=_exit_with_parent, initargs=(os.getpid(),)
+        max_workers=workers, initializer=_worker_start, initargs=(os.getpid(),)
     )
+
+
+def _worker_start(parent: int) -> None:
+    """A local worker's initializer: one BLAS thread, and exit with the campaign's process.
+
+    The processes are the parallelism: a worker's BLAS threads on top would oversubscribe
+    the cores, and each run in a worker would take longer than inline
+    (``python -m benchmarks campaign`` compares the two).
+    """
+    _one_blas_thread()
+    _exit_with_parent(parent)
 
 
 def _row_of(
@@ -135,6 +155,45 @@ def _exit_with_parent(parent: int) -> None:
 
 #: Runs a Dask campaign keeps submitted at once, at least (or 16 per local worker).
 DASK_WINDOW = 256
+#: Wall time a Dask task aims at, s: short runs are sent several to a task, so that the
+#: scheduler's cost per task is shared (a batch grows to this from the runs' own times).
+DASK_BATCH_S = 0.5
+#: The most runs in one Dask task.
+DASK_BATCH_MAX = 64
+
+
+@functools.cache
+def _one_blas_thread() -> None:
+    """Keep this worker process to one BLAS thread (once per process)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1)
+
+
+def run_batch(
+    scenario: Any, batch: list[Task], seed0: int, keep: str | None
+) -> list[dict[str, Any]]:
+    """Several runs in one task (a Dask worker's): each its row, a raising one its failed row.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The campaign's scenario.
+    batch : list of (int, dict)
+        The runs: (run id, point).
+    seed0 : int
+        The campaign's seed (run i's seed is ``seed0 + i``).
+    keep : str or None
+        A folder for full results.
+    """
+    _one_blas_thread()
+    rows = []
+    for i, point in batch:
+        try:
+            rows.append(run_point(scenario, point, i, seed0 + i, keep))
+        except Exception as exc:  # the run's own failure, not the batch's
+            rows.append(raised_row(point, i, seed0 + i, exc))
+    return rows
 
 
 def iter_dask(
@@ -143,14 +202,17 @@ def iter_dask(
     workers: int,
     scheduler: str | None,
     total: int | None = None,
+    batch_s: float = DASK_BATCH_S,
 ) -> Iterator[dict[str, Any]]:
     """Rows of ``tasks`` on a Dask cluster: ``scheduler``'s, or a local one of ``workers``.
 
-    ``total`` is the number of tasks, where known, for messages.
-
-    At most ``max(DASK_WINDOW, 16 x workers)`` runs are submitted at once, the next
-    submitted as one finishes, so that the points are drawn as they are run. A lost
-    scheduler is a :class:`~fjmanip.errors.ClusterError` (the rows so far are kept).
+    The scenario is sent to the workers once (``scatter``). Runs go in batches
+    (:func:`run_batch`) sized from the runs' own wall times to take about ``batch_s``
+    (1 to :data:`DASK_BATCH_MAX` runs); at most ``max(DASK_WINDOW, 16 x workers)`` runs
+    are submitted at once and the next batch is submitted as one finishes, so that the
+    points are drawn as they are run. A worker lost mid-batch has its batch run again by
+    the cluster; a lost scheduler is a :class:`~fjmanip.errors.ClusterError` (the rows so
+    far are kept). ``total`` is the number of tasks, where known, for messages.
     """
     distributed = optional_import("distributed", "dask")
     scenario, seed0, keep = args
@@ -164,31 +226,43 @@ def iter_dask(
         )  # fmt: skip
         client = distributed.Client(cluster)
     finished = 0
+    futures: dict[Any, list[Task]] = {}
     try:
         queue = iter(tasks)
-        futures: dict[Any, Task] = {}
+        shared = client.scatter(scenario, broadcast=True)
+        window, size, in_flight = max(DASK_WINDOW, 16 * workers), 1, 0
 
-        def submit(n: int) -> list[Any]:
+        def submit() -> list[Any]:
+            nonlocal in_flight
             out = []
-            for i, p in itertools.islice(queue, n):
-                f = client.submit(run_point, scenario, p, i, seed0 + i, keep, pure=False)
-                futures[f] = (i, p)
+            while in_flight < window:
+                batch = list(itertools.islice(queue, size))
+                if not batch:
+                    break
+                f = client.submit(run_batch, shared, batch, seed0, keep, pure=False)
+                futures[f] = batch
+                in_flight += len(batch)
                 out.append(f)
             return out
 
-        running = distributed.as_completed(submit(max(DASK_WINDOW, 16 * workers)))
+        running = distributed.as_completed(submit())
         for f in running:
-            i, point = futures.pop(f)
-            for g in submit(1):
-                running.add(g)
+            batch = futures.pop(f)
+            in_flight -= len(batch)
             try:
-                row = f.result()
-            except Exception as exc:  # raised in the worker: that run failed, not the campaign
+                rows = f.result()
+            except Exception as exc:  # the task raised in the worker: its runs failed
                 if _cluster_failure(exc, comm=False):
-                    raise  # the cluster's own failure (a lost scheduler), not the run's
-                row = raised_row(point, i, seed0 + i, exc)
-            finished += 1
-            yield row
+                    raise  # the cluster's own failure (a lost scheduler), not the runs'
+                rows = [raised_row(p, i, seed0 + i, exc) for i, p in batch]
+            walls = [r["wall_time_s"] for r in rows if r.get("wall_time_s")]
+            if walls:  # the next batches take about batch_s each
+                size = int(min(DASK_BATCH_MAX, max(1, batch_s * len(walls) / sum(walls))))
+            for g in submit():
+                running.add(g)
+            for row in rows:
+                finished += 1
+                yield row
     except KeyboardInterrupt:
         _quiet_dask()  # Ctrl-C: one line from the command, not the cluster's shutdown noise
         raise
@@ -203,6 +277,9 @@ def iter_dask(
         ) from None  # fmt: skip
     finally:
         with contextlib.suppress(Exception):  # a lost scheduler cannot be closed cleanly
+            if futures:  # stopped early (an interrupt, a closed generator): drop the rest
+                _quiet_dask()  # the cluster's complaints about dropped work are not news
+                client.cancel(list(futures))
             client.close()
             if cluster is not None:
                 cluster.close()
@@ -226,7 +303,7 @@ def _quiet_dask() -> None:
     import logging
 
     for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 #: Seconds a campaign waits for a Dask scheduler to answer.

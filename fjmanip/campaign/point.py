@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.metrics import gain_peaks, polyline_metrics, settled
+from ..analysis.metrics import gain_peaks, polyline_errors, settled
 from ..errors import ControllerError, FjmanipWarning, SimulationDiverged
 from ..loop.engine import run_loop
 from ..loop.trajectories import PolylineTrajectory
@@ -76,7 +76,7 @@ def run_point(
     row["diverged_at_s"] = result.diverged_at
     row["diverged_quantity"] = quantity
     if isinstance(loop.trajectory, PolylineTrajectory) and len(result) > 1:
-        m = polyline_metrics(result, loop.trajectory)
+        m = polyline_errors(result.t, result.x, loop.trajectory)
         over = list(m["overshoot_m"]) + [float("nan")] * 3
         row.update({f"overshoot_{i + 1}_m": over[i] for i in range(3)})
         row["rms_error"], row["max_error"] = m["rms_error_m"], m["max_error_m"]

@@ -2,8 +2,8 @@
 
 ``runs.sqlite`` holds the campaign's definition (its fingerprint, columns and metadata) and
 one typed row per finished run, keyed by ``run_id``. Each row is committed on its own
-(write-ahead log, full sync), so a campaign killed at any moment (SIGKILL included) keeps
-every run it finished and nothing half-written; the next campaign on the folder skips them
+in a write-ahead log, so a campaign killed at any moment (SIGKILL included) keeps every
+run it finished and nothing half-written; the next campaign on the folder skips them
 with no repair step. A run recorded twice (a resumed run that had finished after all) is
 one row. A file that is not this kind of database, fails SQLite's integrity check, or holds
 another campaign is refused with its reason (:class:`~fjmanip.errors.RunStoreError`).
@@ -34,6 +34,12 @@ __all__ = ["STORE_FILE", "STORE_FORMAT", "RunStore", "column_type"]
 STORE_FILE = "runs.sqlite"
 #: The store's layout version (``PRAGMA user_version``).
 STORE_FORMAT = 1
+
+#: SQLite's ``synchronous`` level. In write-ahead-log mode NORMAL keeps every committed run
+#: through the death of the process (SIGKILL included) and the file consistent through a
+#: power cut, which may lose the last runs (they are run again); FULL would also sync the
+#: log to the disk at each commit, a wait per run that a short run notices.
+_SYNC = "NORMAL"
 
 _TEXT = {"status", "diverged_quantity", "settled", "warning", "fjmanip_version",
          "pinocchio_version"}  # fmt: skip
@@ -127,7 +133,7 @@ class RunStore:
         try:
             if self.path is not None:
                 db.execute("PRAGMA journal_mode=WAL")
-            db.execute("PRAGMA synchronous=FULL")
+            db.execute(f"PRAGMA synchronous={_SYNC}")
             cols = ", ".join(
                 f"{_quote(c)} {column_type(c, parameters)}".rstrip()
                 + (" PRIMARY KEY" if c == "run_id" else "")
@@ -171,7 +177,7 @@ class RunStore:
             raise ParameterError("out", path, "a new folder: it holds a different campaign")
         if json.loads(stored.get("columns", "[]")) != self.columns:
             raise RunStoreError(path, "its columns are not this campaign's")
-        self._db.execute("PRAGMA synchronous=FULL")
+        self._db.execute(f"PRAGMA synchronous={_SYNC}")
 
     # -- writing --------------------------------------------------------------------------
     def add(self, row: dict[str, Any]) -> None:

@@ -43,8 +43,13 @@ class _Client:
     def __init__(self, outcomes):
         self.outcomes = list(outcomes)
 
-    def submit(self, fn, scenario, point, i, seed, keep, pure=False):
-        return _Future(self.outcomes[i])
+    def scatter(self, value, broadcast=False):
+        return value
+
+    def submit(self, fn, scenario, batch, seed0, keep, pure=False):
+        ((i, _),) = batch  # one run per task while no run has reported its time
+        outcome = self.outcomes[i]
+        return _Future(outcome if isinstance(outcome, BaseException) else [outcome])
 
     def close(self):
         raise OSError("the scheduler is gone")  # closing a lost cluster fails too
