@@ -5,7 +5,7 @@ joints kept, the output, gravity, a motor file or cards, a free-floating base). 
 parent, :meth:`ArmStudy.prepare` designs the gains of each law once
 (:func:`fjmanip.arm_run.prepare_arm`: the any-arm rules and their verification runs on
 the nominal plant); each run then perturbs the *true* plant (stiffness, rotor inertia,
-link masses, payload, drive damping and backlash, the spacecraft's mass), the sensors
+link masses, payload, drive damping, backlash and friction, the spacecraft's mass), the sensors
 (noise) and the gains' scale, and runs the designed law on it, from rest in the true
 plant's static equilibrium at the start configuration (under gravity, the motors where
 the true springs hold the arm, not where the nominal model says they would). The study
@@ -103,6 +103,18 @@ class ArmStudy(Scenario):
             if law not in self.runs:
                 self.runs[law] = prepare_arm(self.robot, law=law, duration=self.duration,
                                              **self.arm)  # fmt: skip
+        motor = next(iter(self.runs.values())).plant.motor
+        for name, side in (
+            ("friction_scale", "friction"),
+            ("motor_friction_scale", "motor_friction"),
+        ):
+            if space is not None and any(k.split("[")[0] == name for k in space.names):
+                if getattr(motor, side).is_zero:
+                    raise ParameterError(
+                        name, f"{self.robot}'s plant has no {side.replace('_', '-')}",
+                        "a plant with it to scale: give --motor (actuator cards or a TOML "
+                        f"with [{side}])",
+                    )  # fmt: skip
         return self
 
     def check(self, space: ParameterSpace) -> None:

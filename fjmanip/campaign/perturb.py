@@ -63,8 +63,10 @@ def perturbed_motor(motor: MotorLayer, point: Mapping[str, Any]) -> MotorLayer:
     """The motor layer of one run: the drive parameters a point sets, the rest nominal.
 
     ``stiffness_scale`` scales each spring (any stiffness model), ``rotor_inertia_scale``
-    each J_m, ``damping`` sets the transmission damping (N·m·s/rad) and ``backlash`` the
-    dead zone's half-width (rad); each also per joint (``stiffness_scale[1]``).
+    each J_m, ``damping`` sets the transmission damping (N·m·s/rad), ``backlash`` the
+    dead zone's half-width (rad), ``friction_scale`` and ``motor_friction_scale`` scale the
+    link- and motor-side friction's torque levels (:meth:`~fjmanip.motor.friction.
+    FrictionModel.scaled`); each also per joint (``stiffness_scale[1]``).
 
     Parameters
     ----------
@@ -86,4 +88,7 @@ def perturbed_motor(motor: MotorLayer, point: Mapping[str, Any]) -> MotorLayer:
     for name in ("damping", "backlash"):
         if varies(point, name):
             changes[name] = per_joint(point, name, np.asarray(getattr(motor, name), float))
+    for name, side in (("friction_scale", "friction"), ("motor_friction_scale", "motor_friction")):
+        if varies(point, name):
+            changes[side] = getattr(motor, side).scaled(per_joint(point, name, np.ones(n)))
     return motor.replace(**changes) if changes else motor

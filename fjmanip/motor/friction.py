@@ -82,6 +82,20 @@ class FrictionModel(CompiledForm, ABC):
             "friction.model", cls.__name__, "a model with a TOML form (from_table)"
         )
 
+    def scaled(self, factors: ArrayLike) -> FrictionModel:
+        """The same model with its torque levels scaled per joint (wear, uncertainty).
+
+        What scales is each model's force levels (Coulomb, static, viscous); its shape
+        parameters (velocities, exponents, the bristle stiffness) stay.
+
+        Parameters
+        ----------
+        factors : array_like
+            Per-joint factors, shape (n,), > 0.
+        """
+        raise ParameterError("friction_scale", type(self).__name__, "a model with torque "
+                             "levels to scale")  # fmt: skip
+
 
 @dataclass(frozen=True)
 class NoFriction(FrictionModel):
@@ -115,6 +129,14 @@ class NoFriction(FrictionModel):
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """Zero, shape (n,)."""
         return np.zeros_like(dq)
+
+    def scaled(self, factors: ArrayLike) -> NoFriction:
+        """No friction, scaled: still none."""
+        return self
+
+
+def _factors(factors: ArrayLike) -> NDArray[np.float64]:
+    return positive_vector("friction_scale", np.atleast_1d(np.asarray(factors, float)))
 
 
 @dataclass(frozen=True, init=False, eq=False)
@@ -158,6 +180,10 @@ class ViscousFriction(FrictionModel):
     def torque(self, dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """B q̇."""
         return self.b * dq
+
+    def scaled(self, factors: ArrayLike) -> ViscousFriction:
+        """B scaled per joint."""
+        return ViscousFriction(self.b * _factors(factors))
 
 
 @dataclass(frozen=True, init=False, eq=False)
@@ -203,6 +229,13 @@ class TanhFriction(FrictionModel):
         object.__setattr__(self, "_coefs", readonly(np.stack([g[0], -g[0], g[3]])))
         visc = g[5]
         object.__setattr__(self, "_viscous", float(visc[0]) if visc.shape[0] == 1 else visc)
+
+    def scaled(self, factors: ArrayLike) -> TanhFriction:
+        """γ1, γ4 and γ6 (the torque levels of (A5)) scaled per joint."""
+        f = _factors(factors)
+        g = np.array(np.broadcast_to(self.gamma, (6, max(f.size, self.gamma.shape[1]))))
+        g[[0, 3, 5]] *= f
+        return TanhFriction(g)
 
     def native_parameters(self, n: int) -> NDArray[np.float64]:
         """[γ1; …; γ6], shape (6, n).
@@ -254,6 +287,14 @@ class _JointParameterFriction(FrictionModel):
     positive: ClassVar[tuple[str, ...]] = ()
     #: TOML entries that may be left out, with their values.
     defaults: ClassVar[Mapping[str, float]] = {}
+    #: The parameters that are torque levels (:meth:`scaled` scales them).
+    levels: ClassVar[tuple[str, ...]] = ()
+
+    def scaled(self, factors: ArrayLike) -> FrictionModel:
+        """The torque levels (:attr:`levels`) scaled per joint; the rest unchanged."""
+        f = _factors(factors)
+        return type(self)(**{k: getattr(self, k) * (f if k in self.levels else 1.0)
+                             for k in self.toml_keys})  # fmt: skip
 
     def _set(self, **values: ArrayLike) -> None:
         name = type(self).__name__
@@ -316,6 +357,7 @@ class CoulombViscousFriction(_JointParameterFriction):
     """
 
     toml_keys = ("coulomb_pos", "coulomb_neg", "viscous_pos", "viscous_neg", "v_eps")
+    levels = ("coulomb_pos", "coulomb_neg", "viscous_pos", "viscous_neg")
     native_name = "coulomb_viscous"
     positive = ("v_eps",)
     defaults = MappingProxyType({"v_eps": DEFAULT_V_EPS})
@@ -373,6 +415,7 @@ class StribeckFriction(_JointParameterFriction):
     """
 
     toml_keys = ("coulomb", "static", "v_stribeck", "viscous", "delta", "v_eps")
+    levels = ("coulomb", "static", "viscous")
     native_name = "stribeck"
     positive = ("v_stribeck", "delta", "v_eps")
     defaults = MappingProxyType({"delta": DEFAULT_DELTA, "v_eps": DEFAULT_V_EPS})
@@ -446,6 +489,7 @@ class LuGreFriction(_JointParameterFriction, StatefulElement):
     """
 
     toml_keys = ("sigma0", "sigma1", "sigma2", "coulomb", "static", "v_stribeck", "delta")
+    levels = ("sigma2", "coulomb", "static")
     native_name = "lugre"
     positive = ("sigma0", "coulomb", "static", "v_stribeck", "delta")
     defaults = MappingProxyType({"delta": DEFAULT_DELTA})

@@ -104,6 +104,19 @@ def test_names_and_bases_are_checked_before_anything_runs(study):
     with pytest.raises(ParameterError, match="positive"):
         study.check(ParameterSpace(grid={"stiffness_scale": [0.0]}))
     assert set(ARM_PARAMETERS) >= {"stiffness_scale", "payload_mass", "backlash", "gain_scale"}
+    with pytest.raises(ParameterError, match=r"no friction.*--motor"):  # nothing to scale
+        ArmStudy(ARM, duration=2.0).prepare(ParameterSpace(grid={"friction_scale": [2.0]}))
+
+
+def test_friction_is_scaled_on_an_arm_with_friction():
+    """The Manutec card's bearing friction (motor side), joint 0's alone."""
+    card = ArmStudy(ARM, duration=1.0, motor="manutec_r3_axis1")
+    space = ParameterSpace(grid={"motor_friction_scale[0]": [2.0]})
+    card.prepare(space)
+    nominal = card.runs["dsac"].plant.motor.motor_friction
+    v = np.array([0.3, -0.2, 0.1])
+    f = card.plant({"motor_friction_scale[0]": 2.0}).motor.motor_friction.torque(v)
+    np.testing.assert_allclose(f, nominal.torque(v) * [2.0, 1.0, 1.0], rtol=1e-12)
 
 
 def test_the_study_pickles_with_its_designs_and_workers_agree(study, tmp_path):

@@ -99,3 +99,34 @@ def test_new_friction_models_read_their_toml_tables_and_refuse_bad_values():
         CoulombViscousFriction([1.0, 1.0], [1.0, 1.0, 1.0], 0.1, 0.1)
     with pytest.raises(ParameterError, match="table"):
         FRICTION_MODELS["stribeck"].from_table({"coulomb": 1.0}, 2)
+
+
+def test_every_model_scaled_scales_its_torque_by_the_factor_per_joint():
+    """Each model's torque is linear in its levels: scaled by s, f(v) is s f(v), per joint."""
+    from fjmanip.motor.friction import (
+        CoulombViscousFriction,
+        LuGreFriction,
+        NoFriction,
+        StribeckFriction,
+        TanhFriction,
+        ViscousFriction,
+    )
+
+    models = [
+        ViscousFriction([0.2, 0.3]),
+        TanhFriction([3.0, 40.0, 1.0, 2.0, 30.0, 0.5]),
+        CoulombViscousFriction(0.4, 0.3, 0.1, 0.2, 1e-3),
+        StribeckFriction(0.5, 0.8, 0.1, 0.05),
+        LuGreFriction(1e4, 50.0, 0.1, 0.5, 0.8, 0.1, 2.0),
+    ]
+    v = np.array([0.7, -0.4])
+    s = np.array([0.5, 3.0])
+    for model in models:
+        before = model.torque(v)
+        scaled = model.scaled(s)
+        assert type(scaled) is type(model)
+        np.testing.assert_allclose(scaled.torque(v), s * before, rtol=1e-12)
+        np.testing.assert_array_equal(model.torque(v), before)  # the original is untouched
+    assert isinstance(NoFriction().scaled(s), NoFriction)
+    with pytest.raises(ParameterError, match="friction_scale"):
+        ViscousFriction([0.2, 0.3]).scaled([1.0, -1.0])
