@@ -93,10 +93,32 @@ def iter_local(
             )  # fmt: skip
 
 
-def _pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(
+@contextlib.contextmanager
+def _pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+    """A pool of local workers, stopped at once if left by an exception.
+
+    On Ctrl-C or a campaign stopped early (its consumer gone), the queued runs are dropped
+    and the running ones' workers terminated, instead of waited for.
+    """
+    pool = ProcessPoolExecutor(
         max_workers=workers, initializer=_worker_start, initargs=(os.getpid(),)
     )
+    try:
+        yield pool
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Drop the queued runs and terminate the running ones' workers (SIGTERM, then join)."""
+    workers = list((getattr(pool, "_processes", None) or {}).values())  # the executor's own
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in workers:
+        proc.terminate()
+    for proc in workers:
+        proc.join(timeout=5)
 
 
 def _worker_start(parent: int) -> None:

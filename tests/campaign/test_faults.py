@@ -78,3 +78,18 @@ def test_a_killed_campaign_leaves_no_worker_behind(tmp_path, sig):
     while time.time() < deadline and any(_alive(w) for w in workers):
         time.sleep(0.1)
     assert not [w for w in workers if _alive(w)], "orphaned workers"
+
+
+def test_ctrl_c_stops_a_campaign_at_once_with_its_workers(tmp_path):
+    """Two workers hang in their runs (an hour each): Ctrl-C ends the campaign about at once,
+    its queued runs dropped and its workers terminated, not waited for."""
+    import multiprocessing
+    import threading
+
+    space = ParameterSpace(grid={"fault": ["sleep"], "copy": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]})
+    threading.Timer(1.5, os.kill, (os.getpid(), signal.SIGINT)).start()  # a real Ctrl-C
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        campaign(FAULTY, space, tmp_path, workers=2, progress=False)
+    assert time.perf_counter() - start < 30  # an hour per run had it waited for them
+    assert multiprocessing.active_children() == []
