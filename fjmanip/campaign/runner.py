@@ -27,7 +27,7 @@ import numpy as np
 from .._optional import optional_import
 from ..errors import MemoryLimitError, OutputPathError, ParameterError
 from ..io import atomic_write_bytes, atomic_write_text, ensure_directory, to_jsonable
-from ..loop.closed_loop import _physical_memory, process_memory
+from ..loop.closed_loop import memory_budget
 from ..versions import versions
 from .executors import Task, iter_dask, iter_local
 from .point import columns as _columns
@@ -149,10 +149,10 @@ class CampaignResult:
 
 
 def _check_rows_fit(runs: int, n_columns: int, hint: str) -> None:
-    """Refuse to hold ``runs`` rows in memory where they would not fit (80 % of it)."""
+    """Refuse to hold ``runs`` rows in memory where they would not fit (:func:`memory_budget`)."""
     needed = runs * n_columns * ROW_BYTES_PER_COLUMN
-    avail = _physical_memory()
-    if avail and needed > 0.8 * avail - process_memory():
+    avail, _, budget = memory_budget()
+    if needed > budget:
         raise MemoryLimitError(needed, avail, f"{runs} rows do not fit in memory: {hint}")
 
 

@@ -45,12 +45,14 @@ from .workspace import check_workspace
 __all__ = [
     "AUTO_STEP_LIMIT",
     "LOADED_AFTER_CHECK",
+    "MEMORY_SHARE",
     "SENSORS",
     "TRANSIENT_FRACTION",
     "ClosedLoop",
     "auto_substeps",
     "build_loop",
     "check_memory",
+    "memory_budget",
     "process_memory",
     "run_memory",
 ]
@@ -297,6 +299,28 @@ def process_memory() -> int:
         return 0
 
 
+#: The share of the machine's memory a run or a campaign's rows may take, with what the
+#: process already holds.
+MEMORY_SHARE = 0.8
+
+
+def memory_budget(available: int | None = None) -> tuple[int, int, float]:
+    """(the machine's bytes, the bytes this process holds, the bytes left to a new need).
+
+    The budget is :data:`MEMORY_SHARE` of the machine's physical memory less what the
+    process holds now; with ``available`` (a stated budget) that share of it, the process
+    not counted.
+
+    Parameters
+    ----------
+    available : int, optional
+        Bytes available, in place of the machine's memory.
+    """
+    avail = _physical_memory() if available is None else int(available)
+    held = process_memory() if available is None else 0
+    return avail, held, MEMORY_SHARE * avail - held
+
+
 def run_memory(
     samples: int,
     log_every: int,
@@ -370,7 +394,8 @@ def check_memory(
     """Refuse, before allocating, a run whose arrays would not fit in memory.
 
     The run's peak (:func:`run_memory`) on top of what the process already holds must stay
-    within 80 % of the machine's memory. Returns the run's estimate in bytes.
+    within :data:`MEMORY_SHARE` of the machine's memory (:func:`memory_budget`). Returns
+    the run's estimate in bytes.
 
     Parameters
     ----------
@@ -391,9 +416,7 @@ def check_memory(
     sizes = (n, m, n_m, p_m)
     needed = run_memory(samples, log_every, *sizes, int(controller_bytes), state_size,
                         extra_columns)  # fmt: skip
-    avail = _physical_memory() if available is None else int(available)
-    held = process_memory() if available is None else 0
-    budget = 0.8 * avail - held
+    avail, held, budget = memory_budget(available)
     if needed <= budget:
         return needed
     base = run_memory(samples, samples, *sizes, int(controller_bytes), state_size, extra_columns)
