@@ -384,11 +384,16 @@ def _writer(folder: Path) -> int | None:
     try:
         fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
     except BlockingIOError:
-        text = os.pread(fd, 32, 0).decode(errors="replace").strip()
+        text = _lock_holder(fd)
         return int(text) if text.isdigit() else -1
     finally:
         os.close(fd)  # releases a lock taken here
     return None
+
+
+def _lock_holder(fd: int) -> str:
+    """The process id :func:`folder_lock` wrote in the lock file (empty if none)."""
+    return os.pread(fd, 32, 0).decode(errors="replace").strip()
 
 
 @contextlib.contextmanager
@@ -419,7 +424,7 @@ def folder_lock(folder: Path) -> Iterator[None]:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            holder = _lock_holder(fd) or "unknown"
             raise OutputPathError(
                 str(folder), f"another campaign (process {holder}) is writing to it; wait for "
                 "it to finish, or give another folder (--out)",

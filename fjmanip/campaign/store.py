@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import OutputPathError, ParameterError, RunStoreError
 from ..io import atomic_write_stream, to_jsonable
 
-__all__ = ["STORE_FILE", "STORE_FORMAT", "RunStore", "column_type"]
+__all__ = ["STORE_FILE", "STORE_FORMAT", "RunStore", "column_type", "open_store"]
 
 #: The store's file in a campaign folder.
 STORE_FILE = "runs.sqlite"
@@ -85,11 +85,12 @@ class RunStore:
     ----------
     path : pathlib.Path or None
         The database file (created if missing); ``None`` for a store in memory.
-    meta : dict
+    meta : dict, optional
         The campaign's description, with its ``"fingerprint"``; a file holding another
-        fingerprint is refused.
-    columns : sequence of str
-        The table's columns, ``run_id`` first.
+        fingerprint is refused. ``None``: an existing store, read as it is (its columns
+        too; :func:`open_store`).
+    columns : sequence of str, optional
+        The table's columns, ``run_id`` first (with ``meta``).
     parameters : sequence of str, optional
         The space's parameter names (stored untyped, see :func:`column_type`).
 
@@ -106,26 +107,33 @@ class RunStore:
     def __init__(
         self,
         path: Path | None,
-        meta: dict[str, Any],
-        columns: Sequence[str],
+        meta: dict[str, Any] | None = None,
+        columns: Sequence[str] = (),
         parameters: Sequence[str] = (),
     ) -> None:
         self.path = path
         self.columns = list(columns)
         where = ":memory:" if path is None else str(path)
         fresh = path is None or not path.exists() or path.stat().st_size == 0
+        if fresh and meta is None:
+            raise RunStoreError(where, "no run store: is this a campaign's folder (--out)?")
         try:
             self._db = sqlite3.connect(where, isolation_level=None, timeout=30.0)
         except sqlite3.Error as exc:
             raise OutputPathError(where, f"cannot open a run store there ({exc})") from None
         try:
             if fresh:
+                assert meta is not None
                 self._create(meta, parameters)
             else:
                 self._check(meta)
         except BaseException:
             self._db.close()
             raise
+        names = ", ".join(_quote(c) for c in self.columns)
+        self._insert = (f"INSERT OR IGNORE INTO runs ({names}) "
+                        f"VALUES ({', '.join('?' for _ in self.columns)})")  # fmt: skip
+        self._select = f"SELECT {names} FROM runs"
 
     # -- opening --------------------------------------------------------------------------
     def _create(self, meta: dict[str, Any], parameters: Sequence[str]) -> None:
@@ -153,10 +161,11 @@ class RunStore:
         except sqlite3.Error as exc:
             raise OutputPathError(str(self.path), f"cannot write the run store ({exc})") from None
 
-    def _check(self, meta: dict[str, Any]) -> None:
+    def _check(self, meta: dict[str, Any] | None) -> None:
         path = str(self.path)
         try:
-            head = self.path.open("rb").read(16) if self.path is not None else b""
+            with open(path, "rb") as fh:
+                head = fh.read(16)
         except OSError as exc:
             raise OutputPathError(path, f"cannot read the run store ({exc.strerror})") from None
         if head != b"SQLite format 3\x00":
@@ -173,9 +182,11 @@ class RunStore:
             raise RunStoreError(
                 path, f"layout {version}, newer than this fjmanip's {STORE_FORMAT}: upgrade"
             )
-        if stored.get("fingerprint") != meta["fingerprint"]:
+        if meta is None:  # read as it is
+            self.columns = list(json.loads(stored.get("columns", "[]")))
+        elif stored.get("fingerprint") != meta["fingerprint"]:
             raise ParameterError("out", path, "a new folder: it holds a different campaign")
-        if json.loads(stored.get("columns", "[]")) != self.columns:
+        elif json.loads(stored.get("columns", "[]")) != self.columns:
             raise RunStoreError(path, "its columns are not this campaign's")
         self._db.execute(f"PRAGMA synchronous={_SYNC}")
 
@@ -188,13 +199,8 @@ class RunStore:
         OutputPathError
             The disk is full or the file cannot be written (the runs before are kept).
         """
-        names = ", ".join(_quote(c) for c in self.columns)
-        marks = ", ".join("?" for _ in self.columns)
         try:
-            self._db.execute(
-                f"INSERT OR IGNORE INTO runs ({names}) VALUES ({marks})",
-                [_value(row.get(c)) for c in self.columns],
-            )
+            self._db.execute(self._insert, [_value(row.get(c)) for c in self.columns])
         except sqlite3.Error as exc:
             raise OutputPathError(str(self.path), f"{exc}") from None
 
@@ -218,8 +224,7 @@ class RunStore:
             Its parameters.
         """
         cond = f" WHERE {where}" if where else ""
-        names = ", ".join(_quote(c) for c in self.columns)
-        cur = self._db.execute(f"SELECT {names} FROM runs{cond} ORDER BY run_id", tuple(args))
+        cur = self._db.execute(f"{self._select}{cond} ORDER BY run_id", tuple(args))
         for values in cur:
             yield dict(zip(self.columns, values, strict=True))
 
@@ -230,8 +235,10 @@ class RunStore:
 
     def meta(self) -> dict[str, Any]:
         """The campaign's description as stored."""
-        (text,) = self._db.execute("SELECT value FROM campaign WHERE key = 'meta'").fetchone()
-        return dict(json.loads(text))
+        found = self._db.execute("SELECT value FROM campaign WHERE key = 'meta'").fetchone()
+        if found is None:
+            raise RunStoreError(str(self.path), "it holds no campaign description")
+        return dict(json.loads(found[0]))
 
     def export_csv(self, path: Path) -> Path:
         """Write the finished rows to ``path`` as CSV, sorted by run, atomically.
@@ -272,14 +279,5 @@ def open_store(folder: Path) -> tuple[RunStore, dict[str, Any]]:
     RunStoreError
         No store there, or one that cannot be read.
     """
-    path = Path(folder) / STORE_FILE
-    if not path.is_file():
-        raise RunStoreError(str(path), "no run store: is this a campaign's folder (--out)?")
-    try:
-        db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-        stored = dict(db.execute("SELECT key, value FROM campaign").fetchall())
-        db.close()
-    except sqlite3.DatabaseError as exc:
-        raise RunStoreError(str(path), f"not a readable run store ({exc})") from None
-    meta = json.loads(stored["meta"])
-    return RunStore(path, meta, json.loads(stored["columns"])), meta
+    store = RunStore(Path(folder) / STORE_FILE)
+    return store, store.meta()
