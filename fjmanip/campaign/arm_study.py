@@ -29,7 +29,7 @@ from ..loop.events import Event, MeasurementNoise, PayloadCapture
 from ..plant.base import FlexibleJointPlant
 from ..plant.floating import FreeFloatingPlant
 from ..plant.spacecraft import Spacecraft
-from .perturb import perturbed_motor, scaled_link
+from .perturb import perturbed_motor, scaled_gains, scaled_link, varies
 from .scenario import Parameter, Scenario
 from .space import ParameterSpace
 
@@ -108,7 +108,7 @@ class ArmStudy(Scenario):
             ("friction_scale", "friction"),
             ("motor_friction_scale", "motor_friction"),
         ):
-            if space is not None and any(k.split("[")[0] == name for k in space.names):
+            if space is not None and varies(dict.fromkeys(space.names), name):
                 if getattr(motor, side).is_zero:
                     raise ParameterError(
                         name, f"{self.robot}'s plant has no {side.replace('_', '-')}",
@@ -161,10 +161,7 @@ class ArmStudy(Scenario):
         g = float(point.get("gain_scale", 1.0))
         if g == 1.0:
             return run.controller
-        gains = run.design.gains
-        scaled = {f.name: np.asarray(getattr(gains, f.name)) * (g if f.name.startswith("gamma")
-                  else 1.0) for f in dataclasses.fields(gains)}  # fmt: skip
-        design = dataclasses.replace(run.design, gains=type(gains)(**scaled))
+        design = dataclasses.replace(run.design, gains=scaled_gains(run.design.gains, g))
         return controller_for(design, run.plant)
 
     def build(self, point: Mapping[str, Any], seed: int) -> ClosedLoop:

@@ -51,10 +51,7 @@ def iter_local(
     scenario, seed0, keep = args
     if workers <= 1:
         for i, point in tasks:
-            try:
-                yield run_point(scenario, point, i, seed0 + i, keep)
-            except Exception as exc:  # the run's own failure, not the campaign's
-                yield raised_row(point, i, seed0 + i, exc)
+            yield _run_one(scenario, i, point, seed0, keep)
         return
     queue = iter(tasks)
     more = True
@@ -209,13 +206,17 @@ def run_batch(
         A folder for full results.
     """
     _one_blas_thread()
-    rows = []
-    for i, point in batch:
-        try:
-            rows.append(run_point(scenario, point, i, seed0 + i, keep))
-        except Exception as exc:  # the run's own failure, not the batch's
-            rows.append(raised_row(point, i, seed0 + i, exc))
-    return rows
+    return [_run_one(scenario, i, point, seed0, keep) for i, point in batch]
+
+
+def _run_one(
+    scenario: Any, i: int, point: dict[str, Any], seed0: int, keep: str | None
+) -> dict[str, Any]:
+    """Run ``i``'s row where it runs (inline, a Dask task); its failed row if it raises."""
+    try:
+        return run_point(scenario, point, i, seed0 + i, keep)
+    except Exception as exc:  # the run's own failure, not the campaign's
+        return raised_row(point, i, seed0 + i, exc)
 
 
 def iter_dask(

@@ -8,7 +8,6 @@ plant, the gains and the sensors of each run.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import fields
 from typing import Any
 
 import numpy as np
@@ -35,7 +34,7 @@ from ..paper.preset import (
 )
 from ..plant.base import FlexibleJointPlant
 from ..plant.rigid import RigidPlant
-from .perturb import per_joint, scaled_link
+from .perturb import per_joint, scaled_gains, scaled_link
 from .scenario import Parameter, Scenario
 from .space import ParameterSpace
 
@@ -150,13 +149,8 @@ class PaperStudy(Scenario):
         out, ideal, dt = paper_output(), paper_ideal_model(), PAPER.control_period
         if name in ("dsac", "dmsac"):
             gains = paper_dsac_gains() if name == "dsac" else paper_dmsac_gains()
-            values = {f.name: np.asarray(getattr(gains, f.name)) for f in fields(gains)}
-            for key in values:
-                values[key] = values[key] * (
-                    kvs if key == "kv" else g if key.startswith("gamma") else 1.0
-                )
             law = DSAC if name == "dsac" else DMSAC
-            return law(type(gains)(**values), dt)  # type: ignore[arg-type]
+            return law(scaled_gains(gains, g, kvs), dt)
         if name == "fixed_gain":
             f = self._fixed()
             return FixedGainComposite(

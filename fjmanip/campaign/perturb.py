@@ -6,6 +6,7 @@ Shared by the scenarios: a parameter ``NAME`` sets or scales every joint's value
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
@@ -16,7 +17,7 @@ from numpy.typing import NDArray
 from ..motor.layer import MotorLayer
 from ..robot.link_model import LinkModel
 
-__all__ = ["per_joint", "perturbed_motor", "scaled_link", "varies"]
+__all__ = ["per_joint", "perturbed_motor", "scaled_gains", "scaled_link", "varies"]
 
 
 def varies(point: Mapping[str, Any], name: str) -> bool:
@@ -92,3 +93,21 @@ def perturbed_motor(motor: MotorLayer, point: Mapping[str, Any]) -> MotorLayer:
         if varies(point, name):
             changes[side] = getattr(motor, side).scaled(per_joint(point, name, np.ones(n)))
     return motor.replace(**changes) if changes else motor
+
+
+def scaled_gains(gains: Any, gamma_scale: float = 1.0, kv_scale: float = 1.0) -> Any:
+    """A DSAC/DMSAC gains dataclass with its adaptation rates (``gamma*``) and K_v scaled.
+
+    Parameters
+    ----------
+    gains : DSACGains or DMSACGains
+        The designed gains.
+    gamma_scale, kv_scale : float, optional
+        Factors on every ``gamma*`` field and on ``kv``.
+    """
+    values = {f.name: np.asarray(getattr(gains, f.name)) for f in dataclasses.fields(gains)}
+    for key in values:
+        values[key] = values[key] * (
+            kv_scale if key == "kv" else gamma_scale if key.startswith("gamma") else 1.0
+        )
+    return type(gains)(**values)
