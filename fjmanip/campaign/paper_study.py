@@ -34,7 +34,7 @@ from ..paper.preset import (
 )
 from ..plant.base import FlexibleJointPlant
 from ..plant.rigid import RigidPlant
-from .perturb import per_joint, scaled_gains, scaled_link
+from .perturb import per_joint, perturbed_motor, scaled_gains, scaled_link, varies
 from .scenario import Parameter, Scenario
 from .space import ParameterSpace
 
@@ -44,10 +44,12 @@ _PARAMETERS = {
     "controller": Parameter("the control law", "choice", CONTROLLERS),
     "stiffness": Parameter("joint stiffness of every joint, N·m/rad (linear plants)"),
     "stiffness_scale": Parameter("factor on every joint's spring (stiffness_scale[i]: one)"),
-    "rotor_inertia_scale": Parameter("factor on every rotor inertia J_m"),
+    "rotor_inertia_scale": Parameter("factor on every rotor inertia J_m ([i]: one)"),
     "link_mass_scale": Parameter("factor on every link's mass and inertia"),
     "payload_mass": Parameter("payload at the end effector from t = 0, kg", "nonnegative"),
-    "friction_scale": Parameter("factor on the tanh friction's torque terms (nonlinear plant)"),
+    "friction_scale": Parameter(
+        "factor on the tanh friction's torque terms (nonlinear plant; [i]: one joint)"
+    ),
     "a1": Parameter("cubic stiffness coefficient (A3), N·m/rad³ (nonlinear plant)", "nonnegative"),
     "a2": Parameter("linear stiffness coefficient (A3), N·m/rad (nonlinear plant)"),
     "k_sw": Parameter("soft-windup depth (A4), N·m/rad (nonlinear plant)", "nonnegative"),
@@ -116,7 +118,7 @@ class PaperStudy(Scenario):
         base = plant_from_name("nominal" if self.plant == "rigid" else self.plant, link)
         motor, n = base.motor, base.n
         stiffness = motor.stiffness
-        if "stiffness" in point or any(k.startswith("stiffness[") for k in point):
+        if varies(point, "stiffness"):
             k = stiffness.linear_coefficients
             if k is None:
                 raise ParameterError("stiffness", self.plant, "a plant with linear springs")
@@ -128,17 +130,11 @@ class PaperStudy(Scenario):
             c = {"a1": stiffness.a1, "a2": stiffness.a2, "k_sw": stiffness.k_sw}
             c.update({k: np.full(n, v) for k, v in coeffs.items()})
             stiffness = CubicSoftWindupStiffness(c["a1"], c["a2"], c["k_sw"], stiffness.a_sw)
-        if "stiffness_scale" in point or any(k.startswith("stiffness_scale[") for k in point):
-            stiffness = stiffness.scaled(per_joint(point, "stiffness_scale", np.ones(n)))
-        friction = motor.friction
-        if "friction_scale" in point:
-            if not isinstance(friction, TanhFriction):
-                raise ParameterError("friction_scale", self.plant, "a plant with tanh friction")
-            g = np.array(friction.gamma)
-            g[[0, 3, 5]] *= float(point["friction_scale"])
-            friction = TanhFriction(g)
-        jm = motor.rotor_inertia * float(point.get("rotor_inertia_scale", 1.0))
-        motor = motor.replace(rotor_inertia=jm, stiffness=stiffness, friction=friction)
+        if varies(point, "friction_scale") and not isinstance(motor.friction, TanhFriction):
+            raise ParameterError("friction_scale", self.plant, "a plant with tanh friction")
+        # the scales (stiffness, rotor inertia, friction; each also per joint, [i]) as on
+        # any arm, on the springs set above
+        motor = perturbed_motor(motor.replace(stiffness=stiffness), point)
         if self.plant == "rigid":
             return RigidPlant(link, motor)
         return FlexibleJointPlant(link, motor, base.name)

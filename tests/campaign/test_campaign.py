@@ -301,3 +301,18 @@ def test_a_full_disk_mid_campaign_is_one_error_saying_what_was_kept(study, tmp_p
     space = ParameterSpace(grid={"stiffness": [300.0, 400.0, 500.0, 800.0]})
     resumed = campaign(study, space, tmp_path, workers=1, progress=False)
     assert resumed.skipped == 2 and resumed.computed == 2
+
+
+def test_the_papers_plant_takes_the_per_joint_scales_its_check_accepts():
+    """rotor_inertia_scale[1] and friction_scale[0] pass the name check: each acts on its
+    joint alone (the shared perturbation of fjmanip.campaign.perturb)."""
+    study = PaperStudy(plant="nonlinear")
+    base = study._plant({})
+    p = study._plant({"rotor_inertia_scale[1]": 2.0, "friction_scale[0]": 3.0})
+    np.testing.assert_allclose(p.motor.rotor_inertia, base.motor.rotor_inertia * [1.0, 2.0])
+    v = np.array([0.4, -0.3])
+    np.testing.assert_allclose(
+        p.motor.friction.torque(v), base.motor.friction.torque(v) * [3.0, 1.0], rtol=1e-12
+    )
+    with pytest.raises(ParameterError, match="tanh friction"):
+        PaperStudy()._plant({"friction_scale[1]": 2.0})  # the nominal plant has none
