@@ -162,12 +162,17 @@ def _check_inertial(path: Path, link: str, inertial: dict[str, dict[str, str]]) 
         raise RobotLoadError(str(path), f"{where}: mass {mass} kg; a mass is >= 0")
     xx, xy, xz, yy, yz, zz = values
     eig = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
-    if eig[0] < -(_PSD_TOLERANCE * abs(eig[-1]) + _PSD_FLOOR):
+    if _negative_moment(eig):
         raise RobotLoadError(
             str(path), f"{where}: its rotational inertia has a negative principal "
             f"moment ({eig[0]:.3g} kg·m²): not a body's; check the signs of ixy, ixz, iyz "
             "(URDF gives the inertia tensor's entries, not the products of inertia)",
         )  # fmt: skip
+
+
+def _negative_moment(eig: np.ndarray) -> bool:
+    """Whether ascending principal moments hold a negative one beyond the CAD tolerance."""
+    return bool(eig[0] < -(_PSD_TOLERANCE * abs(eig[-1]) + _PSD_FLOOR))
 
 
 def _body_name(model: pin.Model, joint: int) -> str:
@@ -197,7 +202,7 @@ def check_bodies(model: pin.Model, path: Path) -> None:
         if mass < 0:
             raise RobotLoadError(str(path), f"{where}: mass {mass} kg; a mass is >= 0")
         eig = np.linalg.eigvalsh(inertia)
-        if eig[0] < -(_PSD_TOLERANCE * abs(eig[-1]) + _PSD_FLOOR):
+        if _negative_moment(eig):
             raise RobotLoadError(
                 str(path), f"{where}: its rotational inertia has a negative principal "
                 f"moment ({eig[0]:.3g} kg·m²): not a body's",
