@@ -13,6 +13,7 @@ from .errors import DimensionError, NonFiniteInputError, ParameterError
 __all__ = [
     "as_finite",
     "as_matrix",
+    "as_transform",
     "as_vector",
     "c_float64",
     "positive_vector",
@@ -98,3 +99,15 @@ def table_vector(table: Mapping[str, Any], key: str, n: int) -> NDArray[np.float
         raise ParameterError(key, None, "given in the TOML table")
     v = np.asarray(table[key], dtype=float)
     return np.full(n, float(v)) if v.ndim == 0 else v
+
+
+def as_transform(T: ArrayLike | None) -> NDArray[np.float64] | None:
+    """A validated output transform T of y' = T y (square, finite, invertible), or None."""
+    if T is None:
+        return None
+    A = np.array(T, dtype=float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or not np.all(np.isfinite(A)):
+        raise ParameterError("output_transform", A.tolist(), "a finite square matrix (m x m)")
+    if np.linalg.cond(A) > 1e12:
+        raise ParameterError("output_transform", A.tolist(), "an invertible matrix")
+    return A

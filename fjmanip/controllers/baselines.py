@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_matrix, as_vector
+from .._checks import as_matrix, as_transform, as_vector
 from ..errors import DimensionError, ParameterError
 from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
@@ -69,6 +69,12 @@ def _second_order(dims: LoopDimensions, who: str) -> None:
 class FixedGainComposite(Controller):
     """τ = J_yᵀ(K_e e_y + K_x x_m + K_u u_m) + K_v(q̇ − q̇_m) with constant gains.
 
+    With an ``output_transform`` T the gains act, as DSAC's and DMSAC's do, on the
+    decoupled output y' = T y: u = Tᵀ(K_e' T e_y + K_x' T̄ x_m + K_u' T̄ u_m), where T̄
+    applies T to each m-block of x_m and u_m ([x_rm; ẋ_rm] axis by axis). The law is
+    linear, so both engines run it through the equivalent gains in y coordinates,
+    K_e = Tᵀ K_e' T, K_x = Tᵀ K_x' T̄ and K_u = Tᵀ K_u' T̄, computed once.
+
     Parameters
     ----------
     K_e : array_like
@@ -81,6 +87,9 @@ class FixedGainComposite(Controller):
         Ideal-input feedforward gain, shape (m, p_m); none by default.
     sample_time : float, optional
         Control period, s.
+    output_transform : array_like, optional
+        The decoupling T of y' = T y the gains are given in, shape (m, m); none (the
+        gains act on y) by default.
     """
 
     name = "fixed_gain"
@@ -92,6 +101,7 @@ class FixedGainComposite(Controller):
         K_x: ArrayLike | None = None,
         K_u: ArrayLike | None = None,
         sample_time: float | None = None,
+        output_transform: ArrayLike | None = None,
     ) -> None:
         ke = np.asarray(K_e, float)
         self.K_e = np.diag(ke) if ke.ndim == 1 else as_matrix("K_e", ke)
@@ -99,7 +109,29 @@ class FixedGainComposite(Controller):
         self.K_x = None if K_x is None else as_matrix("K_x", K_x)
         self.K_u = None if K_u is None else as_matrix("K_u", K_u)
         self.sample_time = sample_time
+        self.output_transform = as_transform(output_transform)
         self._kv = self.kv
+        self._gains = self._in_output_coordinates()
+
+    def _in_output_coordinates(
+        self,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None]:
+        """K_e, K_x, K_u acting on y (the transform folded in; the gains as given without)."""
+        T = self.output_transform
+        if T is None:
+            return self.K_e, self.K_x, self.K_u
+        m = T.shape[0]
+        if self.K_e.shape != (m, m):
+            raise DimensionError("K_e", (m, m), self.K_e.shape, "match output_transform's m")
+
+        def blocks(K: NDArray[np.float64] | None, name: str) -> NDArray[np.float64] | None:
+            if K is None:
+                return None
+            if K.shape[0] != m or K.shape[1] % m:
+                raise DimensionError(name, f"({m}, a multiple of {m})", K.shape)
+            return np.asarray(T.T @ K @ np.kron(np.eye(K.shape[1] // m), T))
+
+        return T.T @ self.K_e @ T, blocks(self.K_x, "K_x"), blocks(self.K_u, "K_u")
 
     @classmethod
     def frozen_from(
@@ -108,7 +140,9 @@ class FixedGainComposite(Controller):
         """The gains a nominal adaptive run (DSAC or DMSAC) settled to, frozen.
 
         The mean of the logged total gains K = K_P + K_I over the last ``fraction`` of
-        the run, and the run's K_v.
+        the run, and the run's K_v; a run on decoupled coordinates (its law's
+        ``output_transform``) gives a baseline on the same coordinates, and a
+        gravity-compensated run's inner law is the one read.
 
         Parameters
         ----------
@@ -124,17 +158,23 @@ class FixedGainComposite(Controller):
         if result.status != "ok":
             raise ParameterError("result", result.status, "a finished ('ok') nominal run")
         log = result.controller_log
+        law = result.metadata["controller"]
+        law = law.get("inner", law)  # GravityCompensation wraps the adaptive law
+        if "gains" not in law or "K_e" not in log:
+            raise ParameterError(
+                "result", law.get("type"), "a run of DSAC or DMSAC (their gain logs)"
+            )
 
         def tail(a: NDArray[np.float64]) -> NDArray[np.float64]:
             return np.asarray(a[-max(1, round(fraction * len(a))) :].mean(axis=0))
 
-        kv = result.metadata["controller"]["gains"]["kv"]
         return cls(
             tail(log["K_e"]),
-            kv,
+            law["gains"]["kv"],
             tail(log["K_x"]) if "K_x" in log else None,
             tail(log["K_u"]) if "K_u" in log else None,
             sample_time,
+            law.get("output_transform"),
         )
 
     def reset(self, dims: LoopDimensions) -> None:
@@ -146,32 +186,37 @@ class FixedGainComposite(Controller):
             The sizes of the run.
         """
         m = dims.m
-        if self.K_e.shape != (m, m):
-            raise DimensionError("K_e", (m, m), self.K_e.shape)
-        for name, K, cols in (("K_x", self.K_x, dims.n_m), ("K_u", self.K_u, dims.p_m)):
+        K_e, K_x, K_u = self._gains
+        if K_e.shape != (m, m):
+            raise DimensionError("K_e", (m, m), K_e.shape)
+        for name, K, cols in (("K_x", K_x, dims.n_m), ("K_u", K_u, dims.p_m)):
             if K is not None and K.shape != (m, cols):
                 raise DimensionError(name, (m, cols), K.shape)
         self._kv = np.broadcast_to(self.kv, (dims.n,)).copy()
 
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """τ of eqs. (19)–(21) with constant gains."""
-        u = self.K_e @ meas.e_y
-        if self.K_x is not None:
-            u = u + self.K_x @ meas.x_m
-        if self.K_u is not None:
-            u = u + self.K_u @ meas.u_m
+        K_e, K_x, K_u = self._gains
+        u = K_e @ meas.e_y
+        if K_x is not None:
+            u = u + K_x @ meas.x_m
+        if K_u is not None:
+            u = u + K_u @ meas.u_m
         return meas.jacobian.T @ u + self._kv * (meas.dq - meas.dqm)
 
     def compiled_law(self) -> FixedGainLaw:
-        """The law's compiled spec (after :meth:`reset`)."""
-        return FixedGainLaw(kv=self._kv, K_e=self.K_e, K_x=self.K_x, K_u=self.K_u)
+        """The law's compiled spec (after :meth:`reset`), in y coordinates."""
+        K_e, K_x, K_u = self._gains
+        return FixedGainLaw(kv=self._kv, K_e=K_e, K_x=K_x, K_u=K_u)
 
     def describe(self) -> dict[str, Any]:
-        """The constant gains."""
+        """The constant gains (as given) and the transform they act through."""
         out: dict[str, Any] = {**super().describe(), "K_e": self.K_e.tolist()}
         out["kv"] = self.kv.tolist()
         for name, K in (("K_x", self.K_x), ("K_u", self.K_u)):
             out[name] = None if K is None else K.tolist()
+        T = self.output_transform
+        out["output_transform"] = None if T is None else T.tolist()
         return out
 
 

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._checks import as_transform
 from ..errors import DimensionError, ParameterError
 from .adaptation import DecentralisedGain, expand_compact
 from .base import Controller, LoopDimensions, Measurement
@@ -90,7 +91,7 @@ class CompositeAdaptiveController(Controller):
         self.gains = gains
         self.sample_time = sample_time
         self.log_every = max(1, int(log_every))
-        self.output_transform = _transform(output_transform)
+        self.output_transform = as_transform(output_transform)
         self._dims: LoopDimensions | None = None
         self._logs: dict[str, NDArray[np.float64]] = {}
         self._full_logs: dict[str, NDArray[np.float64]] | None = None
@@ -344,15 +345,3 @@ class DMSAC(CompositeAdaptiveController):
         if not isinstance(gains, DMSACGains):
             raise ParameterError("gains", type(gains).__name__, "DMSACGains")
         super().__init__(gains, sample_time, log_every, output_transform)
-
-
-def _transform(T: ArrayLike | None) -> NDArray[np.float64] | None:
-    """A validated output transform (square, finite, well-conditioned), or None."""
-    if T is None:
-        return None
-    A = np.array(T, dtype=float)
-    if A.ndim != 2 or A.shape[0] != A.shape[1] or not np.all(np.isfinite(A)):
-        raise ParameterError("output_transform", A.tolist(), "a finite square matrix (m x m)")
-    if np.linalg.cond(A) > 1e12:
-        raise ParameterError("output_transform", A.tolist(), "an invertible matrix")
-    return A

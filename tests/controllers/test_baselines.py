@@ -137,3 +137,89 @@ def test_gravity_compensation_holds_a_ground_arm_and_lets_dmsac_track(tmp_path):
         errors[comp] = np.abs(run.x - run.u_m[:, :2])[run.t > 2.5].max()
     print("max error after 2.5 s (rad), without / with compensation:", errors)
     assert errors[True] < 0.3 * errors[False]
+
+
+def _measurement(rng, n, m, n_m, p_m):
+    from fjmanip.controllers.base import Measurement
+
+    q, dq = rng.normal(size=n), rng.normal(size=n)
+    x, xdot, x_m, u_m = (
+        rng.normal(size=m),
+        rng.normal(size=m),
+        rng.normal(size=n_m),
+        rng.normal(size=p_m),
+    )
+    y, y_m = x + xdot, rng.normal(size=m)
+    J = rng.normal(size=(m, n))
+    return Measurement(0.0, q, dq, q + 0.01, dq + 0.1, x, xdot, J, y, x_m, u_m, y_m, y_m - y)
+
+
+@pytest.mark.parametrize("feedforward", [False, True])
+def test_fixed_gains_on_decoupled_coordinates_are_the_adaptive_laws_torque(feedforward):
+    """Frozen at one call, the adaptive law on y' = T y and the fixed gains through T agree.
+
+    The adaptive law's torque at a call is u = Tᵀ(K_c·r') with the gains K_c it logs there;
+    the fixed-gain law given those gains and T must give the same τ (a wrong fold of T
+    into K_e, K_x or K_u would not).
+    """
+    from fjmanip.controllers import DMSACGains, DSACGains
+    from fjmanip.controllers.base import LoopDimensions
+
+    rng = np.random.default_rng(7)
+    n = m = 3
+    n_m = p_m = 2 * m
+    T = rng.normal(size=(m, m)) + 2.0 * np.eye(m)
+    dims = LoopDimensions(n=n, m=m, n_m=n_m, p_m=p_m, dt=1e-3, samples=4)
+    if feedforward:
+        g = DSACGains(15.0, 50.0, 0.3, 0.2, 0.4, 0.1, 0.0, 0.0, 0.0, 20.0)
+        law = fjmanip.DSAC(g, output_transform=T)
+    else:
+        law = fjmanip.DMSAC(DMSACGains(15.0, 50.0, 0.0, 20.0), output_transform=T)
+    law.reset(dims)
+    for _ in range(3):  # let the integral gains move off zero
+        law(0.0, _measurement(rng, n, m, n_m, p_m))
+    meas = _measurement(rng, n, m, n_m, p_m)
+    tau = law(0.0, meas)
+    log = law.log()
+    fixed = FixedGainComposite(
+        log["K_e"][-1], 20.0, log["K_x"][-1] if feedforward else None,
+        log["K_u"][-1] if feedforward else None, output_transform=T,
+    )  # fmt: skip
+    fixed.reset(dims)
+    np.testing.assert_allclose(fixed(0.0, meas), tau, rtol=1e-12, atol=1e-12)
+    plain = FixedGainComposite(log["K_e"][-1], 20.0, log["K_x"][-1] if feedforward else None,
+                               log["K_u"][-1] if feedforward else None)  # fmt: skip
+    plain.reset(dims)
+    assert np.abs(plain(0.0, meas) - tau).max() > 1e-3  # the transform matters here
+    assert fixed.describe()["output_transform"] == T.tolist()
+
+
+def test_fixed_gains_through_a_transform_are_checked():
+    T = np.eye(2)
+    with pytest.raises(DimensionError, match="K_e"):
+        FixedGainComposite(np.ones((3, 3)), 1.0, output_transform=T)
+    with pytest.raises(DimensionError, match="K_x"):
+        FixedGainComposite([1.0, 1.0], 1.0, K_x=np.ones((2, 3)), output_transform=T)
+    with pytest.raises(ParameterError, match="output_transform"):
+        FixedGainComposite([1.0, 1.0], 1.0, output_transform=np.ones((2, 2)))
+
+
+def test_frozen_from_a_decoupled_gravity_run_keeps_its_coordinates():
+    """The planar three-link arm's design decouples its axes and compensates gravity."""
+    from fjmanip.arm_run import prepare_arm, run_arm_loop
+
+    run = prepare_arm("planar_three_link", law="dmsac", gravity=True, duration=3.0)
+    T = run.design.output_transform
+    assert T is not None and np.abs(T - np.diag(np.diag(T))).max() > 1e-3  # a full matrix
+    r = run_arm_loop(run)
+    fixed = FixedGainComposite.frozen_from(r, sample_time=run.dt)
+    np.testing.assert_allclose(fixed.output_transform, T)
+    assert fixed.kv.tolist() == r.metadata["controller"]["inner"]["gains"]["kv"]
+    with pytest.raises(ParameterError, match="DSAC or DMSAC"):
+        FixedGainComposite.frozen_from(
+            fjmanip.simulate("paper_two_link", fixed_paper(), duration=0.1)
+        )
+
+
+def fixed_paper():
+    return FixedGainComposite([50.0, 50.0], 100.0)
