@@ -23,7 +23,7 @@ from typing import Any
 from fjmanip.analysis.stability import boundary_layer
 from fjmanip.arm_run import BATTERY, LARGER_ROBOT_ARMS, OTHER_ARMS, run_battery
 from fjmanip.campaign.arm_report import run_arm_study
-from fjmanip.campaign.arm_study import ArmStudy
+from fjmanip.campaign.arm_study import ARM_LAWS, ArmStudy
 from fjmanip.campaign.space import space_from_specs
 from fjmanip.campaign.studies import run_study
 from fjmanip.identify.demo import quanser_loop
@@ -219,9 +219,18 @@ VOLATILE_COLUMN: dict[str, int] = {
 #: stiffness_scale=0.3:1.5:7 --vary payload_mass=0,1,2`` (and the same with ``--gravity``).
 ARM_STUDY = ("ur5", ["dsac", "dmsac"], ["stiffness_scale=0.3:1.5:7", "payload_mass=0,1,2"])
 
+#: The campaigns guide's baselines on that arm under gravity: ``fjmanip campaign ur5
+#: --gravity --controller dsac,dmsac,fixed_gain,motor_pd,model_based --vary
+#: stiffness_scale=0.5,1,1.5 --vary payload_mass=0,1,2``.
+ARM_BASELINES = ("ur5", list(ARM_LAWS), ["stiffness_scale=0.5,1,1.5", "payload_mass=0,1,2"])
 
-def _arm_study(duration: float | None, gravity: bool = False) -> str:
-    robot, laws, vary = ARM_STUDY
+
+def _arm_study(
+    duration: float | None,
+    gravity: bool = False,
+    study: tuple[str, list[str], list[str]] = ARM_STUDY,
+) -> str:
+    robot, laws, vary = study
     space = space_from_specs(vary, grid={"controller": laws})
     study = ArmStudy(robot, controller=laws[0], duration=duration, gravity=gravity)
     return run_arm_study(study, space, None, progress=False)[1]
@@ -245,6 +254,7 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     )[1],
     "campaign-arm": lambda d: _arm_study(d),
     "campaign-arm-gravity": lambda d: _arm_study(d, gravity=True),
+    "campaign-arm-baselines": lambda d: _arm_study(d, gravity=True, study=ARM_BASELINES),
     "any-arm": lambda d: arm_table(run_battery(BATTERY)),
     "other-arms": lambda d: arm_table(run_battery(OTHER_ARMS)),
     "larger-robots": lambda d: arm_table(run_battery(LARGER_ROBOT_ARMS)),

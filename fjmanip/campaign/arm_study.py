@@ -4,7 +4,8 @@
 joints kept, the output, gravity, a motor file or cards, a free-floating base). In the
 parent, :meth:`ArmStudy.prepare` designs the gains of each law once
 (:func:`fjmanip.arm_run.prepare_arm`: the any-arm rules and their verification runs on
-the nominal plant); each run then perturbs the *true* plant (stiffness, rotor inertia,
+the nominal plant), and each baseline by its own rule on the same nominal arm
+(:data:`ARM_LAWS`); each run then perturbs the *true* plant (stiffness, rotor inertia,
 link masses, payload, drive damping, backlash and friction, the spacecraft's mass), the sensors
 (noise) and the gains' scale, and runs the designed law on it, from rest in the true
 plant's static equilibrium at the start configuration (under gravity, the motors where
@@ -20,10 +21,16 @@ from typing import Any
 
 import numpy as np
 
-from ..arm_run import ArmRun, prepare_arm
+from ..arm_run import ArmRun, prepare_arm, run_arm_loop
 from ..controllers.base import Controller
+from ..controllers.baselines import (
+    FixedGainComposite,
+    GravityCompensation,
+    ModelBasedComposite,
+    MotorPDGravity,
+)
 from ..design import controller_for
-from ..errors import ParameterError
+from ..errors import ParameterError, SimulationDiverged
 from ..loop.closed_loop import ClosedLoop, build_loop
 from ..loop.events import Event, MeasurementNoise, PayloadCapture
 from ..plant.base import FlexibleJointPlant
@@ -33,10 +40,21 @@ from .perturb import perturbed_motor, scaled_gains, scaled_link, varies
 from .scenario import Parameter, Scenario
 from .space import ParameterSpace
 
-__all__ = ["ARM_LAWS", "ARM_PARAMETERS", "ArmStudy"]
+__all__ = ["ADAPTIVE_LAWS", "ARM_LAWS", "ARM_PARAMETERS", "ArmStudy"]
 
-#: The laws an arm study designs for any arm.
-ARM_LAWS: tuple[str, ...] = ("dsac", "dmsac")
+#: The adaptive laws, designed by the any-arm rules (:func:`fjmanip.design.design_gains`).
+ADAPTIVE_LAWS: tuple[str, ...] = ("dsac", "dmsac")
+
+#: The laws an arm study designs for any arm: the adaptive ones, and the baselines of
+#: ``fjmanip compare`` by their design rules on the nominal arm
+#: (:mod:`fjmanip.controllers.baselines`): ``fixed_gain`` frozen from a nominal DMSAC
+#: run (on its decoupled coordinates, gravity-compensated with it), ``motor_pd`` at the
+#: ideal model's bandwidth from the start configuration, ``model_based`` with DMSAC's
+#: K_v and error poles at the ideal model's bandwidth.
+ARM_LAWS: tuple[str, ...] = (*ADAPTIVE_LAWS, "fixed_gain", "motor_pd", "model_based")
+
+#: The baselines whose model is the fixed-base arm's (not run on a free-floating base).
+_FIXED_BASE_MODEL = ("motor_pd", "model_based")
 
 #: What an arm study varies (``NAME[i]``: joint i alone, for the per-joint ones).
 ARM_PARAMETERS: dict[str, Parameter] = {
@@ -50,7 +68,7 @@ ARM_PARAMETERS: dict[str, Parameter] = {
         "dead-zone half-width of each drive, rad (per joint: [i])", "nonnegative"
     ),
     "spacecraft_mass": Parameter("the free-floating base's mass, kg (inertia scaled with it)"),
-    "gain_scale": Parameter("factor on the law's adaptation rates γ"),
+    "gain_scale": Parameter("factor on the adaptive law's adaptation rates γ (dsac, dmsac)"),
     "noise_q": Parameter("link-encoder noise std, rad (seeded by the run)", "nonnegative"),
     "noise_dq": Parameter("velocity noise std, rad/s (seeded by the run)", "nonnegative"),
 }
@@ -63,8 +81,8 @@ class ArmStudy(Scenario):
     ----------
     robot : str
         A bundled or ``example-robot-data`` name, or a URDF path.
-    controller : {"dsac", "dmsac"}, optional
-        The law when the space does not vary ``controller``.
+    controller : str, optional
+        The law when the space does not vary ``controller``: one of :data:`ARM_LAWS`.
     duration : float, optional
         Run length, s (the demo's 1.5 periods by default, as ``fjmanip simulate``).
     **arm
@@ -87,6 +105,7 @@ class ArmStudy(Scenario):
         self.robot, self.controller, self.duration = str(robot), controller, duration
         self.arm = {k: v for k, v in arm.items() if v is not None}
         self.runs: dict[str, ArmRun] = {}
+        self._designs: dict[str, ArmRun] = {}
 
     def prepare(self, space: ParameterSpace | None = None) -> ArmStudy:
         """Design each law the runs need, once, on the nominal plant.
@@ -99,10 +118,21 @@ class ArmStudy(Scenario):
         laws = [self.controller] if space is None else list(
             dict.fromkeys(space.grid.get("controller", [self.controller]))
         )  # fmt: skip
+        free = str(self.arm.get("base", "fixed")).startswith("free-floating")
+        for law in laws:
+            if free and law in _FIXED_BASE_MODEL:
+                raise ParameterError(
+                    "controller", law, "dsac, dmsac or fixed_gain on a free-floating base "
+                    f"({law}'s model is the fixed-base arm's)",
+                )  # fmt: skip
+            if space is not None and law not in ADAPTIVE_LAWS and "gain_scale" in space.names:
+                raise ParameterError(
+                    "gain_scale", law, "a study of dsac or dmsac alone (gain_scale scales "
+                    f"the adaptation rates γ, which {law} does not have)",
+                )  # fmt: skip
         for law in laws:
             if law not in self.runs:
-                self.runs[law] = prepare_arm(self.robot, law=law, duration=self.duration,
-                                             **self.arm)  # fmt: skip
+                self.runs[law] = self._designed(law)
         motor = next(iter(self.runs.values())).plant.motor
         for name, side in (
             ("friction_scale", "friction"),
@@ -116,6 +146,38 @@ class ArmStudy(Scenario):
                         f"with [{side}])",
                     )  # fmt: skip
         return self
+
+    def _adaptive(self, law: str) -> ArmRun:
+        """The adaptive law's arm run, designed once (also the baselines' nominal arm)."""
+        if law not in self._designs:
+            self._designs[law] = prepare_arm(self.robot, law=law, duration=self.duration,
+                                             **self.arm)  # fmt: skip
+        return self._designs[law]
+
+    def _designed(self, law: str) -> ArmRun:
+        """The arm run of one law: an adaptive design, or a baseline on DMSAC's arm."""
+        if law in ADAPTIVE_LAWS:
+            return self._adaptive(law)
+        run = self._adaptive("dmsac")
+        plant, out, ideal, dt = run.plant, run.output, run.ideal_model, run.dt
+        ctrl: Controller
+        if law == "fixed_gain":
+            try:
+                nominal = run_arm_loop(run)
+            except SimulationDiverged as exc:
+                raise ParameterError(
+                    "controller", "fixed_gain", "a nominal DMSAC run to freeze the gains "
+                    f"from (it diverged at t = {exc.time:.4g} s on {self.robot})",
+                ) from exc  # fmt: skip
+            ctrl = FixedGainComposite.frozen_from(nominal, sample_time=dt)
+            if bool(np.any(np.asarray(plant.link.gravity) != 0)):
+                ctrl = GravityCompensation(ctrl, plant)
+        elif law == "motor_pd":
+            ctrl = MotorPDGravity.design(plant, out, run.q0, ideal.bandwidth, sample_time=dt)
+        else:
+            ctrl = ModelBasedComposite.design(plant, out, ideal, run.design.gains.kv,
+                                              sample_time=dt)  # fmt: skip
+        return dataclasses.replace(run, controller=ctrl)
 
     def check(self, space: ParameterSpace) -> None:
         """Refuse unknown names, impossible ranges, a spacecraft mass on a fixed base."""
@@ -161,6 +223,9 @@ class ArmStudy(Scenario):
         g = float(point.get("gain_scale", 1.0))
         if g == 1.0:
             return run.controller
+        law = str(point.get("controller", self.controller))
+        if law not in ADAPTIVE_LAWS:
+            raise ParameterError("gain_scale", law, "dsac or dmsac (adaptation rates to scale)")
         design = dataclasses.replace(run.design, gains=scaled_gains(run.design.gains, g))
         return controller_for(design, run.plant)
 

@@ -9,9 +9,10 @@ import pytest
 
 from fjmanip.arm_run import prepare_arm, run_arm_loop
 from fjmanip.campaign import ParameterSpace, campaign
-from fjmanip.campaign.arm_study import ARM_PARAMETERS, ArmStudy
+from fjmanip.campaign.arm_study import ADAPTIVE_LAWS, ARM_LAWS, ARM_PARAMETERS, ArmStudy
 from fjmanip.campaign.space import LogUniform, Normal, Uniform, parse_spec, space_from_specs
 from fjmanip.cli import main
+from fjmanip.controllers import FixedGainComposite, GravityCompensation
 from fjmanip.errors import ParameterError, UnknownNameError
 from fjmanip.loop.engine import run_loop
 
@@ -153,3 +154,59 @@ def test_the_command_runs_resumes_and_refuses_a_bad_name(tmp_path, capsys):
         raise SystemExit(main(["campaign", ARM, "--vary", "stifness_scale=1", "--out",
                                str(tmp_path / "b")]))  # fmt: skip
     assert ei.value.code == 2 and "stifness_scale" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def ur5_gravity():
+    """The UR5 under gravity with every law of an arm study, designed once."""
+    space = ParameterSpace(grid={"controller": list(ARM_LAWS)})
+    return ArmStudy("ur5", duration=2.0, gravity=True).prepare(space)
+
+
+def test_every_baseline_joins_an_arm_study_designed_on_the_nominal_arm(ur5_gravity):
+    """Each baseline by its rule on DMSAC's nominal arm; all track it as DMSAC does."""
+    study = ur5_gravity
+    assert set(study.runs) == set(ARM_LAWS)
+    dmsac = study.runs["dmsac"]
+    fixed = study.runs["fixed_gain"].controller
+    assert isinstance(fixed, GravityCompensation) and isinstance(fixed.inner, FixedGainComposite)
+    np.testing.assert_allclose(fixed.inner.output_transform, dmsac.design.output_transform)
+    assert study.runs["model_based"].controller.kv.tolist() == dmsac.design.gains.kv.tolist()
+    space = ParameterSpace(grid={"controller": list(ARM_LAWS), "stiffness_scale": [0.7]})
+    rows = {r["controller"]: r for r in campaign(study, space, None, workers=1,
+                                                 progress=False).rows}  # fmt: skip
+    assert all(r["status"] == "ok" for r in rows.values()), rows
+    for law in ARM_LAWS:  # the demo path's moves are ~0.1-0.3 rad; DMSAC's error sets the scale
+        assert rows[law]["rms_error"] < 2.0 * rows["dmsac"]["rms_error"], (law, rows[law])
+
+
+def test_baselines_run_compiled_as_in_python(ur5_gravity):
+    for law in ("fixed_gain", "motor_pd", "model_based"):
+        loop = ur5_gravity.build({"controller": law, "stiffness_scale": 0.8}, 0)
+        a, b = run_loop(loop, "python"), run_loop(loop, "compiled")
+        assert b.metadata["engine"] == "compiled"
+        assert np.abs(a.q - b.q).max() < 1e-12 and np.abs(a.tau - b.tau).max() < 1e-9, law
+
+
+def test_a_baseline_is_refused_where_its_design_does_not_apply(study):
+    with pytest.raises(ParameterError, match=r"gain_scale.*adaptation rates"):
+        ArmStudy(ARM, duration=1.0).prepare(
+            ParameterSpace(grid={"controller": ["dsac", "motor_pd"], "gain_scale": [2.0]})
+        )
+    with pytest.raises(ParameterError, match=r"fixed-base arm's"):
+        ArmStudy(ARM, duration=1.0, base="free-floating").prepare(
+            ParameterSpace(grid={"controller": ["model_based"]})
+        )
+    with pytest.raises(ParameterError, match="controller"):
+        ArmStudy(ARM, controller="pid")
+    assert ADAPTIVE_LAWS == ("dsac", "dmsac")
+
+
+def test_the_command_takes_every_baseline(tmp_path, capsys):
+    argv = ["campaign", ARM, "--controller", ",".join(ARM_LAWS), "--vary",
+            "stiffness_scale=0.5,1", "--duration", "1", "--workers", "1", "-q", "--out",
+            str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "10 runs computed, 0 already done, 0 failed" in out
+    assert all(f"| {law} |" in out for law in ARM_LAWS), out
