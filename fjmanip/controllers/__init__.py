@@ -1,8 +1,10 @@
 """Stage 6, the controllers: the family interface, the composite adaptive laws, their gains.
 
 :class:`Controller` (what a controller receives and returns), DSAC (23) and DMSAC (24)
-with the decentralised adaptation (36)–(40), (52), and :mod:`~fjmanip.controllers.tuning`
-(inertia-scaled gain sets for any arm).
+with the decentralised adaptation (36)–(40), (52), the baselines, exact feedback
+linearisation (:mod:`~fjmanip.controllers.feedback_linearization`), joint-torque feedback
+with passivity-based control (:mod:`~fjmanip.controllers.torque_feedback`), and
+:mod:`~fjmanip.controllers.tuning` (inertia-scaled gain sets for any arm).
 """
 
 from .adaptation import DecentralisedGain, axis_mask, proportional_gain
@@ -14,7 +16,9 @@ from .baselines import (
     MotorPDGravity,
 )
 from .composite import DMSAC, DSAC, CompositeAdaptiveController
+from .feedback_linearization import FeedbackLinearization
 from .gains import DMSACGains, DSACGains
+from .torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from .tuning import effective_inertia, fast_damping, scaled_dmsac_gains, scaled_dsac_gains
 
 __all__ = [
@@ -26,12 +30,15 @@ __all__ = [
     "DMSACGains",
     "DSACGains",
     "DecentralisedGain",
+    "FeedbackLinearization",
     "FixedGainComposite",
     "GravityCompensation",
     "LoopDimensions",
     "Measurement",
     "ModelBasedComposite",
     "MotorPDGravity",
+    "TorqueFeedbackImpedance",
+    "TorqueFeedbackPBC",
     "axis_mask",
     "effective_inertia",
     "fast_damping",

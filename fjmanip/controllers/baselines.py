@@ -33,10 +33,16 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_matrix, as_transform, as_vector
 from ..errors import DimensionError, ParameterError
 from ..outputs.base import Output
-from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import CompiledLaw, FixedGainLaw, ModelBasedLaw, MotorPDLaw
+from .reference import (
+    IK_DAMPING,
+    IK_MAX_ITER,
+    IK_TOLERANCE,
+    JointReference,
+    require_second_order,
+)
 
 __all__ = [
     "IK_DAMPING",
@@ -49,21 +55,8 @@ __all__ = [
     "MotorPDGravity",
 ]
 
-#: The motor PD's inverse kinematics of the commanded path (both engines use these):
-#: residual tolerance, initial damping and iterations of the damped least squares.
-IK_TOLERANCE, IK_DAMPING, IK_MAX_ITER = 1e-10, 1e-6, 50
 #: The model-based composite's J̇_y q̇: the forward-difference step along q̇ (both engines).
 JDOT_STEP = 1e-7
-
-
-def _second_order(dims: LoopDimensions, who: str) -> None:
-    if dims.n_m != 2 * dims.m:
-        raise DimensionError(
-            f"{who}: ideal-model state",
-            f"n_m = 2m = {2 * dims.m} ([x_rm; ẋ_rm])",
-            f"n_m = {dims.n_m}",
-            "use a second-order ideal model (IdealModel.second_order)",
-        )
 
 
 class FixedGainComposite(Controller):
@@ -220,35 +213,6 @@ class FixedGainComposite(Controller):
         return out
 
 
-class _JointReference:
-    """q_d, q̇_d from the ideal model's [x_rm; ẋ_rm] through the output's inverse kinematics."""
-
-    def __init__(self, plant: FlexibleJointPlant, output: Output) -> None:
-        self.plant, self.output = plant, output
-        self._q: NDArray[np.float64] | None = None
-
-    def reset(self) -> None:
-        self._q = None
-
-    def __call__(self, meas: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        m = self.output.dim
-        x_rm, v_rm = meas.x_m[:m], meas.x_m[m : 2 * m]
-        link = self.plant.link
-        seed = meas.q if self._q is None else self._q
-        q_d = inverse_kinematics(
-            link,
-            self.output,
-            x_rm,
-            q_seed=seed,
-            tol=IK_TOLERANCE,
-            max_iter=IK_MAX_ITER,
-            damping=IK_DAMPING,
-        )
-        J = self.output.evaluate(link, q_d, np.zeros(link.n)).jacobian
-        self._q = q_d
-        return q_d, np.asarray(np.linalg.solve(J, v_rm), dtype=float)
-
-
 class MotorPDGravity(Controller):
     """Motor-side PD with gravity compensation (Tomei 1991), tracking the ideal model.
 
@@ -284,7 +248,7 @@ class MotorPDGravity(Controller):
         self.kp, self.kd = as_vector("kp", kp, n), as_vector("kd", kd, n)
         self.sample_time = sample_time
         self._k = plant.motor.stiffness.tangent_stiffness(np.zeros(n))
-        self._ref = _JointReference(plant, output)
+        self._ref = JointReference(plant, output)
 
     @classmethod
     def design(
@@ -325,7 +289,7 @@ class MotorPDGravity(Controller):
         dims : LoopDimensions
             The sizes of the run (a second-order ideal model is required).
         """
-        _second_order(dims, self.name)
+        require_second_order(dims, self.name)
         self._ref.reset()
 
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
@@ -440,7 +404,7 @@ class ModelBasedComposite(Controller):
         dims : LoopDimensions
             The sizes of the run (a second-order ideal model is required).
         """
-        _second_order(dims, self.name)
+        require_second_order(dims, self.name)
 
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """τ = H v + C q̇ + g + K_v(q̇ − q̇_m) on the nominal model."""

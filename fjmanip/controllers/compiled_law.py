@@ -28,9 +28,11 @@ from ..robot.link_model import LinkModel
 __all__ = [
     "AdaptiveLaw",
     "CompiledLaw",
+    "FeedbackLinearizationLaw",
     "FixedGainLaw",
     "ModelBasedLaw",
     "MotorPDLaw",
+    "TorqueFeedbackLaw",
 ]
 
 #: ``kinematics(link)`` → the compiled kinematics of a nominal model with the output frame.
@@ -241,3 +243,103 @@ class MotorPDLaw(CompiledLaw):
         """The inverse kinematics' last q_d (its warm start)."""
         qd = state["q_d"]
         controller.native_restore(state["calls"], None if qd is None else np.asarray(qd), qd)
+
+
+@dataclass(frozen=True, kw_only=True)
+class FeedbackLinearizationLaw(CompiledLaw):
+    """Exact feedback linearisation of the reduced model (Spong 1987).
+
+    Parameters
+    ----------
+    nominal : LinkModel
+        The nominal link model.
+    gains : numpy.ndarray
+        [k₀, k₁, k₂, k₃] of the error dynamics, shape (4,).
+    stiffness, rotor_inertia : numpy.ndarray
+        diag K (N·m/rad) and diag J_m (kg·m²), shape (n,).
+    A, B : numpy.ndarray
+        The ideal model's matrices, shapes (n_m, n_m) and (n_m, p_m).
+    step : float
+        The five-point difference step of h₂, s.
+    period : float
+        The control period the command's acceleration is differenced over, s.
+    """
+
+    code: ClassVar[int] = 4
+
+    nominal: LinkModel
+    gains: NDArray[np.float64]
+    stiffness: NDArray[np.float64]
+    rotor_inertia: NDArray[np.float64]
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    step: float
+    period: float
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_feedback_linearization`` with the nominal model's compiled kinematics."""
+        loop.set_feedback_linearization(kinematics(self.nominal), _c(self.gains),
+                                        _c(self.stiffness), _c(self.rotor_inertia),
+                                        _c(self.A), _c(self.B), float(self.step),
+                                        float(self.period))  # fmt: skip
+
+    def restore(self, controller: Any, state: Mapping[str, Any]) -> None:
+        """The last commanded rate ẋ_rd."""
+        last = state["command_rate"]
+        controller.native_restore(state["calls"], None if last is None else np.asarray(last), None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TorqueFeedbackLaw(CompiledLaw):
+    """Joint-torque feedback with the passivity-based motor PD (Albu-Schäffer et al. 2007).
+
+    Parameters
+    ----------
+    nominal : LinkModel
+        The nominal link model (g, the inverse kinematics of a task-space reference).
+    kp, kd : numpy.ndarray
+        K_θ and D_θ, shape (n,).
+    stiffness : numpy.ndarray
+        Nominal joint stiffness K, shape (n,), N·m/rad.
+    inertia_scale, torque_damping : numpy.ndarray
+        β of B_θ = β B and D_J, shape (n,).
+    period : float
+        The control period τ̇_J is differenced over, s.
+    iterations : int
+        Fixed-point iterations of q̄(θ).
+    ik : tuple of (float, float, int)
+        The inverse kinematics' tolerance, damping and iteration limit.
+    stiffness_x, damping_x : numpy.ndarray, optional
+        K_x and D_x, shape (m, m): the Cartesian impedance on x(q̄) in place of the joint
+        PD (:class:`~fjmanip.controllers.TorqueFeedbackImpedance`).
+    """
+
+    code: ClassVar[int] = 5
+
+    nominal: LinkModel
+    kp: NDArray[np.float64]
+    kd: NDArray[np.float64]
+    stiffness: NDArray[np.float64]
+    inertia_scale: NDArray[np.float64]
+    torque_damping: NDArray[np.float64]
+    period: float
+    iterations: int
+    ik: tuple[float, float, int]
+    stiffness_x: NDArray[np.float64] | None = None
+    damping_x: NDArray[np.float64] | None = None
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_torque_feedback`` with the nominal model's compiled kinematics."""
+        tol, damping, iterations = self.ik
+        loop.set_torque_feedback(kinematics(self.nominal), _c(self.kp), _c(self.kd),
+                                 _c(self.stiffness), _c(self.inertia_scale),
+                                 _c(self.torque_damping), float(self.period),
+                                 int(self.iterations), float(tol), float(damping),
+                                 int(iterations), _c_or_none(self.stiffness_x),
+                                 _c_or_none(self.damping_x))  # fmt: skip
+
+    def restore(self, controller: Any, state: Mapping[str, Any]) -> None:
+        """The inverse kinematics' last q_d and the last torque reading."""
+        qd, tj = state["q_d"], state["torque_reading"]
+        last = None if qd is None or tj is None else (np.asarray(qd), np.asarray(tj))
+        controller.native_restore(state["calls"], last, None)

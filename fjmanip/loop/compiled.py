@@ -9,18 +9,20 @@ the plant's free-flyer tree, for DSAC, DMSAC and the fixed-gain composite), join
 and task-space outputs (x, y, z and the SO(3) log with its exact rate, through
 Pinocchio's frame kinematics in C++), DSAC, DMSAC, the baselines (the
 fixed-gain and model-based composites, the motor PD with gravity and its inverse
-kinematics), and gravity compensation of any of them — the loop runs sample by sample in
-compiled code, writing straight into the result's preallocated arrays and the
-controller's own logs, with the same divergence check and partial result as
-:class:`~fjmanip.loop.engine.PythonEngine`, and computes the same trajectory (to
-rounding). The C++ runs with the GIL released, so loops run in parallel on threads
+kinematics), exact feedback linearisation, joint-torque feedback with passivity-based
+control (joint space and Cartesian impedance), and gravity compensation of any of them —
+the loop runs sample by sample in compiled code, writing straight into the result's
+preallocated arrays and the controller's own logs, with the same divergence check and
+partial result as :class:`~fjmanip.loop.engine.PythonEngine`, and computes the same
+trajectory (to rounding). The C++ runs with the GIL released, so loops run in parallel on threads
 (:func:`fjmanip.loop.many.run_loops`).
 
 The boundary is typed (``fjmanip.steppers._core``, nanobind): the loop's sizes and
 switches travel as a :class:`LoopConfig` of named fields, each array is checked for
 dtype, contiguity and the shape those sizes give it (a wrong one is a
 :class:`~fjmanip.errors.DimensionError`), each law hands its parameters to its own setter
-(``set_adaptive``, ``set_fixed``, ``set_model_based``, ``set_motor_pd``) from its typed
+(``set_adaptive``, ``set_fixed``, ``set_model_based``, ``set_motor_pd``,
+``set_feedback_linearization``, ``set_torque_feedback``) from its typed
 spec (:mod:`fjmanip.controllers.compiled_law`), and the compiled objects keep every
 array they use alive.
 
@@ -47,6 +49,8 @@ from ..controllers.baselines import (
 )
 from ..controllers.compiled_law import CompiledLaw
 from ..controllers.composite import DMSAC, DSAC
+from ..controllers.feedback_linearization import FeedbackLinearization
+from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from ..errors import ControllerError, ParameterError, SimulationDiverged
 from ..outputs.joint_space import JointSpaceOutput
 from ..outputs.task_space import TaskSpaceOutput
@@ -80,6 +84,9 @@ COMPILED_CONTROLLERS: tuple[type, ...] = (
     FixedGainComposite,
     ModelBasedComposite,
     MotorPDGravity,
+    FeedbackLinearization,
+    TorqueFeedbackPBC,
+    TorqueFeedbackImpedance,
 )
 _CHUNK_S = 1.0  # progress is reported (and Ctrl-C seen) about every simulated second
 
@@ -111,7 +118,9 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
         return f"controller {type(inner).__name__} is not built in (a Python law)"
     if type(ctrl) is GravityCompensation and not _same_link(ctrl.plant.link, loop.plant.link):
         return "gravity compensation from a link model other than the plant's"
-    if isinstance(inner, ModelBasedComposite | MotorPDGravity):
+    if isinstance(
+        inner, ModelBasedComposite | MotorPDGravity | FeedbackLinearization | TorqueFeedbackPBC
+    ):
         if inner.output is not loop.output and inner.output.describe() != loop.output.describe():
             return "a baseline whose output differs from the loop's"
         if inner.plant.link.n != loop.plant.link.n:
@@ -196,6 +205,22 @@ _BASES: dict[type[Base], tuple[Callable[[ClosedLoop], str | None], Callable[...,
 }
 
 
+def _sensed_torques(loop: ClosedLoop, rec: Recorder, samples: int) -> None:
+    """The joint-torque readings a torque-sensing law got, logged as the Python engine does.
+
+    Without measurement events (which run on the Python engine) the reading is the
+    transmission torque of the state at each control sample; logged rows that are not
+    control samples stay NaN.
+    """
+    every, hold = loop.log_every, loop.controller_hold
+    rows = -(-samples // every)
+    sensed = np.full((rec.z.shape[0], loop.n), np.nan)
+    at = [j for j in range(rows) if (j * every) % hold == 0]
+    if at:
+        sensed[at] = loop.plant.transmission_torques(rec.z[at])
+    rec.torque_measured = sensed
+
+
 class CompiledEngine(Engine):
     """The closed loop in compiled code; see the module docstring."""
 
@@ -257,6 +282,8 @@ class CompiledEngine(Engine):
         failure = handle.error if status == 2 else ""
         state = handle.state()
         law.restore(ctrl, state)
+        if getattr(ctrl, "measures_joint_torque", False):
+            _sensed_torques(loop, rec, N if status == 0 else state["div_samples"])
 
         def logged(i: int) -> Any:  # what the output saw at logged sample i
             return plant.kinematics(rec.z[i])

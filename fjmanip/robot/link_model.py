@@ -332,6 +332,16 @@ class LinkModel:
         """
         return np.array(pin.computeGeneralizedGravity(self._model, self._data, q))
 
+    def gravity_torque_derivative(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """∂g/∂q, shape (n, n), N·m/rad (symmetric: the Hessian of the links' potential).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,).
+        """
+        return np.array(pin.computeGeneralizedGravityDerivatives(self._model, self._data, q))
+
     def forward_dynamics(
         self, q: NDArray[np.float64], dq: NDArray[np.float64], tau: NDArray[np.float64]
     ) -> NDArray[np.float64]:
@@ -345,6 +355,46 @@ class LinkModel:
             Joint torque, shape (n,), N·m.
         """
         return np.array(pin.aba(self._model, self._data, q, dq, tau))
+
+    def inverse_dynamics(
+        self, q: NDArray[np.float64], dq: NDArray[np.float64], ddq: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The joint torque M(q)q̈ + C(q, q̇)q̇ + g(q) by RNEA, shape (n,), N·m.
+
+        Parameters
+        ----------
+        q, dq, ddq : numpy.ndarray
+            Link angles (rad), rates (rad/s) and accelerations (rad/s²), shape (n,).
+        """
+        return np.array(pin.rnea(self._model, self._data, q, dq, ddq))
+
+    def inverse_dynamics_derivatives(
+        self, q: NDArray[np.float64], dq: NDArray[np.float64], ddq: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ = M(q) of the inverse dynamics, each shape (n, n).
+
+        Pinocchio's analytical RNEA derivatives (Carpentier and Mansard, RSS 2018).
+
+        Parameters
+        ----------
+        q, dq, ddq : numpy.ndarray
+            Link angles (rad), rates (rad/s) and accelerations (rad/s²), shape (n,).
+        """
+        d_q, d_v, d_a = pin.computeRNEADerivatives(self._model, self._data, q, dq, ddq)
+        M = np.array(d_a)
+        return np.array(d_q), np.array(d_v), np.triu(M) + np.triu(M, 1).T
+
+    def integrate(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The configuration reached from q along the tangent v in unit time, shape (n,).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Link configuration, shape (n,).
+        v : numpy.ndarray
+            Tangent displacement, shape (n,), rad or m.
+        """
+        return np.array(pin.integrate(self._model, q, v))
 
     def kinetic_energy(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> float:
         """Link kinetic energy ½ q̇ᵀM(q)q̇ (J).

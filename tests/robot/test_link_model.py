@@ -61,6 +61,34 @@ def test_forward_dynamics_inverts_mass_matrix(paper_robot, rng):
     np.testing.assert_allclose(M @ ddq + paper_robot.nonlinear_effects(q, dq), tau, atol=1e-10)
 
 
+def test_inverse_dynamics_and_its_derivatives_on_a_spatial_arm(rng):
+    """RNEA against M q̈ + n, its analytical derivatives against central differences."""
+    ur5 = load_robot("ur5", gravity=True)
+    q, dq, ddq = rng.normal(size=6), rng.normal(size=6), rng.normal(size=6)
+    tau = ur5.inverse_dynamics(q, dq, ddq)
+    np.testing.assert_allclose(tau, ur5.mass_matrix(q) @ ddq + ur5.nonlinear_effects(q, dq),
+                               atol=1e-10)  # fmt: skip
+    d_q, d_v, M = ur5.inverse_dynamics_derivatives(q, dq, ddq)
+    np.testing.assert_allclose(M, ur5.mass_matrix(q), atol=1e-12)
+    h = 1e-6
+    for j in range(6):
+        e = np.eye(6)[j] * h
+        fd_q = (ur5.inverse_dynamics(q + e, dq, ddq) - ur5.inverse_dynamics(q - e, dq, ddq)) / (
+            2 * h
+        )
+        fd_v = (ur5.inverse_dynamics(q, dq + e, ddq) - ur5.inverse_dynamics(q, dq - e, ddq)) / (
+            2 * h
+        )
+        np.testing.assert_allclose(d_q[:, j], fd_q, atol=1e-6)
+        np.testing.assert_allclose(d_v[:, j], fd_v, atol=1e-6)
+    np.testing.assert_allclose(ur5.integrate(q, dq), q + dq, atol=1e-15)  # revolute joints
+    G = ur5.gravity_torque_derivative(q)
+    fd_g = np.array([(ur5.gravity_torque(q + e) - ur5.gravity_torque(q - e)) / (2 * h)
+                     for e in np.eye(6) * h]).T  # fmt: skip
+    np.testing.assert_allclose(G, fd_g, atol=1e-6)
+    np.testing.assert_allclose(G, G.T, atol=1e-9)  # the Hessian of the potential
+
+
 def test_paper_urdf_encodes_the_benchmark_arm(paper_robot):
     model = paper_robot.model
     masses = [model.inertias[j].mass for j in range(1, model.njoints)]

@@ -229,9 +229,29 @@ def test_compiled_rkmk4_equals_the_lie_stepper_on_a_free_base(
         z = zb
 
 
+def _trajectory(output):
+    """The paper's square, or in joint space its corners' joint angles."""
+    from fjmanip.loop import PolylineTrajectory
+    from fjmanip.outputs.kinematics import inverse_kinematics
+    from fjmanip.paper import paper_initial_configuration, paper_robot, paper_trajectory
+
+    square = paper_trajectory()
+    if not isinstance(output, fjmanip.JointSpaceOutput):
+        return square
+    from fjmanip.paper import paper_output
+
+    link, q = paper_robot(), paper_initial_configuration()
+    corners = []
+    for x in square.vertices:  # each corner's angles on the branch nearest the last
+        q = q + np.remainder(inverse_kinematics(link, paper_output(), x, q_seed=q) - q + np.pi,
+                             2 * np.pi) - np.pi  # fmt: skip
+        corners.append(q)
+    return PolylineTrajectory(corners, durations=np.diff(square.vertex_times))
+
+
 def _law(cls, plant, output, ideal):
     """An instance of each compiled law for the paper's arm (a law added without one fails)."""
-    from fjmanip.paper import paper_dmsac_gains, paper_dsac_gains
+    from fjmanip.paper import paper_dmsac_gains, paper_dsac_gains, paper_initial_configuration
 
     m = output.dim
     made = {
@@ -243,6 +263,15 @@ def _law(cls, plant, output, ideal):
         ),
         fjmanip.MotorPDGravity: lambda: fjmanip.MotorPDGravity(
             plant, output, [400.0] * 2, [40.0] * 2
+        ),
+        fjmanip.TorqueFeedbackPBC: lambda: fjmanip.TorqueFeedbackPBC.design(
+            plant, output, paper_initial_configuration(), 10.0
+        ),
+        fjmanip.TorqueFeedbackImpedance: lambda: fjmanip.TorqueFeedbackImpedance.design(
+            plant, output, paper_initial_configuration(), 10.0
+        ),
+        fjmanip.FeedbackLinearization: lambda: fjmanip.FeedbackLinearization.design(
+            plant, fjmanip.JointSpaceOutput(alpha=output.alpha).bind(plant.link), ideal
         ),
     }
     assert cls in made, f"add an instance of {cls.__name__} here"
@@ -257,14 +286,15 @@ def test_every_compiled_law_equals_the_python_engine(cls):
         paper_initial_configuration,
         paper_output,
         paper_plant,
-        paper_trajectory,
     )
 
     plant, out, ideal = paper_plant("nominal"), paper_output(), paper_ideal_model()
 
     def run(engine):
-        loop = build_loop(plant, _law(cls, plant, out, ideal), output=out,
-                          trajectory=paper_trajectory(), ideal_model=ideal, duration=2.0,
+        ctrl = _law(cls, plant, out, ideal)
+        output = getattr(ctrl, "output", out)  # a joint-space law brings its own
+        loop = build_loop(plant, ctrl, output=output, trajectory=_trajectory(output),
+                          ideal_model=ideal, duration=2.0,
                           q0=paper_initial_configuration())  # fmt: skip
         return run_loop(loop, engine)
 
@@ -281,13 +311,14 @@ def test_each_compiled_law_hands_the_loop_a_typed_spec():
     from fjmanip.controllers.baselines import GravityCompensation
     from fjmanip.controllers.compiled_law import CompiledLaw
     from fjmanip.loop import build_loop
-    from fjmanip.paper import paper_ideal_model, paper_output, paper_plant, paper_trajectory
+    from fjmanip.paper import paper_ideal_model, paper_output, paper_plant
 
     plant, out, ideal = paper_plant("nominal"), paper_output(), paper_ideal_model()
     codes = {}
     for cls in COMPILED_CONTROLLERS:
         ctrl = _law(cls, plant, out, ideal)
-        loop = build_loop(plant, ctrl, output=out, trajectory=paper_trajectory(),
+        output = getattr(ctrl, "output", out)
+        loop = build_loop(plant, ctrl, output=output, trajectory=_trajectory(output),
                           ideal_model=ideal, duration=0.1)  # fmt: skip
         ctrl.reset(loop.dimensions())
         spec = ctrl.compiled_law()

@@ -22,7 +22,10 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/spatial.hpp>
 
+#include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -56,7 +59,9 @@ struct Loop {
   bool has_rot = false;
   Eigen::Matrix3d Rref = Eigen::Matrix3d::Identity();
   int motor_side = 0;
-  int law = 0;  // 0 adaptive composite, 1 constant gains, 2 model-based, 3 motor PD
+  int law = 0;  // 0 adaptive composite, 1 constant gains, 2 model-based, 3 motor PD,
+                // 4 feedback linearisation, 5 joint-torque feedback with the passive PD
+  Plant* fixed_plant = nullptr;  // the fixed-base plant (law 5 reads its transmissions)
   // laws 2 and 3: the controller's nominal link model and parameters
   Kin* nom = nullptr;
   double mb_kp = 0.0, mb_kd = 0.0, ik_tol = 0.0, ik_damping = 0.0, jdot_step = 0.0;
@@ -71,6 +76,16 @@ struct Loop {
   Mat T;
   Vec et, ut;
   bool have_prev = false;
+  Vec fl_gain, fl_k, fl_prev;  // law 4: k0..k3, the nominal K (J_m in jm), the last rate
+  Mat FA, FB;
+  double fl_step = 0.0, fl_period = 0.0;
+  bool have_fl_prev = false;
+  Vec tp_kp, tp_kd, tp_k, tp_beta, tp_dj, tp_prev, tp_tj, tp_qb;  // law 5
+  double tp_period = 0.0;
+  int tp_iter = 0;
+  bool have_tp_prev = false;
+  bool tp_impedance = false;  // law 5 as a Cartesian impedance on x(q-bar)
+  Mat tp_Kx, tp_Dx, tp_G, tp_P, tp_Jb;
   Mat Ke, Kx, Ku;  // law 1
   bool has_kx = false, has_ku = false;
   Vec kv;
@@ -241,6 +256,16 @@ struct Loop {
           for (int j = 0; j < pb; ++j) KULOG[(row * m + a) * pm + a + j * m] = Kc(a, 1 + nb + j);
         }
       }
+    } else if (law == 5) {
+      if (!torque_feedback(kk, q, qm, dqm)) return false;
+      add_gravity(q);
+      ++calls;
+      return true;
+    } else if (law == 4) {
+      feedback_linearization(kk, q, dq, qm, dqm);
+      add_gravity(q);
+      ++calls;
+      return true;
     } else if (law == 2 || law == 3) {
       if (!baseline(kk, q, dq, qm, dqm)) return false;
       add_gravity(q);
@@ -340,6 +365,107 @@ struct Loop {
     Vec ts = H * v;
     for (int i = 0; i < n; ++i) tau[i] = (ts[i] + nle[i]) + kv[i] * (dq[i] - dqm[i]);
     return true;
+  }
+
+  // TorqueFeedbackPBC (fjmanip/controllers/torque_feedback.py): the transmissions' torque
+  // tau_J of the state, the joint reference (inverse kinematics as law 3), q-bar(theta) by
+  // fixed-point iteration, u = Kp (theta_d - theta) + Kd (dq_d - dtheta) + g(q-bar) and
+  // tau = u / beta + (1 - 1 / beta) (tau_J + D_J K^-1 dtau_J).
+  bool torque_feedback(int kk, const Vec& q, const Vec& qm, const Vec& dqm) {
+    const double* xm = XM + static_cast<long>(kk) * nm;
+    const Eigen::Map<const Vec> x_rm(xm, m), v_rm(xm + m, m);
+    fixed_plant->transmission(z.data(), tp_tj.data());
+    auto& md = nom->model;
+    auto& dd = nom->data;
+    tp_qb = qm;
+    for (int it = 0; it < tp_iter; ++it) {
+      const Vec& g = pinocchio::computeGeneralizedGravity(md, dd, tp_qb);
+      for (int i = 0; i < n; ++i) tp_qb[i] = qm[i] - g[i] / tp_k[i];
+    }
+    Vec u(n);
+    if (tp_impedance) {  // u = Jb^T [Kx (x_d - x(q-bar)) + Dx (v_d - Jb dtheta)] + g(q-bar)
+      Vec zero = Vec::Zero(n);
+      eval(nom, tp_qb, zero, false, xb, xdb, Jb, eeb);
+      tp_G.setZero(n, n);
+      pinocchio::computeGeneralizedGravityDerivatives(md, dd, tp_qb, tp_G);
+      Mat A = Mat::Identity(n, n);
+      for (int i = 0; i < n; ++i) A.row(i) += tp_G.row(i) / tp_k[i];
+      tp_P = A.partialPivLu().inverse();
+      tp_Jb.noalias() = Jb * tp_P;
+      Vec f = tp_Kx * (x_rm - xb);
+      f.noalias() += tp_Dx * (v_rm - tp_Jb * dqm);
+      u.noalias() = tp_Jb.transpose() * f;
+      u += pinocchio::computeGeneralizedGravity(md, dd, tp_qb);
+    } else {  // u = Kp (theta_d - theta) + Kd (dq_d - dtheta) + g(q-bar)
+      if (!have_qd) qd = q;
+      if (!ik(xm)) return false;
+      have_qd = true;
+      Vec zero = Vec::Zero(n);
+      eval(nom, qd, zero, false, xb, xdb, Jb, eeb);
+      dqd = out_kind == 0 ? Vec(v_rm) : Vec(Jb.partialPivLu().solve(v_rm));
+      const Vec gb = pinocchio::computeGeneralizedGravity(md, dd, tp_qb);
+      gq = pinocchio::computeGeneralizedGravity(md, dd, qd);
+      for (int i = 0; i < n; ++i) {
+        const double thd = qd[i] + gq[i] / tp_k[i];
+        u[i] = tp_kp[i] * (thd - qm[i]) + tp_kd[i] * (dqd[i] - dqm[i]) + gb[i];
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      const double rate = have_tp_prev ? (tp_tj[i] - tp_prev[i]) / tp_period : 0.0;
+      const double ratio = 1.0 / tp_beta[i];
+      tau[i] = ratio * u[i] + (1.0 - ratio) * (tp_tj[i] + tp_dj[i] * rate / tp_k[i]);
+    }
+    tp_prev = tp_tj;
+    have_tp_prev = true;
+    return true;
+  }
+
+  // FeedbackLinearization (fjmanip/controllers/feedback_linearization.py): the reference
+  // and its derivatives from the ideal model, q-ddot, q-dddot and h2 from the nominal
+  // model, tau = J_m (q-ddot + K^-1 (M v + h2)) + K (q_m - q).
+  void feedback_linearization(int kk, const Vec& q, const Vec& dq, const Vec& qm,
+                              const Vec& dqm) {
+    const Eigen::Map<const Vec> xm(XM + static_cast<long>(kk) * nm, nm);
+    const Eigen::Map<const Vec> um(U + static_cast<long>(kk) * pm, pm);
+    auto& md = nom->model;
+    auto& dd = nom->data;
+    Vec d1 = FA * xm;
+    d1.noalias() += FB * um;
+    Vec du = Vec::Zero(pm), ddu = Vec::Zero(pm);  // [x_rd'; x_rd''] and [x_rd''; 0]
+    du.head(n) = um.tail(n);
+    if (have_fl_prev) du.tail(n) = (um.tail(n) - fl_prev) / fl_period;
+    ddu.head(n) = du.tail(n);
+    fl_prev = um.tail(n);
+    have_fl_prev = true;
+    Vec d2 = FA * d1;
+    d2.noalias() += FB * du;
+    Vec d3 = FA * d2;
+    d3.noalias() += FB * ddu;
+    const Vec tj = fl_k.cwiseProduct(qm - q);
+    const Vec ddq = pinocchio::aba(md, dd, q, dq, tj);
+    pinocchio::computeRNEADerivatives(md, dd, q, dq, ddq);
+    Mat M = dd.M.triangularView<Eigen::Upper>();
+    M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+    const Vec h1 = dd.dtau_dq * dq + dd.dtau_dv * ddq;
+    const Vec dddq = M.partialPivLu().solve(fl_k.cwiseProduct(dqm - dq) - h1);
+    static const double w[5] = {-1.0 / 12.0, 16.0 / 12.0, -30.0 / 12.0, 16.0 / 12.0, -1.0 / 12.0};
+    Vec h2 = Vec::Zero(n), path(md.nq), vel(n), acc(n);
+    for (int j = -2; j <= 2; ++j) {
+      const double s = j * fl_step;
+      const Vec dv = s * (dq + s * (ddq / 2.0 + s * dddq / 6.0));
+      pinocchio::integrate(md, q, dv, path);
+      vel = dq + s * (ddq + s * dddq / 2.0);
+      acc = ddq + s * dddq;
+      h2 += w[j + 2] * pinocchio::rnea(md, dd, path, vel, acc);
+    }
+    h2 /= fl_step * fl_step;
+    const double k0 = fl_gain[0], k1 = fl_gain[1], k2 = fl_gain[2], k3 = fl_gain[3];
+    Vec v(n);
+    for (int i = 0; i < n; ++i)
+      v[i] = d3[n + i] + k3 * (d2[n + i] - dddq[i]) + k2 * (d1[n + i] - ddq[i]) +
+             k1 * (xm[n + i] - dq[i]) + k0 * (xm[i] - q[i]);
+    const Vec Mv = M * v;
+    for (int i = 0; i < n; ++i) tau[i] = jm[i] * (ddq[i] + (Mv[i] + h2[i]) / fl_k[i]) + tj[i];
   }
 
   // 0: reached k_end; 1: diverged (div_* set); 2: the law failed (ctrl_error).

@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 11;
+constexpr int kAbi = 14;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -359,10 +359,10 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
   const int n = c.n, m = c.m;
   if (n != plant.n) throw ShapeError("config.n", std::to_string(plant.n), std::to_string(n));
   if (m <= 0 || c.samples < 0 || c.hold < 1 || c.log_every < 1 || c.law_log_every < 1 ||
-      c.blocks < 1 || c.law < 0 || c.law > 3 || !(c.dt > 0.0))
+      c.blocks < 1 || c.law < 0 || c.law > 5 || !(c.dt > 0.0))
     throw std::invalid_argument(
         "LoopConfig: m > 0, samples >= 0, hold, log_every, law_log_every, blocks >= 1, "
-        "law 0..3 and dt > 0");
+        "law 0..5 and dt > 0");
   auto h = std::make_unique<LoopHandle>();
   h->plant = plant;
   h->kin = kin;
@@ -370,11 +370,12 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
   L->plant = plant.stepper.get();
   L->kin = kin.kin.get();
   L->floating = plant.floating;
+  L->fixed_plant = dynamic_cast<Plant*>(plant.stepper.get());
   L->ns = plant.stepper->state_size();
   if (plant.floating != nullptr) {
     if (kin.tree->model.nv != plant.floating->nv)
       throw std::invalid_argument("on a free base the output's kinematics is the plant's tree");
-    if (c.law == 2 || c.law == 3 || c.gravity)
+    if (c.law >= 2 || c.gravity)
       throw std::invalid_argument("the nominal-model baselines and gravity compensation need a fixed base");
     L->qf_out.setZero(plant.floating->nq);
     L->Jf.setZero(6, plant.floating->nv);
@@ -506,6 +507,65 @@ void set_motor_pd(LoopHandle& h, Kinematics nom, const Array& kp, const Array& k
   L.ik_tol = ik_tol, L.ik_damping = ik_damping, L.ik_iter = ik_iter;
 }
 
+// Law 4: exact feedback linearisation of the reduced model: the error gains k0..k3, the
+// nominal stiffness and rotor inertias (n each), the ideal model's A (n_m x n_m) and B
+// (n_m x p_m), the five-point difference step of h2 and the control period.
+void set_feedback_linearization(LoopHandle& h, Kinematics nom, const Array& gains,
+                                const Array& stiffness, const Array& jm, const Array& A,
+                                const Array& B, double step, double period) {
+  Loop& L = *h.loop;
+  if (L.law != 4) throw std::invalid_argument("set_feedback_linearization needs config.law = 4");
+  if (!(step > 0.0) || !(period > 0.0)) throw std::invalid_argument("step, period > 0");
+  if (L.out_kind != 0 || L.m != L.n || L.nm != 2 * L.n || L.pm != 2 * L.n)
+    throw std::invalid_argument("feedback linearisation needs joint space, n_m = p_m = 2n");
+  set_nominal(h, nom);
+  const int n = L.n;
+  L.fl_gain = copy_vec(data_of<double>(gains, "gains", {4}), 4);
+  L.fl_k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
+  L.jm = copy_vec(data_of<double>(jm, "rotor_inertia", {n}), n);
+  L.FA = Eigen::Map<const RowMat>(data_of<double>(A, "A", {L.nm, L.nm}), L.nm, L.nm);
+  L.FB = Eigen::Map<const RowMat>(data_of<double>(B, "B", {L.nm, L.pm}), L.nm, L.pm);
+  L.fl_step = step, L.fl_period = period;
+  L.fl_prev.setZero(n);
+  L.have_fl_prev = false;
+}
+
+// Law 5: joint-torque feedback with the passive PD: K_theta, D_theta, the nominal K, beta
+// and D_J (n each), the control period, the fixed-point iterations of q-bar and the
+// inverse kinematics' tolerance, damping and iterations.
+void set_torque_feedback(LoopHandle& h, Kinematics nom, const Array& kp, const Array& kd,
+                         const Array& stiffness, const Array& beta, const Array& dj,
+                         double period, int iterations, double ik_tol, double ik_damping,
+                         int ik_iter, nb::object Kx, nb::object Dx) {
+  Loop& L = *h.loop;
+  if (L.law != 5) throw std::invalid_argument("set_torque_feedback needs config.law = 5");
+  if (L.fixed_plant == nullptr)
+    throw std::invalid_argument("joint-torque feedback needs a fixed-base plant");
+  if (!(period > 0.0) || iterations < 0 || !(ik_tol > 0.0) || !(ik_damping > 0.0) || ik_iter < 1)
+    throw std::invalid_argument("period > 0, iterations >= 0, ik_tol, ik_damping > 0, ik_iter >= 1");
+  set_nominal(h, nom);
+  const int n = L.n;
+  L.tp_kp = copy_vec(data_of<double>(kp, "kp", {n}), n);
+  L.tp_kd = copy_vec(data_of<double>(kd, "kd", {n}), n);
+  L.tp_k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
+  L.tp_beta = copy_vec(data_of<double>(beta, "inertia_scale", {n}), n);
+  L.tp_dj = copy_vec(data_of<double>(dj, "torque_damping", {n}), n);
+  L.tp_period = period, L.tp_iter = iterations;
+  L.tp_prev.setZero(n), L.tp_tj.setZero(n), L.tp_qb.setZero(n);
+  L.have_tp_prev = false;
+  L.ik_tol = ik_tol, L.ik_damping = ik_damping, L.ik_iter = ik_iter;
+  L.tp_impedance = !Kx.is_none();
+  if (L.tp_impedance != !Dx.is_none())
+    throw std::invalid_argument("the impedance needs both stiffness_x and damping_x");
+  if (L.tp_impedance) {
+    const int m = L.m;
+    if (m != n) throw std::invalid_argument("the impedance needs a square output (m = n)");
+    L.tp_Kx = Eigen::Map<const RowMat>(data_of<double>(nb::cast<Array>(Kx), "stiffness_x", {m, m}), m, m);
+    L.tp_Dx = Eigen::Map<const RowMat>(data_of<double>(nb::cast<Array>(Dx), "damping_x", {m, m}), m, m);
+    L.tp_G.setZero(n, n), L.tp_P.setZero(n, n), L.tp_Jb.setZero(m, n);
+  }
+}
+
 void set_transform(LoopHandle& h, const Array& T) {
   Loop& L = *h.loop;
   if (L.law != 0) throw std::invalid_argument("the output transform is the adaptive law's");
@@ -520,8 +580,8 @@ int advance(LoopHandle& h, int k_end) {
   if (k_end < L.k || k_end > L.N)
     throw std::invalid_argument("advance to a sample between the current one and samples");
   if (L.law == 0 && L.KELOG == nullptr) throw std::invalid_argument("set_adaptive first");
-  if ((L.law == 2 || L.law == 3) && L.nom == nullptr)
-    throw std::invalid_argument("set_model_based / set_motor_pd first");
+  if (L.law >= 2 && L.nom == nullptr)
+    throw std::invalid_argument("set_model_based / set_motor_pd / set_feedback_linearization first");
   nb::gil_scoped_release release;
   return L.advance(k_end);
 }
@@ -565,6 +625,17 @@ nb::dict state(LoopHandle& h) {
     Out qd = new_array({static_cast<size_t>(L.n)});
     Eigen::Map<Vec>(static_cast<double*>(qd.data()), L.n) = L.qd;
     d["q_d"] = L.have_qd ? nb::cast(qd) : nb::none();
+  } else if (L.law == 5) {  // the inverse kinematics' warm start and the last reading
+    Out qd = new_array({static_cast<size_t>(L.n)});
+    Out tj = new_array({static_cast<size_t>(L.n)});
+    Eigen::Map<Vec>(static_cast<double*>(qd.data()), L.n) = L.qd;
+    Eigen::Map<Vec>(static_cast<double*>(tj.data()), L.n) = L.tp_prev;
+    d["q_d"] = L.have_qd ? nb::cast(qd) : nb::none();
+    d["torque_reading"] = L.have_tp_prev ? nb::cast(tj) : nb::none();
+  } else if (L.law == 4) {  // the last commanded rate, for the command's acceleration
+    Out last = new_array({static_cast<size_t>(L.n)});
+    Eigen::Map<Vec>(static_cast<double*>(last.data()), L.n) = L.fl_prev;
+    d["command_rate"] = L.have_fl_prev ? nb::cast(last) : nb::none();
   }
   return d;
 }
@@ -711,6 +782,14 @@ NB_MODULE(_core, mod) {
            nb::arg("rotor_inertia"), nb::arg("A"), nb::arg("B"), nb::arg("jdot_step"))
       .def("set_motor_pd", &set_motor_pd, nb::arg("nominal"), nb::arg("kp"), nb::arg("kd"),
            nb::arg("stiffness"), nb::arg("ik_tol"), nb::arg("ik_damping"), nb::arg("ik_iter"))
+      .def("set_feedback_linearization", &set_feedback_linearization, nb::arg("nominal"),
+           nb::arg("gains"), nb::arg("stiffness"), nb::arg("rotor_inertia"), nb::arg("A"),
+           nb::arg("B"), nb::arg("step"), nb::arg("period"))
+      .def("set_torque_feedback", &set_torque_feedback, nb::arg("nominal"), nb::arg("kp"),
+           nb::arg("kd"), nb::arg("stiffness"), nb::arg("inertia_scale"),
+           nb::arg("torque_damping"), nb::arg("period"), nb::arg("iterations"),
+           nb::arg("ik_tol"), nb::arg("ik_damping"), nb::arg("ik_iter"),
+           nb::arg("stiffness_x").none(), nb::arg("damping_x").none())
       .def("set_transform", &set_transform, nb::arg("T"))
       .def("advance", &advance, nb::arg("k_end"),
            "Run to sample k_end (exclusive), the GIL released: 0 reached, 1 diverged, 2 the "

@@ -65,6 +65,7 @@ struct Plant : Stepper, Drive {
   int substeps = 1;
   // work buffers
   Vec L, tl, b2, rhs, qa, va, ta, z, zs;
+  std::vector<double> wdot_scratch;
   Eigen::MatrixXd K;  // state size x 4, one column per stage
 
   int state_size() const override { return 4 * n + internal_size(); }
@@ -111,6 +112,20 @@ struct Plant : Stepper, Drive {
         out[i] = a[li[i]];
         out[n + i] = a[ri[i]];
       }
+    }
+  }
+
+  // The transmission torques at state z (fjmanip.plant.base.transmission_torques): the
+  // springs through the backlash, their damping and the hysteresis torque, into L (n).
+  void transmission(const double* z, double* Lout) {
+    const Eigen::Map<const Vec> q(z, n), qm(z + n, n), dq(z + 2 * n, n), dqm(z + 3 * n, n);
+    for (int i = 0; i < n; ++i) defl[i] = qm[i] - q[i];
+    if (has_damping)
+      for (int i = 0; i < n; ++i) defl_rate[i] = dqm[i] - dq[i];
+    springs(Lout);
+    if (!internal.empty()) {
+      wdot_scratch.resize(internal_size());
+      stateful(Lout, dq.data(), dqm.data(), z + 4 * n, wdot_scratch.data());
     }
   }
 

@@ -1,0 +1,282 @@
+"""Exact feedback linearisation of the reduced flexible-joint model (Spong 1987), any arm.
+
+The reduced model of eqs. (1)–(2) with a linear spring K and no friction,
+
+    M(q) q̈ + n(q, q̇) = K(q_m − q),        J_m q̈_m + K(q_m − q) = τ,
+
+has the link angles q as a linearising output of relative degree four (M. W. Spong,
+"Modeling and control of elastic joint robots", ASME J. Dyn. Sys. Meas. Control 109(4),
+1987; A. De Luca and W. Book, "Robots with flexible elements", Springer Handbook of
+Robotics, 2016, Sec. 11.1.4). Write f(q, q̇, q̈) = M(q)q̈ + n(q, q̇) for the inverse
+dynamics (RNEA). Along the motion, f = K(q_m − q), so
+
+* q̈ = M⁻¹(K(q_m − q) − n)                                   (forward dynamics),
+* q⃛ = M⁻¹(K(q̇_m − q̇) − h₁),  h₁ = ∂f/∂q q̇ + ∂f/∂q̇ q̈           (the RNEA derivatives),
+* K(q̈_m − q̈) = M q⁽⁴⁾ + h₂,   h₂ = d²f/dt² at q⁽⁴⁾ = 0,
+
+and the law
+
+    τ = J_m [q̈ + K⁻¹(M v + h₂)] + K(q_m − q),
+    v = q_d⁽⁴⁾ + k₃(q⃛_d − q⃛) + k₂(q̈_d − q̈) + k₁(q̇_d − q̇) + k₀(q_d − q)
+
+makes every joint's error e = q_d − q obey e⁽⁴⁾ + k₃e⃛ + k₂ë + k₁ė + k₀e = 0, placed by pole
+assignment (four poles at −ω_c by default: k₀ = ω_c⁴, k₁ = 4ω_c³, k₂ = 6ω_c², k₃ = 4ω_c).
+The law needs the full state (link and motor angles and rates); the jerk-level signals
+q̈, q⃛ and h₂ it computes from the nominal model, as the literature does. h₂ is the second
+derivative of f along the cubic path q(s) = q ⊕ (q̇s + q̈s²/2 + q⃛s³/6) and its derivatives,
+by the five-point central difference with step :data:`JERK_STEP` (truncation O(s⁴),
+rounding about 10⁻¹¹ of |f|; both engines use the same formula).
+
+The reference is the ideal model's joint state (eq. (7)): q_d = x_rm, q̇_d = ẋ_rm, and its
+higher derivatives from the ideal model itself, ẋ_m = A x_m + B u_m, ẍ_m = A ẋ_m + B u̇_m,
+x⃛_m = A ẍ_m + B ü_m, with the command's rates u̇_m = [ẋ_rd; ẍ_rd] and ü_m = [ẍ_rd; 0],
+where ẍ_rd is the difference of the two last commanded rates over the control period
+(exact on a piecewise-linear command such as the paper's square, whose corners it sees
+as one sample's velocity step; O(dt) on a curved one; zero at the first call) and the
+command's jerk x⃛_rd is neglected.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector
+from ..errors import DimensionError, ParameterError
+from ..outputs.base import Output
+from ..outputs.joint_space import JointSpaceOutput
+from ..plant.base import FlexibleJointPlant
+from .base import Controller, LoopDimensions, Measurement
+from .compiled_law import FeedbackLinearizationLaw
+
+__all__ = ["JERK_STEP", "FeedbackLinearization", "jerk_level_terms", "pole_gains"]
+
+#: The time step s of the five-point difference for h₂ = d²f/ds² (both engines), s.
+JERK_STEP = 2e-3
+
+#: The five-point central-difference weights of a second derivative, at s = −2h … 2h.
+_D2 = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0
+
+
+def pole_gains(poles: ArrayLike) -> NDArray[np.float64]:
+    """k₀, k₁, k₂, k₃ of e⁽⁴⁾ + k₃e⃛ + k₂ë + k₁ė + k₀e = 0 with the given four poles.
+
+    Parameters
+    ----------
+    poles : array_like
+        Four poles, 1/s, each real and negative or in conjugate pairs with negative
+        real parts.
+
+    Returns
+    -------
+    numpy.ndarray
+        [k₀, k₁, k₂, k₃], shape (4,).
+    """
+    p = np.asarray(poles, dtype=complex).ravel()
+    if p.shape != (4,) or not np.all(np.isfinite(p)) or np.any(p.real >= 0):
+        raise ParameterError("poles", np.asarray(poles).tolist(), "four poles with negative "
+                             "real parts (conjugate pairs for complex ones)")  # fmt: skip
+    c = np.poly(p)  # [1, k3, k2, k1, k0]
+    if np.abs(c.imag).max() > 1e-9 * np.abs(c).max():
+        raise ParameterError("poles", p.tolist(), "conjugate pairs for complex poles")
+    return np.asarray(c.real[:0:-1], dtype=float)
+
+
+def jerk_level_terms(
+    link: Any,
+    stiffness: NDArray[np.float64],
+    q: NDArray[np.float64],
+    dq: NDArray[np.float64],
+    qm: NDArray[np.float64],
+    dqm: NDArray[np.float64],
+    step: float = JERK_STEP,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """q̈, q⃛, M(q) and h₂ of the reduced model with a linear spring (module docstring).
+
+    Parameters
+    ----------
+    link : LinkModel
+        The (nominal) link model.
+    stiffness : numpy.ndarray
+        diag K, shape (n,), N·m/rad.
+    q, dq, qm, dqm : numpy.ndarray
+        Link and motor angles and rates, shape (n,).
+    step : float, optional
+        The difference step of h₂, s.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        q̈ (n,) rad/s², q⃛ (n,) rad/s³, M (n, n) kg·m², h₂ (n,) N·m/s².
+    """
+    ddq = link.forward_dynamics(q, dq, stiffness * (qm - q))
+    d_q, d_v, M = link.inverse_dynamics_derivatives(q, dq, ddq)
+    h1 = d_q @ dq + d_v @ ddq
+    dddq = np.linalg.solve(M, stiffness * (dqm - dq) - h1)
+    f = []
+    for j in range(-2, 3):
+        s = j * step
+        path = link.integrate(q, s * (dq + s * (ddq / 2.0 + s * dddq / 6.0)))
+        f.append(link.inverse_dynamics(path, dq + s * (ddq + s * dddq / 2.0), ddq + s * dddq))
+    h2 = np.tensordot(_D2, np.array(f), axes=1) / (step * step)
+    return ddq, dddq, M, h2
+
+
+class FeedbackLinearization(Controller):
+    """Exact feedback linearisation of the reduced model, joint space (module docstring).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The nominal plant: its link model (M, n, with its gravity), its springs' tangent
+        stiffness at zero deflection K and its rotor inertias J_m (right or wrong).
+    output : Output
+        A joint-space output (the linearising output is q).
+    ideal_model : IdealModel
+        Eq. (7), second order: the reference and its derivatives.
+    gains : array_like
+        [k₀, k₁, k₂, k₃] of the error dynamics (:func:`pole_gains`), shape (4,).
+    sample_time : float, optional
+        Control period, s.
+    """
+
+    name = "feedback_linearization"
+
+    def __init__(
+        self,
+        plant: FlexibleJointPlant,
+        output: Output,
+        ideal_model: Any,
+        gains: ArrayLike,
+        sample_time: float | None = None,
+    ) -> None:
+        if not isinstance(output, JointSpaceOutput):
+            raise ParameterError(
+                "output", type(output).__name__, "a joint-space output: feedback "
+                "linearisation here linearises the link angles q (use --output joint)",
+            )  # fmt: skip
+        self.plant, self.output, self.ideal_model = plant, output, ideal_model
+        self.gains = as_vector("gains", gains, 4)
+        if np.any(self.gains <= 0):
+            raise ParameterError("gains", self.gains.tolist(), "positive k0..k3 (Hurwitz)")
+        self.sample_time = sample_time
+        n = plant.n
+        self._k = np.asarray(plant.motor.stiffness.tangent_stiffness(np.zeros(n)), float)
+        self._jm = np.asarray(plant.motor.rotor_inertia, float)
+        self._rate: NDArray[np.float64] | None = None
+        self._period = 0.0
+
+    @classmethod
+    def design(
+        cls,
+        plant: FlexibleJointPlant,
+        output: Output,
+        ideal_model: Any,
+        omega_c: float | None = None,
+        sample_time: float | None = None,
+    ) -> FeedbackLinearization:
+        """Four error poles at −ω_c, ω_c the ideal model's bandwidth by default (any arm).
+
+        Parameters
+        ----------
+        plant : FlexibleJointPlant
+            The nominal plant.
+        output : Output
+            A joint-space output.
+        ideal_model : IdealModel
+            Eq. (7), second order.
+        omega_c : float, optional
+            The error dynamics' bandwidth, rad/s.
+        sample_time : float, optional
+            Control period, s.
+        """
+        w = ideal_model.bandwidth if omega_c is None else float(omega_c)
+        if not w > 0:
+            raise ParameterError("omega_c", w, "a positive bandwidth, rad/s")
+        return cls(plant, output, ideal_model, pole_gains([-w] * 4), sample_time)
+
+    def reset(self, dims: LoopDimensions) -> None:
+        """Check the loop's sizes (joint space, second-order ideal model); forget ẋ_rd.
+
+        Parameters
+        ----------
+        dims : LoopDimensions
+            The sizes of the run.
+        """
+        if dims.m != dims.n or dims.n_m != 2 * dims.m or dims.p_m != 2 * dims.m:
+            raise DimensionError(
+                f"{self.name}: loop", f"m = n, n_m = p_m = 2m (n = {dims.n})",
+                f"m = {dims.m}, n_m = {dims.n_m}, p_m = {dims.p_m}",
+                "a joint-space output and a second-order ideal model",
+            )  # fmt: skip
+        self._rate = None
+        self._period = float(self.sample_time or dims.dt)
+
+    def reference(
+        self,
+        x_m: NDArray[np.float64],
+        u_m: NDArray[np.float64],
+        command_acceleration: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """q_d, q̇_d, q̈_d, q⃛_d and q_d⁽⁴⁾ from the ideal model, shape (5, n).
+
+        Parameters
+        ----------
+        x_m, u_m : numpy.ndarray
+            The ideal model's state [x_rm; ẋ_rm] and input [x_rd; ẋ_rd], shape (2n,).
+        command_acceleration : numpy.ndarray, optional
+            ẍ_rd, shape (n,), rad/s²; zero by default.
+        """
+        im, n = self.ideal_model, self.plant.n
+        acc = np.zeros(n) if command_acceleration is None else command_acceleration
+        d1 = im.A @ x_m + im.B @ u_m
+        d2 = im.A @ d1 + im.B @ np.concatenate((u_m[n:], acc))
+        d3 = im.A @ d2 + im.B @ np.concatenate((acc, np.zeros(n)))
+        return np.array([x_m[:n], x_m[n:], d1[n:], d2[n:], d3[n:]])
+
+    def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
+        """τ = J_m[q̈ + K⁻¹(M v + h₂)] + K(q_m − q)."""
+        n = self.plant.n
+        rate = meas.u_m[n:]
+        acc = None if self._rate is None else (rate - self._rate) / self._period
+        self._rate = np.array(rate, dtype=float)
+        ref = self.reference(meas.x_m, meas.u_m, acc)
+        K = self._k
+        ddq, dddq, M, h2 = jerk_level_terms(self.plant.link, K, meas.q, meas.dq, meas.qm,
+                                            meas.dqm)  # fmt: skip
+        k0, k1, k2, k3 = self.gains
+        v = ref[4] + k3 * (ref[3] - dddq) + k2 * (ref[2] - ddq) + k1 * (ref[1] - meas.dq)
+        v = v + k0 * (ref[0] - meas.q)
+        return self._jm * (ddq + (M @ v + h2) / K) + K * (meas.qm - meas.q)
+
+    def compiled_law(self) -> FeedbackLinearizationLaw:
+        """The law's compiled spec."""
+        im = self.ideal_model
+        return FeedbackLinearizationLaw(kv=np.zeros(self.plant.n), nominal=self.plant.link,
+                                        gains=self.gains, stiffness=self._k,
+                                        rotor_inertia=self._jm, A=np.asarray(im.A, float),
+                                        B=np.asarray(im.B, float), step=JERK_STEP,
+                                        period=self._period)  # fmt: skip
+
+    def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
+        """Keep the last commanded rate ẋ_rd the compiled run ended with.
+
+        Parameters
+        ----------
+        calls : int
+            Controller calls made (unused).
+        K_I_c : numpy.ndarray or None
+            The last ẋ_rd, shape (n,), or ``None`` before any call.
+        er_prev : Any
+            Unused.
+        """
+        self._rate = None if K_I_c is None else np.array(K_I_c, float).ravel()
+
+    def describe(self) -> dict[str, Any]:
+        """The error-dynamics gains and the model's origin."""
+        poles = np.roots([1.0, *self.gains[::-1]])
+        return {**super().describe(), "gains": self.gains.tolist(),
+                "poles": [[float(p.real), float(p.imag)] for p in poles],
+                "model": self.plant.describe()}  # fmt: skip
