@@ -220,7 +220,7 @@ VOLATILE_COLUMN: dict[str, int] = {
 ARM_STUDY = ("ur5", ["dsac", "dmsac"], ["stiffness_scale=0.3:1.5:7", "payload_mass=0,1,2"])
 
 #: The campaigns guide's baselines on that arm under gravity: ``fjmanip campaign ur5
-#: --gravity --controller dsac,dmsac,fixed_gain,motor_pd,model_based --vary
+#: --gravity --controller`` with every law of ``ARM_LAWS`` ``--vary
 #: stiffness_scale=0.5,1,1.5 --vary payload_mass=0,1,2``.
 ARM_BASELINES = ("ur5", list(ARM_LAWS), ["stiffness_scale=0.5,1,1.5", "payload_mass=0,1,2"])
 

@@ -693,7 +693,8 @@ def _add_campaign(sub: Any) -> None:
     p.add_argument(
         "--controller", type=_names, default=None, metavar="LAW[,LAW]",
         help="an arm study's laws, designed once on the nominal plant: dsac, dmsac, and "
-        "the baselines fixed_gain (frozen from a nominal DMSAC run), motor_pd, model_based "
+        "fixed_gain (frozen from a nominal DMSAC run), motor_pd, model_based, "
+        "feedback_linearization (joint space), torque_pbc, torque_impedance "
         "(default: dsac)",
     )  # fmt: skip
     p.add_argument(

@@ -259,12 +259,12 @@ def test_campaign_command_runs_and_resumes(tmp_path, capsys):
             "--samples", "2", "--workers", "1"]  # fmt: skip
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "| dsac | 2/2 |" in out and "6 runs computed, 0 already done" in out
+    assert "| dsac | 2/2 |" in out and "8 runs computed, 0 already done" in out
     folder = tmp_path / "paper-montecarlo"
     for name in ("table.csv", "summary.md", "paper-montecarlo_stiffness_scale.png"):
         assert (folder / name).is_file()
     assert main(argv) == 0
-    assert "0 runs computed, 6 already done" in capsys.readouterr().out
+    assert "0 runs computed, 8 already done" in capsys.readouterr().out
 
 
 def test_joint_lists_do_not_swallow_the_robot(tmp_path):

@@ -29,6 +29,8 @@ from ..controllers.baselines import (
     ModelBasedComposite,
     MotorPDGravity,
 )
+from ..controllers.feedback_linearization import FeedbackLinearization
+from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from ..design import controller_for
 from ..errors import ParameterError, SimulationDiverged
 from ..loop.closed_loop import ClosedLoop, build_loop
@@ -50,11 +52,29 @@ ADAPTIVE_LAWS: tuple[str, ...] = ("dsac", "dmsac")
 #: (:mod:`fjmanip.controllers.baselines`): ``fixed_gain`` frozen from a nominal DMSAC
 #: run (on its decoupled coordinates, gravity-compensated with it), ``motor_pd`` at the
 #: ideal model's bandwidth from the start configuration, ``model_based`` with DMSAC's
-#: K_v and error poles at the ideal model's bandwidth.
-ARM_LAWS: tuple[str, ...] = (*ADAPTIVE_LAWS, "fixed_gain", "motor_pd", "model_based")
+#: K_v and error poles at the ideal model's bandwidth, ``feedback_linearization`` (joint
+#: space) with four error poles at the ideal model's bandwidth, ``torque_pbc``
+#: (joint-torque feedback, B_θ = B/2 where the sampling allows it, the motor PD at the
+#: ideal model's bandwidth) and ``torque_impedance`` (the same, with that PD mapped to a
+#: Cartesian impedance on the output at the start).
+ARM_LAWS: tuple[str, ...] = (
+    *ADAPTIVE_LAWS,
+    "fixed_gain",
+    "motor_pd",
+    "model_based",
+    "feedback_linearization",
+    "torque_pbc",
+    "torque_impedance",
+)
 
-#: The baselines whose model is the fixed-base arm's (not run on a free-floating base).
-_FIXED_BASE_MODEL = ("motor_pd", "model_based")
+#: The laws whose model is the fixed-base arm's (not run on a free-floating base).
+_FIXED_BASE_MODEL = (
+    "motor_pd",
+    "model_based",
+    "feedback_linearization",
+    "torque_pbc",
+    "torque_impedance",
+)
 
 #: What an arm study varies (``NAME[i]``: joint i alone, for the per-joint ones).
 ARM_PARAMETERS: dict[str, Parameter] = {
@@ -172,6 +192,13 @@ class ArmStudy(Scenario):
             ctrl = FixedGainComposite.frozen_from(nominal, sample_time=dt)
             if bool(np.any(np.asarray(plant.link.gravity) != 0)):
                 ctrl = GravityCompensation(ctrl, plant)
+        elif law == "torque_impedance":
+            ctrl = TorqueFeedbackImpedance.design(plant, out, run.q0, ideal.bandwidth,
+                                                  sample_time=dt)  # fmt: skip
+        elif law == "torque_pbc":
+            ctrl = TorqueFeedbackPBC.design(plant, out, run.q0, ideal.bandwidth, sample_time=dt)
+        elif law == "feedback_linearization":
+            ctrl = FeedbackLinearization.design(plant, out, ideal, sample_time=dt)
         elif law == "motor_pd":
             ctrl = MotorPDGravity.design(plant, out, run.q0, ideal.bandwidth, sample_time=dt)
         else:

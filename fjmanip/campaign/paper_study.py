@@ -15,6 +15,7 @@ import numpy as np
 from ..controllers.base import Controller
 from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
 from ..controllers.composite import DMSAC, DSAC
+from ..controllers.torque_feedback import TorqueFeedbackPBC
 from ..errors import ParameterError
 from ..loop.closed_loop import ClosedLoop, build_loop
 from ..loop.events import Event, MeasurementNoise, PayloadCapture
@@ -153,6 +154,11 @@ class PaperStudy(Scenario):
                 np.asarray(f["K_e"]) * g, np.asarray(f["kv"]) * kvs, sample_time=dt
             )
         nominal = plant_from_name("nominal", paper_robot())  # the baselines' model
+        if name == "torque_pbc":
+            tp = TorqueFeedbackPBC.design(nominal, out, paper_initial_configuration(),
+                                          ideal.bandwidth, sample_time=dt)  # fmt: skip
+            return TorqueFeedbackPBC(nominal, out, tp.kp * g, tp.kd * g, tp.inertia_scale,
+                                     0.0, dt)  # fmt: skip
         if name == "motor_pd":
             pd = MotorPDGravity.design(nominal, out, paper_initial_configuration(), ideal.bandwidth)
             return MotorPDGravity(nominal, out, pd.kp * g, pd.kd * g, dt)

@@ -2,9 +2,10 @@
 
 * ``paper-stiffness``: the stability boundary in k — the same stiffness on both joints,
   50–2000 N·m/rad (11 values), × the controller's gain scale (0.5, 1, 2), for
-  DSAC, DMSAC and the fixed-gain composite, all designed on the nominal plant;
+  DSAC, DMSAC, the fixed-gain composite and joint-torque feedback with passivity-based
+  control, all designed on the nominal plant;
 * ``paper-montecarlo``: ±30 % joint stiffness and ±20 % link mass and inertia (uniform,
-  seeded), the same three controllers.
+  seeded), the same four controllers.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from .space import ParameterSpace, Uniform
 
 __all__ = ["STUDIES", "montecarlo_table", "run_study", "stiffness_table"]
 
-_LAWS = ["dsac", "dmsac", "fixed_gain"]
+_LAWS = ["dsac", "dmsac", "fixed_gain", "torque_pbc"]
 #: The stiffness grid, N·m/rad (both joints), the paper's nominal 500 and soft 200 in it.
 _K = [50.0, 75.0, 100.0, 150.0, 200.0, 300.0, 500.0, 750.0, 1000.0, 1500.0, 2000.0]
 

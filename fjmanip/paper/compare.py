@@ -13,7 +13,9 @@ Controllers (all designed on the nominal plant, :func:`design_controllers`): the
 DSAC and DMSAC; :class:`~fjmanip.controllers.FixedGainComposite` frozen from a nominal
 DMSAC run; :class:`~fjmanip.controllers.MotorPDGravity` and
 :class:`~fjmanip.controllers.ModelBasedComposite` at the ideal model's bandwidth, with
-DMSAC's K_v. Scenarios (:data:`SCENARIOS`): the three plants of Sec. VI, the rigid limit,
+DMSAC's K_v; and :class:`~fjmanip.controllers.TorqueFeedbackPBC`, joint-torque feedback
+with the passivity-based motor PD at the ideal model's bandwidth (the torque-controlled
+arms' standard). Scenarios (:data:`SCENARIOS`): the three plants of Sec. VI, the rigid limit,
 a payload captured at the end effector, stiffness degradation, torque saturation and
 measurement noise; and the drive made real: backlash, Stribeck and LuGre friction and
 hysteresis added to the nominal joints, and two published actuator cards
@@ -37,6 +39,7 @@ import numpy as np
 from ..analysis.metrics import polyline_metrics
 from ..controllers.base import Controller
 from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
+from ..controllers.torque_feedback import TorqueFeedbackPBC
 from ..errors import ParameterError, SimulationDiverged
 from ..io import atomic_write_text, ensure_directory, to_jsonable
 from ..loop.closed_loop import build_loop
@@ -211,7 +214,14 @@ SCENARIOS: dict[str, Scenario] = {
 }
 
 #: The controllers, in table order.
-CONTROLLERS: tuple[str, ...] = ("dsac", "dmsac", "fixed_gain", "motor_pd", "model_based")
+CONTROLLERS: tuple[str, ...] = (
+    "dsac",
+    "dmsac",
+    "fixed_gain",
+    "motor_pd",
+    "model_based",
+    "torque_pbc",
+)
 
 
 def design_controllers(duration: float | None = None) -> dict[str, Callable[[], Controller]]:
@@ -243,6 +253,9 @@ def design_controllers(duration: float | None = None) -> dict[str, Callable[[], 
             nominal, out, q0, ideal.bandwidth, sample_time=dt
         ),
         "model_based": lambda: ModelBasedComposite.design(nominal, out, ideal, kv, sample_time=dt),
+        "torque_pbc": lambda: TorqueFeedbackPBC.design(
+            nominal, out, q0, ideal.bandwidth, sample_time=dt
+        ),
     }
 
 

@@ -156,32 +156,54 @@ def test_the_command_runs_resumes_and_refuses_a_bad_name(tmp_path, capsys):
     assert ei.value.code == 2 and "stifness_scale" in capsys.readouterr().err
 
 
+BASELINES = ["fixed_gain", "motor_pd", "model_based", "torque_pbc"]
+
+
 @pytest.fixture(scope="module")
 def ur5_gravity():
-    """The UR5 under gravity with every law of an arm study, designed once."""
-    space = ParameterSpace(grid={"controller": list(ARM_LAWS)})
+    """The UR5 under gravity with the adaptive laws and the baselines, designed once."""
+    space = ParameterSpace(grid={"controller": [*ADAPTIVE_LAWS, *BASELINES]})
     return ArmStudy("ur5", duration=2.0, gravity=True).prepare(space)
 
 
 def test_every_baseline_joins_an_arm_study_designed_on_the_nominal_arm(ur5_gravity):
     """Each baseline by its rule on DMSAC's nominal arm; all track it as DMSAC does."""
     study = ur5_gravity
-    assert set(study.runs) == set(ARM_LAWS)
+    assert set(study.runs) == {*ADAPTIVE_LAWS, *BASELINES}
     dmsac = study.runs["dmsac"]
     fixed = study.runs["fixed_gain"].controller
     assert isinstance(fixed, GravityCompensation) and isinstance(fixed.inner, FixedGainComposite)
     np.testing.assert_allclose(fixed.inner.output_transform, dmsac.design.output_transform)
     assert study.runs["model_based"].controller.kv.tolist() == dmsac.design.gains.kv.tolist()
-    space = ParameterSpace(grid={"controller": list(ARM_LAWS), "stiffness_scale": [0.7]})
+    laws = [*ADAPTIVE_LAWS, *BASELINES]
+    space = ParameterSpace(grid={"controller": laws, "stiffness_scale": [0.7]})
     rows = {r["controller"]: r for r in campaign(study, space, None, workers=1,
                                                  progress=False).rows}  # fmt: skip
     assert all(r["status"] == "ok" for r in rows.values()), rows
-    for law in ARM_LAWS:  # the demo path's moves are ~0.1-0.3 rad; DMSAC's error sets the scale
+    for law in laws:  # the demo path's moves are ~0.1-0.3 rad; DMSAC's error sets the scale
         assert rows[law]["rms_error"] < 2.0 * rows["dmsac"]["rms_error"], (law, rows[law])
 
 
+def test_feedback_linearization_joins_on_an_arm_of_the_reduced_model():
+    """The planar arm's drive is the reduced model (coupling none): FL tracks its demo."""
+    study = ArmStudy(ARM, duration=3.0)
+    space = ParameterSpace(grid={"controller": ["dmsac", "feedback_linearization"]})
+    rows = {r["controller"]: r for r in campaign(study, space, None, workers=1,
+                                                 progress=False).rows}  # fmt: skip
+    assert rows["feedback_linearization"]["status"] == "ok", rows
+    travel = float(np.max(study.runs["dmsac"].trajectory.travel))
+    print({k: (r["rms_error"], r["max_error"]) for k, r in rows.items()}, travel)
+    assert rows["feedback_linearization"]["max_error"] < 0.05 * travel
+    loop = study.build({"controller": "feedback_linearization", "stiffness_scale": 1.2}, 0)
+    a, b = run_loop(loop, "python"), run_loop(loop, "compiled")
+    assert b.metadata["engine"] == "compiled" and np.abs(a.q - b.q).max() < 1e-12
+    with pytest.raises(ParameterError, match="--output joint"):
+        ArmStudy(ARM, duration=1.0, output="task:x,y,rz",
+                 controller="feedback_linearization").prepare()  # fmt: skip
+
+
 def test_baselines_run_compiled_as_in_python(ur5_gravity):
-    for law in ("fixed_gain", "motor_pd", "model_based"):
+    for law in BASELINES:
         loop = ur5_gravity.build({"controller": law, "stiffness_scale": 0.8}, 0)
         a, b = run_loop(loop, "python"), run_loop(loop, "compiled")
         assert b.metadata["engine"] == "compiled"
@@ -208,5 +230,5 @@ def test_the_command_takes_every_baseline(tmp_path, capsys):
             str(tmp_path)]  # fmt: skip
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "10 runs computed, 0 already done, 0 failed" in out
+    assert f"{2 * len(ARM_LAWS)} runs computed, 0 already done, 0 failed" in out
     assert all(f"| {law} |" in out for law in ARM_LAWS), out
