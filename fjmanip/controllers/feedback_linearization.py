@@ -159,8 +159,12 @@ class FeedbackLinearization(Controller):
             )  # fmt: skip
         self.plant, self.output, self.ideal_model = plant, output, ideal_model
         self.gains = as_vector("gains", gains, 4)
-        if np.any(self.gains <= 0):
-            raise ParameterError("gains", self.gains.tolist(), "positive k0..k3 (Hurwitz)")
+        k0, k1, k2, k3 = self.gains  # Routh-Hurwitz for s⁴ + k3 s³ + k2 s² + k1 s + k0
+        if np.any(self.gains <= 0) or k3 * k2 <= k1 or k3 * k2 * k1 <= k1 * k1 + k3 * k3 * k0:
+            raise ParameterError(
+                "gains", self.gains.tolist(),
+                "k0..k3 of a Hurwitz polynomial s⁴ + k3 s³ + k2 s² + k1 s + k0 (pole_gains)",
+            )  # fmt: skip
         self.sample_time = sample_time
         n = plant.n
         self._k = np.asarray(plant.motor.stiffness.tangent_stiffness(np.zeros(n)), float)

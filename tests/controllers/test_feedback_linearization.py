@@ -130,8 +130,10 @@ def test_joint_space_only_and_positive_gains():
     with pytest.raises(ParameterError, match="--output joint"):
         FeedbackLinearization(plant, task, im, [1.0, 1.0, 1.0, 1.0])
     out = JointSpaceOutput(alpha=1.0).bind(plant.link)
-    with pytest.raises(ParameterError, match="positive"):
-        FeedbackLinearization(plant, out, im, [1.0, -1.0, 1.0, 1.0])
+    for unstable in ([1.0, -1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 1.0]):  # the second: Routh fails
+        assert np.roots([1.0, *unstable[::-1]]).real.max() > 0
+        with pytest.raises(ParameterError, match="Hurwitz"):
+            FeedbackLinearization(plant, out, im, unstable)
     with pytest.raises(ParameterError, match="omega_c"):
         FeedbackLinearization.design(plant, out, im, omega_c=0.0)
     ctrl = FeedbackLinearization.design(plant, out, im)
