@@ -138,9 +138,8 @@ class ArmStudy(Scenario):
         laws = [self.controller] if space is None else list(
             dict.fromkeys(space.grid.get("controller", [self.controller]))
         )  # fmt: skip
-        free = str(self.arm.get("base", "fixed")).startswith("free-floating")
         for law in laws:
-            if free and law in _FIXED_BASE_MODEL:
+            if self._free_base and law in _FIXED_BASE_MODEL:
                 raise ParameterError(
                     "controller", law, "dsac, dmsac or fixed_gain on a free-floating base "
                     f"({law}'s model is the fixed-base arm's)",
@@ -166,6 +165,11 @@ class ArmStudy(Scenario):
                         f"with [{side}])",
                     )  # fmt: skip
         return self
+
+    @property
+    def _free_base(self) -> bool:
+        """Whether the arm is on a free-floating base (its ``base`` option)."""
+        return str(self.arm.get("base", "fixed")).startswith("free-floating")
 
     def _adaptive(self, law: str) -> ArmRun:
         """The adaptive law's arm run, designed once (also the baselines' nominal arm)."""
@@ -209,8 +213,7 @@ class ArmStudy(Scenario):
     def check(self, space: ParameterSpace) -> None:
         """Refuse unknown names, impossible ranges, a spacecraft mass on a fixed base."""
         super().check(space)
-        free = str(self.arm.get("base", "fixed")).startswith("free-floating")
-        if "spacecraft_mass" in space.names and not free:
+        if "spacecraft_mass" in space.names and not self._free_base:
             raise ParameterError("spacecraft_mass", "fixed base",
                                  "a free-floating base (--base free-floating)")  # fmt: skip
 
