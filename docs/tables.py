@@ -225,6 +225,43 @@ ARM_STUDY = ("ur5", ["dsac", "dmsac"], ["stiffness_scale=0.3:1.5:7", "payload_ma
 ARM_BASELINES = ("ur5", list(ARM_LAWS), ["stiffness_scale=0.5,1,1.5", "payload_mass=0,1,2"])
 
 
+def manifold_table(duration: float | None) -> str:
+    """The paper's laws on the nominal plant, without and with the manifold correction.
+
+    Beside them the same laws on the rigid limit (13)–(14): the quasi-steady state the
+    correction moves the flexible loop towards.
+
+    Parameters
+    ----------
+    duration : float, optional
+        Run length, s (the paper's by default).
+    """
+    rows = [
+        "| law | plant | overshoot 1, 2, 3 (m) | paper | RMS path error (m) "
+        "| peak τ, t > 1 s (N·m) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for law in ("dmsac", "dsac"):
+        runs = (
+            ("nominal", run_case("nominal", law, duration=duration)),
+            ("nominal", run_case("nominal", law, duration=duration, manifold_correction=True)),
+            ("rigid", run_case("rigid", law, duration=duration)),
+        )
+        paper = number_cell(PAPER_REPORTED.get(("nominal", law), {}).get("overshoot_m"), 3)
+        for plant, o in runs:
+            s = o.summary()
+            name = o.controller.upper().replace("+MANIFOLD", " + manifold")
+            if s["status"] != "ok":
+                rows.append(f"| {name} | {plant} | diverges at {s['diverged_at_s']:.2f} s "
+                            f"| {paper} | — | — |")  # fmt: skip
+                continue
+            rows.append(
+                f"| {name} | {plant} | {number_cell(s['overshoot_m'], 3)} | {paper} "
+                f"| {s['rms_error_m']:.3f} | {number_cell(s['peak_torque_after_1s_Nm'], 1)} |"
+            )
+    return "\n".join(rows)
+
+
 def _arm_study(
     duration: float | None,
     gravity: bool = False,
@@ -245,6 +282,7 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "paper-comparison": lambda d: comparison_table(_runs("paper", d)),
     "leaky": lambda d: leaky_table(_runs("leaky", d)),
     "boundary-layer": lambda d: boundary_layer_table(),
+    "manifold-correction": manifold_table,
     "compare": lambda d: compare_table(run_compare(None, duration=d, log=lambda _: None)),
     "campaign-stiffness": lambda d: run_study("paper-stiffness", None, duration=d, progress=False)[
         1

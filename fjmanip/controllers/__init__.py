@@ -3,7 +3,9 @@
 :class:`Controller` (what a controller receives and returns), DSAC (23) and DMSAC (24)
 with the decentralised adaptation (36)–(40), (52), the baselines, exact feedback
 linearisation (:mod:`~fjmanip.controllers.feedback_linearization`), joint-torque feedback
-with passivity-based control (:mod:`~fjmanip.controllers.torque_feedback`), and
+with passivity-based control (:mod:`~fjmanip.controllers.torque_feedback`), the
+composite with its integral-manifold correction
+(:mod:`~fjmanip.controllers.manifold_correction`), and
 :mod:`~fjmanip.controllers.tuning` (inertia-scaled gain sets for any arm).
 """
 
@@ -18,6 +20,7 @@ from .baselines import (
 from .composite import DMSAC, DSAC, CompositeAdaptiveController
 from .feedback_linearization import FeedbackLinearization
 from .gains import DMSACGains, DSACGains
+from .manifold_correction import CorrectedComposite
 from .torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from .tuning import effective_inertia, fast_damping, scaled_dmsac_gains, scaled_dsac_gains
 
@@ -27,6 +30,7 @@ __all__ = [
     "CallableController",
     "CompositeAdaptiveController",
     "Controller",
+    "CorrectedComposite",
     "DMSACGains",
     "DSACGains",
     "DecentralisedGain",

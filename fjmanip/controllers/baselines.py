@@ -187,14 +187,29 @@ class FixedGainComposite(Controller):
                 raise DimensionError(name, (m, cols), K.shape)
         self._kv = np.broadcast_to(self.kv, (dims.n,)).copy()
 
+    def frozen_force(
+        self, e_y: NDArray[np.float64], x_m: NDArray[np.float64], u_m: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The force u = K_e e_y + K_x x_m + K_u u_m of eq. (21), shape (m,).
+
+        Parameters
+        ----------
+        e_y : numpy.ndarray
+            Output error, shape (m,).
+        x_m, u_m : numpy.ndarray
+            Ideal-model state and input, shapes (n_m,) and (p_m,).
+        """
+        K_e, K_x, K_u = self._gains
+        u = K_e @ e_y
+        if K_x is not None:
+            u = u + K_x @ x_m
+        if K_u is not None:
+            u = u + K_u @ u_m
+        return np.asarray(u)
+
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """τ of eqs. (19)–(21) with constant gains."""
-        K_e, K_x, K_u = self._gains
-        u = K_e @ meas.e_y
-        if K_x is not None:
-            u = u + K_x @ meas.x_m
-        if K_u is not None:
-            u = u + K_u @ meas.u_m
+        u = self.frozen_force(meas.e_y, meas.x_m, meas.u_m)
         return meas.jacobian.T @ u + self._kv * (meas.dq - meas.dqm)
 
     def compiled_law(self) -> FixedGainLaw:

@@ -30,6 +30,7 @@ __all__ = [
     "CompiledLaw",
     "FeedbackLinearizationLaw",
     "FixedGainLaw",
+    "ManifoldCorrectionSpec",
     "ModelBasedLaw",
     "MotorPDLaw",
     "TorqueFeedbackLaw",
@@ -44,6 +45,55 @@ def _c_or_none(a: Any) -> NDArray[np.float64] | None:
 
 
 @dataclass(frozen=True, kw_only=True)
+class ManifoldCorrectionSpec:
+    """The integral-manifold correction added to a composite law (laws 0 and 1).
+
+    :class:`~fjmanip.controllers.CorrectedComposite`: k⁻¹(J_m L̈_s + K_v L̇_s) along the
+    quasi-steady-state flow of the nominal model.
+
+    Parameters
+    ----------
+    nominal : LinkModel
+        The nominal link model.
+    stiffness, rotor_inertia : numpy.ndarray
+        diag k (N·m/rad) and diag J_m (kg·m²), shape (n,).
+    A, B, C : numpy.ndarray
+        The ideal model's matrices, shapes (n_m, n_m), (n_m, p_m) and (m, n_m).
+    step : float
+        The five-point differences' step, s.
+    period : float
+        The control period the command's acceleration is differenced over, s.
+    log : numpy.ndarray
+        Zero-filled buffer of the correction per call, shape (samples, n), filled in place.
+    """
+
+    nominal: LinkModel
+    stiffness: NDArray[np.float64]
+    rotor_inertia: NDArray[np.float64]
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    C: NDArray[np.float64]
+    step: float
+    period: float
+    log: NDArray[np.float64]
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_manifold_correction`` with the nominal model's compiled kinematics.
+
+        Parameters
+        ----------
+        loop : _core.Loop
+            The compiled loop (its law already installed).
+        kinematics : callable
+            Builds the compiled kinematics of the nominal model.
+        """
+        loop.set_manifold_correction(kinematics(self.nominal), _c(self.stiffness),
+                                     _c(self.rotor_inertia), _c(self.A), _c(self.B),
+                                     _c(self.C), float(self.step), float(self.period),
+                                     self.log)  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
 class CompiledLaw(ABC):
     """What every compiled law carries besides its own parameters.
 
@@ -54,6 +104,9 @@ class CompiledLaw(ABC):
         without it).
     gravity : LinkModel, optional
         Add g(q) of this link model (:class:`~fjmanip.controllers.GravityCompensation`).
+    correction : ManifoldCorrectionSpec, optional
+        Add the integral-manifold correction (laws 0 and 1,
+        :class:`~fjmanip.controllers.CorrectedComposite`).
     """
 
     #: The law's index in ``loop.hpp`` (``LoopConfig.law``).
@@ -61,6 +114,7 @@ class CompiledLaw(ABC):
 
     kv: NDArray[np.float64]
     gravity: LinkModel | None = None
+    correction: ManifoldCorrectionSpec | None = None
 
     @property
     def blocks(self) -> int:

@@ -207,21 +207,55 @@ class CompositeAdaptiveController(Controller):
         self.K._er_prev = None if er_prev is None else np.array(er_prev, float)
 
     # ---------------------------------------------------------------- law
+    def _regressor(
+        self, e_y: NDArray[np.float64], x_m: NDArray[np.float64], u_m: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(e', r): the error and regressor [e'; x'_m; u'_m] on the law's axes y' = T y."""
+        T = self.output_transform
+        e = e_y if T is None else T @ e_y
+        if not self.feedforward:
+            return e, e
+        if T is not None:  # block by block: [x; ẋ] of every axis
+            x_m = (x_m.reshape(-1, T.shape[0]) @ T.T).ravel()
+            u_m = (u_m.reshape(-1, T.shape[0]) @ T.T).ravel()
+        return e, np.concatenate((e, x_m, u_m))
+
+    def frozen_force(
+        self, e_y: NDArray[np.float64], x_m: NDArray[np.float64], u_m: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The force u of eq. (21) or (22) at another error and reference, K_I held.
+
+        K_P = diag{e_y rᵀ}Γ_P (39a), (40a), (40c) is evaluated at the given e_y and r, the
+        integral gain K_I is the one the last call left. At the last call's own arguments
+        this is the u that call returned. The integral-manifold correction
+        (:class:`~fjmanip.controllers.CorrectedComposite`) differentiates it along the
+        quasi-steady-state flow.
+
+        Parameters
+        ----------
+        e_y : numpy.ndarray
+            Output error, shape (m,).
+        x_m, u_m : numpy.ndarray
+            Ideal-model state and input, shapes (n_m,) and (p_m,).
+
+        Returns
+        -------
+        numpy.ndarray
+            u, shape (m,).
+        """
+        e, r = self._regressor(e_y, x_m, u_m)
+        R = r.reshape(-1, e.shape[0]).T
+        u = ((e[:, None] * R * self.K.gamma_p + self.K.K_I_c) * R).sum(axis=1)
+        T = self.output_transform
+        return u if T is None else T.T @ u
+
     def slow_force(self, meas: Measurement) -> NDArray[np.float64]:
         """The slow-term control force u of eq. (21) or (22), shape (m,).
 
         With an ``output_transform`` T the law runs on y' = T y and u = Tᵀ u'.
         """
         T = self.output_transform
-        e = meas.e_y if T is None else T @ meas.e_y
-        if self.feedforward:
-            xm, um = meas.x_m, meas.u_m
-            if T is not None:  # block by block: [x; ẋ] of every axis
-                xm = (xm.reshape(-1, T.shape[0]) @ T.T).ravel()
-                um = (um.reshape(-1, T.shape[0]) @ T.T).ravel()
-            r = np.concatenate((e, xm, um))
-        else:
-            r = e
+        e, r = self._regressor(meas.e_y, meas.x_m, meas.u_m)
         K_c, R_c = self.K.update_compact(e, r)
         k = self._k
         if k % self.log_every == 0:

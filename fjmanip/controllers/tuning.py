@@ -69,7 +69,7 @@ def effective_inertia(
     plant: FlexibleJointPlant, output: Output, q: ArrayLike
 ) -> NDArray[np.float64]:
     """Diag Λ at q, shape (m,) (kg for Cartesian positions, kg·m² for angles)."""
-    return np.diag(np.linalg.inv(output_mobility(plant, output, q)[1])).copy()
+    return np.array(np.diag(np.linalg.inv(output_mobility(plant, output, q)[1])), dtype=float)
 
 
 def fast_damping(plant: FlexibleJointPlant, zeta: float = 0.7) -> NDArray[np.float64]:

@@ -50,6 +50,7 @@ from ..controllers.baselines import (
 from ..controllers.compiled_law import CompiledLaw
 from ..controllers.composite import DMSAC, DSAC
 from ..controllers.feedback_linearization import FeedbackLinearization
+from ..controllers.manifold_correction import CorrectedComposite
 from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from ..errors import ControllerError, ParameterError, SimulationDiverged
 from ..outputs.joint_space import JointSpaceOutput
@@ -87,6 +88,7 @@ COMPILED_CONTROLLERS: tuple[type, ...] = (
     FeedbackLinearization,
     TorqueFeedbackPBC,
     TorqueFeedbackImpedance,
+    CorrectedComposite,
 )
 _CHUNK_S = 1.0  # progress is reported (and Ctrl-C seen) about every simulated second
 
@@ -114,6 +116,22 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
     if reason is not None:
         return reason
     inner = ctrl.inner if type(ctrl) is GravityCompensation else ctrl
+    if type(inner) is CorrectedComposite:
+        if type(ctrl) is GravityCompensation:
+            return ("gravity compensation outside the manifold correction (put it inside: "
+                    "CorrectedComposite(GravityCompensation(law), ...))")  # fmt: skip
+        if type(inner.law) is GravityCompensation and not _same_link(
+            inner.law.plant.link, loop.plant.link
+        ):
+            return "gravity compensation from a link model other than the plant's"
+        if inner.output is not loop.output and inner.output.describe() != loop.output.describe():
+            return "a manifold correction whose output differs from the loop's"
+        if inner.plant.link.n != loop.plant.link.n:
+            return "a manifold correction on a model of another size"
+        slow = inner.slow
+        if type(slow) not in COMPILED_CONTROLLERS:
+            return f"controller {type(slow).__name__} is not built in (a Python law)"
+        return _output_reason(loop)
     if type(inner) not in COMPILED_CONTROLLERS:
         return f"controller {type(inner).__name__} is not built in (a Python law)"
     if type(ctrl) is GravityCompensation and not _same_link(ctrl.plant.link, loop.plant.link):
@@ -125,6 +143,10 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
             return "a baseline whose output differs from the loop's"
         if inner.plant.link.n != loop.plant.link.n:
             return "a baseline on a model of another size"
+    return _output_reason(loop)
+
+
+def _output_reason(loop: ClosedLoop) -> str | None:
     if type(loop.output) not in (JointSpaceOutput, TaskSpaceOutput):
         return f"output {type(loop.output).__name__} is not built in"
     return None
@@ -273,6 +295,8 @@ class CompiledEngine(Engine):
         meta: dict[str, Any] = {**loop.describe(), "backend": parts.backend, "engine": self.name}
         handle = self._create(lib, loop, law, parts.plant, parts.kinematics, reference, rec)
         law.install(handle, lambda nominal: _kinematics(lib, loop, nominal))
+        if law.correction is not None:
+            law.correction.install(handle, lambda nominal: _kinematics(lib, loop, nominal))
         status, k, chunk = 0, 0, max(1, round(_CHUNK_S / loop.dt))
         while k < N and status == 0:
             k = min(N, k + chunk)
@@ -282,6 +306,8 @@ class CompiledEngine(Engine):
         failure = handle.error if status == 2 else ""
         state = handle.state()
         law.restore(ctrl, state)
+        if law.correction is not None:
+            ctrl.native_restore_rate(state["manifold_rate"])  # type: ignore[attr-defined]
         if getattr(ctrl, "measures_joint_torque", False):
             _sensed_torques(loop, rec, N if status == 0 else state["div_samples"])
 

@@ -12,6 +12,8 @@ from typing import Any
 
 from .._optional import optional_import
 from ..analysis.metrics import polyline_metrics
+from ..controllers.base import Controller
+from ..controllers.manifold_correction import CorrectedComposite
 from ..errors import ParameterError, SimulationDiverged
 from ..io import atomic_write_text, ensure_directory, to_jsonable
 from ..loop.closed_loop import build_loop
@@ -26,6 +28,7 @@ from .preset import (
     paper_ideal_model,
     paper_initial_configuration,
     paper_output,
+    paper_plant,
     paper_robot,
     paper_trajectory,
     plant_from_name,
@@ -124,14 +127,26 @@ def run_case(
     duration: float | None = None,
     variant: str = "paper",
     backend: str = "auto",
+    manifold_correction: bool = False,
 ) -> CaseOutcome:
-    """Run one case of the paper's benchmark (gains ``"paper"`` or ``"leaky"``)."""
+    """Run one case of the paper's benchmark (gains ``"paper"`` or ``"leaky"``).
+
+    With ``manifold_correction`` the law runs as
+    :class:`~fjmanip.controllers.CorrectedComposite` on the nominal plant's model (the
+    integral-manifold term the composite drops), and the outcome's controller is named
+    ``"<law>+manifold"``.
+    """
     fjp = plant_from_name(plant, paper_robot())
     traj = paper_trajectory()
     t0 = time.perf_counter()
+    law: Controller = paper_controller(controller, variant=variant)
+    if manifold_correction:
+        law = CorrectedComposite(law, paper_plant("nominal", paper_robot()), paper_output(),
+                                 paper_ideal_model())  # fmt: skip
+        controller = f"{controller}+manifold"
     loop = build_loop(
         fjp,
-        paper_controller(controller, variant=variant),
+        law,
         output=paper_output(),
         trajectory=traj,
         ideal_model=paper_ideal_model(),

@@ -273,6 +273,9 @@ def _law(cls, plant, output, ideal):
         fjmanip.FeedbackLinearization: lambda: fjmanip.FeedbackLinearization.design(
             plant, fjmanip.JointSpaceOutput(alpha=output.alpha).bind(plant.link), ideal
         ),
+        fjmanip.CorrectedComposite: lambda: fjmanip.CorrectedComposite(
+            fjmanip.DSAC(paper_dsac_gains()), plant, output, ideal
+        ),
     }
     assert cls in made, f"add an instance of {cls.__name__} here"
     return made[cls]()

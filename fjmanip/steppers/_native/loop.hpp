@@ -87,6 +87,13 @@ struct Loop {
   bool tp_impedance = false;  // law 5 as a Cartesian impedance on x(q-bar)
   Mat tp_Kx, tp_Dx, tp_G, tp_P, tp_Jb;
   Mat Ke, Kx, Ku;  // law 1
+  // the integral-manifold correction of laws 0 and 1 (CorrectedComposite), on `nom`
+  bool mc_on = false, have_mc_prev = false;
+  Vec mc_k, mc_jm, mc_prev, mc_x, mc_xd, mc_ee, mc_e, mc_u, mc_r, mc_ut, mc_tau;
+  Mat mc_A, mc_B, mc_C, mc_J;
+  double mc_step = 0.0, mc_period = 0.0;
+  double* MCLOG = nullptr;
+  long mc_rows = 0;
   bool has_kx = false, has_ku = false;
   Vec kv;
   int gravity = 0;
@@ -283,8 +290,141 @@ struct Loop {
     for (int i = 0; i < n; ++i) tau[i] = tau[i] + kv[i] * (dq[i] - dqm[i]);
     add_gravity(q);
     (void)qm;
+    if (mc_on) manifold_correction(kk, q, dq);
     ++calls;
     return true;
+  }
+
+  // u of law 0 (K_I held, K_P at this e_y and regressor) or law 1 at an error e_y and
+  // reference (x_m, u_m): fjmanip.controllers DSAC.frozen_force / FixedGainComposite's.
+  void frozen_u(const Vec& ey, const double* xm, const double* um, Vec& uo) {
+    if (law == 1) {
+      uo.noalias() = Ke * ey;
+      if (has_kx) uo.noalias() += Kx * Eigen::Map<const Vec>(xm, nm);
+      if (has_ku) uo.noalias() += Ku * Eigen::Map<const Vec>(um, pm);
+      return;
+    }
+    for (int i = 0; i < m; ++i) mc_r[i] = ey[i];
+    if (blocks > 1) {
+      for (int i = 0; i < nm; ++i) mc_r[m + i] = xm[i];
+      for (int i = 0; i < pm; ++i) mc_r[m + nm + i] = um[i];
+    }
+    if (has_T)
+      for (int j = 0; j < blocks; ++j) {
+        for (int a = 0; a < m; ++a) {
+          double s = 0.0;
+          for (int c = 0; c < m; ++c) s += T(a, c) * mc_r[j * m + c];
+          mc_ut[a] = s;
+        }
+        for (int a = 0; a < m; ++a) mc_r[j * m + a] = mc_ut[a];
+      }
+    for (int a = 0; a < m; ++a) {
+      double s = 0.0;
+      for (int j = 0; j < blocks; ++j) {
+        const double R = mc_r[j * m + a];
+        s += (mc_r[a] * R * gp(a, j) + KI(a, j)) * R;
+      }
+      uo[a] = s;
+    }
+    if (has_T) {
+      for (int a = 0; a < m; ++a) {
+        double s = 0.0;
+        for (int c = 0; c < m; ++c) s += T(c, a) * uo[c];
+        mc_ut[a] = s;
+      }
+      uo = mc_ut;
+    }
+  }
+
+  // The quasi-steady state (13) at one point: q-ddot_s = H^-1 (tau_s - n), H = M + J_m,
+  // and the spring torque L_s = tau_s - J_m q-ddot_s.
+  void mc_slow(const Vec& q, const Vec& dq, const Vec& xm, const Vec& um, Vec& a, Vec& Ls) {
+    eval(nom, q, dq, false, mc_x, mc_xd, mc_J, mc_ee);
+    for (int i = 0; i < m; ++i) {
+      double s = 0.0;
+      for (int c = 0; c < nm; ++c) s += mc_C(i, c) * xm[c];
+      mc_e[i] = s - (alpha * mc_x[i] + mc_xd[i]);
+    }
+    frozen_u(mc_e, xm.data(), um.data(), mc_u);
+    if (out_kind == 0)
+      mc_tau = mc_u;
+    else
+      matTvec(mc_J, mc_u.data(), mc_tau.data());
+    if (gravity) mc_tau += pinocchio::computeGeneralizedGravity(kin->model, kin->data, q);
+    auto& md = nom->model;
+    auto& dd = nom->data;
+    pinocchio::crba(md, dd, q);
+    Mat H = dd.M.triangularView<Eigen::Upper>();
+    H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
+    H.diagonal() += mc_jm;
+    const Vec rhs = mc_tau - pinocchio::rnea(md, dd, q, dq, Vec::Zero(n));
+    a = H.partialPivLu().solve(rhs);
+    Ls = mc_tau - mc_jm.cwiseProduct(a);
+  }
+
+  // CorrectedComposite (fjmanip/controllers/manifold_correction.py): tau +=
+  // k^-1 (J_m L_s'' + K_v L_s'), the derivatives by five-point differences along the
+  // quasi-steady-state flow.
+  void manifold_correction(int kk, const Vec& q, const Vec& dq) {
+    const Eigen::Map<const Vec> xm(XM + static_cast<long>(kk) * nm, nm);
+    const Eigen::Map<const Vec> um(U + static_cast<long>(kk) * pm, pm);
+    const int mh = pm / 2;
+    Vec du = Vec::Zero(pm), ddu = Vec::Zero(pm);  // [x_rd'; x_rd''] and [x_rd''; 0]
+    du.head(mh) = um.tail(mh);
+    if (have_mc_prev) du.tail(mh) = (um.tail(mh) - mc_prev) / mc_period;
+    ddu.head(mh) = du.tail(mh);
+    mc_prev = um.tail(mh);
+    have_mc_prev = true;
+    Vec dx = mc_A * xm;
+    dx.noalias() += mc_B * um;
+    Vec ddx = mc_A * dx;
+    ddx.noalias() += mc_B * du;
+    static const double w1[5] = {1.0 / 12.0, -8.0 / 12.0, 0.0 / 12.0, 8.0 / 12.0, -1.0 / 12.0};
+    static const double w2[5] = {-1.0 / 12.0, 16.0 / 12.0, -30.0 / 12.0, 16.0 / 12.0, -1.0 / 12.0};
+    const double h = mc_step;
+    Vec a0(n), L0(n), aj(n), Lj(n), path(nom->model.nq), vel(n), xs(nm), us(pm), dv(n);
+    const Vec xm0 = xm, um0 = um;
+    mc_slow(q, dq, xm0, um0, a0, L0);
+    Vec jerk = Vec::Zero(n);
+    for (int j = -2; j <= 2; ++j) {
+      if (j == 0) {
+        jerk += w1[2] * a0;
+        continue;
+      }
+      const double s = j * h;
+      dv = s * dq;
+      pinocchio::integrate(nom->model, q, dv, path);
+      vel = dq + s * a0;
+      xs = xm0 + s * dx;
+      us = um0 + s * du;
+      mc_slow(path, vel, xs, us, aj, Lj);
+      jerk += w1[j + 2] * aj;
+    }
+    jerk /= h;
+    Vec dL = Vec::Zero(n), ddL = Vec::Zero(n);
+    for (int j = -2; j <= 2; ++j) {
+      if (j == 0) {
+        dL += w1[2] * L0;
+        ddL += w2[2] * L0;
+        continue;
+      }
+      const double s = j * h;
+      dv = s * (dq + (0.5 * s) * a0);
+      pinocchio::integrate(nom->model, q, dv, path);
+      vel = dq + s * (a0 + (0.5 * s) * jerk);
+      xs = xm0 + s * (dx + (0.5 * s) * ddx);
+      us = um0 + s * (du + (0.5 * s) * ddu);
+      mc_slow(path, vel, xs, us, aj, Lj);
+      dL += w1[j + 2] * Lj;
+      ddL += w2[j + 2] * Lj;
+    }
+    dL /= h;
+    ddL /= h * h;
+    for (int i = 0; i < n; ++i) {
+      const double c = (mc_jm[i] * ddL[i] + kv[i] * dL[i]) / mc_k[i];
+      tau[i] = tau[i] + c;
+      if (calls < mc_rows) MCLOG[static_cast<long>(calls) * n + i] = c;
+    }
   }
 
   // GravityCompensation: tau += g(q) of the loop's link model (checked equal on the Python side).

@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 14;
+constexpr int kAbi = 15;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -566,6 +566,38 @@ void set_torque_feedback(LoopHandle& h, Kinematics nom, const Array& kp, const A
   }
 }
 
+// The integral-manifold correction of law 0 or 1 (CorrectedComposite): the nominal
+// stiffness k and rotor inertias J_m (n each), the ideal model's A (n_m x n_m), B
+// (n_m x p_m) and C (m x n_m), the differences' step, the control period and the
+// correction's log (at least calls x n), filled in place.
+void set_manifold_correction(LoopHandle& h, Kinematics nom, const Array& stiffness,
+                             const Array& jm, const Array& A, const Array& B, const Array& C,
+                             double step, double period, const Out& log) {
+  Loop& L = *h.loop;
+  if (L.law != 0 && L.law != 1)
+    throw std::invalid_argument("the manifold correction is the composite laws' (law 0 or 1)");
+  if (!(step > 0.0) || !(period > 0.0)) throw std::invalid_argument("step, period > 0");
+  if (L.pm % 2 != 0) throw std::invalid_argument("the command [x_rd; x_rd'] needs an even p_m");
+  set_nominal(h, nom);
+  const int n = L.n, m = L.m;
+  L.mc_k = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
+  L.mc_jm = copy_vec(data_of<double>(jm, "rotor_inertia", {n}), n);
+  L.mc_A = Eigen::Map<const RowMat>(data_of<double>(A, "A", {L.nm, L.nm}), L.nm, L.nm);
+  L.mc_B = Eigen::Map<const RowMat>(data_of<double>(B, "B", {L.nm, L.pm}), L.nm, L.pm);
+  L.mc_C = Eigen::Map<const RowMat>(data_of<double>(C, "C", {m, L.nm}), m, L.nm);
+  if (log.ndim() != 2 || static_cast<long>(log.shape(1)) != n)
+    throw ShapeError("log", "(rows, " + std::to_string(n) + ") float64", shape_text(dims(log)));
+  L.mc_rows = static_cast<long>(log.shape(0));
+  L.MCLOG = h.out(log, "log", {L.mc_rows, n});
+  L.mc_step = step, L.mc_period = period;
+  L.mc_prev.setZero(L.pm / 2);
+  L.have_mc_prev = false;
+  L.mc_x.setZero(m), L.mc_xd.setZero(m), L.mc_ee.setZero(3), L.mc_e.setZero(m);
+  L.mc_u.setZero(m), L.mc_ut.setZero(m), L.mc_tau.setZero(n), L.mc_J.setZero(m, n);
+  L.mc_r.setZero(m + L.nm + L.pm);
+  L.mc_on = true;
+}
+
 void set_transform(LoopHandle& h, const Array& T) {
   Loop& L = *h.loop;
   if (L.law != 0) throw std::invalid_argument("the output transform is the adaptive law's");
@@ -636,6 +668,11 @@ nb::dict state(LoopHandle& h) {
     Out last = new_array({static_cast<size_t>(L.n)});
     Eigen::Map<Vec>(static_cast<double*>(last.data()), L.n) = L.fl_prev;
     d["command_rate"] = L.have_fl_prev ? nb::cast(last) : nb::none();
+  }
+  if (L.mc_on) {  // the correction's last commanded rate
+    Out last = new_array({static_cast<size_t>(L.pm / 2)});
+    Eigen::Map<Vec>(static_cast<double*>(last.data()), L.pm / 2) = L.mc_prev;
+    d["manifold_rate"] = L.have_mc_prev ? nb::cast(last) : nb::none();
   }
   return d;
 }
@@ -790,6 +827,9 @@ NB_MODULE(_core, mod) {
            nb::arg("torque_damping"), nb::arg("period"), nb::arg("iterations"),
            nb::arg("ik_tol"), nb::arg("ik_damping"), nb::arg("ik_iter"),
            nb::arg("stiffness_x").none(), nb::arg("damping_x").none())
+      .def("set_manifold_correction", &set_manifold_correction, nb::arg("nominal"),
+           nb::arg("stiffness"), nb::arg("rotor_inertia"), nb::arg("A"), nb::arg("B"),
+           nb::arg("C"), nb::arg("step"), nb::arg("period"), nb::arg("log"))
       .def("set_transform", &set_transform, nb::arg("T"))
       .def("advance", &advance, nb::arg("k_end"),
            "Run to sample k_end (exclusive), the GIL released: 0 reached, 1 diverged, 2 the "
