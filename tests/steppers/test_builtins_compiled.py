@@ -249,6 +249,14 @@ def _trajectory(output):
     return PolylineTrajectory(corners, durations=np.diff(square.vertex_times))
 
 
+def _stiffer(plant, scale):
+    """The plant with its springs' tangent stiffness scaled (a nominal model for a law)."""
+    from fjmanip.motor.stiffness import LinearStiffness
+
+    k = plant.motor.stiffness.tangent_stiffness(np.zeros(plant.n)) * scale
+    return fjmanip.FlexibleJointPlant(plant.link, plant.motor.replace(stiffness=LinearStiffness(k)))
+
+
 def _law(cls, plant, output, ideal):
     """An instance of each compiled law for the paper's arm (a law added without one fails)."""
     from fjmanip.paper import paper_dmsac_gains, paper_dsac_gains, paper_initial_configuration
@@ -273,9 +281,9 @@ def _law(cls, plant, output, ideal):
         fjmanip.FeedbackLinearization: lambda: fjmanip.FeedbackLinearization.design(
             plant, fjmanip.JointSpaceOutput(alpha=output.alpha).bind(plant.link), ideal
         ),
-        fjmanip.CorrectedComposite: lambda: fjmanip.CorrectedComposite(
-            fjmanip.DSAC(paper_dsac_gains()), plant, output, ideal
-        ),
+        fjmanip.CorrectedComposite: lambda: fjmanip.CorrectedComposite(  # on DSAC; its
+            fjmanip.DSAC(paper_dsac_gains()), _stiffer(plant, 100.0), output, ideal
+        ),  # model's springs stiffer: the paper's arm has ε ~ 1, where the correction diverges
     }
     assert cls in made, f"add an instance of {cls.__name__} here"
     return made[cls]()
