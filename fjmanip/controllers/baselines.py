@@ -188,7 +188,11 @@ class FixedGainComposite(Controller):
         self._kv = np.broadcast_to(self.kv, (dims.n,)).copy()
 
     def frozen_force(
-        self, e_y: NDArray[np.float64], x_m: NDArray[np.float64], u_m: NDArray[np.float64]
+        self,
+        e_y: NDArray[np.float64],
+        x_m: NDArray[np.float64],
+        u_m: NDArray[np.float64],
+        K_I_c: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64]:
         """The force u = K_e e_y + K_x x_m + K_u u_m of eq. (21), shape (m,).
 
@@ -198,6 +202,8 @@ class FixedGainComposite(Controller):
             Output error, shape (m,).
         x_m, u_m : numpy.ndarray
             Ideal-model state and input, shapes (n_m,) and (p_m,).
+        K_I_c : None
+            Unused: the gains are constant (the adaptive laws' signature).
         """
         K_e, K_x, K_u = self._gains
         u = K_e @ e_y

@@ -65,6 +65,9 @@ class ManifoldCorrectionSpec:
         The control period the command's acceleration is differenced over, s.
     log : numpy.ndarray
         Zero-filled buffer of the correction per call, shape (samples, n), filled in place.
+    gamma_i, sigma : numpy.ndarray, optional
+        The adaptive law's Γ_I and σ in compact form, shape (m, blocks): K_I moves by
+        K̇_I = diag{e rᵀ}Γ_I − σK_I along the differences (law 0 only).
     """
 
     nominal: LinkModel
@@ -76,6 +79,8 @@ class ManifoldCorrectionSpec:
     step: float
     period: float
     log: NDArray[np.float64]
+    gamma_i: NDArray[np.float64] | None = None
+    sigma: NDArray[np.float64] | None = None
 
     def install(self, loop: Any, kinematics: NominalKinematics) -> None:
         """``set_manifold_correction`` with the nominal model's compiled kinematics.
@@ -90,7 +95,8 @@ class ManifoldCorrectionSpec:
         loop.set_manifold_correction(kinematics(self.nominal), _c(self.stiffness),
                                      _c(self.rotor_inertia), _c(self.A), _c(self.B),
                                      _c(self.C), float(self.step), float(self.period),
-                                     self.log)  # fmt: skip
+                                     self.log, _c_or_none(self.gamma_i),
+                                     _c_or_none(self.sigma))  # fmt: skip
 
 
 @dataclass(frozen=True, kw_only=True)

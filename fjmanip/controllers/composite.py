@@ -221,13 +221,17 @@ class CompositeAdaptiveController(Controller):
         return e, np.concatenate((e, x_m, u_m))
 
     def frozen_force(
-        self, e_y: NDArray[np.float64], x_m: NDArray[np.float64], u_m: NDArray[np.float64]
+        self,
+        e_y: NDArray[np.float64],
+        x_m: NDArray[np.float64],
+        u_m: NDArray[np.float64],
+        K_I_c: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64]:
-        """The force u of eq. (21) or (22) at another error and reference, K_I held.
+        """The force u of eq. (21) or (22) at another error, reference and K_I; no update.
 
-        K_P = diag{e_y rᵀ}Γ_P (39a), (40a), (40c) is evaluated at the given e_y and r, the
-        integral gain K_I is the one the last call left. At the last call's own arguments
-        this is the u that call returned. The integral-manifold correction
+        K_P = diag{e_y rᵀ}Γ_P (39a), (40a), (40c) is evaluated at the given e_y and r, and
+        K_I is the one given (the one the last call left by default). At the last call's
+        own arguments this is the u that call returned. The integral-manifold correction
         (:class:`~fjmanip.controllers.CorrectedComposite`) differentiates it along the
         quasi-steady-state flow.
 
@@ -237,6 +241,8 @@ class CompositeAdaptiveController(Controller):
             Output error, shape (m,).
         x_m, u_m : numpy.ndarray
             Ideal-model state and input, shapes (n_m,) and (p_m,).
+        K_I_c : numpy.ndarray, optional
+            The integral gain in compact form, shape (m, blocks).
 
         Returns
         -------
@@ -245,9 +251,38 @@ class CompositeAdaptiveController(Controller):
         """
         e, r = self._regressor(e_y, x_m, u_m)
         R = r.reshape(-1, e.shape[0]).T
-        u = ((e[:, None] * R * self.K.gamma_p + self.K.K_I_c) * R).sum(axis=1)
+        K_I = self.K.K_I_c if K_I_c is None else K_I_c
+        u = ((e[:, None] * R * self.K.gamma_p + K_I) * R).sum(axis=1)
         T = self.output_transform
         return u if T is None else T.T @ u
+
+    def integral_gain(self) -> NDArray[np.float64]:
+        """K_I in compact form, shape (m, blocks): the state :meth:`integral_rate` moves."""
+        return self.K.K_I_c.copy()
+
+    def integral_rate(
+        self,
+        e_y: NDArray[np.float64],
+        x_m: NDArray[np.float64],
+        u_m: NDArray[np.float64],
+        K_I_c: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """K̇_I = diag{e rᵀ}Γ_I − σ K_I of eqs. (39b), (40b), (40d), (52), compact (m, blocks).
+
+        The continuous law the Tustin update integrates.
+
+        Parameters
+        ----------
+        e_y : numpy.ndarray
+            Output error, shape (m,).
+        x_m, u_m : numpy.ndarray
+            Ideal-model state and input, shapes (n_m,) and (p_m,).
+        K_I_c : numpy.ndarray
+            The integral gain in compact form, shape (m, blocks).
+        """
+        e, r = self._regressor(e_y, x_m, u_m)
+        R = r.reshape(-1, e.shape[0]).T
+        return np.asarray(e[:, None] * R * self.K.gamma_i - self.K.sigma * K_I_c)
 
     def slow_force(self, meas: Measurement) -> NDArray[np.float64]:
         """The slow-term control force u of eq. (21) or (22), shape (m,).

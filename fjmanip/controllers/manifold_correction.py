@@ -34,15 +34,16 @@ damps the boundary layer η = L − L_s (16) as before and vanishes on the manif
 
 L̇_s and L̈_s are derivatives along the flow of the closed-loop quasi-steady-state model
 (13), as in the reference (they must not feed the fast motion back): L_s is a function
-of (q, q̇, x_m, u_m) with the adaptive law's integral gain K_I held over the difference
-(its K_P = diag{e rᵀ}Γ_P is evaluated at each point, :meth:`DSAC.frozen_force
-<fjmanip.controllers.DSAC.frozen_force>`). With q̈_s = a(q, q̇, x_m, u_m),
+of (q, q̇, x_m, u_m) and, for DSAC and DMSAC, of the integral gain K_I, which moves by its
+own law K̇_I = diag{e rᵀ}Γ_I − σK_I (39b), (52) (the continuous law the Tustin update
+integrates; K_P = diag{e rᵀ}Γ_P is evaluated at each point, :meth:`DSAC.frozen_force
+<fjmanip.controllers.DSAC.frozen_force>`). With q̈_s = a(q, q̇, x_m, u_m, K_I),
 
-* the jerk q⃛_s is the five-point central difference of a along the path
-  (q ⊕ q̇s, q̇ + q̈_s s, x_m + ẋ_m s, u_m + u̇_m s),
+* the jerk q⃛_s and K̈_I are the five-point central differences of a and K̇_I along the
+  path (q ⊕ q̇s, q̇ + q̈_s s, x_m + ẋ_m s, u_m + u̇_m s, K_I + K̇_I s),
 * L̇_s and L̈_s are the five-point central differences of L_s along
   (q ⊕ (q̇s + q̈_s s²/2), q̇ + q̈_s s + q⃛_s s²/2, x_m + ẋ_m s + ẍ_m s²/2,
-  u_m + u̇_m s + ü_m s²/2),
+  u_m + u̇_m s + ü_m s²/2, K_I + K̇_I s + K̈_I s²/2),
 
 whose first two derivatives at s = 0 are the flow's, so that the differences are the
 flow's derivatives to O(h⁴) (step h = :data:`CORRECTION_STEP`). The ideal model (7) gives
@@ -57,7 +58,8 @@ kinematics) per control call.
 The model is the nominal plant's: its link model, its springs' tangent stiffness at zero
 deflection and its rotor inertias (the Appendix's S coupling and friction are not in the
 reduced model). With gravity compensation inside (``GravityCompensation(DSAC(...))``),
-τ_s includes that g(q).
+τ_s includes that g(q). On a free-floating base the model stays the fixed-base arm's, as
+the model-based baselines' does there.
 """
 
 from __future__ import annotations
@@ -164,6 +166,32 @@ class CorrectedComposite(Controller):
         self._calls = 0
 
     # ------------------------------------------------------------ quasi-steady state
+    def _adaptive(self) -> bool:
+        return isinstance(self.slow, CompositeAdaptiveController)
+
+    def _point(
+        self,
+        q: NDArray[np.float64],
+        dq: NDArray[np.float64],
+        x_m: NDArray[np.float64],
+        u_m: NDArray[np.float64],
+        K_I: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
+        """q̈_s = H⁻¹(τ_s − n) of (13), L_s = τ_s − J_m q̈_s and K̇_I at one point."""
+        link = self.plant.link
+        sample = self.output.evaluate(link, q, dq)
+        e = self._C @ x_m - self.output.y(sample)
+        tau = sample.jacobian.T @ self.slow.frozen_force(e, x_m, u_m, K_I)
+        if self.gravity is not None:
+            tau = tau + self.gravity.link.gravity_torque(q)
+        H = link.mass_matrix(q) + np.diag(self._jm)
+        a = np.linalg.solve(H, tau - link.nonlinear_effects(q, dq))
+        rate = None
+        if K_I is not None:
+            assert isinstance(self.slow, CompositeAdaptiveController)
+            rate = self.slow.integral_rate(e, x_m, u_m, K_I)
+        return a, tau - self._jm * a, rate
+
     def _slow(
         self,
         q: NDArray[np.float64],
@@ -171,16 +199,10 @@ class CorrectedComposite(Controller):
         x_m: NDArray[np.float64],
         u_m: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """q̈_s = H⁻¹(τ_s − n) of (13) and L_s = τ_s − J_m q̈_s at one point."""
-        link = self.plant.link
-        sample = self.output.evaluate(link, q, dq)
-        e = self._C @ x_m - self.output.y(sample)
-        tau = sample.jacobian.T @ self.slow.frozen_force(e, x_m, u_m)
-        if self.gravity is not None:
-            tau = tau + self.gravity.link.gravity_torque(q)
-        H = link.mass_matrix(q) + np.diag(self._jm)
-        a = np.linalg.solve(H, tau - link.nonlinear_effects(q, dq))
-        return a, tau - self._jm * a
+        """q̈_s and L_s at one point, the adaptive law's K_I where its last call left it."""
+        K = self.slow.integral_gain() if self._adaptive() else None  # type: ignore[union-attr]
+        a, L, _ = self._point(q, dq, x_m, u_m, K)
+        return a, L
 
     def manifold(
         self,
@@ -192,7 +214,8 @@ class CorrectedComposite(Controller):
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """L_s, L̇_s and L̈_s along the quasi-steady-state flow (module docstring).
 
-        The wrapped law's gains are those its last call left (K_I held).
+        The adaptive law's integral gain starts where its last call left it and moves by
+        its own law along the differences' paths.
 
         Parameters
         ----------
@@ -215,19 +238,33 @@ class CorrectedComposite(Controller):
         ddu = np.concatenate((acc, np.zeros(m)))
         dx = im.A @ x_m + im.B @ u_m
         ddx = im.A @ dx + im.B @ du
-        a0, L0 = self._slow(q, dq, x_m, u_m)
-        a = [a0 if j == 0 else self._slow(link.integrate(q, j * h * dq), dq + j * h * a0,
-                                          x_m + j * h * dx, u_m + j * h * du)[0]
-             for j in range(-2, 3)]  # fmt: skip
+        K0 = self.slow.integral_gain() if self._adaptive() else None  # type: ignore[union-attr]
+        a0, L0, dK = self._point(q, dq, x_m, u_m, K0)
+        a, rates = [], []
+        for s in _S * h:
+            if s == 0.0:
+                a.append(a0)
+                rates.append(dK)
+                continue
+            K = None if K0 is None or dK is None else K0 + s * dK
+            aj, _, rj = self._point(link.integrate(q, s * dq), dq + s * a0, x_m + s * dx,
+                                    u_m + s * du, K)  # fmt: skip
+            a.append(aj)
+            rates.append(rj)
         jerk = np.tensordot(_D1, np.array(a), axes=1) / h
+        ddK = None if dK is None else np.tensordot(_D1, np.array(rates), axes=1) / h
         L = []
         for s in _S * h:
             if s == 0.0:
                 L.append(L0)
                 continue
-            point = (link.integrate(q, s * (dq + 0.5 * s * a0)), dq + s * (a0 + 0.5 * s * jerk),
-                     x_m + s * (dx + 0.5 * s * ddx), u_m + s * (du + 0.5 * s * ddu))  # fmt: skip
-            L.append(self._slow(*point)[1])
+            K = None
+            if K0 is not None and dK is not None and ddK is not None:
+                K = K0 + s * (dK + (0.5 * s) * ddK)
+            point = (link.integrate(q, s * (dq + (0.5 * s) * a0)),
+                     dq + s * (a0 + (0.5 * s) * jerk), x_m + s * (dx + (0.5 * s) * ddx),
+                     u_m + s * (du + (0.5 * s) * ddu))  # fmt: skip
+            L.append(self._point(*point, K)[1])
         Ls = np.array(L)
         return L0, np.tensordot(_D1, Ls, axes=1) / h, np.tensordot(_D2, Ls, axes=1) / (h * h)
 
@@ -263,6 +300,10 @@ class CorrectedComposite(Controller):
             nominal=self.plant.link, stiffness=self._k, rotor_inertia=self._jm,
             A=np.asarray(im.A, float), B=np.asarray(im.B, float), C=self._C,
             step=self.step, period=self._period, log=self._log,
+            gamma_i=self.slow.K.gamma_i if isinstance(self.slow, CompositeAdaptiveController)
+            else None,
+            sigma=self.slow.K.sigma if isinstance(self.slow, CompositeAdaptiveController)
+            else None,
         )  # fmt: skip
         return dataclasses.replace(self.law.compiled_law(), correction=spec)  # type: ignore[attr-defined]
 

@@ -77,34 +77,55 @@ def test_the_slow_model_is_the_rigid_limit():
     np.testing.assert_allclose(L, M @ a + plant.link.nonlinear_effects(q, dq), rtol=1e-9)
 
 
-def test_the_manifold_derivatives_are_the_quasi_steady_state_flows():
-    """L̇_s and L̈_s against differences of L_s along an accurate solution of (13) and (7)."""
+@pytest.mark.parametrize("law", ["fixed_gain", "dsac"])
+def test_the_manifold_derivatives_are_the_quasi_steady_state_flows(law):
+    """L̇_s and L̈_s against differences of L_s along an accurate solution of (13) and (7).
+
+    For DSAC the solution carries its integral gain, K̇_I = diag{e rᵀ}Γ_I − σK_I.
+    """
     plant = _reduced()
-    ctrl, _, im = _corrected(plant)
+    slow = (
+        FixedGainComposite([60.0, 60.0], 0.0)
+        if law == "fixed_gain"
+        else fjmanip.DSAC(paper_dsac_gains(), output_transform=[[1.0, 0.3], [-0.2, 1.1]])
+    )
+    ctrl, _, im = _corrected(plant, slow)
+    ctrl.reset(_dims())
+    adaptive = law != "fixed_gain"
+    shape = slow.integral_gain().shape if adaptive else (0,)
     rate = np.array([0.3, -0.2])  # a ramp command: u̇_m = [ẋ_rd; 0] exactly
     x0 = np.array([6.0, -6.0])
 
     def command(t):
         return np.concatenate((x0 + rate * t, rate))
 
+    def gain(s):
+        return s[8:].reshape(shape) if adaptive else None
+
     def flow(t, s):
-        q, dq, xm = s[:2], s[2:4], s[4:]
-        a, _ = ctrl._slow(q, dq, xm, command(t))
-        return np.concatenate((dq, a, im.A @ xm + im.B @ command(t)))
+        q, dq, xm = s[:2], s[2:4], s[4:8]
+        a, _, dK = ctrl._point(q, dq, xm, command(t), gain(s))
+        dK = np.zeros(0) if dK is None else dK.ravel()
+        return np.concatenate((dq, a, im.A @ xm + im.B @ command(t), dK))
 
     q0 = paper_initial_configuration()
-    s0 = np.concatenate((q0, [0.05, -0.03], x0 + 0.2, rate))
+    K0 = np.full(int(np.prod(shape)), 0.5) if adaptive else np.zeros(0)
+    s0 = np.concatenate((q0, [0.05, -0.03], x0 + 0.2, rate, K0))
     t0, h = 0.3, 1e-3
     ts = t0 + h * np.arange(-2, 3)
     sol = solve_ivp(flow, (0.0, ts[-1]), s0, method="DOP853", rtol=1e-12, atol=1e-12,
                     dense_output=True)  # fmt: skip
     states = sol.sol(ts).T
-    L = np.array([ctrl._slow(s[:2], s[2:4], s[4:], command(t))[1]
+    L = np.array([ctrl._point(s[:2], s[2:4], s[4:8], command(t), gain(s))[1]
                   for t, s in zip(ts, states, strict=True)])  # fmt: skip
     dL = (L[0] - 8 * L[1] + 8 * L[3] - L[4]) / (12 * h)
     ddL = (-L[0] + 16 * L[1] - 30 * L[2] + 16 * L[3] - L[4]) / (12 * h * h)
     s = states[2]
-    L0, dL_c, ddL_c = ctrl.manifold(s[:2], s[2:4], s[4:], command(t0), np.zeros(2))
+    if adaptive:
+        slow.K.K_I_c = gain(s).copy()
+    L0, dL_c, ddL_c = ctrl.manifold(s[:2], s[2:4], s[4:8], command(t0), np.zeros(2))
+    print(law, np.abs(dL_c - dL).max() / np.abs(dL).max(),
+          np.abs(ddL_c - ddL).max() / np.abs(ddL).max())  # fmt: skip
     np.testing.assert_allclose(L0, L[2], rtol=1e-12)
     assert np.abs(dL_c - dL).max() < 1e-6 * np.abs(dL).max(), (dL_c, dL)
     assert np.abs(ddL_c - ddL).max() < 1e-4 * np.abs(ddL).max(), (ddL_c, ddL)
@@ -159,6 +180,40 @@ def test_the_correction_leaves_no_first_order_manifold_error():
     for scale in (4.0, 16.0):
         assert 0.4 < fine[scale] / coarse[scale] < 0.6
         assert rest[scale] < 1e-5 * plain[scale]
+
+
+def _task_deviation(scale, corrected, rigid_runs, dt=1e-4):
+    """max |x − x_s| of DMSAC (the paper's gains) on the paper's output, from the manifold."""
+    plant = _reduced(scale)
+    out, im = paper_output(), paper_ideal_model()
+    ctrl = CorrectedComposite(fjmanip.DMSAC(paper_dmsac_gains()), plant, out, im)
+    q0 = paper_initial_configuration()
+    x_t = out.position(plant.link, q0) + np.array([-0.4, 0.3])
+    hold = CallableTrajectory(lambda t: (x_t, np.zeros(2)), 2)
+    x_m0 = np.concatenate((x_t, np.zeros(2)))
+    common = dict(output=out, trajectory=hold, ideal_model=im, duration=2.0, dt=dt, q0=q0,
+                  x_m0=x_m0)  # fmt: skip
+    ctrl.reset(build_loop(plant, ctrl, **common).dimensions())  # K_I = 0, as at the start
+    L0, dL0, _ = ctrl.manifold(q0, np.zeros(2), x_m0, x_m0.copy())
+    k = plant.motor.stiffness.tangent_stiffness(np.zeros(2))
+    law = ctrl if corrected else ctrl.law
+    flexible = run_loop(build_loop(plant, law, qm0=q0 + L0 / k, dqm0=dL0 / k, **common), ENGINE)
+    if not rigid_runs:
+        rigid = build_loop(rigid_limit(plant), fjmanip.DMSAC(paper_dmsac_gains()), **common)
+        rigid_runs.append(run_loop(rigid).x)
+    return np.abs(flexible.x - rigid_runs[0]).max()
+
+
+@pytest.mark.slow
+def test_the_adaptive_correction_in_task_space_follows_the_quasi_steady_state():
+    """DMSAC adapting on the paper's task output: the correction, with K_I moving along its
+    differences, takes the loop from O(1/k) off the rigid loop to the sampling's error."""
+    rigid: list = []
+    for scale in (16.0, 64.0):
+        plain = _task_deviation(scale, False, rigid)
+        fixed = _task_deviation(scale, True, rigid)
+        print(f"stiffness x{scale:g}: composite {plain:.3g} m, corrected {fixed:.3g} m")
+        assert fixed < 1e-3 * plain
 
 
 def test_bad_laws_and_loops_are_refused():

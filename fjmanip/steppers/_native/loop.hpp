@@ -90,7 +90,7 @@ struct Loop {
   // the integral-manifold correction of laws 0 and 1 (CorrectedComposite), on `nom`
   bool mc_on = false, have_mc_prev = false;
   Vec mc_k, mc_jm, mc_prev, mc_x, mc_xd, mc_ee, mc_e, mc_u, mc_r, mc_ut, mc_tau;
-  Mat mc_A, mc_B, mc_C, mc_J;
+  Mat mc_A, mc_B, mc_C, mc_J, mc_gi, mc_sg;  // law 0: Gamma_I and sigma, compact (m x blocks)
   double mc_step = 0.0, mc_period = 0.0;
   double* MCLOG = nullptr;
   long mc_rows = 0;
@@ -297,7 +297,10 @@ struct Loop {
 
   // u of law 0 (K_I held, K_P at this e_y and regressor) or law 1 at an error e_y and
   // reference (x_m, u_m): fjmanip.controllers DSAC.frozen_force / FixedGainComposite's.
-  void frozen_u(const Vec& ey, const double* xm, const double* um, Vec& uo) {
+  // With law 0, K is the integral gain (m x blocks) to use and, when `rate` is given, K_I-dot
+  // = diag{e r^T} Gamma_I - sigma K_I at this point goes there.
+  void frozen_u(const Vec& ey, const double* xm, const double* um, const Mat& K, Vec& uo,
+                Mat* rate) {
     if (law == 1) {
       uo.noalias() = Ke * ey;
       if (has_kx) uo.noalias() += Kx * Eigen::Map<const Vec>(xm, nm);
@@ -322,7 +325,8 @@ struct Loop {
       double s = 0.0;
       for (int j = 0; j < blocks; ++j) {
         const double R = mc_r[j * m + a];
-        s += (mc_r[a] * R * gp(a, j) + KI(a, j)) * R;
+        s += (mc_r[a] * R * gp(a, j) + K(a, j)) * R;
+        if (rate != nullptr) (*rate)(a, j) = mc_r[a] * R * mc_gi(a, j) - mc_sg(a, j) * K(a, j);
       }
       uo[a] = s;
     }
@@ -338,14 +342,15 @@ struct Loop {
 
   // The quasi-steady state (13) at one point: q-ddot_s = H^-1 (tau_s - n), H = M + J_m,
   // and the spring torque L_s = tau_s - J_m q-ddot_s.
-  void mc_slow(const Vec& q, const Vec& dq, const Vec& xm, const Vec& um, Vec& a, Vec& Ls) {
+  void mc_slow(const Vec& q, const Vec& dq, const Vec& xm, const Vec& um, const Mat& K, Vec& a,
+               Vec& Ls, Mat* rate) {
     eval(nom, q, dq, false, mc_x, mc_xd, mc_J, mc_ee);
     for (int i = 0; i < m; ++i) {
       double s = 0.0;
       for (int c = 0; c < nm; ++c) s += mc_C(i, c) * xm[c];
       mc_e[i] = s - (alpha * mc_x[i] + mc_xd[i]);
     }
-    frozen_u(mc_e, xm.data(), um.data(), mc_u);
+    frozen_u(mc_e, xm.data(), um.data(), K, mc_u, rate);
     if (out_kind == 0)
       mc_tau = mc_u;
     else
@@ -384,11 +389,15 @@ struct Loop {
     const double h = mc_step;
     Vec a0(n), L0(n), aj(n), Lj(n), path(nom->model.nq), vel(n), xs(nm), us(pm), dv(n);
     const Vec xm0 = xm, um0 = um;
-    mc_slow(q, dq, xm0, um0, a0, L0);
+    const bool adaptive = law == 0;
+    const Mat K0 = adaptive ? KI : Mat();
+    Mat dK = Mat::Zero(K0.rows(), K0.cols()), ddK = dK, rj = dK, Ks = K0;
+    mc_slow(q, dq, xm0, um0, K0, a0, L0, adaptive ? &dK : nullptr);
     Vec jerk = Vec::Zero(n);
     for (int j = -2; j <= 2; ++j) {
       if (j == 0) {
         jerk += w1[2] * a0;
+        if (adaptive) ddK += w1[2] * dK;
         continue;
       }
       const double s = j * h;
@@ -397,10 +406,13 @@ struct Loop {
       vel = dq + s * a0;
       xs = xm0 + s * dx;
       us = um0 + s * du;
-      mc_slow(path, vel, xs, us, aj, Lj);
+      if (adaptive) Ks = K0 + s * dK;
+      mc_slow(path, vel, xs, us, Ks, aj, Lj, adaptive ? &rj : nullptr);
       jerk += w1[j + 2] * aj;
+      if (adaptive) ddK += w1[j + 2] * rj;
     }
     jerk /= h;
+    if (adaptive) ddK /= h;
     Vec dL = Vec::Zero(n), ddL = Vec::Zero(n);
     for (int j = -2; j <= 2; ++j) {
       if (j == 0) {
@@ -414,7 +426,8 @@ struct Loop {
       vel = dq + s * (a0 + (0.5 * s) * jerk);
       xs = xm0 + s * (dx + (0.5 * s) * ddx);
       us = um0 + s * (du + (0.5 * s) * ddu);
-      mc_slow(path, vel, xs, us, aj, Lj);
+      if (adaptive) Ks = K0 + s * (dK + (0.5 * s) * ddK);
+      mc_slow(path, vel, xs, us, Ks, aj, Lj, nullptr);
       dL += w1[j + 2] * Lj;
       ddL += w2[j + 2] * Lj;
     }

@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 15;
+constexpr int kAbi = 16;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -569,10 +569,12 @@ void set_torque_feedback(LoopHandle& h, Kinematics nom, const Array& kp, const A
 // The integral-manifold correction of law 0 or 1 (CorrectedComposite): the nominal
 // stiffness k and rotor inertias J_m (n each), the ideal model's A (n_m x n_m), B
 // (n_m x p_m) and C (m x n_m), the differences' step, the control period and the
-// correction's log (at least calls x n), filled in place.
+// correction's log (at least calls x n), filled in place; with law 0 its Gamma_I and sigma
+// (m x blocks, compact), by which K_I moves along the differences.
 void set_manifold_correction(LoopHandle& h, Kinematics nom, const Array& stiffness,
                              const Array& jm, const Array& A, const Array& B, const Array& C,
-                             double step, double period, const Out& log) {
+                             double step, double period, const Out& log, nb::object gamma_i,
+                             nb::object sigma) {
   Loop& L = *h.loop;
   if (L.law != 0 && L.law != 1)
     throw std::invalid_argument("the manifold correction is the composite laws' (law 0 or 1)");
@@ -595,6 +597,13 @@ void set_manifold_correction(LoopHandle& h, Kinematics nom, const Array& stiffne
   L.mc_x.setZero(m), L.mc_xd.setZero(m), L.mc_ee.setZero(3), L.mc_e.setZero(m);
   L.mc_u.setZero(m), L.mc_ut.setZero(m), L.mc_tau.setZero(n), L.mc_J.setZero(m, n);
   L.mc_r.setZero(m + L.nm + L.pm);
+  if (L.law == 0) {  // the integral gain moves by its own law along the differences
+    if (gamma_i.is_none() || sigma.is_none())
+      throw std::invalid_argument("the adaptive law's correction needs gamma_i and sigma");
+    const int b = L.blocks;
+    L.mc_gi = Eigen::Map<const RowMat>(data_of<double>(nb::cast<Array>(gamma_i), "gamma_i", {m, b}), m, b);
+    L.mc_sg = Eigen::Map<const RowMat>(data_of<double>(nb::cast<Array>(sigma), "sigma", {m, b}), m, b);
+  }
   L.mc_on = true;
 }
 
@@ -829,7 +838,8 @@ NB_MODULE(_core, mod) {
            nb::arg("stiffness_x").none(), nb::arg("damping_x").none())
       .def("set_manifold_correction", &set_manifold_correction, nb::arg("nominal"),
            nb::arg("stiffness"), nb::arg("rotor_inertia"), nb::arg("A"), nb::arg("B"),
-           nb::arg("C"), nb::arg("step"), nb::arg("period"), nb::arg("log"))
+           nb::arg("C"), nb::arg("step"), nb::arg("period"), nb::arg("log"),
+           nb::arg("gamma_i").none(), nb::arg("sigma").none())
       .def("set_transform", &set_transform, nb::arg("T"))
       .def("advance", &advance, nb::arg("k_end"),
            "Run to sample k_end (exclusive), the GIL released: 0 reached, 1 diverged, 2 the "
