@@ -86,6 +86,7 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and editors
         load_motor_layer,
         motor_layer_from_dict,
     )
+    from .observers import MomentumObserver, Observed
     from .outputs import JointSpaceOutput, Output, TaskSpaceOutput, inverse_kinematics
     from .paper import (
         PAPER,
@@ -142,10 +143,12 @@ __all__ = [
     "Measurement",
     "MeasurementNoise",
     "ModelBasedComposite",
+    "MomentumObserver",
     "MotorLayer",
     "MotorPDGravity",
     "NoFriction",
     "NonFiniteInputError",
+    "Observed",
     "OptionalDependencyError",
     "Output",
     "ParameterError",
@@ -229,6 +232,8 @@ _LAZY: dict[str, str] = {
     "Measurement": ".controllers",
     "MeasurementNoise": ".loop",
     "ModelBasedComposite": ".controllers",
+    "MomentumObserver": ".observers",
+    "Observed": ".observers",
     "MotorLayer": ".motor",
     "MotorPDGravity": ".controllers",
     "TorqueFeedbackImpedance": ".controllers",

@@ -15,6 +15,7 @@ pickles with its designs, so workers never design anything again.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -30,6 +31,7 @@ from ..controllers.baselines import (
     MotorPDGravity,
 )
 from ..controllers.feedback_linearization import FeedbackLinearization
+from ..controllers.manifold_correction import CorrectedComposite
 from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from ..design import controller_for
 from ..errors import ParameterError, SimulationDiverged
@@ -56,9 +58,11 @@ ADAPTIVE_LAWS: tuple[str, ...] = ("dsac", "dmsac")
 #: space) with four error poles at the ideal model's bandwidth, ``torque_pbc``
 #: (joint-torque feedback, B_θ = B/2 where the sampling allows it, the motor PD at the
 #: ideal model's bandwidth) and ``torque_impedance`` (the same, with that PD mapped to a
-#: Cartesian impedance on the output at the start).
+#: Cartesian impedance on the output at the start); ``dmsac_manifold`` is DMSAC's
+#: design with the integral-manifold correction (:class:`~fjmanip.CorrectedComposite`).
 ARM_LAWS: tuple[str, ...] = (
     *ADAPTIVE_LAWS,
+    "dmsac_manifold",
     "fixed_gain",
     "motor_pd",
     "model_based",
@@ -69,6 +73,7 @@ ARM_LAWS: tuple[str, ...] = (
 
 #: The laws whose model is the fixed-base arm's (not run on a free-floating base).
 _FIXED_BASE_MODEL = (
+    "dmsac_manifold",
     "motor_pd",
     "model_based",
     "feedback_linearization",
@@ -196,6 +201,8 @@ class ArmStudy(Scenario):
             ctrl = FixedGainComposite.frozen_from(nominal, sample_time=dt)
             if bool(np.any(np.asarray(plant.link.gravity) != 0)):
                 ctrl = GravityCompensation(ctrl, plant)
+        elif law == "dmsac_manifold":  # its own copy of DMSAC's designed law
+            ctrl = CorrectedComposite(copy.deepcopy(run.controller), plant, out, ideal)
         elif law == "torque_impedance":
             ctrl = TorqueFeedbackImpedance.design(plant, out, run.q0, ideal.bandwidth,
                                                   sample_time=dt)  # fmt: skip

@@ -156,7 +156,7 @@ def test_the_command_runs_resumes_and_refuses_a_bad_name(tmp_path, capsys):
     assert ei.value.code == 2 and "stifness_scale" in capsys.readouterr().err
 
 
-BASELINES = ["fixed_gain", "motor_pd", "model_based", "torque_pbc"]
+BASELINES = ["dmsac_manifold", "fixed_gain", "motor_pd", "model_based", "torque_pbc"]
 
 
 @pytest.fixture(scope="module")
