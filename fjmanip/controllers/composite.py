@@ -220,6 +220,13 @@ class CompositeAdaptiveController(Controller):
             u_m = (u_m.reshape(-1, T.shape[0]) @ T.T).ravel()
         return e, np.concatenate((e, x_m, u_m))
 
+    def _compact(
+        self, e_y: NDArray[np.float64], x_m: NDArray[np.float64], u_m: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(e', R_c): the error on the law's axes and the regressor by axis, (m, blocks)."""
+        e, r = self._regressor(e_y, x_m, u_m)
+        return e, r.reshape(-1, e.shape[0]).T
+
     def frozen_force(
         self,
         e_y: NDArray[np.float64],
@@ -249,8 +256,7 @@ class CompositeAdaptiveController(Controller):
         numpy.ndarray
             u, shape (m,).
         """
-        e, r = self._regressor(e_y, x_m, u_m)
-        R = r.reshape(-1, e.shape[0]).T
+        e, R = self._compact(e_y, x_m, u_m)
         K_I = self.K.K_I_c if K_I_c is None else K_I_c
         u = ((e[:, None] * R * self.K.gamma_p + K_I) * R).sum(axis=1)
         T = self.output_transform
@@ -280,8 +286,7 @@ class CompositeAdaptiveController(Controller):
         K_I_c : numpy.ndarray
             The integral gain in compact form, shape (m, blocks).
         """
-        e, r = self._regressor(e_y, x_m, u_m)
-        R = r.reshape(-1, e.shape[0]).T
+        e, R = self._compact(e_y, x_m, u_m)
         return np.asarray(e[:, None] * R * self.K.gamma_i - self.K.sigma * K_I_c)
 
     def slow_force(self, meas: Measurement) -> NDArray[np.float64]:

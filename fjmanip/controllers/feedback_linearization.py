@@ -50,14 +50,12 @@ from ..outputs.joint_space import JointSpaceOutput
 from ..plant.base import FlexibleJointPlant
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import FeedbackLinearizationLaw
+from .differences import CommandRate, central_difference, command_derivatives
 
 __all__ = ["JERK_STEP", "FeedbackLinearization", "jerk_level_terms", "pole_gains"]
 
 #: The time step s of the five-point difference for h₂ = d²f/ds² (both engines), s.
 JERK_STEP = 2e-3
-
-#: The five-point central-difference weights of a second derivative, at s = −2h … 2h.
-_D2 = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0
 
 
 def pole_gains(poles: ArrayLike) -> NDArray[np.float64]:
@@ -120,7 +118,7 @@ def jerk_level_terms(
         s = j * step
         path = link.integrate(q, s * (dq + s * (ddq / 2.0 + s * dddq / 6.0)))
         f.append(link.inverse_dynamics(path, dq + s * (ddq + s * dddq / 2.0), ddq + s * dddq))
-    h2 = np.tensordot(_D2, np.array(f), axes=1) / (step * step)
+    h2 = central_difference(f, step, 2)
     return ddq, dddq, M, h2
 
 
@@ -169,8 +167,7 @@ class FeedbackLinearization(Controller):
         n = plant.n
         self._k = np.asarray(plant.motor.stiffness.tangent_stiffness(np.zeros(n)), float)
         self._jm = np.asarray(plant.motor.rotor_inertia, float)
-        self._rate: NDArray[np.float64] | None = None
-        self._period = 0.0
+        self._command = CommandRate()
 
     @classmethod
     def design(
@@ -215,8 +212,7 @@ class FeedbackLinearization(Controller):
                 f"m = {dims.m}, n_m = {dims.n_m}, p_m = {dims.p_m}",
                 "a joint-space output and a second-order ideal model",
             )  # fmt: skip
-        self._rate = None
-        self._period = float(self.sample_time or dims.dt)
+        self._command.reset(self.sample_time or dims.dt)
 
     def reference(
         self,
@@ -234,19 +230,15 @@ class FeedbackLinearization(Controller):
             ẍ_rd, shape (n,), rad/s²; zero by default.
         """
         im, n = self.ideal_model, self.plant.n
-        acc = np.zeros(n) if command_acceleration is None else command_acceleration
+        du, ddu = command_derivatives(u_m, command_acceleration)
         d1 = im.A @ x_m + im.B @ u_m
-        d2 = im.A @ d1 + im.B @ np.concatenate((u_m[n:], acc))
-        d3 = im.A @ d2 + im.B @ np.concatenate((acc, np.zeros(n)))
+        d2 = im.A @ d1 + im.B @ du
+        d3 = im.A @ d2 + im.B @ ddu
         return np.array([x_m[:n], x_m[n:], d1[n:], d2[n:], d3[n:]])
 
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """τ = J_m[q̈ + K⁻¹(M v + h₂)] + K(q_m − q)."""
-        n = self.plant.n
-        rate = meas.u_m[n:]
-        acc = None if self._rate is None else (rate - self._rate) / self._period
-        self._rate = np.array(rate, dtype=float)
-        ref = self.reference(meas.x_m, meas.u_m, acc)
+        ref = self.reference(meas.x_m, meas.u_m, self._command.acceleration(meas.u_m))
         K = self._k
         ddq, dddq, M, h2 = jerk_level_terms(self.plant.link, K, meas.q, meas.dq, meas.qm,
                                             meas.dqm)  # fmt: skip
@@ -262,7 +254,7 @@ class FeedbackLinearization(Controller):
                                         gains=self.gains, stiffness=self._k,
                                         rotor_inertia=self._jm, A=np.asarray(im.A, float),
                                         B=np.asarray(im.B, float), step=JERK_STEP,
-                                        period=self._period)  # fmt: skip
+                                        period=self._command.period)  # fmt: skip
 
     def native_restore(self, calls: int, K_I_c: Any, er_prev: Any) -> None:
         """Keep the last commanded rate ẋ_rd the compiled run ended with.
@@ -276,7 +268,7 @@ class FeedbackLinearization(Controller):
         er_prev : Any
             Unused.
         """
-        self._rate = None if K_I_c is None else np.array(K_I_c, float).ravel()
+        self._command.restore(K_I_c)
 
     def describe(self) -> dict[str, Any]:
         """The error-dynamics gains and the model's origin."""

@@ -64,6 +64,7 @@ the model-based baselines' does there.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -76,14 +77,13 @@ from .base import Controller, LoopDimensions, Measurement
 from .baselines import FixedGainComposite, GravityCompensation
 from .compiled_law import CompiledLaw, ManifoldCorrectionSpec
 from .composite import CompositeAdaptiveController
+from .differences import CommandRate, central_difference, command_derivatives
 
 __all__ = ["CORRECTION_STEP", "CorrectedComposite"]
 
 #: The step h of the five-point differences along the quasi-steady-state flow, s.
 CORRECTION_STEP = 2e-3
 
-_D1 = np.array([1.0, -8.0, 0.0, 8.0, -1.0]) / 12.0
-_D2 = np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0
 _S = np.arange(-2, 3, dtype=float)
 
 _SLOW_LAWS = (CompositeAdaptiveController, FixedGainComposite)
@@ -140,8 +140,7 @@ class CorrectedComposite(Controller):
         self._k = np.asarray(plant.motor.stiffness.tangent_stiffness(np.zeros(n)), float)
         self._jm = np.asarray(plant.motor.rotor_inertia, float)
         self._C = np.asarray(ideal_model.C, float)
-        self._rate: NDArray[np.float64] | None = None
-        self._period = 0.0
+        self._command = CommandRate()
         self._log = np.zeros((0, n))
         self._calls = 0
 
@@ -160,14 +159,15 @@ class CorrectedComposite(Controller):
                 "the command [x_rd; ẋ_rd] (an ideal model with p_m = 2m) on the nominal arm",
             )  # fmt: skip
         self.law.reset(dims)
-        self._rate = None
-        self._period = float(self.sample_time or dims.dt)
+        self._command.reset(self.sample_time or dims.dt)
         self._log = np.zeros((dims.samples, dims.n))
         self._calls = 0
 
     # ------------------------------------------------------------ quasi-steady state
-    def _adaptive(self) -> bool:
-        return isinstance(self.slow, CompositeAdaptiveController)
+    def _integral(self) -> NDArray[np.float64] | None:
+        """The adaptive law's K_I where its last call left it (``None``: constant gains)."""
+        slow = self.slow
+        return slow.integral_gain() if isinstance(slow, CompositeAdaptiveController) else None
 
     def _point(
         self,
@@ -191,18 +191,6 @@ class CorrectedComposite(Controller):
             assert isinstance(self.slow, CompositeAdaptiveController)
             rate = self.slow.integral_rate(e, x_m, u_m, K_I)
         return a, tau - self._jm * a, rate
-
-    def _slow(
-        self,
-        q: NDArray[np.float64],
-        dq: NDArray[np.float64],
-        x_m: NDArray[np.float64],
-        u_m: NDArray[np.float64],
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """q̈_s and L_s at one point, the adaptive law's K_I where its last call left it."""
-        K = self.slow.integral_gain() if self._adaptive() else None  # type: ignore[union-attr]
-        a, L, _ = self._point(q, dq, x_m, u_m, K)
-        return a, L
 
     def manifold(
         self,
@@ -232,50 +220,42 @@ class CorrectedComposite(Controller):
             L_s (N·m), L̇_s (N·m/s) and L̈_s (N·m/s²), each shape (n,).
         """
         im, h, link = self.ideal_model, self.step, self.plant.link
-        m = u_m.shape[0] // 2
-        acc = np.zeros(m) if command_acceleration is None else command_acceleration
-        du = np.concatenate((u_m[m:], acc))
-        ddu = np.concatenate((acc, np.zeros(m)))
+        du, ddu = command_derivatives(u_m, command_acceleration)
         dx = im.A @ x_m + im.B @ u_m
         ddx = im.A @ dx + im.B @ du
-        K0 = self.slow.integral_gain() if self._adaptive() else None  # type: ignore[union-attr]
+        K0 = self._integral()
         a0, L0, dK = self._point(q, dq, x_m, u_m, K0)
-        a, rates = [], []
+        a: list[NDArray[np.float64]] = []
+        rates: list[NDArray[np.float64]] = []  # K̇_I along the path (adaptive laws)
         for s in _S * h:
             if s == 0.0:
-                a.append(a0)
-                rates.append(dK)
-                continue
-            K = None if K0 is None or dK is None else K0 + s * dK
-            aj, _, rj = self._point(link.integrate(q, s * dq), dq + s * a0, x_m + s * dx,
-                                    u_m + s * du, K)  # fmt: skip
+                aj, rj = a0, dK
+            else:
+                K = None if K0 is None or dK is None else K0 + s * dK
+                aj, _, rj = self._point(link.integrate(q, s * dq), dq + s * a0, x_m + s * dx,
+                                        u_m + s * du, K)  # fmt: skip
             a.append(aj)
-            rates.append(rj)
-        jerk = np.tensordot(_D1, np.array(a), axes=1) / h
-        ddK = None if dK is None else np.tensordot(_D1, np.array(rates), axes=1) / h
+            if rj is not None:
+                rates.append(rj)
+        jerk = central_difference(a, h, 1)
+        ddK = None if K0 is None else central_difference(rates, h, 1)
         L = []
         for s in _S * h:
             if s == 0.0:
                 L.append(L0)
                 continue
-            K = None
-            if K0 is not None and dK is not None and ddK is not None:
-                K = K0 + s * (dK + (0.5 * s) * ddK)
+            K = None if K0 is None or dK is None else K0 + s * (dK + (0.5 * s) * ddK)
             point = (link.integrate(q, s * (dq + (0.5 * s) * a0)),
                      dq + s * (a0 + (0.5 * s) * jerk), x_m + s * (dx + (0.5 * s) * ddx),
                      u_m + s * (du + (0.5 * s) * ddu))  # fmt: skip
             L.append(self._point(*point, K)[1])
-        Ls = np.array(L)
-        return L0, np.tensordot(_D1, Ls, axes=1) / h, np.tensordot(_D2, Ls, axes=1) / (h * h)
+        return L0, central_difference(L, h, 1), central_difference(L, h, 2)
 
     # ------------------------------------------------------------------- law
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """The wrapped law's τ plus k⁻¹(J_m L̈_s + K_v L̇_s)."""
         tau = np.asarray(self.law(t, meas), float)
-        m = meas.u_m.shape[0] // 2
-        rate = meas.u_m[m:]
-        acc = None if self._rate is None else (rate - self._rate) / self._period
-        self._rate = np.array(rate, dtype=float)
+        acc = self._command.acceleration(meas.u_m)
         _, dL, ddL = self.manifold(meas.q, meas.dq, meas.x_m, meas.u_m, acc)
         correction = (self._jm * ddL + self.slow._kv * dL) / self._k
         if self._calls < self._log.shape[0]:
@@ -293,17 +273,14 @@ class CorrectedComposite(Controller):
 
     def compiled_law(self) -> CompiledLaw:
         """The wrapped law's compiled spec with the correction's."""
-        import dataclasses
-
-        im = self.ideal_model
+        im, slow = self.ideal_model, self.slow
+        adaptive = slow.K if isinstance(slow, CompositeAdaptiveController) else None
         spec = ManifoldCorrectionSpec(
             nominal=self.plant.link, stiffness=self._k, rotor_inertia=self._jm,
             A=np.asarray(im.A, float), B=np.asarray(im.B, float), C=self._C,
-            step=self.step, period=self._period, log=self._log,
-            gamma_i=self.slow.K.gamma_i if isinstance(self.slow, CompositeAdaptiveController)
-            else None,
-            sigma=self.slow.K.sigma if isinstance(self.slow, CompositeAdaptiveController)
-            else None,
+            step=self.step, period=self._command.period, log=self._log,
+            gamma_i=None if adaptive is None else adaptive.gamma_i,
+            sigma=None if adaptive is None else adaptive.sigma,
         )  # fmt: skip
         return dataclasses.replace(self.law.compiled_law(), correction=spec)  # type: ignore[attr-defined]
 
@@ -326,7 +303,7 @@ class CorrectedComposite(Controller):
         rate : numpy.ndarray or None
             Shape (m,), or ``None`` before any call.
         """
-        self._rate = None if rate is None else np.array(rate, float).ravel()
+        self._command.restore(rate)
 
     def describe(self) -> dict[str, Any]:
         """The wrapped law, the correction's model and step."""

@@ -67,7 +67,7 @@ def test_the_slow_model_is_the_rigid_limit():
     rng = np.random.default_rng(4)
     q, dq = paper_initial_configuration() + 0.1 * rng.normal(size=2), 0.1 * rng.normal(size=2)
     xm, um = rng.normal(size=4), rng.normal(size=4)
-    a, L = ctrl._slow(q, dq, xm, um)
+    a, L, _ = ctrl._point(q, dq, xm, um)
     sample = out.evaluate(plant.link, q, dq)
     tau = sample.jacobian.T @ ctrl.slow.frozen_force(im.C @ xm - out.y(sample), xm, um)
     rigid = rigid_limit(plant)
