@@ -41,6 +41,39 @@ struct Kin {
   pinocchio::FrameIndex fid = 0;
 };
 
+// The five-point central-difference weights of a first and a second derivative at
+// s = -2h .. 2h (fjmanip/controllers/differences.py FIVE_POINT).
+constexpr double kD1[5] = {1.0 / 12.0, -8.0 / 12.0, 0.0 / 12.0, 8.0 / 12.0, -1.0 / 12.0};
+constexpr double kD2[5] = {-1.0 / 12.0, 16.0 / 12.0, -30.0 / 12.0, 16.0 / 12.0, -1.0 / 12.0};
+
+// The command's acceleration x_rd'' as the difference of the last two commanded rates over
+// the control period, zero at the first call (fjmanip/controllers/differences.py CommandRate).
+struct CommandRate {
+  Vec last;
+  double period = 0.0;
+  bool have = false;
+
+  void reset(int m, double dt) { last.setZero(m), period = dt, have = false; }
+
+  // u_m-dot = [x_rd'; x_rd''] and u_m-ddot = [x_rd''; 0] of u_m = [x_rd; x_rd'] (2m).
+  void derivatives(const Eigen::Ref<const Vec>& um, Vec& du, Vec& ddu) {
+    const long m = um.size() / 2;
+    du.setZero(2 * m), ddu.setZero(2 * m);
+    du.head(m) = um.tail(m);
+    if (have) du.tail(m) = (um.tail(m) - last) / period;
+    ddu.head(m) = du.tail(m);
+    last = um.tail(m);
+    have = true;
+  }
+};
+
+// The CRBA's upper triangle (data.M) made the full symmetric mass matrix.
+inline Mat symmetric_mass(const pinocchio::Data& dd) {
+  Mat M = dd.M.triangularView<Eigen::Upper>();
+  M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+  return M;
+}
+
 struct Loop {
   Stepper* plant = nullptr;
   Kin* kin = nullptr;
@@ -76,10 +109,10 @@ struct Loop {
   Mat T;
   Vec et, ut;
   bool have_prev = false;
-  Vec fl_gain, fl_k, fl_prev;  // law 4: k0..k3, the nominal K (J_m in jm), the last rate
+  Vec fl_gain, fl_k;  // law 4: k0..k3, the nominal K (J_m in jm)
   Mat FA, FB;
-  double fl_step = 0.0, fl_period = 0.0;
-  bool have_fl_prev = false;
+  double fl_step = 0.0;
+  CommandRate fl_rate;
   Vec tp_kp, tp_kd, tp_k, tp_beta, tp_dj, tp_prev, tp_tj, tp_qb;  // law 5
   double tp_period = 0.0;
   int tp_iter = 0;
@@ -88,10 +121,11 @@ struct Loop {
   Mat tp_Kx, tp_Dx, tp_G, tp_P, tp_Jb;
   Mat Ke, Kx, Ku;  // law 1
   // the integral-manifold correction of laws 0 and 1 (CorrectedComposite), on `nom`
-  bool mc_on = false, have_mc_prev = false;
-  Vec mc_k, mc_jm, mc_prev, mc_x, mc_xd, mc_ee, mc_e, mc_u, mc_r, mc_ut, mc_tau;
+  bool mc_on = false;
+  CommandRate mc_rate;
+  Vec mc_k, mc_jm, mc_x, mc_xd, mc_ee, mc_e, mc_u, mc_r, mc_ut, mc_tau;
   Mat mc_A, mc_B, mc_C, mc_J, mc_gi, mc_sg;  // law 0: Gamma_I and sigma, compact (m x blocks)
-  double mc_step = 0.0, mc_period = 0.0;
+  double mc_step = 0.0;
   double* MCLOG = nullptr;
   long mc_rows = 0;
   bool has_kx = false, has_ku = false;
@@ -209,20 +243,7 @@ struct Loop {
     }
     if (law == 0) {
       // regressor r = [e; x_m; u_m] (or e alone), compact by axis: R_c(a, j) = r[j m + a]
-      for (int i = 0; i < m; ++i) r[i] = e[i];
-      if (blocks > 1) {
-        for (int i = 0; i < nm; ++i) r[m + i] = XM[static_cast<long>(kk) * nm + i];
-        for (int i = 0; i < pm; ++i) r[m + nm + i] = U[static_cast<long>(kk) * pm + i];
-      }
-      if (has_T)  // every block of m entries (e, then x_m and u_m axis by axis) times T
-        for (int j = 0; j < blocks; ++j) {
-          for (int a = 0; a < m; ++a) {
-            double s = 0.0;
-            for (int c = 0; c < m; ++c) s += T(a, c) * r[j * m + c];
-            et[a] = s;
-          }
-          for (int a = 0; a < m; ++a) r[j * m + a] = et[a];
-        }
+      regressor(e.data(), XM + static_cast<long>(kk) * nm, U + static_cast<long>(kk) * pm, r, et);
       for (int i = 0; i < m; ++i) e[i] = r[i];
       for (int a = 0; a < m; ++a)
         for (int j = 0; j < blocks; ++j) {
@@ -243,14 +264,7 @@ struct Loop {
         }
         u[a] = s;
       }
-      if (has_T) {  // u = T^T u'
-        for (int a = 0; a < m; ++a) {
-          double s = 0.0;
-          for (int c = 0; c < m; ++c) s += T(c, a) * u[c];
-          ut[a] = s;
-        }
-        u = ut;
-      }
+      untransform(u, ut);
       if (calls % ctrl_every == 0) {
         const long row = calls / ctrl_every;
         // straight into the result's layout: diag K_e (m), and K_x (m x nm), K_u (m x pm)
@@ -307,20 +321,7 @@ struct Loop {
       if (has_ku) uo.noalias() += Ku * Eigen::Map<const Vec>(um, pm);
       return;
     }
-    for (int i = 0; i < m; ++i) mc_r[i] = ey[i];
-    if (blocks > 1) {
-      for (int i = 0; i < nm; ++i) mc_r[m + i] = xm[i];
-      for (int i = 0; i < pm; ++i) mc_r[m + nm + i] = um[i];
-    }
-    if (has_T)
-      for (int j = 0; j < blocks; ++j) {
-        for (int a = 0; a < m; ++a) {
-          double s = 0.0;
-          for (int c = 0; c < m; ++c) s += T(a, c) * mc_r[j * m + c];
-          mc_ut[a] = s;
-        }
-        for (int a = 0; a < m; ++a) mc_r[j * m + a] = mc_ut[a];
-      }
+    regressor(ey.data(), xm, um, mc_r, mc_ut);
     for (int a = 0; a < m; ++a) {
       double s = 0.0;
       for (int j = 0; j < blocks; ++j) {
@@ -330,14 +331,39 @@ struct Loop {
       }
       uo[a] = s;
     }
-    if (has_T) {
+    untransform(uo, mc_ut);
+  }
+
+  // Law 0's regressor [e; x_m; u_m] (e alone with one block) into `out`, on the law's axes:
+  // with y' = T y every block of m entries (e, then x_m and u_m axis by axis) times T.
+  // `tmp` is m entries of scratch.
+  void regressor(const double* ey, const double* xm, const double* um, Vec& out,
+                 Vec& tmp) const {
+    for (int i = 0; i < m; ++i) out[i] = ey[i];
+    if (blocks > 1) {
+      for (int i = 0; i < nm; ++i) out[m + i] = xm[i];
+      for (int i = 0; i < pm; ++i) out[m + nm + i] = um[i];
+    }
+    if (!has_T) return;
+    for (int j = 0; j < blocks; ++j) {
       for (int a = 0; a < m; ++a) {
         double s = 0.0;
-        for (int c = 0; c < m; ++c) s += T(c, a) * uo[c];
-        mc_ut[a] = s;
+        for (int c = 0; c < m; ++c) s += T(a, c) * out[j * m + c];
+        tmp[a] = s;
       }
-      uo = mc_ut;
+      for (int a = 0; a < m; ++a) out[j * m + a] = tmp[a];
     }
+  }
+
+  // u = T^T u' in place (nothing without a transform); `tmp` is m entries of scratch.
+  void untransform(Vec& u, Vec& tmp) const {
+    if (!has_T) return;
+    for (int a = 0; a < m; ++a) {
+      double s = 0.0;
+      for (int c = 0; c < m; ++c) s += T(c, a) * u[c];
+      tmp[a] = s;
+    }
+    u = tmp;
   }
 
   // The quasi-steady state (13) at one point: q-ddot_s = H^-1 (tau_s - n), H = M + J_m,
@@ -359,8 +385,7 @@ struct Loop {
     auto& md = nom->model;
     auto& dd = nom->data;
     pinocchio::crba(md, dd, q);
-    Mat H = dd.M.triangularView<Eigen::Upper>();
-    H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
+    Mat H = symmetric_mass(dd);
     H.diagonal() += mc_jm;
     const Vec rhs = mc_tau - pinocchio::rnea(md, dd, q, dq, Vec::Zero(n));
     a = H.partialPivLu().solve(rhs);
@@ -373,19 +398,12 @@ struct Loop {
   void manifold_correction(int kk, const Vec& q, const Vec& dq) {
     const Eigen::Map<const Vec> xm(XM + static_cast<long>(kk) * nm, nm);
     const Eigen::Map<const Vec> um(U + static_cast<long>(kk) * pm, pm);
-    const int mh = pm / 2;
-    Vec du = Vec::Zero(pm), ddu = Vec::Zero(pm);  // [x_rd'; x_rd''] and [x_rd''; 0]
-    du.head(mh) = um.tail(mh);
-    if (have_mc_prev) du.tail(mh) = (um.tail(mh) - mc_prev) / mc_period;
-    ddu.head(mh) = du.tail(mh);
-    mc_prev = um.tail(mh);
-    have_mc_prev = true;
+    Vec du, ddu;
+    mc_rate.derivatives(um, du, ddu);
     Vec dx = mc_A * xm;
     dx.noalias() += mc_B * um;
     Vec ddx = mc_A * dx;
     ddx.noalias() += mc_B * du;
-    static const double w1[5] = {1.0 / 12.0, -8.0 / 12.0, 0.0 / 12.0, 8.0 / 12.0, -1.0 / 12.0};
-    static const double w2[5] = {-1.0 / 12.0, 16.0 / 12.0, -30.0 / 12.0, 16.0 / 12.0, -1.0 / 12.0};
     const double h = mc_step;
     Vec a0(n), L0(n), aj(n), Lj(n), path(nom->model.nq), vel(n), xs(nm), us(pm), dv(n);
     const Vec xm0 = xm, um0 = um;
@@ -396,8 +414,8 @@ struct Loop {
     Vec jerk = Vec::Zero(n);
     for (int j = -2; j <= 2; ++j) {
       if (j == 0) {
-        jerk += w1[2] * a0;
-        if (adaptive) ddK += w1[2] * dK;
+        jerk += kD1[2] * a0;
+        if (adaptive) ddK += kD1[2] * dK;
         continue;
       }
       const double s = j * h;
@@ -408,16 +426,16 @@ struct Loop {
       us = um0 + s * du;
       if (adaptive) Ks = K0 + s * dK;
       mc_slow(path, vel, xs, us, Ks, aj, Lj, adaptive ? &rj : nullptr);
-      jerk += w1[j + 2] * aj;
-      if (adaptive) ddK += w1[j + 2] * rj;
+      jerk += kD1[j + 2] * aj;
+      if (adaptive) ddK += kD1[j + 2] * rj;
     }
     jerk /= h;
     if (adaptive) ddK /= h;
     Vec dL = Vec::Zero(n), ddL = Vec::Zero(n);
     for (int j = -2; j <= 2; ++j) {
       if (j == 0) {
-        dL += w1[2] * L0;
-        ddL += w2[2] * L0;
+        dL += kD1[2] * L0;
+        ddL += kD2[2] * L0;
         continue;
       }
       const double s = j * h;
@@ -428,8 +446,8 @@ struct Loop {
       us = um0 + s * (du + (0.5 * s) * ddu);
       if (adaptive) Ks = K0 + s * (dK + (0.5 * s) * ddK);
       mc_slow(path, vel, xs, us, Ks, aj, Lj, nullptr);
-      dL += w1[j + 2] * Lj;
-      ddL += w2[j + 2] * Lj;
+      dL += kD1[j + 2] * Lj;
+      ddL += kD2[j + 2] * Lj;
     }
     dL /= h;
     ddL /= h * h;
@@ -511,8 +529,7 @@ struct Loop {
       a_ref[i] = a_rm[i] + mb_kd * (v_rm[i] - xdot[i]) + mb_kp * (x_rm[i] - x[i]);
     const Vec v = out_kind == 0 ? Vec(a_ref - bias) : Vec(J.partialPivLu().solve(a_ref - bias));
     pinocchio::crba(nom->model, nom->data, q);
-    Mat H = nom->data.M.triangularView<Eigen::Upper>();
-    H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
+    Mat H = symmetric_mass(nom->data);
     H.diagonal() += jm;
     const Vec nle = pinocchio::rnea(nom->model, nom->data, q, dq, Vec::Zero(n));
     Vec ts = H * v;
@@ -584,12 +601,8 @@ struct Loop {
     auto& dd = nom->data;
     Vec d1 = FA * xm;
     d1.noalias() += FB * um;
-    Vec du = Vec::Zero(pm), ddu = Vec::Zero(pm);  // [x_rd'; x_rd''] and [x_rd''; 0]
-    du.head(n) = um.tail(n);
-    if (have_fl_prev) du.tail(n) = (um.tail(n) - fl_prev) / fl_period;
-    ddu.head(n) = du.tail(n);
-    fl_prev = um.tail(n);
-    have_fl_prev = true;
+    Vec du, ddu;
+    fl_rate.derivatives(um, du, ddu);
     Vec d2 = FA * d1;
     d2.noalias() += FB * du;
     Vec d3 = FA * d2;
@@ -597,11 +610,9 @@ struct Loop {
     const Vec tj = fl_k.cwiseProduct(qm - q);
     const Vec ddq = pinocchio::aba(md, dd, q, dq, tj);
     pinocchio::computeRNEADerivatives(md, dd, q, dq, ddq);
-    Mat M = dd.M.triangularView<Eigen::Upper>();
-    M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+    const Mat M = symmetric_mass(dd);
     const Vec h1 = dd.dtau_dq * dq + dd.dtau_dv * ddq;
     const Vec dddq = M.partialPivLu().solve(fl_k.cwiseProduct(dqm - dq) - h1);
-    static const double w[5] = {-1.0 / 12.0, 16.0 / 12.0, -30.0 / 12.0, 16.0 / 12.0, -1.0 / 12.0};
     Vec h2 = Vec::Zero(n), path(md.nq), vel(n), acc(n);
     for (int j = -2; j <= 2; ++j) {
       const double s = j * fl_step;
@@ -609,7 +620,7 @@ struct Loop {
       pinocchio::integrate(md, q, dv, path);
       vel = dq + s * (ddq + s * dddq / 2.0);
       acc = ddq + s * dddq;
-      h2 += w[j + 2] * pinocchio::rnea(md, dd, path, vel, acc);
+      h2 += kD2[j + 2] * pinocchio::rnea(md, dd, path, vel, acc);
     }
     h2 /= fl_step * fl_step;
     const double k0 = fl_gain[0], k1 = fl_gain[1], k2 = fl_gain[2], k3 = fl_gain[3];

@@ -525,9 +525,8 @@ void set_feedback_linearization(LoopHandle& h, Kinematics nom, const Array& gain
   L.jm = copy_vec(data_of<double>(jm, "rotor_inertia", {n}), n);
   L.FA = Eigen::Map<const RowMat>(data_of<double>(A, "A", {L.nm, L.nm}), L.nm, L.nm);
   L.FB = Eigen::Map<const RowMat>(data_of<double>(B, "B", {L.nm, L.pm}), L.nm, L.pm);
-  L.fl_step = step, L.fl_period = period;
-  L.fl_prev.setZero(n);
-  L.have_fl_prev = false;
+  L.fl_step = step;
+  L.fl_rate.reset(n, period);
 }
 
 // Law 5: joint-torque feedback with the passive PD: K_theta, D_theta, the nominal K, beta
@@ -591,9 +590,8 @@ void set_manifold_correction(LoopHandle& h, Kinematics nom, const Array& stiffne
     throw ShapeError("log", "(rows, " + std::to_string(n) + ") float64", shape_text(dims(log)));
   L.mc_rows = static_cast<long>(log.shape(0));
   L.MCLOG = h.out(log, "log", {L.mc_rows, n});
-  L.mc_step = step, L.mc_period = period;
-  L.mc_prev.setZero(L.pm / 2);
-  L.have_mc_prev = false;
+  L.mc_step = step;
+  L.mc_rate.reset(L.pm / 2, period);
   L.mc_x.setZero(m), L.mc_xd.setZero(m), L.mc_ee.setZero(3), L.mc_e.setZero(m);
   L.mc_u.setZero(m), L.mc_ut.setZero(m), L.mc_tau.setZero(n), L.mc_J.setZero(m, n);
   L.mc_r.setZero(m + L.nm + L.pm);
@@ -675,13 +673,13 @@ nb::dict state(LoopHandle& h) {
     d["torque_reading"] = L.have_tp_prev ? nb::cast(tj) : nb::none();
   } else if (L.law == 4) {  // the last commanded rate, for the command's acceleration
     Out last = new_array({static_cast<size_t>(L.n)});
-    Eigen::Map<Vec>(static_cast<double*>(last.data()), L.n) = L.fl_prev;
-    d["command_rate"] = L.have_fl_prev ? nb::cast(last) : nb::none();
+    Eigen::Map<Vec>(static_cast<double*>(last.data()), L.n) = L.fl_rate.last;
+    d["command_rate"] = L.fl_rate.have ? nb::cast(last) : nb::none();
   }
   if (L.mc_on) {  // the correction's last commanded rate
     Out last = new_array({static_cast<size_t>(L.pm / 2)});
-    Eigen::Map<Vec>(static_cast<double*>(last.data()), L.pm / 2) = L.mc_prev;
-    d["manifold_rate"] = L.have_mc_prev ? nb::cast(last) : nb::none();
+    Eigen::Map<Vec>(static_cast<double*>(last.data()), L.pm / 2) = L.mc_rate.last;
+    d["manifold_rate"] = L.mc_rate.have ? nb::cast(last) : nb::none();
   }
   return d;
 }
