@@ -116,22 +116,14 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
     if reason is not None:
         return reason
     inner = ctrl.inner if type(ctrl) is GravityCompensation else ctrl
-    if type(inner) is CorrectedComposite:
+    modelled: list[tuple[str, Any]] = []  # laws with a model and an output of their own
+    if type(inner) is CorrectedComposite:  # the correction, then the law it wraps
         if type(ctrl) is GravityCompensation:
             return ("gravity compensation outside the manifold correction (put it inside: "
                     "CorrectedComposite(GravityCompensation(law), ...))")  # fmt: skip
-        if type(inner.law) is GravityCompensation and not _same_link(
-            inner.law.plant.link, loop.plant.link
-        ):
-            return "gravity compensation from a link model other than the plant's"
-        if inner.output is not loop.output and inner.output.describe() != loop.output.describe():
-            return "a manifold correction whose output differs from the loop's"
-        if inner.plant.link.n != loop.plant.link.n:
-            return "a manifold correction on a model of another size"
-        slow = inner.slow
-        if type(slow) not in COMPILED_CONTROLLERS:
-            return f"controller {type(slow).__name__} is not built in (a Python law)"
-        return _output_reason(loop)
+        modelled.append(("a manifold correction", inner))
+        ctrl = inner.law
+        inner = ctrl.inner if type(ctrl) is GravityCompensation else ctrl
     if type(inner) not in COMPILED_CONTROLLERS:
         return f"controller {type(inner).__name__} is not built in (a Python law)"
     if type(ctrl) is GravityCompensation and not _same_link(ctrl.plant.link, loop.plant.link):
@@ -139,14 +131,12 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
     if isinstance(
         inner, ModelBasedComposite | MotorPDGravity | FeedbackLinearization | TorqueFeedbackPBC
     ):
-        if inner.output is not loop.output and inner.output.describe() != loop.output.describe():
-            return "a baseline whose output differs from the loop's"
-        if inner.plant.link.n != loop.plant.link.n:
-            return "a baseline on a model of another size"
-    return _output_reason(loop)
-
-
-def _output_reason(loop: ClosedLoop) -> str | None:
+        modelled.append(("a baseline", inner))
+    for what, law in modelled:
+        if law.output is not loop.output and law.output.describe() != loop.output.describe():
+            return f"{what} whose output differs from the loop's"
+        if law.plant.link.n != loop.plant.link.n:
+            return f"{what} on a model of another size"
     if type(loop.output) not in (JointSpaceOutput, TaskSpaceOutput):
         return f"output {type(loop.output).__name__} is not built in"
     return None
