@@ -8,7 +8,7 @@ observer hands it on with its estimates in place of what the robot does not meas
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,7 +37,7 @@ class Observer(ABC):
     _period: float = 0.0
     _log: NDArray[np.float64] = np.zeros((0, 0))
     _calls: int = 0
-    needs_joint_torque: ClassVar[bool] = False
+    needs_joint_torque: bool = False
 
     @abstractmethod
     def reset(self, dims: LoopDimensions) -> None:

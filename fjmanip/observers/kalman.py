@@ -106,6 +106,7 @@ class KalmanObserver(Observer):
             raise ParameterError("process", process, "a positive standard deviation, rad/s²")
         n = plant.n
         self.plant, self.output, self.sensors, self.name = plant, output, sensors, str(name)
+        self.needs_joint_torque = "torque" in sensors
         self.q0 = as_vector("q0", q0, n)
         self.noise, self.process, self.sample_time = levels, float(process), sample_time
         self.hand_on = bool(hand_on)
@@ -177,11 +178,6 @@ class KalmanObserver(Observer):
         if "torque" in self.sensors and meas.tau_j is None:
             raise ParameterError("Measurement.tau_j", None, "the joint-torque reading")
         return np.concatenate([np.asarray(parts[s], float) for s in self.sensors])
-
-    @property
-    def needs_joint_torque(self) -> bool:  # type: ignore[override]
-        """Whether the torque sensors are among the sensors."""
-        return "torque" in self.sensors
 
     def update(self, t: float, meas: Measurement) -> Measurement:
         """Correct the prediction with the reading; hand on the estimated measurement.
