@@ -21,9 +21,10 @@ from pathlib import Path
 from typing import Any
 
 from fjmanip.analysis.stability import boundary_layer
-from fjmanip.arm_run import BATTERY, LARGER_ROBOT_ARMS, OTHER_ARMS, run_battery
+from fjmanip.arm_laws import ARM_LAWS
+from fjmanip.arm_run import BATTERY, LARGER_ROBOT_ARMS, LAW_ARMS, OTHER_ARMS, run_battery
 from fjmanip.campaign.arm_report import run_arm_study
-from fjmanip.campaign.arm_study import ARM_LAWS, ArmStudy
+from fjmanip.campaign.arm_study import ArmStudy
 from fjmanip.campaign.space import space_from_specs
 from fjmanip.campaign.studies import run_study
 from fjmanip.identify.demo import quanser_loop
@@ -198,6 +199,40 @@ def arm_table(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(out)
 
 
+def laws_table(rows: Sequence[dict[str, Any]]) -> str:
+    """One row per arm and law of :func:`fjmanip.arm_run.run_battery` over every law.
+
+    The worst component's RMS error after the transient as a share of its travel, the peak
+    torque and the wall time of the run (the last column varies by machine); a law that
+    refuses the arm, with its reason.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The battery's rows.
+    """
+    out = [
+        "| arm | output | law | status | worst RMS error / travel | peak τ (N·m) | wall (s) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        if r["status"] == "refused":
+            why = r["reason"].partition(": ")[2] or r["reason"]
+            out.append(f"| {r['label']} | {r['output']} | {r['law']} | refused: {why} | — | — "
+                       "| — |")  # fmt: skip
+            continue
+        if r["diverged_at_s"] is not None:
+            when = f"diverges at {r['diverged_at_s']:.2f} s"
+            out.append(f"| {r['label']} | {r['output']} | {r['law']} | {when} | — | — "
+                       f"| {r['wall_time_s']:.2f} |")  # fmt: skip
+            continue
+        out.append(
+            f"| {r['label']} | {r['output']} | {r['law']} | {r['status']} | "
+            f"{100 * r['worst_rms_share']:.2f} % | {_peak_effort(r)} | {r['wall_time_s']:.2f} |"
+        )
+    return "\n".join(out)
+
+
 def _peak_effort(row: dict[str, Any]) -> str:
     """The largest joint effort of a run, with its unit when it is a force (N)."""
     joint = max(row["peak_effort"], key=lambda j: row["peak_effort"][j])
@@ -208,6 +243,7 @@ def _peak_effort(row: dict[str, Any]) -> str:
 #: Per table, the column that varies from machine to machine (wall time), by index.
 VOLATILE_COLUMN: dict[str, int] = {
     "any-arm": -1,
+    "any-arm-laws": -1,
     "other-arms": -1,
     "larger-robots": -1,
     "free-floating": -1,
@@ -296,6 +332,7 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "any-arm": lambda d: arm_table(run_battery(BATTERY)),
     "other-arms": lambda d: arm_table(run_battery(OTHER_ARMS)),
     "larger-robots": lambda d: arm_table(run_battery(LARGER_ROBOT_ARMS)),
+    "any-arm-laws": lambda d: laws_table(run_battery(LAW_ARMS, ARM_LAWS)),
     "free-floating": lambda d: floating_table(free_floating_sweep(duration=d)),
     "free-floating-controllers": lambda d: floating_table(
         free_floating_sweep(CONTROLLER_FACTORS, duration=d, controllers=CONTROLLERS)

@@ -8,7 +8,9 @@ One call covers every run:
 * **designed gains** (``controller="dsac"`` or ``"dmsac"``): the any-arm design of
   :mod:`fjmanip.arm_run` — the arm's plant, an output (joint space by default), the demo
   path fitted to the arm (or the given trajectory), and DSAC/DMSAC gains designed from the
-  nominal model and verified in closed loop — then the run.
+  nominal model and verified in closed loop — then the run; any other law of
+  :data:`~fjmanip.arm_laws.ARM_LAWS` (``"torque_pbc"``, ``"feedback_linearization"``,
+  ...) is designed by its rule on DMSAC's arm (:func:`fjmanip.arm_run.with_law`).
 
 Defaults by arm: its :class:`~fjmanip.presets.Preset` where one exists (the paper's arm
 ``"paper_two_link"``: its nominal plant, output (x, y) with α = 0.5, ideal model, square
@@ -34,6 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .arm_laws import ARM_LAWS
 from .arm_run import arm_summary, prepare_arm, run_arm_loop, run_fields, verdict
 from .controllers.base import Controller, Measurement
 from .errors import FjmanipError, ParameterError
@@ -56,8 +59,8 @@ from .robot.loading import RobotSource, as_link_model
 
 __all__ = ["default_plant", "simulate", "simulate_many"]
 
-#: The laws :func:`simulate` designs gains for when ``controller`` names one.
-DESIGNED_LAWS = ("dsac", "dmsac")
+#: The laws :func:`simulate` designs for the arm when ``controller`` names one.
+DESIGNED_LAWS = ARM_LAWS
 
 
 def _resolve_plant(robot: Any, plant: FlexibleJointPlant | str | None) -> tuple[Any, str | None]:
@@ -131,11 +134,12 @@ def simulate(
         model, a loaded :class:`~fjmanip.robot.LinkModel`, a plant, or a loop built
         with :func:`fjmanip.loop.build_loop` (then only ``engine``, ``profile`` and
         ``progress`` apply).
-    controller : Controller, callable or {"dsac", "dmsac"}
+    controller : Controller, callable or str
         A :class:`~fjmanip.controllers.Controller`, any ``controller(t, measurement) ->
-        tau`` returning shape (n,) N·m, or the name of a composite law whose gains are
-        then designed for this arm and verified in closed loop
-        (:func:`fjmanip.arm_run.prepare_arm`; module docstring).
+        tau`` returning shape (n,) N·m, or the name of a law of
+        :data:`~fjmanip.arm_laws.ARM_LAWS`, then designed for this arm
+        (:func:`fjmanip.arm_run.prepare_arm`; module docstring): DSAC and DMSAC with
+        gains verified in closed loop, a baseline by its rule.
     plant : FlexibleJointPlant or str, optional
         A plant built on ``robot``; one of the paper's ``"nominal"``, ``"soft"``,
         ``"nonlinear"`` (``"nonlinear:consistent"`` adds the rotor inertia to M), whose
@@ -221,7 +225,9 @@ def simulate(
         return run_loop(robot, engine, profile=profile, progress=progress)
     if controller is None:
         raise ParameterError(
-            "controller", None, "a Controller, a callable(t, measurement) or 'dsac' / 'dmsac'"
+            "controller",
+            None,
+            "a Controller, a callable(t, measurement) or a law's name, e.g. 'dsac'",
         )
     if isinstance(controller, str):
         if controller not in DESIGNED_LAWS:
@@ -320,7 +326,7 @@ def _attach_summary(result: SimulationResult, link: LinkModel) -> SimulationResu
 def _designed(robot: Any, law: str, *, log: Callable[[str], None] | None, engine: str,
               profile: bool, progress: Callable[[float, float], None] | None,
               substeps: int | str, backend: str, **options: Any) -> SimulationResult:  # fmt: skip
-    """Design DSAC/DMSAC gains for the arm (:func:`fjmanip.arm_run.prepare_arm`) and run."""
+    """Design the law for the arm (:func:`fjmanip.arm_run.prepare_arm`) and run."""
     output = options.pop("output")
     trajectory = options.pop("trajectory")
     run = prepare_arm(

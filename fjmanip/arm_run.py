@@ -13,6 +13,7 @@ gives the numbers ``fjmanip simulate`` writes to ``summary.json``. ``fjmanip.sim
 from __future__ import annotations
 
 import csv
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from .arm_laws import ADAPTIVE_LAWS, baseline_controller, check_law
 from .controllers.base import Controller
 from .design import (
     GainDesign,
@@ -56,6 +58,7 @@ __all__ = [
     "BATTERY",
     "EXIT_CODES",
     "LARGER_ROBOT_ARMS",
+    "LAW_ARMS",
     "OTHER_ARMS",
     "ArmRun",
     "arm_summary",
@@ -63,8 +66,10 @@ __all__ = [
     "prepare_arm",
     "run_arm",
     "run_arm_loop",
+    "run_battery",
     "run_fields",
     "verdict",
+    "with_law",
 ]
 
 #: The ideal model of arm runs: ω_n = 10 rad/s (capped at ω_f / 8), ζ = 0.9.
@@ -93,9 +98,13 @@ class ArmRun:
     duration, dt : float
         Simulated time and control period, s.
     design : GainDesign
-        The gains, their predictions and the verification runs.
+        The adaptive law's gains, their predictions and the verification runs (DMSAC's
+        for a baseline: the arm it was designed on).
     controller : Controller
-        DSAC or DMSAC with those gains (gravity-compensated if asked).
+        The law: DSAC or DMSAC with those gains (gravity-compensated if asked), or a
+        baseline by its rule (:func:`fjmanip.arm_laws.baseline_controller`).
+    law : str
+        Its name, one of :data:`~fjmanip.arm_laws.ARM_LAWS`.
     """
 
     plant: FlexibleJointPlant
@@ -109,6 +118,7 @@ class ArmRun:
     dt: float
     design: GainDesign
     controller: Controller
+    law: str
 
 
 def parse_output(spec: str, alpha: float = DEFAULT_ALPHA) -> Output:
@@ -208,8 +218,10 @@ def prepare_arm(
         gravity is the arm's own, compensated when non-zero).
     output : str or Output, optional
         ``"joint"``, ``"task:x,y,..."`` (:func:`parse_output`), or an output.
-    law : {"dsac", "dmsac"}, optional
-        The composite law.
+    law : str, optional
+        One of :data:`~fjmanip.arm_laws.ARM_LAWS`: DSAC or DMSAC with gains designed and
+        verified for the arm, or a baseline designed by its rule on DMSAC's arm
+        (:func:`with_law`).
     lock : sequence of str, optional
         Joints to lock at their neutral position (names or shell patterns).
     keep : sequence of str, optional
@@ -246,6 +258,7 @@ def prepare_arm(
         Called with progress lines.
     """
     say = log or (lambda _msg: None)
+    check_law(law)
     g_on = (
         bool(np.any(np.asarray(gravity, float) != 0)) if not isinstance(gravity, bool) else gravity
     )
@@ -264,6 +277,7 @@ def prepare_arm(
         )  # fmt: skip
     plant, source = _plant(link, motor)
     spacecraft = parse_base(base, link)
+    check_law(law, free_base=spacecraft is not None)
     if spacecraft is not None:
         plant = FreeFloatingPlant(link, plant.motor, spacecraft, plant.name)
         source += f", on a free-floating {spacecraft.name} of {spacecraft.mass:.4g} kg"
@@ -291,19 +305,63 @@ def prepare_arm(
         period = getattr(traj, "period", None)
         duration = 1.5 * period if period else float(getattr(traj, "duration", 10.0)) + 2.0
     qm0 = plant.holding_motor_positions(start) if g_on else start.copy()
-    if law not in ("dsac", "dmsac"):
-        raise ParameterError("law", law, "'dsac' or 'dmsac'")
-    say(f"designing {law.upper()} gains for {link.name} ({link.n} joints, {duration:g} s) ...")
+    adaptive = law if law in ADAPTIVE_LAWS else "dmsac"
+    say(f"designing {adaptive.upper()} gains for {link.name} ({link.n} joints, "
+        f"{duration:g} s) ...")  # fmt: skip
     design = design_gains(
-        plant, out, traj, ideal, cast(Law, law), q0=start, qm0=qm0, duration=float(duration), dt=dt,
-        gravity_compensation=g_on,
+        plant, out, traj, ideal, cast(Law, adaptive), q0=start, qm0=qm0,
+        duration=float(duration), dt=dt, gravity_compensation=g_on,
     )  # fmt: skip
     steps = design.refinement
     say(f"  {len(steps)} verification run(s); verified: {design.predicted['verified']}")
-    return ArmRun(
+    run = ArmRun(
         plant, source, out, traj, ideal, start, qm0, float(duration), dt, design,
-        controller_for(design, plant),
+        controller_for(design, plant), adaptive,
     )  # fmt: skip
+    if law != adaptive:
+        say(f"designing {law} on that arm by its rule ...")
+        run = with_law(run, law)
+    return run
+
+
+def with_law(run: ArmRun, law: str) -> ArmRun:
+    """The same arm run with another law: a baseline designed by its rule on DMSAC's arm.
+
+    Parameters
+    ----------
+    run : ArmRun
+        A DMSAC run of :func:`prepare_arm` (its design, controller and nominal run are
+        what the baseline's rule starts from).
+    law : str
+        One of :data:`~fjmanip.arm_laws.ARM_LAWS` but ``dsac`` (which has its own gains);
+        ``dmsac`` returns the run itself.
+
+    Raises
+    ------
+    ParameterError
+        For a law this run cannot give (not DMSAC's arm, an unknown law, a fixed-base
+        law on a free-floating base), or ``fixed_gain`` when the nominal DMSAC run to
+        freeze the gains from diverges.
+    """
+    check_law(law, free_base=isinstance(run.plant, FreeFloatingPlant))
+    if law == run.law:
+        return run
+    if run.law != "dmsac" or law == "dsac":
+        raise ParameterError("controller", law, f"a law designed on DMSAC's arm (this run is "
+                             f"{run.law}'s: prepare_arm(..., law={law!r}))")  # fmt: skip
+
+    def nominal() -> SimulationResult:
+        try:
+            return run_arm_loop(run)
+        except SimulationDiverged as exc:
+            raise ParameterError(
+                "controller", "fixed_gain", "a nominal DMSAC run to freeze the gains from (it "
+                f"diverged at t = {exc.time:.4g} s on {run.plant.link.name})",
+            ) from exc  # fmt: skip
+
+    ctrl = baseline_controller(law, run.plant, run.output, run.ideal_model, run.q0, run.dt,
+                               run.controller, run.design.gains.kv, nominal)  # fmt: skip
+    return dataclasses.replace(run, controller=ctrl, law=law)
 
 
 def run_arm_loop(
@@ -406,7 +464,11 @@ def run_fields(result: SimulationResult, link: Any) -> dict[str, Any]:
 
 
 def verdict(
-    result: SimulationResult, design: GainDesign | None, shares: dict[str, float]
+    result: SimulationResult,
+    design: GainDesign | None,
+    shares: dict[str, float],
+    *,
+    target: float | None = None,
 ) -> tuple[str, list[str]]:
     """A run's status and why: ``ok`` only if it ran through and met its design.
 
@@ -414,6 +476,7 @@ def verdict(
     verification did not meet its target (:func:`fjmanip.design.design_gains`), or the
     run's RMS error after the transient is above that target on some component; ``ok``
     otherwise (a run with the paper's own gains, not designed, is judged by its end).
+    A baseline (no gain design of its own) gives ``target``: its run is held to it.
 
     Parameters
     ----------
@@ -423,6 +486,9 @@ def verdict(
         Its gain design.
     shares : dict
         RMS error after the transient as a share of the travel, per component.
+    target : float, optional
+        The RMS share a run without a design of its own must meet (the design's
+        ``target_rms_share`` otherwise).
 
     Returns
     -------
@@ -431,11 +497,13 @@ def verdict(
     """
     if result.status != "ok":
         return str(result.status), [f"the run {result.status} at t = {result.diverged_at} s"]
-    if design is None:
+    if design is None and target is None:
         return "ok", []
     why = []
-    target = float(design.predicted.get("target_rms_share", 0.04))
-    if not design.predicted.get("verified", False):
+    if target is None:
+        assert design is not None
+        target = float(design.predicted.get("target_rms_share", 0.04))
+    if design is not None and not design.predicted.get("verified", False):
         runs = design.refinement
         last = runs[-1]["change"] if runs else "none"
         why.append(
@@ -456,17 +524,23 @@ def arm_summary(run: ArmRun, result: SimulationResult, diverged_at: float | None
 
     :func:`run_fields`, the design (gains, checks, verification runs) and the
     :func:`verdict`: ``status`` is ``ok`` only for a run that ran through and met its
-    design's target; the reasons otherwise are in ``checks.flags``.
+    design's target; the reasons otherwise are in ``checks.flags``. A baseline has no
+    gains designed and verified of its own: ``gains`` is ``None``, ``controller`` its
+    description, and its run is held to the adaptive design's target.
     """
     fields = run_fields(result, run.plant.link)
-    status, why = verdict(result, run.design, fields["rms_error_share_of_travel"])
     p = run.design.predicted
+    adaptive = run.law in ADAPTIVE_LAWS
+    status, why = verdict(
+        result, run.design if adaptive else None, fields["rms_error_share_of_travel"],
+        target=float(p.get("target_rms_share", 0.04)),
+    )  # fmt: skip
     return {
         "robot": run.plant.link.name,
         "urdf": run.plant.link.source.get("urdf"),
         "n_joints": run.plant.n,
         "end_effector": run.plant.link.end_effector,
-        "law": run.design.law,
+        "law": run.law,
         "output": (
             "joint"
             if isinstance(run.output, JointSpaceOutput)
@@ -478,7 +552,8 @@ def arm_summary(run: ArmRun, result: SimulationResult, diverged_at: float | None
         **fields,
         "duration_s": run.duration,
         "plant": run.plant_source,
-        "gains": run.design.gains.to_dict(),
+        "gains": run.design.gains.to_dict() if adaptive else None,
+        "controller": None if adaptive else run.controller.describe(),
         "checks": {
             "epsilon": p["epsilon"],
             "fastest_mode_rad_s": p["fastest_mode_rad_s"],
@@ -486,11 +561,11 @@ def arm_summary(run: ArmRun, result: SimulationResult, diverged_at: float | None
             "boundary_layer_damping": p["boundary_layer_damping"],
             "frozen_loop_gain_margin": p["frozen_loop_gain_margin"],
             "kappa_1_s": p["kappa_1_s"],
-            "verified": p["verified"],
+            "verified": p["verified"] if adaptive else None,
             "target_rms_share": p.get("target_rms_share"),
-            "flags": [*why, *p["flags"]],
+            "flags": [*why, *(p["flags"] if adaptive else [])],
         },
-        "refinement": run.design.refinement,
+        "refinement": run.design.refinement if adaptive else [],
     }
 
 
@@ -570,6 +645,19 @@ LARGER_ROBOT_ARMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
 )  # fmt: skip
 
 
+#: The laws of :data:`~fjmanip.arm_laws.ARM_LAWS` side by side on the paper's arm and the
+#: UR5, each in joint space and task space (the paper's (x, y); the 6-D pose), and on two
+#: arms of the battery: every law designed by its rule on the same nominal arm.
+LAW_ARMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("paper's arm", "paper_two_link", {}),
+    ("paper's arm, (x, y)", "paper_two_link", {"output": "task:x,y"}),
+    ("UR5", "ur5", {}),
+    ("UR5, 6-D pose", "ur5", {"output": _POSE}),
+    ("5-link planar chain", "chain5", {}),
+    ("Panda, 6-D pose (joint 7 locked)", "panda", {"lock": ["panda_joint7"], "output": _POSE}),
+)
+
+
 def battery_robot(name: str, folder: str | Path) -> str:
     """The robot argument for a battery name: generated chains are written to ``folder``."""
     from .robot.chain import write_planar_chain
@@ -594,7 +682,8 @@ def run_battery(
     arms : sequence, optional
         (label, robot, options) triples; :data:`BATTERY` by default.
     laws : sequence of str, optional
-        The laws.
+        The laws, of :data:`~fjmanip.arm_laws.ARM_LAWS` (the baselines on each arm's DMSAC
+        design, :func:`with_law`).
     folder : str or pathlib.Path, optional
         Where generated URDFs go; a temporary folder by default.
 
@@ -612,9 +701,19 @@ def run_battery(
         where = Path(folder) if folder is not None else Path(tmp)
         for label, name, options in arms:
             robot = battery_robot(name, where)
+            designed: dict[str, ArmRun | FjmanipError] = {}  # each adaptive design once
             for law in laws:
+                adaptive = law if law in ADAPTIVE_LAWS else "dmsac"
                 try:
-                    run = prepare_arm(robot, law=law, **options)
+                    if adaptive not in designed:
+                        try:
+                            designed[adaptive] = prepare_arm(robot, law=adaptive, **options)
+                        except FjmanipError as exc:
+                            designed[adaptive] = exc
+                    arm = designed[adaptive]
+                    if isinstance(arm, FjmanipError):
+                        raise arm
+                    run = with_law(arm, law)
                 except FjmanipError as exc:  # refused before running, with the reason
                     rows.append({"label": label, "robot": name, "law": law,
                                  "status": "refused", "reason": str(exc),
@@ -622,7 +721,8 @@ def run_battery(
                     continue
                 result, diverged = run_arm(run)
                 row = arm_summary(run, result, diverged)
-                shares = list(row["rms_error_share_of_travel"].values())
-                row.update({"label": label, "worst_rms_share": float(np.nanmax(shares))})
+                shares = np.array(list(row["rms_error_share_of_travel"].values()), float)
+                worst = float(np.nanmax(shares)) if np.isfinite(shares).any() else float("nan")
+                row.update({"label": label, "worst_rms_share": worst})
                 rows.append(row)
     return rows

@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from .arm_laws import ARM_LAWS
 from .errors import FjmanipError
 
 __all__ = ["build_parser", "main"]
@@ -59,7 +60,8 @@ def _paper_defaults(args: argparse.Namespace) -> bool:
 
     chosen = (args.output, args.trajectory, args.motor, args.lock, args.keep, args.chain,
               args.end_effector)  # fmt: skip
-    return args.robot == PAPER.robot and not any(chosen) and not args.gravity
+    paper_law = args.controller in ("dsac", "dmsac")  # the paper's gains exist for these
+    return args.robot == PAPER.robot and paper_law and not any(chosen) and not args.gravity
 
 
 def _run_paper_arm(args: argparse.Namespace) -> tuple[Any, float | None, dict[str, Any]]:
@@ -578,15 +580,17 @@ def _add_simulate(sub: Any) -> None:
         "paper's case (its plant, gains, square, 60 s). On any other arm, or with an output, "
         "trajectory or motor file: a flexible model of the arm (its bundled or a "
         "representative motor layer), a demo path fitted to it, and DSAC/DMSAC gains "
-        "designed from the nominal model and verified in closed loop. Writes "
-        "DIR/result.npz, figures and DIR/summary.json.",
+        "designed from the nominal model and verified in closed loop (any other law: "
+        "designed by its rule on DMSAC's arm). Writes DIR/result.npz, figures and "
+        "DIR/summary.json.",
     )
     p.add_argument("robot", help="a URDF path, or a bundled or example-robot-data name")
     p.add_argument(
         "--controller",
-        choices=("dsac", "dmsac"),
+        choices=ARM_LAWS,
         default="dsac",
-        help="the composite law: DSAC (23) or DMSAC (24) (default: %(default)s)",
+        help="the law: the composite DSAC (23) or DMSAC (24), or a baseline designed by "
+        "its rule on DMSAC's arm (default: %(default)s)",
     )
     _add_arm_options(p)
     p.add_argument(

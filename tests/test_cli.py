@@ -99,6 +99,19 @@ def test_simulate_any_arm_designs_runs_and_summarises(tmp_path, capsys):
     assert (out / "run_components.png").exists() and (out / "result.npz").exists()
 
 
+def test_simulate_takes_any_law_each_designed_on_dmsacs_arm(tmp_path, capsys):
+    out = tmp_path / "pbc"
+    argv = ["simulate", "paper_two_link", "--out", str(out), "--quiet", "--no-figures"]
+    code = main([*argv, "--controller", "torque_pbc", "--duration", "4"])
+    s = json.loads((out / "summary.json").read_text())
+    assert code == EXIT_CODES[s["status"]] and s["law"] == "torque_pbc"
+    assert s["gains"] is None and s["controller"]["type"] == "TorqueFeedbackPBC"
+    assert s["output"] == "joint"  # designed on the arm, not the paper's preset
+    with pytest.raises(SystemExit):
+        main([*argv, "--controller", "pid"])
+    assert "invalid choice: 'pid'" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("robot", ["paper_two_link", "planar_three_link"])
 def test_simulate_on_a_free_floating_base_reports_the_base_reaction(robot, tmp_path, capsys):
     """The paper's path and the designed path both summarise the base and draw it."""

@@ -46,20 +46,15 @@ def test_write_replaces_only_the_named_blocks(tmp_path):
 
 
 @pytest.mark.slow
-def test_generated_tables_are_regenerated_exactly():
-    fresh = GEN.tables()
+@pytest.mark.parametrize("name", list(GEN.TABLES))
+def test_generated_tables_are_regenerated_exactly(name):
+    fresh = GEN.TABLES[name](None)  # one test a table, so that the workers share them out
     differ = sorted(
-        {
-            f"{page.relative_to(ROOT)}: {name}"
-            for page, name, text in BLOCKS
-            if _mask(name, fresh[name]) != _mask(name, text)
-        }
+        str(page.relative_to(ROOT))
+        for page, block, text in BLOCKS
+        if block == name and _mask(name, fresh) != _mask(name, text)
     )
-    assert not differ, "tables that differ from the code's (every one listed):\n" + (
-        "\n".join(differ)
-        + "\n"
-        + "\n".join(f"{n}:\n{fresh[n]}" for n in sorted({d.split(": ")[1] for d in differ}))
-    )
+    assert not differ, f"{name} differs from the code's in {', '.join(differ)}:\n{fresh}"
 
 
 def _mask(name: str, table: str) -> str:

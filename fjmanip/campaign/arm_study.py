@@ -5,36 +5,28 @@ joints kept, the output, gravity, a motor file or cards, a free-floating base). 
 parent, :meth:`ArmStudy.prepare` designs the gains of each law once
 (:func:`fjmanip.arm_run.prepare_arm`: the any-arm rules and their verification runs on
 the nominal plant), and each baseline by its own rule on the same nominal arm
-(:data:`ARM_LAWS`); each run then perturbs the *true* plant (stiffness, rotor inertia,
-link masses, payload, drive damping, backlash and friction, the spacecraft's mass), the sensors
-(noise) and the gains' scale, and runs the designed law on it, from rest in the true
-plant's static equilibrium at the start configuration (under gravity, the motors where
-the true springs hold the arm, not where the nominal model says they would). The study
-pickles with its designs, so workers never design anything again.
+(:data:`~fjmanip.arm_laws.ARM_LAWS`, :func:`fjmanip.arm_run.with_law`); each run then
+perturbs the *true* plant (stiffness, rotor inertia, link masses, payload, drive damping,
+backlash and friction, the spacecraft's mass), the sensors (noise) and the gains' scale,
+and runs the designed law on it, from rest in the true plant's static equilibrium at the
+start configuration (under gravity, the motors where the true springs hold the arm, not
+where the nominal model says they would). The study pickles with its designs, so workers
+never design anything again.
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from ..arm_run import ArmRun, prepare_arm, run_arm_loop
+from ..arm_laws import ADAPTIVE_LAWS, ARM_LAWS, check_law
+from ..arm_run import ArmRun, prepare_arm, with_law
 from ..controllers.base import Controller
-from ..controllers.baselines import (
-    FixedGainComposite,
-    GravityCompensation,
-    ModelBasedComposite,
-    MotorPDGravity,
-)
-from ..controllers.feedback_linearization import FeedbackLinearization
-from ..controllers.manifold_correction import CorrectedComposite
-from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from ..design import controller_for
-from ..errors import ParameterError, SimulationDiverged
+from ..errors import ParameterError
 from ..loop.closed_loop import ClosedLoop, build_loop
 from ..loop.events import Event, MeasurementNoise, PayloadCapture
 from ..plant.base import FlexibleJointPlant
@@ -45,41 +37,6 @@ from .scenario import Parameter, Scenario
 from .space import ParameterSpace
 
 __all__ = ["ADAPTIVE_LAWS", "ARM_LAWS", "ARM_PARAMETERS", "ArmStudy"]
-
-#: The adaptive laws, designed by the any-arm rules (:func:`fjmanip.design.design_gains`).
-ADAPTIVE_LAWS: tuple[str, ...] = ("dsac", "dmsac")
-
-#: The laws an arm study designs for any arm: the adaptive ones, and the baselines of
-#: ``fjmanip compare`` by their design rules on the nominal arm
-#: (:mod:`fjmanip.controllers.baselines`): ``fixed_gain`` frozen from a nominal DMSAC
-#: run (on its decoupled coordinates, gravity-compensated with it), ``motor_pd`` at the
-#: ideal model's bandwidth from the start configuration, ``model_based`` with DMSAC's
-#: K_v and error poles at the ideal model's bandwidth, ``feedback_linearization`` (joint
-#: space) with four error poles at the ideal model's bandwidth, ``torque_pbc``
-#: (joint-torque feedback, B_θ = B/2 where the sampling allows it, the motor PD at the
-#: ideal model's bandwidth) and ``torque_impedance`` (the same, with that PD mapped to a
-#: Cartesian impedance on the output at the start); ``dmsac_manifold`` is DMSAC's
-#: design with the integral-manifold correction (:class:`~fjmanip.CorrectedComposite`).
-ARM_LAWS: tuple[str, ...] = (
-    *ADAPTIVE_LAWS,
-    "dmsac_manifold",
-    "fixed_gain",
-    "motor_pd",
-    "model_based",
-    "feedback_linearization",
-    "torque_pbc",
-    "torque_impedance",
-)
-
-#: The laws whose model is the fixed-base arm's (not run on a free-floating base).
-_FIXED_BASE_MODEL = (
-    "dmsac_manifold",
-    "motor_pd",
-    "model_based",
-    "feedback_linearization",
-    "torque_pbc",
-    "torque_impedance",
-)
 
 #: What an arm study varies (``NAME[i]``: joint i alone, for the per-joint ones).
 ARM_PARAMETERS: dict[str, Parameter] = {
@@ -144,11 +101,7 @@ class ArmStudy(Scenario):
             dict.fromkeys(space.grid.get("controller", [self.controller]))
         )  # fmt: skip
         for law in laws:
-            if self._free_base and law in _FIXED_BASE_MODEL:
-                raise ParameterError(
-                    "controller", law, "dsac, dmsac or fixed_gain on a free-floating base "
-                    f"({law}'s model is the fixed-base arm's)",
-                )  # fmt: skip
+            check_law(law, free_base=self._free_base)
             if space is not None and law not in ADAPTIVE_LAWS and "gain_scale" in space.names:
                 raise ParameterError(
                     "gain_scale", law, "a study of dsac or dmsac alone (gain_scale scales "
@@ -187,35 +140,7 @@ class ArmStudy(Scenario):
         """The arm run of one law: an adaptive design, or a baseline on DMSAC's arm."""
         if law in ADAPTIVE_LAWS:
             return self._adaptive(law)
-        run = self._adaptive("dmsac")
-        plant, out, ideal, dt = run.plant, run.output, run.ideal_model, run.dt
-        ctrl: Controller
-        if law == "fixed_gain":
-            try:
-                nominal = run_arm_loop(run)
-            except SimulationDiverged as exc:
-                raise ParameterError(
-                    "controller", "fixed_gain", "a nominal DMSAC run to freeze the gains "
-                    f"from (it diverged at t = {exc.time:.4g} s on {self.robot})",
-                ) from exc  # fmt: skip
-            ctrl = FixedGainComposite.frozen_from(nominal, sample_time=dt)
-            if bool(np.any(np.asarray(plant.link.gravity) != 0)):
-                ctrl = GravityCompensation(ctrl, plant)
-        elif law == "dmsac_manifold":  # its own copy of DMSAC's designed law
-            ctrl = CorrectedComposite(copy.deepcopy(run.controller), plant, out, ideal)
-        elif law == "torque_impedance":
-            ctrl = TorqueFeedbackImpedance.design(plant, out, run.q0, ideal.bandwidth,
-                                                  sample_time=dt)  # fmt: skip
-        elif law == "torque_pbc":
-            ctrl = TorqueFeedbackPBC.design(plant, out, run.q0, ideal.bandwidth, sample_time=dt)
-        elif law == "feedback_linearization":
-            ctrl = FeedbackLinearization.design(plant, out, ideal, sample_time=dt)
-        elif law == "motor_pd":
-            ctrl = MotorPDGravity.design(plant, out, run.q0, ideal.bandwidth, sample_time=dt)
-        else:
-            ctrl = ModelBasedComposite.design(plant, out, ideal, run.design.gains.kv,
-                                              sample_time=dt)  # fmt: skip
-        return dataclasses.replace(run, controller=ctrl)
+        return with_law(self._adaptive("dmsac"), law)
 
     def check(self, space: ParameterSpace) -> None:
         """Refuse unknown names, impossible ranges, a spacecraft mass on a fixed base."""
