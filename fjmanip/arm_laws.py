@@ -104,7 +104,7 @@ def baseline_controller(
       (:meth:`~fjmanip.controllers.MotorPDGravity.design`);
     * ``model_based``: the model-based composite with DMSAC's K_v and its error poles at
       ω_n (:meth:`~fjmanip.controllers.ModelBasedComposite.design`);
-    * ``feedback_linearization``: four error poles at ω_n, joint space
+    * ``feedback_linearization``: four error poles at ω_n, on the output (joint or task space)
       (:meth:`~fjmanip.controllers.FeedbackLinearization.design`);
     * ``torque_pbc``: joint-torque feedback (B_θ = B/2 where the sampling allows it) and
       the motor PD at ω_n (:meth:`~fjmanip.controllers.TorqueFeedbackPBC.design`);

@@ -15,7 +15,9 @@ import numpy as np
 from ..controllers.base import Controller
 from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
 from ..controllers.composite import DMSAC, DSAC
-from ..controllers.torque_feedback import TorqueFeedbackPBC
+from ..controllers.feedback_linearization import FeedbackLinearization
+from ..controllers.manifold_correction import CorrectedComposite
+from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from ..errors import ParameterError
 from ..loop.closed_loop import ClosedLoop, build_loop
 from ..loop.events import Event, MeasurementNoise, PayloadCapture
@@ -55,7 +57,10 @@ _PARAMETERS = {
     "a2": Parameter("linear stiffness coefficient (A3), N·m/rad (nonlinear plant)"),
     "k_sw": Parameter("soft-windup depth (A4), N·m/rad (nonlinear plant)", "nonnegative"),
     "sigma_e": Parameter("σ-leakage of K_Ie (52), 1/s (DSAC, DMSAC)", "nonnegative"),
-    "gain_scale": Parameter("factor on the controller's adaptation rates or gains"),
+    "gain_scale": Parameter(
+        "factor on the controller's adaptation rates or gains (feedback linearisation: on "
+        "its error dynamics' bandwidth)"
+    ),
     "kv_scale": Parameter("factor on the fast-term damping K_v"),
     "noise_q": Parameter("encoder noise std, rad (seeded by the run)", "nonnegative"),
     "noise_dq": Parameter("tachometer noise std, rad/s (seeded by the run)", "nonnegative"),
@@ -154,14 +159,25 @@ class PaperStudy(Scenario):
                 np.asarray(f["K_e"]) * g, np.asarray(f["kv"]) * kvs, sample_time=dt
             )
         nominal = plant_from_name("nominal", paper_robot())  # the baselines' model
-        if name == "torque_pbc":
-            tp = TorqueFeedbackPBC.design(nominal, out, paper_initial_configuration(),
-                                          ideal.bandwidth, sample_time=dt)  # fmt: skip
-            return TorqueFeedbackPBC(nominal, out, tp.kp * g, tp.kd * g, tp.inertia_scale,
-                                     0.0, dt)  # fmt: skip
+        q0 = paper_initial_configuration()
+        if name == "dmsac_manifold":  # DMSAC's scaled gains, with the correction
+            dmsac = DMSAC(scaled_gains(paper_dmsac_gains(), g, kvs), dt)
+            return CorrectedComposite(dmsac, nominal, out, ideal)
+        if name == "feedback_linearization":  # g scales the error dynamics' bandwidth
+            return FeedbackLinearization.design(nominal, out, ideal, g * ideal.bandwidth, dt)
+        if name in ("torque_pbc", "torque_impedance"):
+            tp = TorqueFeedbackPBC.design(nominal, out, q0, ideal.bandwidth, sample_time=dt)
+            if name == "torque_pbc":
+                return TorqueFeedbackPBC(nominal, out, tp.kp * g, tp.kd * g, tp.inertia_scale,
+                                         0.0, dt)  # fmt: skip
+            ti = TorqueFeedbackImpedance.design(nominal, out, q0, ideal.bandwidth, sample_time=dt)
+            return TorqueFeedbackImpedance(nominal, out, ti.stiffness_x * g, ti.damping_x * g,
+                                           ti.inertia_scale, 0.0, dt)  # fmt: skip
         if name == "motor_pd":
-            pd = MotorPDGravity.design(nominal, out, paper_initial_configuration(), ideal.bandwidth)
+            pd = MotorPDGravity.design(nominal, out, q0, ideal.bandwidth)
             return MotorPDGravity(nominal, out, pd.kp * g, pd.kd * g, dt)
+        if name != "model_based":
+            raise ParameterError("controller", name, f"one of {', '.join(CONTROLLERS)}")
         mb = ModelBasedComposite.design(nominal, out, ideal, paper_dmsac_gains().kv * kvs)
         return ModelBasedComposite(nominal, out, ideal, mb.kp * g, mb.kd * g, mb.kv, dt)
 

@@ -6,7 +6,8 @@ control period (exact on a piecewise-linear command such as the paper's square, 
 corners it sees as one sample's velocity step; zero at the first call), and
 :func:`command_derivatives` gives u̇_m = [ẋ_rd; ẍ_rd] and ü_m = [ẍ_rd; 0], the command's
 jerk neglected. :func:`central_difference` is the five-point central difference of a first
-or second derivative from samples at s = −2h … 2h (truncation O(h⁴)). Exact feedback
+to third derivative from samples at s = −2h … 2h (truncation O(h⁴) for the first and
+second, O(h²) for the third). Exact feedback
 linearisation and the integral-manifold correction use them, in both engines alike.
 """
 
@@ -19,10 +20,12 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["FIVE_POINT", "CommandRate", "central_difference", "command_derivatives"]
 
-#: The five-point central-difference weights of a first and a second derivative.
+#: The five-point central-difference weights of the first to the third derivative
+#: (truncation O(h⁴) for the first two, O(h²) for the third).
 FIVE_POINT: dict[int, NDArray[np.float64]] = {
     1: np.array([1.0, -8.0, 0.0, 8.0, -1.0]) / 12.0,
     2: np.array([-1.0, 16.0, -30.0, 16.0, -1.0]) / 12.0,
+    3: np.array([-1.0, 2.0, 0.0, -2.0, 1.0]) / 2.0,
 }
 
 
@@ -35,7 +38,7 @@ def central_difference(samples: Sequence[ArrayLike], h: float, order: int) -> ND
         Five samples of the same shape.
     h : float
         The step.
-    order : {1, 2}
+    order : {1, 2, 3}
         The derivative.
     """
     return np.asarray(np.tensordot(FIVE_POINT[order], np.array(samples), axes=1) / h**order)

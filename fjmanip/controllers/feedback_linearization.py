@@ -27,7 +27,16 @@ derivative of f along the cubic path q(s) = q ⊕ (q̇s + q̈s²/2 + q⃛s³/6) 
 by the five-point central difference with step :data:`JERK_STEP` (truncation O(s⁴),
 rounding about 10⁻¹¹ of |f|; both engines use the same formula).
 
-The reference is the ideal model's joint state (eq. (7)): q_d = x_rm, q̇_d = ẋ_rm, and its
+In task space (any square output x = h(q): a frame's position, its SO(3) logarithm, any
+subset) the output is linearised instead, x⁽⁴⁾ = J_y q⁽⁴⁾ + d with d = x⁽⁴⁾ at q⁽⁴⁾ = 0: ẋ =
+J_y q̇ exactly, and ẍ, x⃛ and d are the first to third derivatives of the exact rate
+ẋ(s) = J_y(q(s)) q̇(s) along the same cubic path, by five-point differences (on the nominal
+kinematics, both engines).
+The law takes the joint snap q⁽⁴⁾ = J_y⁻¹(v − d), v the error law above written on x, so
+that every component's error e = x_d − x obeys the same fourth-order dynamics while J_y
+stays regular (a singularity is the law's, as for every task-space law).
+
+The reference is the ideal model's state (eq. (7)): x_d = x_rm, ẋ_d = ẋ_rm, and its
 higher derivatives from the ideal model itself, ẋ_m = A x_m + B u_m, ẍ_m = A ẋ_m + B u̇_m,
 x⃛_m = A ẍ_m + B ü_m, with the command's rates u̇_m = [ẋ_rd; ẍ_rd] and ü_m = [ẍ_rd; 0],
 where ẍ_rd is the difference of the two last commanded rates over the control period
@@ -52,7 +61,7 @@ from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import FeedbackLinearizationLaw
 from .differences import CommandRate, central_difference, command_derivatives
 
-__all__ = ["JERK_STEP", "FeedbackLinearization", "jerk_level_terms", "pole_gains"]
+__all__ = ["JERK_STEP", "FeedbackLinearization", "jerk_level_terms", "output_jet", "pole_gains"]
 
 #: The time step s of the five-point difference for h₂ = d²f/ds² (both engines), s.
 JERK_STEP = 2e-3
@@ -122,8 +131,49 @@ def jerk_level_terms(
     return ddq, dddq, M, h2
 
 
+def output_jet(
+    link: Any,
+    output: Output,
+    q: NDArray[np.float64],
+    dq: NDArray[np.float64],
+    ddq: NDArray[np.float64],
+    dddq: NDArray[np.float64],
+    step: float = JERK_STEP,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """x, ẋ, ẍ, x⃛ and the drift d = x⁽⁴⁾ at q⁽⁴⁾ = 0 of an output, and its J_y.
+
+    Along the cubic path q(s) = q ⊕ (q̇s + q̈s²/2 + q⃛s³/6) (module docstring): ẋ = J_y q̇,
+    the rest by the five-point differences of the exact rate ẋ(s) = J_y(q(s)) q̇(s) with
+    step ``step`` (a difference of the rate, not of x: one order less to lose digits to).
+
+    Parameters
+    ----------
+    link : LinkModel
+        The (nominal) link model.
+    output : Output
+        A square output.
+    q, dq, ddq, dddq : numpy.ndarray
+        Link angles and their first three derivatives, shape (n,).
+    step : float, optional
+        The difference step, s.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        [x, ẋ, ẍ, x⃛, d], shape (5, m), in the output's units per sᵏ; J_y, shape (m, n).
+    """
+    sample = output.evaluate(link, q, dq)
+    rates = []
+    for j in range(-2, 3):
+        s = j * step
+        path = link.integrate(q, s * (dq + s * (ddq / 2.0 + s * dddq / 6.0)))
+        rates.append(output.evaluate(link, path, dq + s * (ddq + s * dddq / 2.0)).xdot)
+    derivatives = [central_difference(rates, step, k) for k in (1, 2, 3)]
+    return np.array([sample.x, sample.xdot, *derivatives]), sample.jacobian
+
+
 class FeedbackLinearization(Controller):
-    """Exact feedback linearisation of the reduced model, joint space (module docstring).
+    """Exact feedback linearisation of the reduced model, joint or task space (module docstring).
 
     Parameters
     ----------
@@ -131,7 +181,8 @@ class FeedbackLinearization(Controller):
         The nominal plant: its link model (M, n, with its gravity), its springs' tangent
         stiffness at zero deflection K and its rotor inertias J_m (right or wrong).
     output : Output
-        A joint-space output (the linearising output is q).
+        A square output: joint space (the linearising output is q) or task space (x(q),
+        through J_y⁻¹).
     ideal_model : IdealModel
         Eq. (7), second order: the reference and its derivatives.
     gains : array_like
@@ -150,11 +201,7 @@ class FeedbackLinearization(Controller):
         gains: ArrayLike,
         sample_time: float | None = None,
     ) -> None:
-        if not isinstance(output, JointSpaceOutput):
-            raise ParameterError(
-                "output", type(output).__name__, "a joint-space output: feedback "
-                "linearisation here linearises the link angles q (use --output joint)",
-            )  # fmt: skip
+        output.check_square(plant.link)
         self.plant, self.output, self.ideal_model = plant, output, ideal_model
         self.gains = as_vector("gains", gains, 4)
         k0, k1, k2, k3 = self.gains  # Routh-Hurwitz for s⁴ + k3 s³ + k2 s² + k1 s + k0
@@ -185,7 +232,7 @@ class FeedbackLinearization(Controller):
         plant : FlexibleJointPlant
             The nominal plant.
         output : Output
-            A joint-space output.
+            A square output (joint or task space).
         ideal_model : IdealModel
             Eq. (7), second order.
         omega_c : float, optional
@@ -199,7 +246,7 @@ class FeedbackLinearization(Controller):
         return cls(plant, output, ideal_model, pole_gains([-w] * 4), sample_time)
 
     def reset(self, dims: LoopDimensions) -> None:
-        """Check the loop's sizes (joint space, second-order ideal model); forget ẋ_rd.
+        """Check the loop's sizes (a square output, second-order ideal model); forget ẋ_rd.
 
         Parameters
         ----------
@@ -210,7 +257,7 @@ class FeedbackLinearization(Controller):
             raise DimensionError(
                 f"{self.name}: loop", f"m = n, n_m = p_m = 2m (n = {dims.n})",
                 f"m = {dims.m}, n_m = {dims.n_m}, p_m = {dims.p_m}",
-                "a joint-space output and a second-order ideal model",
+                "a square output and a second-order ideal model",
             )  # fmt: skip
         self._command.reset(self.sample_time or dims.dt)
 
@@ -243,8 +290,15 @@ class FeedbackLinearization(Controller):
         ddq, dddq, M, h2 = jerk_level_terms(self.plant.link, K, meas.q, meas.dq, meas.qm,
                                             meas.dqm)  # fmt: skip
         k0, k1, k2, k3 = self.gains
-        v = ref[4] + k3 * (ref[3] - dddq) + k2 * (ref[2] - ddq) + k1 * (ref[1] - meas.dq)
-        v = v + k0 * (ref[0] - meas.q)
+        if isinstance(self.output, JointSpaceOutput):
+            x = np.array([meas.q, meas.dq, ddq, dddq])
+        else:
+            jet, J = output_jet(self.plant.link, self.output, meas.q, meas.dq, ddq, dddq)
+            x = jet[:4]
+        v = ref[4] + k3 * (ref[3] - x[3]) + k2 * (ref[2] - x[2]) + k1 * (ref[1] - x[1])
+        v = v + k0 * (ref[0] - x[0])
+        if not isinstance(self.output, JointSpaceOutput):
+            v = np.linalg.solve(J, v - jet[4])  # the joint snap q⁽⁴⁾ that gives x⁽⁴⁾ = v
         return self._jm * (ddq + (M @ v + h2) / K) + K * (meas.qm - meas.q)
 
     def compiled_law(self) -> FeedbackLinearizationLaw:

@@ -13,13 +13,17 @@ Controllers (all designed on the nominal plant, :func:`design_controllers`): the
 DSAC and DMSAC; :class:`~fjmanip.controllers.FixedGainComposite` frozen from a nominal
 DMSAC run; :class:`~fjmanip.controllers.MotorPDGravity` and
 :class:`~fjmanip.controllers.ModelBasedComposite` at the ideal model's bandwidth, with
-DMSAC's K_v; and :class:`~fjmanip.controllers.TorqueFeedbackPBC`, joint-torque feedback
+DMSAC's K_v; :class:`~fjmanip.controllers.TorqueFeedbackPBC`, joint-torque feedback
 with the passivity-based motor PD at the ideal model's bandwidth (the torque-controlled
-arms' standard). Scenarios (:data:`SCENARIOS`): the three plants of Sec. VI, the rigid limit,
-a payload captured at the end effector, stiffness degradation, torque saturation and
-measurement noise; and the drive made real: backlash, Stribeck and LuGre friction and
-hysteresis added to the nominal joints, and two published actuator cards
-(:mod:`fjmanip.motor.cards`) in place of the paper's motor layer.
+arms' standard), and :class:`~fjmanip.controllers.TorqueFeedbackImpedance`, the same with
+that PD as a Cartesian impedance; :class:`~fjmanip.controllers.FeedbackLinearization`,
+the reduced model's exact linearisation on the output (x, y), four error poles at the
+ideal model's bandwidth; and :class:`~fjmanip.controllers.CorrectedComposite`, the
+paper's DMSAC with the integral-manifold correction. Scenarios (:data:`SCENARIOS`): the
+three plants of Sec. VI, the rigid limit, a payload captured at the end effector,
+stiffness degradation, torque saturation and measurement noise; and the drive made real:
+backlash, Stribeck and LuGre friction and hysteresis added to the nominal joints, and two
+published actuator cards (:mod:`fjmanip.motor.cards`) in place of the paper's motor layer.
 """
 
 from __future__ import annotations
@@ -39,7 +43,9 @@ import numpy as np
 from ..analysis.metrics import polyline_metrics
 from ..controllers.base import Controller
 from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
-from ..controllers.torque_feedback import TorqueFeedbackPBC
+from ..controllers.feedback_linearization import FeedbackLinearization
+from ..controllers.manifold_correction import CorrectedComposite
+from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
 from ..errors import ParameterError, SimulationDiverged
 from ..io import atomic_write_text, ensure_directory, to_jsonable
 from ..loop.closed_loop import build_loop
@@ -221,6 +227,9 @@ CONTROLLERS: tuple[str, ...] = (
     "motor_pd",
     "model_based",
     "torque_pbc",
+    "torque_impedance",
+    "feedback_linearization",
+    "dmsac_manifold",
 )
 
 
@@ -255,6 +264,15 @@ def design_controllers(duration: float | None = None) -> dict[str, Callable[[], 
         "model_based": lambda: ModelBasedComposite.design(nominal, out, ideal, kv, sample_time=dt),
         "torque_pbc": lambda: TorqueFeedbackPBC.design(
             nominal, out, q0, ideal.bandwidth, sample_time=dt
+        ),
+        "torque_impedance": lambda: TorqueFeedbackImpedance.design(
+            nominal, out, q0, ideal.bandwidth, sample_time=dt
+        ),
+        "feedback_linearization": lambda: FeedbackLinearization.design(
+            nominal, out, ideal, sample_time=dt
+        ),
+        "dmsac_manifold": lambda: CorrectedComposite(
+            paper_controller("dmsac"), nominal, out, ideal
         ),
     }
 

@@ -197,9 +197,11 @@ def test_feedback_linearization_joins_on_an_arm_of_the_reduced_model():
     loop = study.build({"controller": "feedback_linearization", "stiffness_scale": 1.2}, 0)
     a, b = run_loop(loop, "python"), run_loop(loop, "compiled")
     assert b.metadata["engine"] == "compiled" and np.abs(a.q - b.q).max() < 1e-12
-    with pytest.raises(ParameterError, match="--output joint"):
-        ArmStudy(ARM, duration=1.0, output="task:x,y,rz",
-                 controller="feedback_linearization").prepare()  # fmt: skip
+    task = ArmStudy(ARM, duration=3.0, output="task:x,y,rz")  # and on the output
+    rows = campaign(task, ParameterSpace(grid={"controller": ["feedback_linearization"]}),
+                    None, workers=1, progress=False).rows  # fmt: skip
+    travel = float(np.max(task.runs["feedback_linearization"].trajectory.travel))
+    assert rows[0]["status"] == "ok" and rows[0]["max_error"] < 0.05 * travel, rows
 
 
 def test_baselines_run_compiled_as_in_python(ur5_gravity):

@@ -11,6 +11,7 @@ import fjmanip
 from fjmanip.controllers.feedback_linearization import (
     FeedbackLinearization,
     jerk_level_terms,
+    output_jet,
     pole_gains,
 )
 from fjmanip.errors import DimensionError, ParameterError
@@ -65,6 +66,64 @@ def test_jerk_level_terms_are_the_plants_own_derivatives():
     np.testing.assert_allclose(dddq, jerk, rtol=1e-3, atol=1e-4 * np.abs(jerk).max())
     lhs, rhs = M @ snap + h2, K * (z_dot[3 * n :] - z_dot[2 * n : 3 * n])
     assert np.abs(lhs - rhs).max() < 1e-3 * np.abs(rhs).max(), (lhs, rhs)
+
+
+def _pose(link, q):
+    """The 6-D pose output of the UR5's tool, its rotation relative to that at q."""
+    rot = link.frame_kinematics(q, np.zeros(link.n)).rotation
+    return TaskSpaceOutput(("x", "y", "z", "rx", "ry", "rz"), reference_rotation=rot)
+
+
+def test_the_output_jet_is_the_outputs_own_derivatives_along_the_path():
+    """ẋ … x⁽⁴⁾ of x(q(s)) against a polynomial fitted to x over a wider stencil."""
+    plant = _reduced_ur5()
+    link, rng = plant.link, np.random.default_rng(5)
+    q = Q0 + 0.1 * rng.normal(size=6)
+    dq, ddq, dddq = rng.normal(size=6), 3 * rng.normal(size=6), 10 * rng.normal(size=6)
+    out = _pose(link, Q0)
+    jet, J = output_jet(link, out, q, dq, ddq, dddq)
+    s = np.linspace(-0.04, 0.04, 41)
+    xs = np.array([out.position(link, link.integrate(q, t * (dq + t * (ddq / 2 + t * dddq / 6))))
+                   for t in s])  # fmt: skip
+    coef = np.polynomial.polynomial.polyfit(s, xs, 10)  # x(s) = Σ c_k s^k
+    for k in range(5):
+        exact = coef[k] * float(np.prod(np.arange(1, k + 1)))
+        scale = np.abs(exact).max()
+        assert np.abs(jet[k] - exact).max() < 1e-4 * scale, (k, jet[k], exact)
+    np.testing.assert_allclose(jet[1], J @ dq, rtol=1e-12, atol=1e-14)
+    joint = JointSpaceOutput(alpha=1.0).bind(link)  # the identity output: q's own, drift 0
+    jq, Jq = output_jet(link, joint, q, dq, ddq, dddq)
+    np.testing.assert_allclose(jq[:4], [q, dq, ddq, dddq], rtol=1e-6, atol=1e-6)
+    assert np.abs(jq[4]).max() < 1e-3 and np.array_equal(Jq, np.eye(6))
+
+
+def _task_regulation(dt, engine=ENGINE, duration=0.4):
+    """From an initial pose error, the task-space law's error against the designed decay."""
+    plant = _reduced_ur5()
+    out = _pose(plant.link, Q0)
+    im = fjmanip.IdealModel.second_order(6, 10.0, 0.9, 1.0)
+    ctrl = FeedbackLinearization.design(plant, out, im, omega_c=20.0)
+    off = 1e-3 * np.array([1.0, -1.0, 0.5, 0.5, -1.0, 1.0])
+    x_d = out.position(plant.link, Q0)
+    hold = CallableTrajectory(lambda t: (x_d, np.zeros(6)), 6)
+    loop = build_loop(plant, ctrl, output=out, trajectory=hold, ideal_model=im,
+                      duration=duration, dt=dt, q0=Q0 + off, qm0=Q0 + off)  # fmt: skip
+    r = run_loop(loop, engine)
+    e0 = np.zeros((4, 6))
+    e0[0] = x_d - out.position(plant.link, Q0 + off)
+    return np.abs((x_d - r.x) - _predicted(ctrl.gains, e0, r.t)).max(), r
+
+
+def test_in_task_space_the_pose_error_decays_as_designed():
+    """The 6-D pose's error follows the placed poles (to the hold's O(dt)), both engines."""
+    (coarse, _), (fine, _) = _task_regulation(2e-5), _task_regulation(1e-5)
+    print(f"deviation from the designed decay: {coarse:.3g} (dt 2e-5), {fine:.3g} (dt 1e-5)")
+    assert fine < 1e-6
+    assert 1.6 < coarse / fine < 2.4  # first order in dt: the zero-order hold, not the law
+    if ENGINE == "compiled":  # the engines agree (on the first 2000 steps)
+        (_, py), (_, cc) = (_task_regulation(1e-5, e, duration=0.02) for e in ("python", ENGINE))
+        assert cc.metadata["engine"] == "compiled" and py.metadata["engine"] == "python"
+        assert np.abs(py.q - cc.q).max() < 1e-12 and np.abs(py.x - cc.x).max() < 1e-12
 
 
 def _predicted(gains, e0, t):
@@ -123,11 +182,11 @@ def test_a_smooth_reference_under_gravity_is_tracked_with_the_designed_dynamics(
     assert 1.6 < coarse / fine < 2.4
 
 
-def test_joint_space_only_and_positive_gains():
+def test_a_square_output_and_positive_gains():
     plant = _reduced_ur5()
     im = fjmanip.IdealModel.second_order(6, 10.0, 0.9, 1.0)
     task = TaskSpaceOutput(["x", "y", "z"], "tool0")
-    with pytest.raises(ParameterError, match="--output joint"):
+    with pytest.raises(DimensionError, match="square"):
         FeedbackLinearization(plant, task, im, [1.0, 1.0, 1.0, 1.0])
     out = JointSpaceOutput(alpha=1.0).bind(plant.link)
     for unstable in ([1.0, -1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 1.0]):  # the second: Routh fails

@@ -262,6 +262,8 @@ def _law(cls, plant, output, ideal):
     from fjmanip.paper import paper_dmsac_gains, paper_dsac_gains, paper_initial_configuration
 
     m = output.dim
+    if cls == "FeedbackLinearization on (x, y)":
+        return fjmanip.FeedbackLinearization.design(plant, output, ideal)
     made = {
         fjmanip.DSAC: lambda: fjmanip.DSAC(paper_dsac_gains()),
         fjmanip.DMSAC: lambda: fjmanip.DMSAC(paper_dmsac_gains()),
@@ -289,7 +291,11 @@ def _law(cls, plant, output, ideal):
     return made[cls]()
 
 
-@pytest.mark.parametrize("cls", COMPILED_CONTROLLERS, ids=lambda c: c.__name__)
+#: Each compiled law, and feedback linearisation once more on the task output (its jet).
+ENGINE_CASES = [*COMPILED_CONTROLLERS, "FeedbackLinearization on (x, y)"]
+
+
+@pytest.mark.parametrize("cls", ENGINE_CASES, ids=lambda c: getattr(c, "__name__", c))
 def test_every_compiled_law_equals_the_python_engine(cls):
     from fjmanip.loop import build_loop, run_loop
     from fjmanip.paper import (

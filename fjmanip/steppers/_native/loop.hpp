@@ -41,10 +41,11 @@ struct Kin {
   pinocchio::FrameIndex fid = 0;
 };
 
-// The five-point central-difference weights of a first and a second derivative at
+// The five-point central-difference weights of the first to the third derivative at
 // s = -2h .. 2h (fjmanip/controllers/differences.py FIVE_POINT).
 constexpr double kD1[5] = {1.0 / 12.0, -8.0 / 12.0, 0.0 / 12.0, 8.0 / 12.0, -1.0 / 12.0};
 constexpr double kD2[5] = {-1.0 / 12.0, 16.0 / 12.0, -30.0 / 12.0, 16.0 / 12.0, -1.0 / 12.0};
+constexpr double kD3[5] = {-0.5, 1.0, 0.0, -1.0, 0.5};
 
 // The command's acceleration x_rd'' as the difference of the last two commanded rates over
 // the control period, zero at the first call (fjmanip/controllers/differences.py CommandRate).
@@ -592,7 +593,8 @@ struct Loop {
 
   // FeedbackLinearization (fjmanip/controllers/feedback_linearization.py): the reference
   // and its derivatives from the ideal model, q-ddot, q-dddot and h2 from the nominal
-  // model, tau = J_m (q-ddot + K^-1 (M v + h2)) + K (q_m - q).
+  // model, tau = J_m (q-ddot + K^-1 (M v + h2)) + K (q_m - q). In task space v is
+  // the joint snap J_y^-1 (v_x - d) of the error law written on the output.
   void feedback_linearization(int kk, const Vec& q, const Vec& dq, const Vec& qm,
                               const Vec& dqm) {
     const Eigen::Map<const Vec> xm(XM + static_cast<long>(kk) * nm, nm);
@@ -623,11 +625,36 @@ struct Loop {
       h2 += kD2[j + 2] * pinocchio::rnea(md, dd, path, vel, acc);
     }
     h2 /= fl_step * fl_step;
+    // the output's x and its first three derivatives: in joint space q and the path's
+    // own; in task space from the exact rate J_y(q(s)) q-dot(s) along the same path on the
+    // nominal kinematics, differenced (its third derivative, at a zero joint snap, is the
+    // drift d of x'''' = J_y q'''' + d)
+    Vec x0 = q, x1 = dq, x2 = ddq, x3 = dddq, drift;
+    Mat Jo;
+    if (out_kind != 0) {
+      eval(nom, q, dq, false, xb, xdb, Jb, eeb);
+      x0 = xb, x1 = xdb, Jo = Jb;
+      x2.setZero(n), x3.setZero(n), drift.setZero(n);
+      for (int j = -2; j <= 2; ++j) {
+        const double s = j * fl_step;
+        const Vec dv = s * (dq + s * (ddq / 2.0 + s * dddq / 6.0));
+        pinocchio::integrate(md, q, dv, path);
+        vel = dq + s * (ddq + s * dddq / 2.0);
+        eval(nom, path, vel, false, xb, xdb, Jb, eeb);
+        x2 += kD1[j + 2] * xdb, x3 += kD2[j + 2] * xdb, drift += kD3[j + 2] * xdb;
+      }
+      const double s2 = fl_step * fl_step;
+      x2 /= fl_step, x3 /= s2, drift /= s2 * fl_step;
+    }
     const double k0 = fl_gain[0], k1 = fl_gain[1], k2 = fl_gain[2], k3 = fl_gain[3];
     Vec v(n);
     for (int i = 0; i < n; ++i)
-      v[i] = d3[n + i] + k3 * (d2[n + i] - dddq[i]) + k2 * (d1[n + i] - ddq[i]) +
-             k1 * (xm[n + i] - dq[i]) + k0 * (xm[i] - q[i]);
+      v[i] = d3[n + i] + k3 * (d2[n + i] - x3[i]) + k2 * (d1[n + i] - x2[i]) +
+             k1 * (xm[n + i] - x1[i]) + k0 * (xm[i] - x0[i]);
+    if (out_kind != 0) {  // the joint snap (the right side first: solve must not alias v)
+      const Vec vx = v - drift;
+      v = Jo.partialPivLu().solve(vx);
+    }
     const Vec Mv = M * v;
     for (int i = 0; i < n; ++i) tau[i] = jm[i] * (ddq[i] + (Mv[i] + h2[i]) / fl_k[i]) + tj[i];
   }

@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 16;
+constexpr int kAbi = 17;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -516,8 +516,8 @@ void set_feedback_linearization(LoopHandle& h, Kinematics nom, const Array& gain
   Loop& L = *h.loop;
   if (L.law != 4) throw std::invalid_argument("set_feedback_linearization needs config.law = 4");
   if (!(step > 0.0) || !(period > 0.0)) throw std::invalid_argument("step, period > 0");
-  if (L.out_kind != 0 || L.m != L.n || L.nm != 2 * L.n || L.pm != 2 * L.n)
-    throw std::invalid_argument("feedback linearisation needs joint space, n_m = p_m = 2n");
+  if (L.m != L.n || L.nm != 2 * L.n || L.pm != 2 * L.n)
+    throw std::invalid_argument("feedback linearisation needs m = n, n_m = p_m = 2n");
   set_nominal(h, nom);
   const int n = L.n;
   L.fl_gain = copy_vec(data_of<double>(gains, "gains", {4}), 4);
