@@ -270,14 +270,17 @@ def test_compare_command_writes_its_table_and_figures(tmp_path, capsys):
 def test_campaign_command_runs_and_resumes(tmp_path, capsys):
     argv = ["campaign", "--study", "paper-montecarlo", "--out", str(tmp_path), "--duration", "1",
             "--samples", "2", "--workers", "1"]  # fmt: skip
+    from fjmanip.campaign.studies import STUDIES
+
+    runs = 2 * len(STUDIES["paper-montecarlo"](1.0, 2, 0)[1].grid["controller"])  # 2 a law
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "| dsac | 2/2 |" in out and "8 runs computed, 0 already done" in out
+    assert "| dsac | 2/2 |" in out and f"{runs} runs computed, 0 already done" in out
     folder = tmp_path / "paper-montecarlo"
     for name in ("table.csv", "summary.md", "paper-montecarlo_stiffness_scale.png"):
         assert (folder / name).is_file()
     assert main(argv) == 0
-    assert "0 runs computed, 8 already done" in capsys.readouterr().out
+    assert f"0 runs computed, {runs} already done" in capsys.readouterr().out
 
 
 def test_joint_lists_do_not_swallow_the_robot(tmp_path):
