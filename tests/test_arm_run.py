@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from generated_tables import GEN, differing_pages
 
 from fjmanip.arm_laws import ARM_LAWS
 from fjmanip.arm_run import (
@@ -30,12 +31,21 @@ def test_parse_output():
             parse_output(bad)
 
 
+def _check_table(name, rows, make):
+    """The battery's table in the docs is what these rows print (wall time aside)."""
+    fresh = make(rows)
+    differ = differing_pages(name, fresh)
+    assert not differ, f"{name} differs from the code's in {', '.join(differ)}:\n{fresh}"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "arms", [BATTERY, OTHER_ARMS, LARGER_ROBOT_ARMS], ids=["battery", "other-arms", "larger"]
+    ("name", "arms"),
+    [("any-arm", BATTERY), ("other-arms", OTHER_ARMS), ("larger-robots", LARGER_ROBOT_ARMS)],
 )
-def test_every_arm_is_stable_and_tracks_within_5_percent_of_its_travel(arms):
+def test_every_arm_is_stable_and_tracks_within_5_percent_of_its_travel(name, arms):
     rows = run_battery(arms)
+    _check_table(name, rows, GEN.arm_table)
     assert len(rows) == 2 * len(arms)
     for r in rows:
         who = f"{r['label']} {r['law']}"
@@ -49,15 +59,13 @@ def test_every_arm_is_stable_and_tracks_within_5_percent_of_its_travel(arms):
 @pytest.mark.slow
 def test_every_law_runs_on_the_papers_arm_and_the_ur5_within_5_percent_where_it_holds(tmp_path):
     rows = run_battery(LAW_ARMS, ARM_LAWS)
+    _check_table("any-arm-laws", rows, GEN.laws_table)
     assert len(rows) == len(ARM_LAWS) * len(LAW_ARMS)
     options = {label: (name, o) for label, name, o in LAW_ARMS}
     for r in rows:
         who = f"{r['label']} {r['law']}"
         name, o = options[r["label"]]
-        if r["status"] == "refused":  # feedback linearisation is joint space only
-            assert r["law"] == "feedback_linearization" and "output" in o, who
-            assert "joint-space output" in r["reason"], who
-            continue
+        assert r["status"] != "refused", (who, r.get("reason"))  # each law takes each arm
         if r["diverged_at_s"] is not None:  # static feedback does not linearise rotor bodies
             coupling = prepare_arm(battery_robot(name, tmp_path), **o).plant.motor.coupling
             assert r["law"] == "feedback_linearization" and coupling != "none", who

@@ -9,23 +9,8 @@ generator is ``docs/tables.py`` (not part of the package).
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
-
-ROOT = Path(__file__).parents[1]
-
-
-def _generator():
-    spec = importlib.util.spec_from_file_location("fjmanip_docs_tables", ROOT / "docs/tables.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-GEN = _generator()
-BLOCKS = GEN.blocks()
+from generated_tables import BATTERY_TABLES, BLOCKS, GEN, differing_pages
 
 
 def test_the_pages_carry_every_generated_table_and_no_unknown_one():
@@ -33,6 +18,7 @@ def test_the_pages_carry_every_generated_table_and_no_unknown_one():
     assert names == set(GEN.TABLES)
     readme = {name for page, name, _ in BLOCKS if page.name == "README.md"}
     assert "paper-comparison" in readme  # the headline table
+    assert set(BATTERY_TABLES) <= names
 
 
 def test_write_replaces_only_the_named_blocks(tmp_path):
@@ -46,25 +32,9 @@ def test_write_replaces_only_the_named_blocks(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(GEN.TABLES))
+@pytest.mark.parametrize("name", [n for n in GEN.TABLES if n not in BATTERY_TABLES])
 def test_generated_tables_are_regenerated_exactly(name):
-    fresh = GEN.TABLES[name](None)  # one test a table, so that the workers share them out
-    differ = sorted(
-        str(page.relative_to(ROOT))
-        for page, block, text in BLOCKS
-        if block == name and _mask(name, fresh) != _mask(name, text)
-    )
+    """One test a table, so that the workers share them out (batteries: test_arm_run.py)."""
+    fresh = GEN.TABLES[name](None)
+    differ = differing_pages(name, fresh)
     assert not differ, f"{name} differs from the code's in {', '.join(differ)}:\n{fresh}"
-
-
-def _mask(name: str, table: str) -> str:
-    """The table without its machine-dependent column (wall time), if it has one."""
-    col = GEN.VOLATILE_COLUMN.get(name)
-    if col is None:
-        return table
-    rows = []
-    for line in table.splitlines():
-        cells = line.strip("|").split("|")
-        cells[col] = " * "
-        rows.append("|".join(cells))
-    return "\n".join(rows)
