@@ -29,7 +29,7 @@ from fjmanip.campaign.space import space_from_specs
 from fjmanip.campaign.studies import run_study
 from fjmanip.identify.demo import quanser_loop
 from fjmanip.paper.benchmark import ALL_CASES, CaseOutcome, run_case
-from fjmanip.paper.compare import CONTROLLERS, compare_table, number_cell, run_compare
+from fjmanip.paper.compare import compare_table, number_cell, run_compare
 from fjmanip.paper.floating import CONTROLLER_FACTORS, floating_table, free_floating_sweep
 from fjmanip.paper.preset import (
     PAPER,
@@ -240,6 +240,11 @@ def _peak_effort(row: dict[str, Any]) -> str:
     return f"{row['peak_effort'][joint]:.3g}" + ("" if unit == "N·m" else f" {unit}")
 
 
+#: The free-floating sweep's laws: the paper's and the baselines it names. The later laws
+#: of ``fjmanip compare`` (the impedance, feedback linearisation, the corrected composite)
+#: run on the Python engine on a free base, minutes of the regeneration; they are left out.
+FLOATING_CONTROLLERS = ("dsac", "dmsac", "fixed_gain", "motor_pd", "model_based", "torque_pbc")
+
 #: Per table, the column that varies from machine to machine (wall time), by index.
 VOLATILE_COLUMN: dict[str, int] = {
     "any-arm": -1,
@@ -335,7 +340,7 @@ TABLES: dict[str, Callable[[float | None], str]] = {
     "any-arm-laws": lambda d: laws_table(run_battery(LAW_ARMS, ARM_LAWS)),
     "free-floating": lambda d: floating_table(free_floating_sweep(duration=d)),
     "free-floating-controllers": lambda d: floating_table(
-        free_floating_sweep(CONTROLLER_FACTORS, duration=d, controllers=CONTROLLERS)
+        free_floating_sweep(CONTROLLER_FACTORS, duration=d, controllers=FLOATING_CONTROLLERS)
     ),
     "identify": lambda d: identify_table(quanser_loop()),
 }
