@@ -165,11 +165,11 @@ class PaperStudy(Scenario):
             return CorrectedComposite(dmsac, nominal, out, ideal)
         if name == "feedback_linearization":  # g scales the error dynamics' bandwidth
             return FeedbackLinearization.design(nominal, out, ideal, g * ideal.bandwidth, dt)
-        if name in ("torque_pbc", "torque_impedance"):
+        if name == "torque_pbc":
             tp = TorqueFeedbackPBC.design(nominal, out, q0, ideal.bandwidth, sample_time=dt)
-            if name == "torque_pbc":
-                return TorqueFeedbackPBC(nominal, out, tp.kp * g, tp.kd * g, tp.inertia_scale,
-                                         0.0, dt)  # fmt: skip
+            return TorqueFeedbackPBC(nominal, out, tp.kp * g, tp.kd * g, tp.inertia_scale,
+                                     0.0, dt)  # fmt: skip
+        if name == "torque_impedance":
             ti = TorqueFeedbackImpedance.design(nominal, out, q0, ideal.bandwidth, sample_time=dt)
             return TorqueFeedbackImpedance(nominal, out, ti.stiffness_x * g, ti.damping_x * g,
                                            ti.inertia_scale, 0.0, dt)  # fmt: skip

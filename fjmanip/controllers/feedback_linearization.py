@@ -290,15 +290,15 @@ class FeedbackLinearization(Controller):
         ddq, dddq, M, h2 = jerk_level_terms(self.plant.link, K, meas.q, meas.dq, meas.qm,
                                             meas.dqm)  # fmt: skip
         k0, k1, k2, k3 = self.gains
-        if isinstance(self.output, JointSpaceOutput):
+        joint = isinstance(self.output, JointSpaceOutput)
+        if joint:
             x = np.array([meas.q, meas.dq, ddq, dddq])
         else:
-            jet, J = output_jet(self.plant.link, self.output, meas.q, meas.dq, ddq, dddq)
-            x = jet[:4]
+            x, J = output_jet(self.plant.link, self.output, meas.q, meas.dq, ddq, dddq)
         v = ref[4] + k3 * (ref[3] - x[3]) + k2 * (ref[2] - x[2]) + k1 * (ref[1] - x[1])
         v = v + k0 * (ref[0] - x[0])
-        if not isinstance(self.output, JointSpaceOutput):
-            v = np.linalg.solve(J, v - jet[4])  # the joint snap q⁽⁴⁾ that gives x⁽⁴⁾ = v
+        if not joint:
+            v = np.linalg.solve(J, v - x[4])  # the joint snap q⁽⁴⁾ that gives x⁽⁴⁾ = v
         return self._jm * (ddq + (M @ v + h2) / K) + K * (meas.qm - meas.q)
 
     def compiled_law(self) -> FeedbackLinearizationLaw:
