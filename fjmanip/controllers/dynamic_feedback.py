@@ -1,0 +1,394 @@
+"""De Luca's dynamic feedback linearisation of a flexible-joint arm with rotor–link coupling.
+
+The complete model of an arm whose rotor j rides on link j − 1 (the Appendix's (A1)–(A2),
+coupling ``"constant"``; any serial arm of revolute joints, coupling ``"rotor_bodies"``)
+has the rotors' accelerations in the link equation,
+
+    ℓ(q, q_m) ≡ M(q)q̈ + S(q)q̈_m + n(q, q̇, q̇_m) = K(q_m − q),
+    μ(q, q_m) ≡ S(q)ᵀq̈ + J_m q̈_m + n_m(q, q̇) = τ − K(q_m − q),
+
+ℓ and μ the link and rotor rows of the plant's inverse dynamics (RNEA on the 2n-body tree
+for ``"rotor_bodies"``, RNEA plus S q̈_m and Sᵀq̈ for ``"constant"``). S is strictly upper
+triangular: link j feels only the rotors it carries further out. Static feedback then
+no longer linearises the arm (Spong's law, :mod:`~fjmanip.controllers.
+feedback_linearization`, needs S = 0), but dynamic feedback does, with the link angles q
+as the linearising output (A. De Luca and P. Lucibello, "A general algorithm for dynamic
+feedback linearization of robots with elastic joints", ICRA 1998; A. De Luca and W. Book,
+"Robots with flexible elements", Springer Handbook of Robotics, 2016, Sec. 11.1.4).
+
+Here it is built from the flat parametrisation. Row j of the link equation gives
+
+    q_m,j = q_j + K_j⁻¹ ℓ_j(q, q_m,{k > j}),
+
+which needs the rotors further out only (S strictly upper triangular): back-substituted from
+the last joint to the first, it writes q_m and then τ = μ + K(q_m − q) as functions of q and
+its time derivatives up to order N = 2d + 4, d the longest chain of links j → k → … each
+coupled to a later rotor (:func:`~fjmanip.controllers.feedback_linearization.
+coupling_depth`). Every derivative is exact: ℓ and μ are evaluated on Taylor series along
+q's jet (:class:`~fjmanip.robot.taylor.TaylorRNEA`), not differenced. The law
+
+* keeps q's derivatives of order 4 … N − 1 as its compensator's state ξ (2dn numbers; none
+  for the reduced model, where the law is Spong's static one);
+* finds q̈ and q⃛ from the measured (q, q_m, q̇, q̇_m) and ξ by Newton's method on the
+  flat map's first two coefficients, q_m(q, …) = q_m and q̇_m(q, …) = q̇_m (to
+  :data:`NEWTON_TOLERANCE`, warm-started from the last sample);
+* sets q⁽ᴺ⁾ = v = q_d⁽ᴺ⁾ + Σ_{i<N} k_i (q_d⁽ⁱ⁾ − q⁽ⁱ⁾), the error dynamics
+  e⁽ᴺ⁾ + k_{N−1}e⁽ᴺ⁻¹⁾ + … + k₀e = 0 placed by pole assignment (N poles at −ω_c by
+  default), and applies the τ of the flat map;
+* integrates ξ over the control period as the chain of integrators it is, v held.
+
+In closed loop with the exact model and a continuous-time law, every joint's error obeys the
+designed N-th order dynamics; sampled with a zero-order hold it does so to O(T). The
+reference is the ideal model's (eq. (7)) state and its derivatives up to order N from the
+ideal model itself, as for Spong's law (the command's rates beyond ẍ_rd neglected).
+
+The law needs the full state (link and motor angles and rates) and a nominal plant with
+linear springs (their tangent stiffness at zero deflection) and no friction or transmission
+damping (both left out of the inverse, as for Spong's law). Joint space only.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_vector
+from ..errors import ControllerError, DimensionError, ParameterError
+from ..motor.coupling import rotor_body_model
+from ..outputs.base import Output
+from ..outputs.joint_space import JointSpaceOutput
+from ..plant.base import FlexibleJointPlant
+from ..robot.taylor import TaylorRNEA, derivative
+from .base import Controller, LoopDimensions, Measurement
+from .differences import CommandRate, command_derivatives
+from .feedback_linearization import coupling_depth
+
+__all__ = ["NEWTON_TOLERANCE", "CoupledInverseDynamics", "DynamicFeedbackLinearization",
+           "chain_gains"]  # fmt: skip
+
+#: Newton's method stops when the step in (q̈, q⃛) is below this fraction of their size.
+NEWTON_TOLERANCE = 1e-12
+_MAX_NEWTON = 12
+
+
+def chain_gains(poles: ArrayLike) -> NDArray[np.float64]:
+    """k₀ … k_{N−1} of e⁽ᴺ⁾ + k_{N−1}e⁽ᴺ⁻¹⁾ + … + k₀e = 0 with the given N poles.
+
+    Parameters
+    ----------
+    poles : array_like
+        N ≥ 1 poles, 1/s, real and negative or in conjugate pairs with negative real parts.
+
+    Returns
+    -------
+    numpy.ndarray
+        [k₀, …, k_{N−1}], shape (N,).
+    """
+    p = np.asarray(poles, dtype=complex).ravel()
+    if p.size < 1 or not np.all(np.isfinite(p)) or np.any(p.real >= 0):
+        raise ParameterError("poles", np.asarray(poles).tolist(), "poles with negative real "
+                             "parts (conjugate pairs for complex ones)")  # fmt: skip
+    c = np.poly(p)
+    if np.abs(c.imag).max() > 1e-9 * np.abs(c).max():
+        raise ParameterError("poles", p.tolist(), "conjugate pairs for complex poles")
+    return np.asarray(c.real[:0:-1], dtype=float)
+
+
+class CoupledInverseDynamics:
+    """The rows ℓ and μ of a plant's inverse dynamics, on jets of q and q_m (module docstring).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        A fixed-base plant of coupling ``"none"``, ``"constant"`` or ``"rotor_bodies"``.
+    """
+
+    def __init__(self, plant: FlexibleJointPlant) -> None:
+        from ..plant.floating import FreeFloatingPlant
+
+        if isinstance(plant, FreeFloatingPlant):
+            raise ParameterError("plant", plant.name or type(plant).__name__, "a fixed-base "
+                                 "plant (the law inverts a serial arm's model)")  # fmt: skip
+        self.n = n = plant.n
+        self.coupling = str(plant.motor.coupling)
+        self._jm = np.asarray(plant.motor.rotor_inertia, float)
+        self._S = np.zeros((n, n))
+        self._Mr = np.zeros((n, n))
+        if self.coupling == "rotor_bodies":
+            aug, li, ri = rotor_body_model(plant.link, self._jm)
+            self._rnea = TaylorRNEA(aug)
+            self._li, self._ri = np.asarray(li), np.asarray(ri)
+        else:
+            self._rnea = TaylorRNEA(plant.link.model)
+            if self.coupling == "constant":
+                self._S = np.asarray(plant.coupling_matrix, float)
+                if plant.motor.rotor_on_link_inertia:
+                    self._Mr = (self._S / self._jm) @ self._S.T
+
+    def __call__(
+        self, q: NDArray[np.float64], qm: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """ℓ and μ along the jets of q and q_m.
+
+        Parameters
+        ----------
+        q, qm : numpy.ndarray
+            Jets of the link and motor angles, shape (L + 2, …, n), rad per sᵏ.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The jets of ℓ and μ, each shape (L, …, n), N·m per sᵏ.
+        """
+        dq, dqm = derivative(q), derivative(qm)
+        ddq, ddqm = derivative(dq), derivative(dqm)
+        L = ddq.shape[0]
+        if self.coupling == "rotor_bodies":
+            shape = (*q.shape[:-1], 2 * self.n)
+            jets = []
+            for a, b in ((q, qm), (dq, dqm), (ddq, ddqm)):
+                x = np.empty(shape)[:L]
+                x[..., self._li], x[..., self._ri] = a[:L], b[:L]
+                jets.append(x)
+            tau = self._rnea(*jets)
+            return tau[..., self._li], tau[..., self._ri]
+        link = self._rnea(q[:L], dq[:L], ddq)
+        if self.coupling == "constant":
+            link = link + ddqm @ self._S.T + ddq @ self._Mr.T
+        return link, self._jm * ddqm + ddq @ self._S
+
+
+class DynamicFeedbackLinearization(Controller):
+    """Exact linearisation of the coupled model by dynamic feedback (module docstring).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The nominal plant: its link model, its coupling (S, or the rotor bodies), its
+        springs' tangent stiffness at zero deflection K and its rotor inertias J_m.
+    output : Output
+        Joint space (the linearising output is q).
+    ideal_model : IdealModel
+        Eq. (7), second order: the reference and its derivatives.
+    gains : array_like
+        [k₀, …, k_{N−1}] of the error dynamics (:func:`chain_gains`), shape (N,),
+        N = 2d + 4 the output's relative degree (:attr:`order`).
+    sample_time : float, optional
+        Control period, s.
+    initial : array_like, optional
+        The compensator's start ξ(0) = [q⁽⁴⁾; …; q⁽ᴺ⁻¹⁾](0), shape (N − 4, n), rad/sᵏ;
+        zero (at rest) by default.
+    """
+
+    name = "dynamic_feedback_linearization"
+
+    def __init__(
+        self,
+        plant: FlexibleJointPlant,
+        output: Output,
+        ideal_model: Any,
+        gains: ArrayLike,
+        sample_time: float | None = None,
+        initial: ArrayLike | None = None,
+    ) -> None:
+        output.check_square(plant.link)
+        if not isinstance(output, JointSpaceOutput):
+            raise ParameterError("output", type(output).__name__, "the joint-space output "
+                                 "(dynamic feedback linearises q)")  # fmt: skip
+        self.plant, self.output, self.ideal_model = plant, output, ideal_model
+        self.model = CoupledInverseDynamics(plant)
+        self.depth = coupling_depth(plant)
+        #: The linearising output's relative degree N = 2d + 4.
+        self.order = N = 2 * self.depth + 4
+        self.gains = as_vector("gains", gains, N)
+        roots = np.roots([1.0, *self.gains[::-1]])
+        if not np.all(roots.real < 0):
+            raise ParameterError("gains", self.gains.tolist(), f"k0..k{N - 1} of a Hurwitz "
+                                 f"polynomial of degree {N} (chain_gains)")  # fmt: skip
+        n = plant.n
+        self.initial = np.zeros((N - 4, n))
+        if initial is not None:
+            start = np.asarray(initial, dtype=float)
+            if start.size != (N - 4) * n or not np.all(np.isfinite(start)):
+                raise ParameterError("initial", start.tolist(), f"finite q⁽⁴⁾ … q⁽{N - 1}⁾, "
+                                     f"shape ({N - 4}, {n})")  # fmt: skip
+            self.initial = start.reshape(N - 4, n)
+        self.sample_time = sample_time
+        self._k = np.asarray(plant.motor.stiffness.tangent_stiffness(np.zeros(n)), float)
+        self._command = CommandRate()
+        self._fact = np.array([math.factorial(k) for k in range(N + 1)], dtype=float)
+        self._xi = self.initial.copy()
+        self._u: NDArray[np.float64] | None = None
+        self._period = 0.0
+        self.newton_iterations = 0
+
+    @classmethod
+    def design(
+        cls,
+        plant: FlexibleJointPlant,
+        output: Output,
+        ideal_model: Any,
+        omega_c: float | None = None,
+        sample_time: float | None = None,
+    ) -> DynamicFeedbackLinearization:
+        """N error poles at −ω_c, ω_c the ideal model's bandwidth by default (any arm).
+
+        Parameters
+        ----------
+        plant : FlexibleJointPlant
+            The nominal plant.
+        output : Output
+            Joint space.
+        ideal_model : IdealModel
+            Eq. (7), second order.
+        omega_c : float, optional
+            The error dynamics' bandwidth, rad/s.
+        sample_time : float, optional
+            Control period, s.
+        """
+        w = ideal_model.bandwidth if omega_c is None else float(omega_c)
+        if not w > 0:
+            raise ParameterError("omega_c", w, "a positive bandwidth, rad/s")
+        N = 2 * coupling_depth(plant) + 4
+        return cls(plant, output, ideal_model, chain_gains([-w] * N), sample_time)
+
+    def reset(self, dims: LoopDimensions) -> None:
+        """Check the loop's sizes; restart the compensator at ξ(0); forget ẋ_rd.
+
+        Parameters
+        ----------
+        dims : LoopDimensions
+            The sizes of the run.
+        """
+        if dims.m != dims.n or dims.n_m != 2 * dims.m or dims.p_m != 2 * dims.m:
+            raise DimensionError(
+                f"{self.name}: loop", f"m = n, n_m = p_m = 2m (n = {dims.n})",
+                f"m = {dims.m}, n_m = {dims.n_m}, p_m = {dims.p_m}",
+                "a square output and a second-order ideal model",
+            )  # fmt: skip
+        self._period = float(self.sample_time or dims.dt)
+        self._command.reset(self._period)
+        self._xi, self._u, self.newton_iterations = self.initial.copy(), None, 0
+
+    def reference(
+        self,
+        x_m: NDArray[np.float64],
+        u_m: NDArray[np.float64],
+        command_acceleration: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """q_d and its derivatives up to order N from the ideal model, shape (N + 1, n).
+
+        Parameters
+        ----------
+        x_m, u_m : numpy.ndarray
+            The ideal model's state [x_rm; ẋ_rm] and input [x_rd; ẋ_rd], shape (2n,).
+        command_acceleration : numpy.ndarray, optional
+            ẍ_rd, shape (n,), rad/s²; zero by default.
+        """
+        im, n = self.ideal_model, self.plant.n
+        du, ddu = command_derivatives(u_m, command_acceleration)
+        rates, d = [x_m[n:]], np.asarray(im.A @ x_m + im.B @ u_m)
+        for k in range(self.order - 1):
+            rates.append(d[n:])
+            d = im.A @ d + (im.B @ du if k == 0 else im.B @ ddu if k == 1 else 0.0)
+        return np.array([x_m[:n], *rates])
+
+    def flat_map(
+        self, jet: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """q_m's jet, ℓ's jet and τ's jet from q's, by back-substitution (module docstring).
+
+        Parameters
+        ----------
+        jet : numpy.ndarray
+            q's Taylor coefficients q⁽ᵏ⁾/k!, k = 0 … N, shape (N + 1, …, n).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The jets of q_m (rad per sᵏ), of ℓ and of τ (N·m per sᵏ); each is exact
+            for joint j up to order N − 2 − 2d_j or more (d_j: the chain from j), enough
+            for q_m, q̇_m and τ at t = 0 (the first one or two coefficients).
+        """
+        K = self._k
+        qm = jet.copy()
+        for _ in range(self.depth + 1):  # joint j is exact after 1 + (its chain) sweeps
+            link, _ = self.model(jet, qm)
+            qm = jet.copy()
+            qm[: link.shape[0]] += link / K
+        link, motor = self.model(jet, qm)
+        L = motor.shape[0]
+        return qm, link, motor + K * (qm[:L] - jet[:L])
+
+    def _residual(self, jet: NDArray[np.float64], meas: Measurement) -> NDArray[np.float64]:
+        """K(q_m(q, …) − q_m), K(q̇_m(q, …) − q̇_m) over a batch of jets, shape (…, 2n)."""
+        K, qm = self._k, jet.copy()
+        link = np.zeros(0)
+        for _ in range(self.depth + 1):
+            link, _ = self.model(jet, qm)
+            qm = jet.copy()
+            qm[: link.shape[0]] += link / K
+        r0 = link[0] - K * (meas.qm - meas.q)
+        r1 = link[1] - K * (meas.dqm - meas.dq)
+        return np.concatenate((r0, r1), axis=-1)
+
+    def _solve(self, t: float, meas: Measurement) -> NDArray[np.float64]:
+        """The jet of q at this sample, its top coefficient zero: q̈, q⃛ by Newton's method."""
+        N, n, f = self.order, self.plant.n, self._fact
+        jet = np.zeros((N + 1, n))
+        jet[0], jet[1] = meas.q, meas.dq
+        jet[4:N] = self._xi / f[4:N, None]
+        u = self._u
+        if u is None:  # the reduced model's q̈ as a first guess, q⃛ = 0
+            u = np.concatenate((self.plant.link.forward_dynamics(meas.q, meas.dq,
+                                                                 self._k * (meas.qm - meas.q)),
+                                np.zeros(n)))  # fmt: skip
+        eye = np.eye(2 * n)
+        for _ in range(_MAX_NEWTON):
+            h = 1e-4 * (1.0 + np.abs(u))
+            trial = np.concatenate(([u], u + h[:, None] * eye, u - h[:, None] * eye))
+            batch = np.repeat(jet[:, None], trial.shape[0], axis=1)
+            batch[2], batch[3] = trial[:, :n] / 2.0, trial[:, n:] / 6.0
+            r = self._residual(batch, meas)
+            J = (r[1 : 2 * n + 1] - r[2 * n + 1 :]).T / (2.0 * h)
+            step = np.linalg.solve(J, r[0])
+            u = u - step
+            self.newton_iterations += 1
+            if np.all(np.abs(step) <= NEWTON_TOLERANCE * (1.0 + np.abs(u))):
+                break
+        else:
+            raise ControllerError(t, self.name, f"Newton's method for (q̈, q⃛) did not "
+                                  f"converge in {_MAX_NEWTON} iterations (last step "
+                                  f"{np.abs(step).max():.3g})")  # fmt: skip
+        jet[2], jet[3] = u[:n] / 2.0, u[n:] / 6.0
+        return jet
+
+    def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
+        """τ of the flat map at q⁽ᴺ⁾ = v; ξ advanced over the period."""
+        N, f = self.order, self._fact
+        ref = self.reference(meas.x_m, meas.u_m, self._command.acceleration(meas.u_m))
+        jet = self._solve(t, meas)
+        rates = jet[:N] * f[:N, None]  # q, q̇, …, q⁽ᴺ⁻¹⁾
+        v = ref[N] + np.einsum("k,kj->j", self.gains, ref[:N] - rates)
+        jet[N] = v / f[N]
+        tau = self.flat_map(jet)[2][0]
+        # ξ and the next guess of (q̈, q⃛): the chain of integrators over T, v held
+        T = self._period
+        chain = np.concatenate((rates[2:], [v]))  # q̈ … q⁽ᴺ⁾
+        ahead = np.array([sum(chain[k + j] * T**j / f[j] for j in range(len(chain) - k))
+                          for k in range(len(chain))])  # fmt: skip
+        self._xi = ahead[2 : N - 2].copy()
+        self._u = np.concatenate((ahead[0], ahead[1]))
+        return np.asarray(tau)
+
+    def describe(self) -> dict[str, Any]:
+        """The error dynamics' order, gains and poles, and the model's origin."""
+        poles = np.roots([1.0, *self.gains[::-1]])
+        return {**super().describe(), "order": self.order, "coupling_depth": self.depth,
+                "gains": self.gains.tolist(),
+                "poles": [[float(p.real), float(p.imag)] for p in poles],
+                "compensator_initial": self.initial.tolist(),
+                "model": self.plant.describe()}  # fmt: skip
