@@ -25,7 +25,7 @@ the last joint to the first, it writes q_m and then τ = μ + K(q_m − q) as fu
 its time derivatives up to order N = 2d + 4, d the longest chain of links j → k → … each
 coupled to a later rotor (:func:`~fjmanip.controllers.feedback_linearization.
 coupling_depth`). Every derivative is exact: ℓ and μ are evaluated on Taylor series along
-q's jet (:class:`~fjmanip.robot.taylor.TaylorRNEA`), not differenced. The law
+q's jet (:class:`~fjmanip.robot.taylor.TaylorModel`), not differenced. The law
 
 * keeps q's derivatives of order 4 … N − 1 as its compensator's state ξ (2dn numbers; none
   for the reduced model, where the law is Spong's static one);
@@ -42,9 +42,15 @@ designed N-th order dynamics; sampled with a zero-order hold it does so to O(T).
 reference is the ideal model's (eq. (7)) state and its derivatives up to order N from the
 ideal model itself, as for Spong's law (the command's rates beyond ẍ_rd neglected).
 
+In task space (any square output x = h(q): a frame's position, its SO(3) logarithm, any
+subset) the output is linearised instead: x's series along q's jet
+(:class:`~fjmanip.outputs.series.OutputSeries`, exact) gives x … x⁽ᴺ⁻¹⁾ and the drift
+d = x⁽ᴺ⁾ at q⁽ᴺ⁾ = 0 of x⁽ᴺ⁾ = J_y q⁽ᴺ⁾ + d, and the law takes q⁽ᴺ⁾ = J_y⁻¹(v − d), v the
+error law written on x, while J_y stays regular.
+
 The law needs the full state (link and motor angles and rates) and a nominal plant with
 linear springs (their tangent stiffness at zero deflection) and no friction or transmission
-damping (both left out of the inverse, as for Spong's law). Joint space only.
+damping (both left out of the inverse, as for Spong's law).
 """
 
 from __future__ import annotations
@@ -60,8 +66,9 @@ from ..errors import ControllerError, DimensionError, ParameterError
 from ..motor.coupling import rotor_body_model
 from ..outputs.base import Output
 from ..outputs.joint_space import JointSpaceOutput
+from ..outputs.series import OutputSeries
 from ..plant.base import FlexibleJointPlant
-from ..robot.taylor import TaylorRNEA, derivative
+from ..robot.taylor import TaylorModel, derivative
 from .base import Controller, LoopDimensions, Measurement
 from .differences import CommandRate, command_derivatives
 from .feedback_linearization import coupling_depth
@@ -119,10 +126,10 @@ class CoupledInverseDynamics:
         self._Mr = np.zeros((n, n))
         if self.coupling == "rotor_bodies":
             aug, li, ri = rotor_body_model(plant.link, self._jm)
-            self._rnea = TaylorRNEA(aug)
+            self._rnea = TaylorModel(aug).rnea
             self._li, self._ri = np.asarray(li), np.asarray(ri)
         else:
-            self._rnea = TaylorRNEA(plant.link.model)
+            self._rnea = TaylorModel(plant.link.model).rnea
             if self.coupling == "constant":
                 self._S = np.asarray(plant.coupling_matrix, float)
                 if plant.motor.rotor_on_link_inertia:
@@ -170,7 +177,8 @@ class DynamicFeedbackLinearization(Controller):
         The nominal plant: its link model, its coupling (S, or the rotor bodies), its
         springs' tangent stiffness at zero deflection K and its rotor inertias J_m.
     output : Output
-        Joint space (the linearising output is q).
+        A square output: joint space (the linearising output is q) or task space (x(q),
+        through J_y⁻¹).
     ideal_model : IdealModel
         Eq. (7), second order: the reference and its derivatives.
     gains : array_like
@@ -195,10 +203,9 @@ class DynamicFeedbackLinearization(Controller):
         initial: ArrayLike | None = None,
     ) -> None:
         output.check_square(plant.link)
-        if not isinstance(output, JointSpaceOutput):
-            raise ParameterError("output", type(output).__name__, "the joint-space output "
-                                 "(dynamic feedback linearises q)")  # fmt: skip
         self.plant, self.output, self.ideal_model = plant, output, ideal_model
+        self._series = OutputSeries(output, plant.link)
+        self._joint = isinstance(output, JointSpaceOutput)
         self.model = CoupledInverseDynamics(plant)
         self.depth = coupling_depth(plant)
         #: The linearising output's relative degree N = 2d + 4.
@@ -241,7 +248,7 @@ class DynamicFeedbackLinearization(Controller):
         plant : FlexibleJointPlant
             The nominal plant.
         output : Output
-            Joint space.
+            A square output (joint or task space).
         ideal_model : IdealModel
             Eq. (7), second order.
         omega_c : float, optional
@@ -372,7 +379,11 @@ class DynamicFeedbackLinearization(Controller):
         ref = self.reference(meas.x_m, meas.u_m, self._command.acceleration(meas.u_m))
         jet = self._solve(t, meas)
         rates = jet[:N] * f[:N, None]  # q, q̇, …, q⁽ᴺ⁻¹⁾
-        v = ref[N] + np.einsum("k,kj->j", self.gains, ref[:N] - rates)
+        x = rates if self._joint else self._series(jet) * f[:, None]  # x … x⁽ᴺ⁾ at q⁽ᴺ⁾ = 0
+        v = ref[N] + np.einsum("k,kj->j", self.gains, ref[:N] - x[:N])
+        if not self._joint:  # x⁽ᴺ⁾ = J_y q⁽ᴺ⁾ + d: the joint derivative that gives x⁽ᴺ⁾ = v
+            J = self.output.evaluate(self.plant.link, meas.q, meas.dq).jacobian
+            v = np.linalg.solve(J, v - x[N])
         jet[N] = v / f[N]
         tau = self.flat_map(jet)[2][0]
         # ξ and the next guess of (q̈, q⃛): the chain of integrators over T, v held

@@ -7,7 +7,7 @@ which are exact for every coefficient kept: the k-th coefficient of a product ne
 factors' coefficients up to order k only. This is Taylor-mode automatic differentiation
 (A. Griewank and A. Walther, "Evaluating Derivatives", 2nd ed., SIAM 2008, ch. 13).
 
-:class:`TaylorRNEA` runs the recursive Newton–Euler algorithm (R. Featherstone, "Rigid
+:class:`TaylorModel` runs the recursive Newton–Euler algorithm (R. Featherstone, "Rigid
 Body Dynamics Algorithms", Springer 2008, Table 5.1, in the local-frame form Pinocchio
 uses) on such series: given the jets of q, q̇ and q̈ it returns the jet of
 τ(t) = RNEA(q(t), q̇(t), q̈(t)), its first coefficient Pinocchio's ``rnea``. The time
@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from ..errors import ParameterError
 
-__all__ = ["TaylorRNEA", "derivative", "series_product", "sin_cos"]
+__all__ = ["TaylorModel", "derivative", "series_product", "sin_cos"]
 
 _Array = NDArray[np.float64]
 
@@ -132,8 +132,8 @@ def _joint_axis(joint: Any) -> tuple[bool, _Array]:
     )  # fmt: skip
 
 
-class TaylorRNEA:
-    """The recursive Newton–Euler algorithm on Taylor series, for a Pinocchio model.
+class TaylorModel:
+    """A Pinocchio model's kinematics and inverse dynamics (RNEA) on Taylor series.
 
     The model's tables (joint placements, axes, inertias, gravity) are copied at
     construction; the model is not kept or changed.
@@ -168,7 +168,65 @@ class TaylorRNEA:
             self._inertia.append(np.array(Y.inertia))
         self._gravity = np.array(model.gravity.linear)
 
-    def __call__(self, q: _Array, dq: _Array, ddq: _Array) -> _Array:
+    def _joint_transform(self, j: int, qj: _Array) -> tuple[_Array, _Array | None]:
+        """The series of joint j's placement in its parent, (R, t); t ``None``: constant."""
+        R0, p0, a = self._rot0[j], self._pos0[j], self._axis[j]
+        L, batch = qj.shape[0], qj.shape[1:]
+        if self._revolute[j]:
+            s, c = sin_cos(qj)
+            K = _skew(a)
+            one = np.zeros_like(c)
+            one[0] = 1.0
+            R = (one[..., None, None] * np.eye(3) + s[..., None, None] * K
+                 + (one - c)[..., None, None] * (K @ K))  # fmt: skip
+            return np.asarray(R0 @ R), None  # about the joint's origin: the offset holds
+        R = np.broadcast_to(R0, (L, *batch, 3, 3)).copy()
+        R[1:] = 0.0
+        t = qj[..., None] * (R0 @ a)
+        t[0] += p0
+        return R, t
+
+    def placement(
+        self, q: _Array, joint: int, offset: pin.SE3 | None = None
+    ) -> tuple[_Array, _Array]:
+        """The series of a frame's world placement along q's jet (forward kinematics).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            The jet of the joint positions, shape (L, …, nv).
+        joint : int
+            The Pinocchio joint index the frame is attached to (0: the world).
+        offset : pinocchio.SE3, optional
+            The frame's placement in that joint's frame; identity by default.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The series of the rotation, shape (L, …, 3, 3), and of the position, shape
+            (L, …, 3), m per sᵏ.
+        """
+        L, batch = q.shape[0], q.shape[1:-1]
+        chain = []
+        while joint > 0:
+            chain.append(joint)
+            joint = self._parents[joint]
+        R = np.zeros((L, *batch, 3, 3))
+        R[0] = np.eye(3)
+        p = np.zeros((L, *batch, 3))
+        for j in reversed(chain):
+            Rl, t = self._joint_transform(j, q[..., self._index[j]])
+            shift = np.broadcast_to(self._pos0[j], p.shape).copy() if t is None else t
+            if t is None:
+                shift[1:] = 0.0
+            p = p + series_product(R, shift, _matvec)
+            R = series_product(R, Rl, np.matmul)
+        if offset is not None:
+            p = p + _matvec(R, np.array(offset.translation))
+            R = np.asarray(R @ np.array(offset.rotation))
+        return R, p
+
+    def rnea(self, q: _Array, dq: _Array, ddq: _Array) -> _Array:
         """The jet of τ(t) = RNEA(q(t), q̇(t), q̈(t)).
 
         Parameters
@@ -198,22 +256,9 @@ class TaylorRNEA:
         fa: list[_Array] = [np.zeros(shape)]
         for j in range(1, nj):
             i, p, a = self._index[j], self._parents[j], self._axis[j]
-            qj, vj, aj = q[..., i], dq[..., i], ddq[..., i]
-            R0, p0 = self._rot0[j], self._pos0[j]
-            if self._revolute[j]:
-                s, c = sin_cos(qj)
-                K = _skew(a)
-                one = np.zeros_like(c)
-                one[0] = 1.0
-                R = (one[..., None, None] * np.eye(3) + s[..., None, None] * K
-                     + (one - c)[..., None, None] * (K @ K))  # fmt: skip
-                R = np.asarray(R0 @ R)
-                t = None  # the joint turns about its origin: the placement's offset holds
-            else:
-                R = np.broadcast_to(R0, (L, *batch, 3, 3)).copy()
-                R[1:] = 0.0
-                t = qj[..., None] * (R0 @ a)
-                t[0] += p0
+            vj, aj = dq[..., i], ddq[..., i]
+            p0 = self._pos0[j]
+            R, t = self._joint_transform(j, q[..., i])
             RT = np.swapaxes(R, -1, -2)
             # the parent's motion in this joint's frame: ω' = Rᵀω, v' = Rᵀ(v − t × ω)
             w_j = series_product(RT, w[p], _matvec)

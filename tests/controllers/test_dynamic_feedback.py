@@ -18,7 +18,7 @@ from fjmanip.loop import build_loop, run_loop
 from fjmanip.loop.trajectories import CallableTrajectory
 from fjmanip.motor.layer import MotorLayer
 from fjmanip.motor.stiffness import LinearStiffness
-from fjmanip.outputs import JointSpaceOutput, TaskSpaceOutput
+from fjmanip.outputs import JointSpaceOutput, Output, TaskSpaceOutput
 from fjmanip.paper import paper_robot
 from fjmanip.plant import flexible_arm
 
@@ -110,17 +110,19 @@ def test_without_coupling_the_law_is_spongs_static_one():
         assert np.abs(a - b).max() < 1e-6 * np.abs(b).max(), (a, b)
 
 
-def _regulation(plant, dt, duration, omega_c, law_cls=DynamicFeedbackLinearization):
-    """From an initial error at rest, the error against the designed N-th order decay."""
+def _regulation(plant, dt, duration, omega_c, law_cls=DynamicFeedbackLinearization, task=False):
+    """From an initial error at rest, the output's error against the designed decay."""
     n = plant.n
     q0 = Q_UR5 if n == 6 else Q_PAPER
-    out = JointSpaceOutput(alpha=1.0).bind(plant.link)
+    out = TaskSpaceOutput(("x", "y"), alpha=1.0) if task else JointSpaceOutput(alpha=1.0)
+    out.check_square(plant.link)
     im = fjmanip.IdealModel.second_order(n, 10.0, 0.9, 1.0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ModelCouplingWarning)
         ctrl = law_cls.design(plant, out, im, omega_c=omega_c)
     off = 1e-3 * np.resize([1.0, -1.0, 0.5], n)
-    hold = CallableTrajectory(lambda t: (q0, np.zeros(n)), n)
+    x_d = out.evaluate(plant.link, q0, np.zeros(n)).x
+    hold = CallableTrajectory(lambda t: (x_d, np.zeros(n)), n)
     loop = build_loop(plant, ctrl, output=out, trajectory=hold, ideal_model=im,
                       duration=duration, dt=dt, q0=q0 + off,
                       qm0=plant.holding_motor_positions(q0 + off))  # fmt: skip
@@ -129,32 +131,40 @@ def _regulation(plant, dt, duration, omega_c, law_cls=DynamicFeedbackLinearizati
     A = np.zeros((N, N))
     A[:-1, 1:], A[-1] = np.eye(N - 1), -np.asarray(ctrl.gains)
     e0 = np.zeros((N, n))
-    e0[0] = -off
+    e0[0] = x_d - out.evaluate(plant.link, q0 + off, np.zeros(n)).x
     predicted = np.array([(expm(A * s) @ e0)[0] for s in r.t])
-    return np.abs((q0 - r.q) - predicted).max()
+    return np.abs((x_d - r.x) - predicted).max()
 
 
 @pytest.mark.slow
-def test_on_the_exact_coupled_model_the_error_decays_as_designed():
+@pytest.mark.parametrize("space", ["joint space", "task space (x, y)"])
+def test_on_the_exact_coupled_model_the_error_decays_as_designed(space):
     """The paper's arm with its constant S: six poles, followed to O(dt); Spong's law is not."""
-    plant = _paper_arm("constant")
-    coarse = _regulation(plant, 2e-4, 0.25, 30.0)
-    fine = _regulation(plant, 1e-4, 0.25, 30.0)
-    static = _regulation(plant, 1e-4, 0.25, 30.0, FeedbackLinearization)
-    print(f"deviation from the designed decay: {coarse:.3g} (dt 2e-4), {fine:.3g} (dt 1e-4); "
-          f"Spong's static law from its own: {static:.3g} rad")  # fmt: skip
+    plant, task = _paper_arm("constant"), space != "joint space"
+    coarse = _regulation(plant, 2e-4, 0.25, 30.0, task=task)
+    fine = _regulation(plant, 1e-4, 0.25, 30.0, task=task)
+    static = _regulation(plant, 1e-4, 0.25, 30.0, FeedbackLinearization, task=task)
+    print(f"{space}: deviation from the designed decay {coarse:.3g} (dt 2e-4), {fine:.3g} "
+          f"(dt 1e-4); Spong's static law from its own: {static:.3g}")  # fmt: skip
     assert fine < 1e-6
     assert 1.6 < coarse / fine < 2.4  # first order in dt: the zero-order hold, not the law
     assert static > 100 * fine  # the coupling the static law leaves out
+
+
+class _Planar(Output):  # an output of the user's own: its series is not known
+    dim = 2
+    labels = ("x (m)", "y (m)")
+
+    def evaluate(self, link, q, dq):
+        return TaskSpaceOutput(("x", "y")).evaluate(link, q, dq)
 
 
 def test_bad_designs_are_refused():
     plant = _paper_arm("constant")
     out = JointSpaceOutput(alpha=1.0).bind(plant.link)
     im = fjmanip.IdealModel.second_order(2, 10.0, 0.9, 1.0)
-    with pytest.raises(ParameterError, match="joint-space output"):
-        DynamicFeedbackLinearization(plant, TaskSpaceOutput(("x", "y")), im,
-                                     chain_gains([-5.0] * 6))  # fmt: skip
+    with pytest.raises(ParameterError, match="JointSpaceOutput or a TaskSpaceOutput"):
+        DynamicFeedbackLinearization(plant, _Planar(1.0), im, chain_gains([-5.0] * 6))
     with pytest.raises(DimensionError, match="gains"):
         DynamicFeedbackLinearization(plant, out, im, chain_gains([-5.0] * 4))
     with pytest.raises(ParameterError, match="Hurwitz"):

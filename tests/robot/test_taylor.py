@@ -11,7 +11,7 @@ import pytest
 from fjmanip.errors import ParameterError
 from fjmanip.motor.coupling import rotor_body_model
 from fjmanip.plant import flexible_arm
-from fjmanip.robot.taylor import TaylorRNEA, derivative, series_product, sin_cos
+from fjmanip.robot.taylor import TaylorModel, derivative, series_product, sin_cos
 
 FACT = np.array([math.factorial(k) for k in range(12)], dtype=float)
 
@@ -44,7 +44,7 @@ def test_the_jet_of_the_inverse_dynamics_is_pinocchios_rnea_along_the_path(tree)
     model = arm.link.model
     if tree == "rotor bodies":
         model = rotor_body_model(arm.link, np.asarray(arm.motor.rotor_inertia))[0]
-    rnea, data = TaylorRNEA(model), model.createData()
+    rnea, data = TaylorModel(model).rnea, model.createData()
     rng = np.random.default_rng(1)
     c = _jet(rng, 10, model.nv)
     dc = derivative(c)
@@ -66,7 +66,7 @@ def test_a_batch_is_evaluated_member_by_member_and_the_model_is_left_alone():
     arm = flexible_arm("ur5")
     model = arm.link.model
     before = (model.nv, [np.array(y.inertia) for y in model.inertias])
-    rnea = TaylorRNEA(model)
+    rnea = TaylorModel(model).rnea
     rng = np.random.default_rng(2)
     jets = np.stack([_jet(rng, 6, 6) for _ in range(3)], axis=1)  # (7, 3, 6)
     d = derivative(jets)
@@ -84,8 +84,8 @@ def test_a_model_with_a_free_joint_is_refused():
     model = pin.Model()
     model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
     with pytest.raises(ParameterError, match="nq = 7"):
-        TaylorRNEA(model)
+        TaylorModel(model)
     model = pin.Model()
     model.addJoint(0, pin.JointModelTranslation(), pin.SE3.Identity(), "slide3")
     with pytest.raises(ParameterError, match="revolute or prismatic"):
-        TaylorRNEA(model)
+        TaylorModel(model)
