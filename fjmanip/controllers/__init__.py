@@ -2,7 +2,8 @@
 
 :class:`Controller` (what a controller receives and returns), DSAC (23) and DMSAC (24)
 with the decentralised adaptation (36)–(40), (52), the baselines, exact feedback
-linearisation (:mod:`~fjmanip.controllers.feedback_linearization`), joint-torque feedback
+linearisation (:mod:`~fjmanip.controllers.feedback_linearization`; by dynamic feedback on
+the coupled model, :mod:`~fjmanip.controllers.dynamic_feedback`), joint-torque feedback
 with passivity-based control (:mod:`~fjmanip.controllers.torque_feedback`), the
 composite with its integral-manifold correction
 (:mod:`~fjmanip.controllers.manifold_correction`), and
@@ -18,6 +19,7 @@ from .baselines import (
     MotorPDGravity,
 )
 from .composite import DMSAC, DSAC, CompositeAdaptiveController
+from .dynamic_feedback import DynamicFeedbackLinearization
 from .feedback_linearization import FeedbackLinearization
 from .gains import DMSACGains, DSACGains
 from .manifold_correction import CorrectedComposite
@@ -34,6 +36,7 @@ __all__ = [
     "DMSACGains",
     "DSACGains",
     "DecentralisedGain",
+    "DynamicFeedbackLinearization",
     "FeedbackLinearization",
     "FixedGainComposite",
     "GravityCompensation",

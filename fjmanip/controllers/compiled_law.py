@@ -28,6 +28,7 @@ from ..robot.link_model import LinkModel
 __all__ = [
     "AdaptiveLaw",
     "CompiledLaw",
+    "DynamicFeedbackLaw",
     "FeedbackLinearizationLaw",
     "FixedGainLaw",
     "ManifoldCorrectionSpec",
@@ -403,3 +404,94 @@ class TorqueFeedbackLaw(CompiledLaw):
         qd, tj = state["q_d"], state["torque_reading"]
         last = None if qd is None or tj is None else (np.asarray(qd), np.asarray(tj))
         controller.native_restore(state["calls"], last, None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicFeedbackLaw(CompiledLaw):
+    """De Luca's dynamic feedback linearisation of the coupled model (law 6).
+
+    Parameters
+    ----------
+    nominal : LinkModel
+        The nominal link model.
+    coupled : pinocchio.Model, optional
+        The 2n-body tree of a rotor-body plant (coupling 2); ``None`` otherwise.
+    coupling : int
+        0 none, 1 the constant S, 2 rotor bodies.
+    links, rotors : numpy.ndarray
+        The links' and rotors' coordinates in ``coupled``, shape (n,), int32.
+    S, Mr : numpy.ndarray
+        S and S J_m⁻¹ Sᵀ (or zero) of coupling 1, shape (n, n).
+    rotor_inertia, stiffness : numpy.ndarray
+        diag J_m (kg·m²) and diag K (N·m/rad), shape (n,).
+    gains : numpy.ndarray
+        k₀ … k_{N−1}, shape (N,), N = 2·depth + 4.
+    depth : int
+        The chain depth d.
+    A, B : numpy.ndarray
+        The ideal model's matrices.
+    period : float
+        The control period, s.
+    initial : numpy.ndarray
+        The compensator's start, row by row, shape ((N − 4) n,).
+    tolerance : float
+        Newton's relative step tolerance.
+    max_newton : int
+        Newton's iteration limit.
+    chord : int
+        Iterations with a kept Jacobian before a fresh one.
+    predict_hold : bool
+        τ of the flat map half a period ahead (the hold's mean).
+    frame_joint : int
+        The output frame's joint on the nominal links (task space).
+    frame_placement : numpy.ndarray
+        Its placement there (rotation row-major 9, translation 3).
+    beta : numpy.ndarray
+        β's power series (:func:`fjmanip.outputs.series.log_rate_coefficients`).
+    """
+
+    code: ClassVar[int] = 6
+
+    nominal: LinkModel
+    coupled: Any
+    coupling: int
+    links: NDArray[np.int32]
+    rotors: NDArray[np.int32]
+    S: NDArray[np.float64]
+    Mr: NDArray[np.float64]
+    rotor_inertia: NDArray[np.float64]
+    stiffness: NDArray[np.float64]
+    gains: NDArray[np.float64]
+    depth: int
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    period: float
+    initial: NDArray[np.float64]
+    tolerance: float
+    max_newton: int
+    chord: int
+    predict_hold: bool
+    frame_joint: int
+    frame_placement: NDArray[np.float64]
+    beta: NDArray[np.float64]
+
+    def install(self, loop: Any, kinematics: NominalKinematics) -> None:
+        """``set_dynamic_feedback`` with the nominal model's compiled kinematics and trees."""
+        from ..steppers.native import native_tree
+
+        coupled = None if self.coupled is None else native_tree(self.coupled)
+        loop.set_dynamic_feedback(kinematics(self.nominal), coupled, int(self.coupling),
+                                  np.ascontiguousarray(self.links, dtype=np.int32),
+                                  np.ascontiguousarray(self.rotors, dtype=np.int32),
+                                  _c(self.S), _c(self.Mr), _c(self.rotor_inertia),
+                                  _c(self.stiffness), _c(self.gains), int(self.depth),
+                                  _c(self.A), _c(self.B), float(self.period),
+                                  _c(self.initial), float(self.tolerance),
+                                  int(self.max_newton), int(self.chord),
+                                  bool(self.predict_hold),
+                                  int(self.frame_joint),
+                                  _c(self.frame_placement), _c(self.beta))  # fmt: skip
+
+    def restore(self, controller: Any, state: Mapping[str, Any]) -> None:
+        """The command rate, the compensator, the next Newton guess and its count."""
+        controller.restore_compiled(state)

@@ -31,11 +31,20 @@ q's jet (:class:`~fjmanip.robot.taylor.TaylorModel`), not differenced. The law
   for the reduced model, where the law is Spong's static one);
 * finds q̈ and q⃛ from the measured (q, q_m, q̇, q̇_m) and ξ by Newton's method on the
   flat map's first two coefficients, q_m(q, …) = q_m and q̇_m(q, …) = q̇_m (to
-  :data:`NEWTON_TOLERANCE`, warm-started from the last sample);
+  :data:`NEWTON_TOLERANCE`, warm-started from the last sample; the chord method: the
+  Jacobian, by central differences, is kept across samples for up to
+  :data:`CHORD_ITERATIONS` iterations, a :class:`~fjmanip.errors.ControllerError` if it
+  does not converge in twelve);
 * sets q⁽ᴺ⁾ = v = q_d⁽ᴺ⁾ + Σ_{i<N} k_i (q_d⁽ⁱ⁾ − q⁽ⁱ⁾), the error dynamics
   e⁽ᴺ⁾ + k_{N−1}e⁽ᴺ⁻¹⁾ + … + k₀e = 0 placed by pole assignment (N poles at −ω_c by
   default), and applies the τ of the flat map;
 * integrates ξ over the control period as the chain of integrators it is, v held.
+
+The torque is held over the control period T (zero-order hold), which lags the law by T/2
+on average: the τ applied is the flat map's at the jet shifted half a period ahead
+(``predict_hold``, exact for the polynomial motion the compensator integrates), which
+makes the hold's mean the law's and the tracking error's deviation from the design
+second order in T (first order without it).
 
 In closed loop with the exact model and a continuous-time law, every joint's error obeys the
 designed N-th order dynamics; sampled with a zero-order hold it does so to O(T). The
@@ -56,6 +65,7 @@ damping (both left out of the inverse, as for Spong's law).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -66,19 +76,47 @@ from ..errors import ControllerError, DimensionError, ParameterError
 from ..motor.coupling import rotor_body_model
 from ..outputs.base import Output
 from ..outputs.joint_space import JointSpaceOutput
-from ..outputs.series import OutputSeries
+from ..outputs.series import OutputSeries, log_rate_coefficients
 from ..plant.base import FlexibleJointPlant
 from ..robot.taylor import TaylorModel, derivative
 from .base import Controller, LoopDimensions, Measurement
+from .compiled_law import DynamicFeedbackLaw
 from .differences import CommandRate, command_derivatives
 from .feedback_linearization import coupling_depth
 
-__all__ = ["NEWTON_TOLERANCE", "CoupledInverseDynamics", "DynamicFeedbackLinearization",
-           "chain_gains"]  # fmt: skip
+__all__ = [
+    "CHORD_ITERATIONS",
+    "NEWTON_TOLERANCE",
+    "CoupledInverseDynamics",
+    "DynamicFeedbackLinearization",
+    "chain_gains",
+    "shifted_jet",
+]
 
 #: Newton's method stops when the step in (q̈, q⃛) is below this fraction of their size.
 NEWTON_TOLERANCE = 1e-12
+#: Iterations with a kept Jacobian (the chord method, across samples too) before it is
+#: evaluated afresh; the first call evaluates one.
+CHORD_ITERATIONS = 3
 _MAX_NEWTON = 12
+
+
+def shifted_jet(jet: NDArray[np.float64], s: float) -> NDArray[np.float64]:
+    """The jet of the same polynomial motion about t + s: c'_k = Σ_{j≥k} C(j, k) sʲ⁻ᵏ c_j.
+
+    Parameters
+    ----------
+    jet : numpy.ndarray
+        Taylor coefficients, shape (L, …).
+    s : float
+        The shift, s.
+    """
+    L = jet.shape[0]
+    out = np.zeros_like(jet)
+    for k in range(L):
+        for j in range(k, L):
+            out[k] += jet[j] * (math.comb(j, k) * s ** (j - k))
+    return out
 
 
 def chain_gains(poles: ArrayLike) -> NDArray[np.float64]:
@@ -124,16 +162,40 @@ class CoupledInverseDynamics:
         self._jm = np.asarray(plant.motor.rotor_inertia, float)
         self._S = np.zeros((n, n))
         self._Mr = np.zeros((n, n))
+        #: The 2n-body tree of a rotor-body plant (``None`` for the other couplings).
+        self.coupled_tree: Any = None
+        self._li = self._ri = np.zeros(n, dtype=np.int32)
         if self.coupling == "rotor_bodies":
             aug, li, ri = rotor_body_model(plant.link, self._jm)
+            self.coupled_tree = aug
             self._rnea = TaylorModel(aug).rnea
-            self._li, self._ri = np.asarray(li), np.asarray(ri)
+            self._li, self._ri = np.asarray(li, dtype=np.int32), np.asarray(ri, dtype=np.int32)
         else:
             self._rnea = TaylorModel(plant.link.model).rnea
             if self.coupling == "constant":
                 self._S = np.asarray(plant.coupling_matrix, float)
                 if plant.motor.rotor_on_link_inertia:
                     self._Mr = (self._S / self._jm) @ self._S.T
+
+    @property
+    def links(self) -> NDArray[np.int32]:
+        """The links' coordinates in :attr:`coupled_tree`, shape (n,) (zeros without it)."""
+        return self._li.copy()
+
+    @property
+    def rotors(self) -> NDArray[np.int32]:
+        """The rotors' coordinates in :attr:`coupled_tree`, shape (n,) (zeros without it)."""
+        return self._ri.copy()
+
+    @property
+    def coupling_matrix(self) -> NDArray[np.float64]:
+        """S of coupling ``"constant"`` (zero otherwise), shape (n, n), kg·m²."""
+        return self._S.copy()
+
+    @property
+    def rotor_link_inertia(self) -> NDArray[np.float64]:
+        """S J_m⁻¹ Sᵀ added to M with ``rotor_on_link_inertia`` (else zero), shape (n, n)."""
+        return self._Mr.copy()
 
     def __call__(
         self, q: NDArray[np.float64], qm: NDArray[np.float64]
@@ -189,6 +251,9 @@ class DynamicFeedbackLinearization(Controller):
     initial : array_like, optional
         The compensator's start ξ(0) = [q⁽⁴⁾; …; q⁽ᴺ⁻¹⁾](0), shape (N − 4, n), rad/sᵏ;
         zero (at rest) by default.
+    predict_hold : bool, optional
+        Apply the flat map's τ half a control period ahead along the jet (the mean over
+        the zero-order hold, module docstring); ``False``: the τ of the sample itself.
     """
 
     name = "dynamic_feedback_linearization"
@@ -201,6 +266,7 @@ class DynamicFeedbackLinearization(Controller):
         gains: ArrayLike,
         sample_time: float | None = None,
         initial: ArrayLike | None = None,
+        predict_hold: bool = True,
     ) -> None:
         output.check_square(plant.link)
         self.plant, self.output, self.ideal_model = plant, output, ideal_model
@@ -224,12 +290,15 @@ class DynamicFeedbackLinearization(Controller):
                                      f"shape ({N - 4}, {n})")  # fmt: skip
             self.initial = start.reshape(N - 4, n)
         self.sample_time = sample_time
+        self.predict_hold = bool(predict_hold)
         self._k = np.asarray(plant.motor.stiffness.tangent_stiffness(np.zeros(n)), float)
         self._command = CommandRate()
         self._fact = np.array([math.factorial(k) for k in range(N + 1)], dtype=float)
         self._xi = self.initial.copy()
         self._u: NDArray[np.float64] | None = None
+        self._jacobian: NDArray[np.float64] | None = None
         self._period = 0.0
+        #: Newton iterations made since :meth:`reset` (each one residual, or a Jacobian).
         self.newton_iterations = 0
 
     @classmethod
@@ -278,7 +347,8 @@ class DynamicFeedbackLinearization(Controller):
             )  # fmt: skip
         self._period = float(self.sample_time or dims.dt)
         self._command.reset(self._period)
-        self._xi, self._u, self.newton_iterations = self.initial.copy(), None, 0
+        self._xi, self._u, self._jacobian = self.initial.copy(), None, None
+        self.newton_iterations = 0
 
     def reference(
         self,
@@ -342,6 +412,19 @@ class DynamicFeedbackLinearization(Controller):
         r1 = link[1] - K * (meas.dqm - meas.dq)
         return np.concatenate((r0, r1), axis=-1)
 
+    def _linearised(
+        self, jet: NDArray[np.float64], u: NDArray[np.float64], meas: Measurement
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The residual at u = (q̈, q⃛) and its Jacobian by central differences (one batch)."""
+        n = self.plant.n
+        h = 1e-4 * (1.0 + np.abs(u))
+        eye = np.eye(2 * n)
+        trial = np.concatenate(([u], u + h[:, None] * eye, u - h[:, None] * eye))
+        batch = np.repeat(jet[:, None], trial.shape[0], axis=1)
+        batch[2], batch[3] = trial[:, :n] / 2.0, trial[:, n:] / 6.0
+        r = self._residual(batch, meas)
+        return r[0], (r[1 : 2 * n + 1] - r[2 * n + 1 :]).T / (2.0 * h)
+
     def _solve(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """The jet of q at this sample, its top coefficient zero: q̈, q⃛ by Newton's method."""
         N, n, f = self.order, self.plant.n, self._fact
@@ -353,16 +436,18 @@ class DynamicFeedbackLinearization(Controller):
             u = np.concatenate((self.plant.link.forward_dynamics(meas.q, meas.dq,
                                                                  self._k * (meas.qm - meas.q)),
                                 np.zeros(n)))  # fmt: skip
-        eye = np.eye(2 * n)
+        J, kept = self._jacobian, 0
+        step: NDArray[np.float64] = np.zeros(2 * n)
         for _ in range(_MAX_NEWTON):
-            h = 1e-4 * (1.0 + np.abs(u))
-            trial = np.concatenate(([u], u + h[:, None] * eye, u - h[:, None] * eye))
-            batch = np.repeat(jet[:, None], trial.shape[0], axis=1)
-            batch[2], batch[3] = trial[:, :n] / 2.0, trial[:, n:] / 6.0
-            r = self._residual(batch, meas)
-            J = (r[1 : 2 * n + 1] - r[2 * n + 1 :]).T / (2.0 * h)
-            step = np.linalg.solve(J, r[0])
+            if J is None or kept == CHORD_ITERATIONS:  # a fresh Jacobian at u
+                r0, J = self._linearised(jet, u, meas)
+                kept = 0
+            else:  # the chord: the kept Jacobian
+                jet[2], jet[3] = u[:n] / 2.0, u[n:] / 6.0
+                r0 = self._residual(jet, meas)
+            step = np.asarray(np.linalg.solve(J, r0), dtype=float)
             u = u - step
+            kept += 1
             self.newton_iterations += 1
             if np.all(np.abs(step) <= NEWTON_TOLERANCE * (1.0 + np.abs(u))):
                 break
@@ -370,6 +455,7 @@ class DynamicFeedbackLinearization(Controller):
             raise ControllerError(t, self.name, f"Newton's method for (q̈, q⃛) did not "
                                   f"converge in {_MAX_NEWTON} iterations (last step "
                                   f"{np.abs(step).max():.3g})")  # fmt: skip
+        self._jacobian = J
         jet[2], jet[3] = u[:n] / 2.0, u[n:] / 6.0
         return jet
 
@@ -385,7 +471,8 @@ class DynamicFeedbackLinearization(Controller):
             J = self.output.evaluate(self.plant.link, meas.q, meas.dq).jacobian
             v = np.linalg.solve(J, v - x[N])
         jet[N] = v / f[N]
-        tau = self.flat_map(jet)[2][0]
+        at = shifted_jet(jet, 0.5 * self._period) if self.predict_hold else jet
+        tau = self.flat_map(at)[2][0]  # half a period ahead: the hold's mean (module docstring)
         # ξ and the next guess of (q̈, q⃛): the chain of integrators over T, v held
         T = self._period
         chain = np.concatenate((rates[2:], [v]))  # q̈ … q⁽ᴺ⁾
@@ -395,11 +482,46 @@ class DynamicFeedbackLinearization(Controller):
         self._u = np.concatenate((ahead[0], ahead[1]))
         return np.asarray(tau)
 
+    def compiled_law(self) -> DynamicFeedbackLaw:
+        """The law's compiled spec (after :meth:`reset`)."""
+        im, md, n = self.ideal_model, self.model, self.plant.n
+        joint, placement = 0, np.zeros(12)
+        if not self._joint:
+            joint, offset = self._series.frame
+            placement = np.concatenate([np.ravel(offset.rotation), offset.translation])
+        return DynamicFeedbackLaw(
+            kv=np.zeros(n), nominal=self.plant.link, coupled=md.coupled_tree,
+            coupling=("none", "constant", "rotor_bodies").index(md.coupling),
+            links=md.links, rotors=md.rotors, S=md.coupling_matrix, Mr=md.rotor_link_inertia,
+            rotor_inertia=np.asarray(self.plant.motor.rotor_inertia, float),
+            stiffness=self._k, gains=self.gains, depth=self.depth,
+            A=np.asarray(im.A, float), B=np.asarray(im.B, float), period=self._period,
+            initial=self.initial.ravel(), tolerance=NEWTON_TOLERANCE, max_newton=_MAX_NEWTON,
+            chord=CHORD_ITERATIONS, predict_hold=self.predict_hold,
+            frame_joint=joint, frame_placement=placement, beta=log_rate_coefficients(),
+        )  # fmt: skip
+
+    def restore_compiled(self, state: Mapping[str, Any]) -> None:
+        """Take the state a compiled run ended with (:meth:`DynamicFeedbackLaw.restore`).
+
+        Parameters
+        ----------
+        state : mapping
+            ``command_rate``, ``compensator``, ``guess``, ``jacobian`` and
+            ``newton_iterations``.
+        """
+        self._command.restore(state["command_rate"])
+        self._xi = np.array(state["compensator"], dtype=float)
+        guess, jac = state["guess"], state["jacobian"]
+        self._u = None if guess is None else np.array(guess, dtype=float)
+        self._jacobian = None if jac is None else np.array(jac, dtype=float)
+        self.newton_iterations = int(state["newton_iterations"])
+
     def describe(self) -> dict[str, Any]:
         """The error dynamics' order, gains and poles, and the model's origin."""
         poles = np.roots([1.0, *self.gains[::-1]])
         return {**super().describe(), "order": self.order, "coupling_depth": self.depth,
-                "gains": self.gains.tolist(),
+                "gains": self.gains.tolist(), "predict_hold": self.predict_hold,
                 "poles": [[float(p.real), float(p.imag)] for p in poles],
                 "compensator_initial": self.initial.tolist(),
                 "model": self.plant.describe()}  # fmt: skip

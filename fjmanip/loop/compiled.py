@@ -9,7 +9,8 @@ the plant's free-flyer tree, for DSAC, DMSAC and the fixed-gain composite), join
 and task-space outputs (x, y, z and the SO(3) log with its exact rate, through
 Pinocchio's frame kinematics in C++), DSAC, DMSAC, the baselines (the
 fixed-gain and model-based composites, the motor PD with gravity and its inverse
-kinematics), exact feedback linearisation, joint-torque feedback with passivity-based
+kinematics), exact feedback linearisation (static, and dynamic on the coupled model),
+joint-torque feedback with passivity-based
 control (joint space and Cartesian impedance), and gravity compensation of any of them,
 behind a state observer or the encoders' differences (:mod:`.compiled_observer`) —
 the loop runs sample by sample in compiled code, writing straight into the result's
@@ -50,6 +51,7 @@ from ..controllers.baselines import (
 )
 from ..controllers.compiled_law import CompiledLaw
 from ..controllers.composite import DMSAC, DSAC
+from ..controllers.dynamic_feedback import DynamicFeedbackLinearization
 from ..controllers.feedback_linearization import FeedbackLinearization
 from ..controllers.manifold_correction import CorrectedComposite
 from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
@@ -93,6 +95,7 @@ COMPILED_CONTROLLERS: tuple[type, ...] = (
     ModelBasedComposite,
     MotorPDGravity,
     FeedbackLinearization,
+    DynamicFeedbackLinearization,
     TorqueFeedbackPBC,
     TorqueFeedbackImpedance,
     CorrectedComposite,
@@ -140,7 +143,12 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
     if type(ctrl) is GravityCompensation and not _same_link(ctrl.plant.link, loop.plant.link):
         return "gravity compensation from a link model other than the plant's"
     if isinstance(
-        inner, ModelBasedComposite | MotorPDGravity | FeedbackLinearization | TorqueFeedbackPBC
+        inner,
+        ModelBasedComposite
+        | MotorPDGravity
+        | FeedbackLinearization
+        | DynamicFeedbackLinearization
+        | TorqueFeedbackPBC,
     ):
         modelled.append(("a baseline", inner))
     for what, law in modelled:

@@ -81,7 +81,8 @@ def _log_series(Re: _Array) -> _Array:
     for k in range(L - 1):  # coefficient k + 1 from the product's coefficient k
         p = phi[: k + 1]
         s = series_product(p, p).sum(axis=-1)  # |φ|²
-        beta = np.full_like(s, b[-1])
+        beta = np.zeros_like(s)
+        beta[0] = b[-1]
         for bm in b[-2::-1]:  # Horner in s, on series
             beta = series_product(beta, s)
             beta[0] += bm
@@ -105,6 +106,8 @@ class OutputSeries:
 
     def __init__(self, output: Output, link: LinkModel) -> None:
         self.output = output
+        #: The output frame's joint and placement on the link model (task space).
+        self.frame: tuple[int, pin.SE3] = (0, pin.SE3.Identity())
         self._joint = isinstance(output, JointSpaceOutput)
         if not self._joint and not isinstance(output, TaskSpaceOutput):
             raise ParameterError("output", type(output).__name__,
@@ -117,6 +120,7 @@ class OutputSeries:
             self._taylor = TaylorModel(model)
             self._parent = int(frame.parentJoint)
             self._offset = pin.SE3(frame.placement)
+            self.frame = (self._parent, pin.SE3(self._offset))
             self._rows = output.rows
             self._Rref_T = output.reference_rotation.T.copy()
 

@@ -124,7 +124,7 @@ def _joint_axis(joint: Any) -> tuple[bool, _Array]:
         if name in (kind + "X", kind + "Y", kind + "Z"):
             return revolute, _AXES[name[-1]]
     if name in ("JointModelRevoluteUnaligned", "JointModelPrismaticUnaligned"):
-        axis = np.array(joint.axis, dtype=float)
+        axis = np.array(joint.extract().axis, dtype=float)
         return name.startswith("JointModelRevolute"), axis / float(np.linalg.norm(axis))
     raise ParameterError(
         "model", name, "revolute or prismatic joints only (one coordinate each) for the "

@@ -11,8 +11,12 @@ from scipy.linalg import expm
 
 import fjmanip
 from fjmanip.controllers.base import LoopDimensions, Measurement
-from fjmanip.controllers.dynamic_feedback import DynamicFeedbackLinearization, chain_gains
-from fjmanip.controllers.feedback_linearization import FeedbackLinearization
+from fjmanip.controllers.dynamic_feedback import (
+    DynamicFeedbackLinearization,
+    chain_gains,
+    shifted_jet,
+)
+from fjmanip.controllers.feedback_linearization import FeedbackLinearization, coupling_depth
 from fjmanip.errors import DimensionError, ModelCouplingWarning, ParameterError
 from fjmanip.loop import build_loop, run_loop
 from fjmanip.loop.trajectories import CallableTrajectory
@@ -21,6 +25,7 @@ from fjmanip.motor.stiffness import LinearStiffness
 from fjmanip.outputs import JointSpaceOutput, Output, TaskSpaceOutput
 from fjmanip.paper import paper_robot
 from fjmanip.plant import flexible_arm
+from fjmanip.steppers import native_available
 
 Q_PAPER = np.array([0.3, 1.2])
 Q_UR5 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
@@ -93,10 +98,11 @@ def test_newton_recovers_the_jerk_level_signals_from_the_measured_state(arm):
 
 
 def test_without_coupling_the_law_is_spongs_static_one():
-    """d = 0: relative degree four, and τ equals Spong's law's (to its differences' error)."""
+    """d = 0: relative degree four, and the sample's τ is Spong's (to his differences' error)."""
     plant = _paper_arm("none", gravity=True)
     law, out, im = _law(plant)
     assert law.order == 4 and law.depth == 0 and law.initial.shape == (0, 2)
+    law = DynamicFeedbackLinearization(plant, out, im, law.gains, predict_hold=False)
     spong = FeedbackLinearization.design(plant, out, im, omega_c=20.0)
     dims = LoopDimensions(n=2, m=2, n_m=4, p_m=4, dt=1e-3, samples=1)
     rng = np.random.default_rng(8)
@@ -120,6 +126,8 @@ def _regulation(plant, dt, duration, omega_c, law_cls=DynamicFeedbackLinearizati
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ModelCouplingWarning)
         ctrl = law_cls.design(plant, out, im, omega_c=omega_c)
+    if law_cls is DynamicFeedbackLinearization:  # the law as derived: the sample's τ
+        ctrl = DynamicFeedbackLinearization(plant, out, im, ctrl.gains, predict_hold=False)
     off = 1e-3 * np.resize([1.0, -1.0, 0.5], n)
     x_d = out.evaluate(plant.link, q0, np.zeros(n)).x
     hold = CallableTrajectory(lambda t: (x_d, np.zeros(n)), n)
@@ -159,6 +167,38 @@ class _Planar(Output):  # an output of the user's own: its series is not known
         return TaskSpaceOutput(("x", "y")).evaluate(link, q, dq)
 
 
+@pytest.mark.slow
+def test_the_hold_s_mean_keeps_a_stiff_drive_tracking_at_a_coarse_period():
+    """k = 2000 N·m/rad, J_m = 0.02 kg·m² (ω ≈ 320 rad/s) at 1 kHz, a 0.3 rad sinusoid."""
+    motor = MotorLayer(np.full(2, 0.02), LinearStiffness(np.full(2, 2000.0)), coupling="constant")
+    plant = fjmanip.FlexibleJointPlant(paper_robot(), motor)
+    out = JointSpaceOutput(alpha=1.0).bind(plant.link)
+    im = fjmanip.IdealModel.second_order(2, 10.0, 0.9, 1.0)
+    w, a = np.pi, 0.3
+    path = CallableTrajectory(
+        lambda t: (Q_PAPER + a * np.sin(w * t), np.full(2, a * w * np.cos(w * t))), 2
+    )
+    errors = {}
+    for predict_hold in (True, False):
+        law = DynamicFeedbackLinearization(plant, out, im, chain_gains([-10.0] * 6),
+                                           predict_hold=predict_hold)  # fmt: skip
+        loop = build_loop(plant, law, output=out, trajectory=path, ideal_model=im, duration=3.0,
+                          dt=1e-3, q0=Q_PAPER, qm0=Q_PAPER)  # fmt: skip
+        r = run_loop(loop, "python")
+        late = r.t >= 1.0
+        errors[predict_hold] = np.abs(r.x[late] - r.x_m[late, :2]).max()
+    print(f"error after 1 s: {errors[True]:.3g} rad with τ half a period ahead, "
+          f"{errors[False]:.3g} rad with the sample's τ")  # fmt: skip
+    assert errors[True] < 0.1 * errors[False]
+
+
+def test_a_shifted_jet_is_the_same_polynomial():
+    jet = np.random.default_rng(9).normal(size=(7, 2))
+    moved = shifted_jet(jet, 0.3)
+    for t in (-0.2, 0.1, 0.4):
+        np.testing.assert_allclose((t - 0.3) ** np.arange(7) @ moved, t ** np.arange(7) @ jet)
+
+
 def test_bad_designs_are_refused():
     plant = _paper_arm("constant")
     out = JointSpaceOutput(alpha=1.0).bind(plant.link)
@@ -177,3 +217,53 @@ def test_bad_designs_are_refused():
     d = law.describe()
     assert d["order"] == 6 and d["coupling_depth"] == 1 and len(d["poles"]) == 6
     assert np.allclose(d["poles"], [[-im.bandwidth, 0.0]] * 6, atol=0.1)  # a sixfold root
+
+
+ENGINE_CASES = {
+    "paper, constant S, joint space": ("paper", "joint", True),
+    "paper, constant S, joint space, the sample's τ": ("paper", "joint", False),
+    "paper, constant S, (x, y)": ("paper", "xy", True),
+    "UR5, rotor bodies, joint space": ("ur5", "joint", True),
+    "UR5, rotor bodies, 6-D pose": ("ur5", "pose", True),
+}
+
+
+@pytest.mark.skipif(not native_available(), reason="the compiled core is not built")
+@pytest.mark.parametrize("case", list(ENGINE_CASES))
+def test_the_compiled_engine_runs_the_same_law(case):
+    """Both engines, from an error, under gravity: q, q_m and x agree to 1e-12."""
+    arm, space, predict_hold = ENGINE_CASES[case]
+    plant = _ur5() if arm == "ur5" else _paper_arm("constant", gravity=True)
+    n = plant.n
+    q0 = Q_UR5 if arm == "ur5" else Q_PAPER
+    if space == "joint":
+        out = JointSpaceOutput(alpha=1.0)
+    elif space == "xy":
+        out = TaskSpaceOutput(("x", "y"), alpha=1.0)
+    else:
+        rot = plant.link.frame_kinematics(q0, np.zeros(n)).rotation
+        out = TaskSpaceOutput(("x", "y", "z", "rx", "ry", "rz"), alpha=1.0,
+                              reference_rotation=rot)  # fmt: skip
+    out.check_square(plant.link)
+    im = fjmanip.IdealModel.second_order(n, 10.0, 0.9, 1.0)
+    x_d = out.evaluate(plant.link, q0, np.zeros(n)).x
+    hold = CallableTrajectory(lambda t: (x_d, np.zeros(n)), n)
+    off = 2e-3 * np.resize([1.0, -1.0, 0.5], n)
+    steps = 40 if arm == "ur5" else 300
+
+    def run(engine):
+        gains = chain_gains([-20.0] * (2 * coupling_depth(plant) + 4))
+        law = DynamicFeedbackLinearization(plant, out, im, gains, predict_hold=predict_hold)
+        loop = build_loop(plant, law, output=out, trajectory=hold, ideal_model=im,
+                          duration=steps * 1e-3, dt=1e-3, q0=q0 + off,
+                          qm0=plant.holding_motor_positions(q0 + off))  # fmt: skip
+        return run_loop(loop, engine), law
+
+    (a, la), (b, lb) = run("python"), run("compiled")
+    assert a.metadata["engine"] == "python" and b.metadata["engine"] == "compiled"
+    for key in ("q", "qm", "dq", "dqm", "x"):
+        scale = max(1.0, float(np.abs(a.signal(key)).max()))
+        assert np.abs(a.signal(key) - b.signal(key)).max() <= 1e-12 * scale, key
+    assert np.abs(a.x[-1] - x_d).max() < np.abs(a.x[0] - x_d).max()  # the error is moving
+    np.testing.assert_allclose(la._xi, lb._xi, rtol=1e-9, atol=1e-9)  # the compensator is back
+    assert la.newton_iterations > 0 and lb.newton_iterations > 0

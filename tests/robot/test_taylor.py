@@ -89,3 +89,34 @@ def test_a_model_with_a_free_joint_is_refused():
     model.addJoint(0, pin.JointModelTranslation(), pin.SE3.Identity(), "slide3")
     with pytest.raises(ParameterError, match="revolute or prismatic"):
         TaylorModel(model)
+
+
+def test_unaligned_and_prismatic_joints_and_the_placement_are_pinocchios():
+    """A tree of a tilted revolute, a tilted slider and a y slider, and a frame on it."""
+    model = pin.Model()
+    rng = np.random.default_rng(5)
+    parent = 0
+    tilt = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
+    for name, joint in (("tilted", pin.JointModelRevoluteUnaligned(tilt)),
+                        ("slider", pin.JointModelPrismaticUnaligned(np.array([0.8, 0.6, 0.0]))),
+                        ("py", pin.JointModelPY())):  # fmt: skip
+        pl = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+        parent = model.addJoint(parent, joint, pl, name)
+        model.appendBodyToJoint(parent, pin.Inertia.Random(), pin.SE3.Identity())
+    data, taylor = model.createData(), TaylorModel(model)
+    c = _jet(rng, 7, 3)
+    dc = derivative(c)
+    ddc = derivative(dc)
+    tau = taylor.rnea(c[:6], dc[:6], ddc)
+    np.testing.assert_allclose(tau[0], pin.rnea(model, data, c[0], dc[0], ddc[0]), atol=1e-12)
+    offset = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+    R, p = taylor.placement(c, 3, offset)
+    residuals = []
+    for t in (0.1, 0.05):
+        pw = t ** np.arange(8)
+        pin.forwardKinematics(model, data, pw @ c)
+        exact = data.oMi[3] * offset
+        rot = np.tensordot(pw, R, axes=1)
+        residuals.append(max(np.abs(exact.translation - pw @ p).max(),
+                             np.abs(exact.rotation - rot).max()))  # fmt: skip
+    assert 0.5 * 2**8 < residuals[0] / residuals[1] < 2 * 2**8, residuals

@@ -283,6 +283,9 @@ def _law(cls, plant, output, ideal):
         fjmanip.FeedbackLinearization: lambda: fjmanip.FeedbackLinearization.design(
             plant, fjmanip.JointSpaceOutput(alpha=output.alpha).bind(plant.link), ideal
         ),
+        fjmanip.DynamicFeedbackLinearization: lambda: fjmanip.DynamicFeedbackLinearization.design(
+            plant, output, ideal
+        ),  # on the task output; the coupled plants' cases: tests/controllers
         fjmanip.CorrectedComposite: lambda: fjmanip.CorrectedComposite(  # on DSAC; its
             fjmanip.DSAC(paper_dsac_gains()), _stiffer(plant, 100.0), output, ideal
         ),  # model's springs stiffer: the paper's arm has ε ~ 1, where the correction diverges

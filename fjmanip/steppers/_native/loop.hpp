@@ -13,6 +13,7 @@
 
 #pragma once
 
+#include "dynamic_feedback.hpp"
 #include "floating.hpp"
 #include "plant.hpp"
 
@@ -94,7 +95,8 @@ struct Loop {
   Eigen::Matrix3d Rref = Eigen::Matrix3d::Identity();
   int motor_side = 0;
   int law = 0;  // 0 adaptive composite, 1 constant gains, 2 model-based, 3 motor PD,
-                // 4 feedback linearisation, 5 joint-torque feedback with the passive PD
+                // 4 feedback linearisation, 5 joint-torque feedback with the passive PD,
+                // 6 dynamic feedback linearisation of the coupled model
   Plant* fixed_plant = nullptr;  // the fixed-base plant (law 5 reads its transmissions)
   // laws 2 and 3: the controller's nominal link model and parameters
   Kin* nom = nullptr;
@@ -114,6 +116,8 @@ struct Loop {
   Mat FA, FB;
   double fl_step = 0.0;
   CommandRate fl_rate;
+  DynamicFeedback df;  // law 6 (dynamic_feedback.hpp), on `nom`
+  CommandRate df_rate;
   Vec tp_kp, tp_kd, tp_k, tp_beta, tp_dj, tp_prev, tp_tj, tp_qb;  // law 5
   double tp_period = 0.0;
   int tp_iter = 0;
@@ -309,6 +313,18 @@ struct Loop {
       return true;
     } else if (law == 4) {
       feedback_linearization(kk, q, dq, qm, dqm);
+      add_gravity(q);
+      ++calls;
+      return true;
+    } else if (law == 6) {
+      const Eigen::Map<const Vec> xm(XM + static_cast<long>(kk) * nm, nm);
+      const Eigen::Map<const Vec> um(U + static_cast<long>(kk) * pm, pm);
+      Vec du, ddu;
+      df_rate.derivatives(um, du, ddu);
+      if (df.task) eval(nom, q, dq, false, xb, xdb, Jb, eeb);
+      if (!df.torque(t, q, dq, qm, dqm, xm, um, du, ddu, nom->model, nom->data, Jb, tau,
+                     ctrl_error))
+        return false;
       add_gravity(q);
       ++calls;
       return true;

@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 19;
+constexpr int kAbi = 20;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -96,6 +96,8 @@ std::vector<long> dims(const A& a) {
 struct Tree {
   pinocchio::Model model;
   int nj = 0;
+  std::vector<int> types;    // the joints' type codes (plant.hpp make_joint)
+  std::vector<double> axes;  // their axes (nj x 3, row-major)
 };
 
 std::shared_ptr<Tree> make_tree(const Array& parents, const Array& types, const Array& axes,
@@ -111,7 +113,10 @@ std::shared_ptr<Tree> make_tree(const Array& parents, const Array& types, const 
     if (par[j] < 0 || par[j] > j)
       throw std::invalid_argument("joint " + std::to_string(j + 1) + ": parent " +
                                   std::to_string(par[j]) + " is not an earlier joint");
-  t->model = build_model(static_cast<int>(nj), par, ty, data_of<double>(axes, "axes", {nj, 3}),
+  t->types.assign(ty, ty + nj);
+  const double* ax = data_of<double>(axes, "axes", {nj, 3});
+  t->axes.assign(ax, ax + 3 * nj);
+  t->model = build_model(static_cast<int>(nj), par, ty, ax,
                          data_of<double>(placements, "placements", {nj, 12}),
                          data_of<double>(inertias, "inertias", {nj, 13}),
                          data_of<double>(gravity, "gravity", {3}));
@@ -359,10 +364,10 @@ std::unique_ptr<LoopHandle> make_loop(PlantHandle plant, Kinematics kin, const L
   const int n = c.n, m = c.m;
   if (n != plant.n) throw ShapeError("config.n", std::to_string(plant.n), std::to_string(n));
   if (m <= 0 || c.samples < 0 || c.hold < 1 || c.log_every < 1 || c.law_log_every < 1 ||
-      c.blocks < 1 || c.law < 0 || c.law > 5 || !(c.dt > 0.0))
+      c.blocks < 1 || c.law < 0 || c.law > 6 || !(c.dt > 0.0))
     throw std::invalid_argument(
         "LoopConfig: m > 0, samples >= 0, hold, log_every, law_log_every, blocks >= 1, "
-        "law 0..5 and dt > 0");
+        "law 0..6 and dt > 0");
   auto h = std::make_unique<LoopHandle>();
   h->plant = plant;
   h->kin = kin;
@@ -527,6 +532,80 @@ void set_feedback_linearization(LoopHandle& h, Kinematics nom, const Array& gain
   L.FB = Eigen::Map<const RowMat>(data_of<double>(B, "B", {L.nm, L.pm}), L.nm, L.pm);
   L.fl_step = step;
   L.fl_rate.reset(n, period);
+}
+
+// Law 6: dynamic feedback linearisation of the coupled model (dynamic_feedback.hpp): the
+// nominal links, the 2n-body tree (coupling 2, else None) with the links' and rotors'
+// coordinates in it, S and S J_m^-1 S^T (coupling 1), J_m and K (n), the error gains k0..k(N-1),
+// the chain depth d (N = 2d + 4), the ideal model's A and B, the control period, the
+// compensator's start ((N - 4) n, row by row), Newton's tolerance, iteration limit and chord
+// length (iterations with a kept Jacobian), whether tau is the flat map's half a period
+// ahead (the hold's mean), and for a task-space
+// output the frame's joint and placement on the nominal links and beta's series.
+void set_dynamic_feedback(LoopHandle& h, Kinematics nom, nb::object coupled, int coupling,
+                          const Array& links, const Array& rotors, const Array& S,
+                          const Array& Mr, const Array& jm, const Array& stiffness,
+                          const Array& gains, int depth, const Array& A, const Array& B,
+                          double period, const Array& initial, double tolerance,
+                          int max_newton, int chord, bool predict_hold, int frame_joint,
+                          const Array& frame_placement,
+                          const Array& beta) {
+  Loop& L = *h.loop;
+  if (L.law != 6) throw std::invalid_argument("set_dynamic_feedback needs config.law = 6");
+  if (L.m != L.n || L.nm != 2 * L.n || L.pm != 2 * L.n)
+    throw std::invalid_argument("dynamic feedback needs m = n, n_m = p_m = 2n");
+  if (coupling < 0 || coupling > 2 || depth < 0 || !(period > 0.0) || !(tolerance > 0.0) ||
+      max_newton < 1 || chord < 1)
+    throw std::invalid_argument(
+        "coupling 0..2, depth >= 0, period, tolerance > 0, max_newton, chord >= 1");
+  set_nominal(h, nom);
+  const int n = L.n, N = 2 * depth + 4;
+  DynamicFeedback& D = L.df;
+  D = DynamicFeedback();
+  D.n = n, D.depth = depth, D.N = N, D.coupling = coupling;
+  D.link = TaylorTree(nom.tree->model, nom.tree->types, nom.tree->axes.data());
+  if (coupling == 2) {
+    if (coupled.is_none()) throw std::invalid_argument("rotor bodies need their tree");
+    auto tree = nb::cast<std::shared_ptr<Tree>>(coupled);
+    if (tree->model.nv != 2 * n)
+      throw ShapeError("coupled", std::to_string(2 * n) + " coordinates",
+                       std::to_string(tree->model.nv));
+    D.coupled = TaylorTree(tree->model, tree->types, tree->axes.data());
+    const int* li = data_of<int>(links, "links", {n});
+    const int* ri = data_of<int>(rotors, "rotors", {n});
+    D.li.assign(li, li + n), D.ri.assign(ri, ri + n);
+    for (int i = 0; i < n; ++i)
+      if (li[i] < 0 || li[i] >= 2 * n || ri[i] < 0 || ri[i] >= 2 * n)
+        throw std::invalid_argument("links and rotors index the 2n coordinates");
+  }
+  D.S = Eigen::Map<const RowMat>(data_of<double>(S, "S", {n, n}), n, n);
+  D.Mr = Eigen::Map<const RowMat>(data_of<double>(Mr, "Mr", {n, n}), n, n);
+  D.jm = copy_vec(data_of<double>(jm, "rotor_inertia", {n}), n);
+  D.K = copy_vec(data_of<double>(stiffness, "stiffness", {n}), n);
+  D.gains = copy_vec(data_of<double>(gains, "gains", {N}), N);
+  D.A = Eigen::Map<const RowMat>(data_of<double>(A, "A", {L.nm, L.nm}), L.nm, L.nm);
+  D.B = Eigen::Map<const RowMat>(data_of<double>(B, "B", {L.nm, L.pm}), L.nm, L.pm);
+  D.period = period, D.tol = tolerance, D.max_newton = max_newton, D.chord = chord;
+  D.predict_hold = predict_hold;
+  D.xi = Eigen::Map<const RowMat>(data_of<double>(initial, "initial", {(N - 4) * n}), N - 4, n);
+  D.u.setZero(2 * n), D.have_u = false, D.have_J = false, D.newton = 0;
+  D.fact.assign(N + 1, 1.0);
+  for (int k = 1; k <= N; ++k) D.fact[k] = D.fact[k - 1] * k;
+  D.task = L.out_kind != 0, D.has_rot = L.has_rot, D.rows = L.rows, D.Rref = L.Rref;
+  if (D.task) {
+    if (frame_joint < 0 || frame_joint >= static_cast<int>(nom.tree->model.njoints))
+      throw std::invalid_argument("frame_joint is not a joint of the nominal links");
+    const double* P = data_of<double>(frame_placement, "frame_placement", {12});
+    Eigen::Matrix3d R;
+    R << P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8];
+    D.frame_joint = frame_joint, D.frame_offset = pinocchio::SE3(R, Eigen::Vector3d(P[9], P[10], P[11]));
+    if (beta.ndim() != 1) throw ShapeError("beta", "(terms,) float64", shape_text(dims(beta)));
+    const long nb_ = static_cast<long>(beta.shape(0));
+    const double* b = data_of<double>(beta, "beta", {nb_});
+    D.beta.assign(b, b + nb_);
+    if (D.has_rot && D.beta.empty()) throw std::invalid_argument("a rotation output needs beta");
+  }
+  L.df_rate.reset(n, period);
 }
 
 // Law 5: joint-torque feedback with the passive PD: K_theta, D_theta, the nominal K, beta
@@ -768,6 +847,21 @@ nb::dict state(LoopHandle& h) {
     Eigen::Map<Vec>(static_cast<double*>(tj.data()), L.n) = L.tp_prev;
     d["q_d"] = L.have_qd ? nb::cast(qd) : nb::none();
     d["torque_reading"] = L.have_tp_prev ? nb::cast(tj) : nb::none();
+  } else if (L.law == 6) {  // the command rate, the compensator, the next guess, Newton's count
+    Out last = new_array({static_cast<size_t>(L.n)});
+    Eigen::Map<Vec>(static_cast<double*>(last.data()), L.n) = L.df_rate.last;
+    d["command_rate"] = L.df_rate.have ? nb::cast(last) : nb::none();
+    const DynamicFeedback& D = L.df;
+    Out xi = new_array({static_cast<size_t>(D.N - 4), static_cast<size_t>(L.n)});
+    Eigen::Map<RowMat>(static_cast<double*>(xi.data()), D.N - 4, L.n) = D.xi;
+    Out u = new_array({static_cast<size_t>(2 * L.n)});
+    Eigen::Map<Vec>(static_cast<double*>(u.data()), 2 * L.n) = D.u;
+    d["compensator"] = xi;
+    d["guess"] = D.have_u ? nb::cast(u) : nb::none();
+    Out jac = new_array({static_cast<size_t>(2 * L.n), static_cast<size_t>(2 * L.n)});
+    if (D.have_J) Eigen::Map<RowMat>(static_cast<double*>(jac.data()), 2 * L.n, 2 * L.n) = D.Jac;
+    d["jacobian"] = D.have_J ? nb::cast(jac) : nb::none();
+    d["newton_iterations"] = D.newton;
   } else if (L.law == 4) {  // the last commanded rate, for the command's acceleration
     Out last = new_array({static_cast<size_t>(L.n)});
     Eigen::Map<Vec>(static_cast<double*>(last.data()), L.n) = L.fl_rate.last;
@@ -951,6 +1045,13 @@ NB_MODULE(_core, mod) {
       .def("set_feedback_linearization", &set_feedback_linearization, nb::arg("nominal"),
            nb::arg("gains"), nb::arg("stiffness"), nb::arg("rotor_inertia"), nb::arg("A"),
            nb::arg("B"), nb::arg("step"), nb::arg("period"))
+      .def("set_dynamic_feedback", &set_dynamic_feedback, nb::arg("nominal"),
+           nb::arg("coupled").none(), nb::arg("coupling"), nb::arg("links"), nb::arg("rotors"),
+           nb::arg("S"), nb::arg("Mr"), nb::arg("rotor_inertia"), nb::arg("stiffness"),
+           nb::arg("gains"), nb::arg("depth"), nb::arg("A"), nb::arg("B"), nb::arg("period"),
+           nb::arg("initial"), nb::arg("tolerance"), nb::arg("max_newton"), nb::arg("chord"),
+           nb::arg("predict_hold"),
+           nb::arg("frame_joint"), nb::arg("frame_placement"), nb::arg("beta"))
       .def("set_torque_feedback", &set_torque_feedback, nb::arg("nominal"), nb::arg("kp"),
            nb::arg("kd"), nb::arg("stiffness"), nb::arg("inertia_scale"),
            nb::arg("torque_damping"), nb::arg("period"), nb::arg("iterations"),
