@@ -1,6 +1,6 @@
 """The state of the art beside the paper's laws, on the paper's arm and the UR5.
 
-Three controllers of the flexible-joint literature, each designed from the nominal model
+Four controllers of the flexible-joint literature, each designed from the nominal model
 by its documented rule, on the paper's arm (its square, in task space; its corners in
 joint space) and on the UR5 (joint-space steps; a 10 cm square in 6-D pose):
 
@@ -9,6 +9,9 @@ joint space) and on the UR5 (joint-space steps; a 10 cm square in 6-D pose):
   reduced model, so on the UR5 it runs with the rotors' inertial coupling left out
   (``coupling="none"``): on the UR5's own drive, with rotors as bodies, static feedback
   does not linearise the arm and the law diverges.
+* ``DynamicFeedbackLinearization`` (De Luca and Lucibello 1998): the exact linearisation of
+  the coupled model by dynamic feedback, on the UR5's own drive (rotors as bodies, chains of
+  coupled links d = 3: relative degree 10), in joint space and in 6-D pose.
 * ``TorqueFeedbackPBC`` and ``TorqueFeedbackImpedance`` (Albu-Schäffer, Ott, Hirzinger
   2007; Ott 2008): joint-torque feedback that halves the rotors' apparent inertia where the
   sampling allows it, and a motor-side PD with gravity compensated on the static
@@ -27,6 +30,7 @@ from _common import ALPHA, describe_run, example_arguments, ideal_model
 import fjmanip
 from fjmanip import (
     CorrectedComposite,
+    DynamicFeedbackLinearization,
     FeedbackLinearization,
     JointSpaceOutput,
     PolylineTrajectory,
@@ -127,6 +131,11 @@ for space, output, path in (("joint space", joint6, steps), ("6-D pose", pose, p
             continue
         report_or_divergence(f"UR5, {name}, {space}", f"ur5_{tag}_{space[0]}", ur5, make(),
                              output, path, args.duration, q0)  # fmt: skip
+    # the same arm's own, coupled drive, linearised by dynamic feedback
+    report_or_divergence(f"UR5, dynamic feedback linearisation, {space}",
+                         f"ur5_dynamic_{space[0]}", ur5,
+                         DynamicFeedbackLinearization.design(ur5, output, ideal_model(output)),
+                         output, path, args.duration, q0)  # fmt: skip
 # The corrected composite on the UR5 in 6-D pose: DMSAC designed for the arm on its demo
 # path (fjmanip.simulate with a law's name; the any-arm design), with the correction.
 corrected = fjmanip.simulate("ur5", "dmsac_manifold", output="task:x,y,z,rx,ry,rz",

@@ -40,6 +40,7 @@ ARM_LAWS: tuple[str, ...] = (
     "motor_pd",
     "model_based",
     "feedback_linearization",
+    "dynamic_feedback_linearization",
     "torque_pbc",
     "torque_impedance",
 )
@@ -50,6 +51,7 @@ FIXED_BASE_LAWS: tuple[str, ...] = (
     "motor_pd",
     "model_based",
     "feedback_linearization",
+    "dynamic_feedback_linearization",
     "torque_pbc",
     "torque_impedance",
 )
@@ -106,6 +108,9 @@ def baseline_controller(
       ω_n (:meth:`~fjmanip.controllers.ModelBasedComposite.design`);
     * ``feedback_linearization``: four error poles at ω_n, on the output (joint or task space)
       (:meth:`~fjmanip.controllers.FeedbackLinearization.design`);
+    * ``dynamic_feedback_linearization``: De Luca's dynamic feedback on the coupled model,
+      2d + 4 error poles at ω_n, on the output (Spong's static law where the plant has no
+      coupling, d = 0) (:meth:`~fjmanip.controllers.DynamicFeedbackLinearization.design`);
     * ``torque_pbc``: joint-torque feedback (B_θ = B/2 where the sampling allows it) and
       the motor PD at ω_n (:meth:`~fjmanip.controllers.TorqueFeedbackPBC.design`);
     * ``torque_impedance``: the same, the PD mapped to a Cartesian impedance on the output
@@ -146,6 +151,7 @@ def baseline_controller(
         ModelBasedComposite,
         MotorPDGravity,
     )
+    from .controllers.dynamic_feedback import DynamicFeedbackLinearization
     from .controllers.feedback_linearization import FeedbackLinearization
     from .controllers.manifold_correction import CorrectedComposite
     from .controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
@@ -167,6 +173,8 @@ def baseline_controller(
         return ModelBasedComposite.design(plant, output, ideal_model, kv, sample_time=dt)
     if law == "feedback_linearization":
         return FeedbackLinearization.design(plant, output, ideal_model, sample_time=dt)
+    if law == "dynamic_feedback_linearization":
+        return DynamicFeedbackLinearization.design(plant, output, ideal_model, sample_time=dt)
     if law == "torque_pbc":
         return TorqueFeedbackPBC.design(plant, output, q0, bandwidth, sample_time=dt)
     return TorqueFeedbackImpedance.design(plant, output, q0, bandwidth, sample_time=dt)

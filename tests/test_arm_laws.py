@@ -12,6 +12,7 @@ from fjmanip.arm_laws import (
 )
 from fjmanip.controllers import (
     CorrectedComposite,
+    DynamicFeedbackLinearization,
     FeedbackLinearization,
     FixedGainComposite,
     ModelBasedComposite,
@@ -48,6 +49,7 @@ def test_each_baseline_is_the_controller_its_rule_names(planar_run):
     kinds = {"dmsac_manifold": CorrectedComposite, "fixed_gain": FixedGainComposite,
              "motor_pd": MotorPDGravity, "model_based": ModelBasedComposite,
              "feedback_linearization": FeedbackLinearization, "torque_pbc": TorqueFeedbackPBC,
+             "dynamic_feedback_linearization": DynamicFeedbackLinearization,
              "torque_impedance": TorqueFeedbackImpedance}  # fmt: skip
     assert set(kinds) == set(ARM_LAWS) - set(ADAPTIVE_LAWS)
     from fjmanip.arm_run import run_arm_loop

@@ -73,7 +73,7 @@ def test_every_law_runs_on_the_papers_arm_and_the_ur5_within_5_percent_where_it_
         shares = np.array(list(r["rms_error_share_of_travel"].values()))
         assert r["status"] == "ok" and np.all(shares <= 0.05), (who, shares)
     ran = {(r["label"], r["law"]) for r in rows if r["status"] == "ok"}
-    for law in ARM_LAWS:  # every law holds on the paper's arm; all but FL on the UR5 too
+    for law in ARM_LAWS:  # every law holds on the paper's arm; all but static FL on the UR5
         assert ("paper's arm", law) in ran, law
         if law != "feedback_linearization":
             assert ("UR5", law) in ran and ("UR5, 6-D pose", law) in ran, law

@@ -45,8 +45,8 @@ dynamic feedback linearization of robots with elastic joints", ICRA 1998), at th
 the linearising output's relative degree 2d + 4 and of the link dynamics' time derivatives
 up to order 2d + 2, d the longest chain of links j → k → … each coupled to a later rotor
 (S_jk ≠ 0) (the reduced model: d = 0, relative degree 4 and h₂; the UR5 of the bundled
-battery: d = 3, relative degree 10). It is not built here. Designed on such a plant, the
-law inverts the plant's reduced model (S left out) and warns
+battery: d = 3, relative degree 10): :mod:`~fjmanip.controllers.dynamic_feedback`.
+Designed on such a plant, this law inverts the plant's reduced model (S left out) and warns
 (:class:`~fjmanip.errors.ModelCouplingWarning`); its description records the coupling
 left out.
 
@@ -276,9 +276,11 @@ class FeedbackLinearization(Controller):
                     f"nominal plant's rotors couple to its links (coupling="
                     f"{plant.motor.coupling!r}, chains of coupled links d = {d}); static "
                     "feedback does not linearise that model (De Luca's dynamic feedback "
-                    f"would, with relative degree 2d + 4 = {2 * d + 4}), so the law leaves "
-                    "the coupling out and may diverge where it is large. Design it on the "
-                    "reduced model (coupling='none') to make that choice explicit",
+                    f"does, with relative degree 2d + 4 = {2 * d + 4}: "
+                    "DynamicFeedbackLinearization, law 'dynamic_feedback_linearization'), "
+                    "so the law leaves the coupling out and may diverge where it is large. "
+                    "Design it on the reduced model (coupling='none') to make that choice "
+                    "explicit",
                     str(plant.motor.coupling),
                 ),
                 stacklevel=2,
