@@ -28,6 +28,7 @@ from fjmanip.plant import flexible_arm
 from fjmanip.steppers import native_available
 
 Q_PAPER = np.array([0.3, 1.2])
+ENGINE = "compiled" if native_available() else "python"  # the engines agree (tested below)
 Q_UR5 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
 
 
@@ -134,7 +135,7 @@ def _regulation(plant, dt, duration, omega_c, law_cls=DynamicFeedbackLinearizati
     loop = build_loop(plant, ctrl, output=out, trajectory=hold, ideal_model=im,
                       duration=duration, dt=dt, q0=q0 + off,
                       qm0=plant.holding_motor_positions(q0 + off))  # fmt: skip
-    r = run_loop(loop, "python")
+    r = run_loop(loop, ENGINE)
     N = getattr(ctrl, "order", 4)
     A = np.zeros((N, N))
     A[:-1, 1:], A[-1] = np.eye(N - 1), -np.asarray(ctrl.gains)
@@ -184,7 +185,7 @@ def test_the_hold_s_mean_keeps_a_stiff_drive_tracking_at_a_coarse_period():
                                            predict_hold=predict_hold)  # fmt: skip
         loop = build_loop(plant, law, output=out, trajectory=path, ideal_model=im, duration=3.0,
                           dt=1e-3, q0=Q_PAPER, qm0=Q_PAPER)  # fmt: skip
-        r = run_loop(loop, "python")
+        r = run_loop(loop, ENGINE)
         late = r.t >= 1.0
         errors[predict_hold] = np.abs(r.x[late] - r.x_m[late, :2]).max()
     print(f"error after 1 s: {errors[True]:.3g} rad with τ half a period ahead, "
