@@ -390,24 +390,23 @@ class DynamicFeedbackLinearization(Controller):
             for joint j up to order N − 2 − 2d_j or more (d_j: the chain from j), enough
             for q_m, q̇_m and τ at t = 0 (the first one or two coefficients).
         """
-        K = self._k
-        qm = jet.copy()
+        qm, _ = self._sweep(jet)
+        link, motor = self.model(jet, qm)
+        L = motor.shape[0]
+        return qm, link, motor + self._k * (qm[:L] - jet[:L])
+
+    def _sweep(self, jet: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """q_m's jet by d + 1 sweeps of q_m = q + K⁻¹ℓ(q, q_m), and the last sweep's ℓ."""
+        qm, link = jet.copy(), np.zeros(0)
         for _ in range(self.depth + 1):  # joint j is exact after 1 + (its chain) sweeps
             link, _ = self.model(jet, qm)
             qm = jet.copy()
-            qm[: link.shape[0]] += link / K
-        link, motor = self.model(jet, qm)
-        L = motor.shape[0]
-        return qm, link, motor + K * (qm[:L] - jet[:L])
+            qm[: link.shape[0]] += link / self._k
+        return qm, link
 
     def _residual(self, jet: NDArray[np.float64], meas: Measurement) -> NDArray[np.float64]:
         """K(q_m(q, …) − q_m), K(q̇_m(q, …) − q̇_m) over a batch of jets, shape (…, 2n)."""
-        K, qm = self._k, jet.copy()
-        link = np.zeros(0)
-        for _ in range(self.depth + 1):
-            link, _ = self.model(jet, qm)
-            qm = jet.copy()
-            qm[: link.shape[0]] += link / K
+        K, (_, link) = self._k, self._sweep(jet)
         r0 = link[0] - K * (meas.qm - meas.q)
         r1 = link[1] - K * (meas.dqm - meas.dq)
         return np.concatenate((r0, r1), axis=-1)

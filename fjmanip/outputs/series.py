@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from ..errors import ParameterError
 from ..robot.link_model import LinkModel
-from ..robot.taylor import TaylorModel, derivative, series_product
+from ..robot.taylor import TaylorModel, cross, derivative, series_product
 from .base import Output
 from .joint_space import JointSpaceOutput
 from .task_space import TaskSpaceOutput
@@ -63,11 +63,6 @@ def log_rate_coefficients() -> NDArray[np.float64]:
     return out
 
 
-def _cross(a: _Array, b: _Array) -> _Array:
-    i, j = np.array([1, 2, 0]), np.array([2, 0, 1])
-    return np.asarray(a[..., i] * b[..., j] - a[..., j] * b[..., i])
-
-
 def _log_series(Re: _Array) -> _Array:
     """φ(t) = log(Re(t)) from the series of Re(t), shape (L, …, 3)."""
     L = Re.shape[0]
@@ -86,8 +81,8 @@ def _log_series(Re: _Array) -> _Array:
         for bm in b[-2::-1]:  # Horner in s, on series
             beta = series_product(beta, s)
             beta[0] += bm
-        c1 = series_product(p, w[: k + 1], _cross)  # φ × ω
-        c2 = series_product(p, c1, _cross)  # φ × (φ × ω)
+        c1 = series_product(p, w[: k + 1], cross)  # φ × ω
+        c2 = series_product(p, c1, cross)  # φ × (φ × ω)
         rate = w[: k + 1] + 0.5 * c1 + series_product(beta[..., None], c2)
         phi[k + 1] = rate[k] / (k + 1)
     return phi

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from ..errors import ParameterError
 
-__all__ = ["TaylorModel", "derivative", "series_product", "sin_cos"]
+__all__ = ["TaylorModel", "cross", "derivative", "series_product", "sin_cos"]
 
 _Array = NDArray[np.float64]
 
@@ -104,7 +104,7 @@ def _matvec(A: _Array, x: _Array) -> _Array:
 _NEXT, _LAST = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
-def _cross(a: _Array, b: _Array) -> _Array:
+def cross(a: _Array, b: _Array) -> _Array:
     """The cross product a × b over the last axis (twice as fast as ``np.cross`` here)."""
     return np.asarray(a[..., _NEXT] * b[..., _LAST] - a[..., _LAST] * b[..., _NEXT])
 
@@ -264,27 +264,27 @@ class TaylorModel:
             w_j = series_product(RT, w[p], _matvec)
             dw_j = series_product(RT, dw[p], _matvec)
             if t is None:
-                v_j = series_product(RT, v[p] - _cross(p0, w[p]), _matvec)
-                dv_j = series_product(RT, dv[p] - _cross(p0, dw[p]), _matvec)
+                v_j = series_product(RT, v[p] - cross(p0, w[p]), _matvec)
+                dv_j = series_product(RT, dv[p] - cross(p0, dw[p]), _matvec)
             else:
-                v_j = series_product(RT, v[p] - series_product(t, w[p], _cross), _matvec)
-                dv_j = series_product(RT, dv[p] - series_product(t, dw[p], _cross), _matvec)
+                v_j = series_product(RT, v[p] - series_product(t, w[p], cross), _matvec)
+                dv_j = series_product(RT, dv[p] - series_product(t, dw[p], cross), _matvec)
             sv = vj[..., None] * a  # S q̇ (angular for revolute, linear for prismatic)
             if self._revolute[j]:
-                dw_j = dw_j + aj[..., None] * a + series_product(w_j, sv, _cross)
-                dv_j = dv_j + series_product(v_j, sv, _cross)
+                dw_j = dw_j + aj[..., None] * a + series_product(w_j, sv, cross)
+                dv_j = dv_j + series_product(v_j, sv, cross)
                 w_j = w_j + sv
             else:
-                dv_j = dv_j + aj[..., None] * a + series_product(w_j, sv, _cross)
+                dv_j = dv_j + aj[..., None] * a + series_product(w_j, sv, cross)
                 v_j = v_j + sv
             m, cm, Ic = self._mass[j], self._lever[j], self._inertia[j]
             # Y·(v, ω): f = m(v − c × ω), n = I_c ω + c × f; then the bias v ×* (Y v)
-            pl = m * (v_j - _cross(cm, w_j))
-            pa = _matvec(Ic, w_j) + _cross(cm, pl)
-            f_l = m * (dv_j - _cross(cm, dw_j))
-            f_a = _matvec(Ic, dw_j) + _cross(cm, f_l)
-            f_l = f_l + series_product(w_j, pl, _cross)
-            f_a = f_a + series_product(w_j, pa, _cross) + series_product(v_j, pl, _cross)
+            pl = m * (v_j - cross(cm, w_j))
+            pa = _matvec(Ic, w_j) + cross(cm, pl)
+            f_l = m * (dv_j - cross(cm, dw_j))
+            f_a = _matvec(Ic, dw_j) + cross(cm, f_l)
+            f_l = f_l + series_product(w_j, pl, cross)
+            f_a = f_a + series_product(w_j, pa, cross) + series_product(v_j, pl, cross)
             w.append(w_j)
             v.append(v_j)
             dw.append(dw_j)
@@ -303,6 +303,6 @@ class TaylorModel:
                 fa[p] = fa[p] + series_product(rot[j], fa[j], _matvec)
                 t = pos[j]
                 fa[p] = fa[p] + (
-                    _cross(self._pos0[j], Rf) if t is None else series_product(t, Rf, _cross)
+                    cross(self._pos0[j], Rf) if t is None else series_product(t, Rf, cross)
                 )
         return tau
