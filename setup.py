@@ -61,8 +61,11 @@ def nanobind_cmake_dir() -> str | None:
         return None
 
 
-def build_native(target: Path, build_dir: Path, log=print) -> bool:  # type: ignore[no-untyped-def]
-    """Configure and build the module into ``target`` (its full file name); False if skipped."""
+def build_native(target: Path, build_dir: Path, log=print, jobs: int | None = None) -> bool:  # type: ignore[no-untyped-def]
+    """Configure and build the module into ``target`` (its full file name); False if skipped.
+
+    ``jobs`` is the number of units compiled at once (default: the cores, at most 4).
+    """
     if os.environ.get("FJMANIP_NATIVE", "").strip().lower() in {"0", "off", "no", "false"}:
         log("fjmanip: FJMANIP_NATIVE=0; skipping the compiled module")
         return False
@@ -82,8 +85,8 @@ def build_native(target: Path, build_dir: Path, log=print) -> bool:  # type: ign
         f"-DPython_EXECUTABLE={sys.executable}", f"-Dnanobind_DIR={nanobind_dir}",
         f"-DFJMANIP_PINOCCHIO_MAJOR={PINOCCHIO_MAJOR}",
     ]  # fmt: skip
-    jobs = str(max(1, min(4, os.cpu_count() or 1)))
-    for step in (configure, [cmake, "--build", str(build_dir), "--parallel", jobs]):
+    parallel = str(jobs if jobs is not None else max(1, min(4, os.cpu_count() or 1)))
+    for step in (configure, [cmake, "--build", str(build_dir), "--parallel", parallel]):
         done = subprocess.run(step, capture_output=True, text=True)
         if done.returncode != 0:
             tail = "\n".join((done.stdout + done.stderr).strip().splitlines()[-15:])

@@ -8,6 +8,7 @@ from pathlib import Path
 from . import (
     against,
     baselines,
+    build,
     campaign,
     drives,
     engines,
@@ -30,6 +31,7 @@ SUITES = {
     "startup": startup.run,
     "against": against.run,
     "urdf": urdf_parse.run,
+    "build": build.run,
 }
 
 

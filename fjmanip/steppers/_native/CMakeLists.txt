@@ -16,7 +16,10 @@ if(NOT pinocchio_VERSION MATCHES "^${FJMANIP_PINOCCHIO_MAJOR}\\.")
 endif()
 message(STATUS "fjmanip: compiling against Pinocchio ${pinocchio_VERSION}")
 
-nanobind_add_module(_core NB_STATIC module.cpp)
+# Pinocchio's algorithms are instantiated once, in their own units (algorithms.hpp), which
+# compile beside the bindings on the other cores
+nanobind_add_module(_core NB_STATIC module.cpp algorithms_dynamics.cpp
+                    algorithms_kinematics.cpp)
 target_link_libraries(_core PRIVATE pinocchio::pinocchio_headers)
 target_compile_features(_core PRIVATE cxx_std_17)
 target_compile_options(_core PRIVATE -O3 -g0)

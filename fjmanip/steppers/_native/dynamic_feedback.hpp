@@ -8,9 +8,8 @@
 
 #pragma once
 
+#include "algorithms.hpp"
 #include "taylor.hpp"
-
-#include <pinocchio/algorithm/aba.hpp>
 
 #include <cmath>
 #include <iomanip>
@@ -159,7 +158,7 @@ struct DynamicFeedback {
     for (int k = 4; k < N; ++k) jet.row(k) = xi.row(k - 4) / fact[k];
     if (!have_u) {
       u.setZero(2 * n);
-      u.head(n) = pinocchio::aba(md, dd, q, dq, K.cwiseProduct(qm - q));
+      u.head(n) = pin::aba(md, dd, q, dq, K.cwiseProduct(qm - q));
     }
     bool converged = false;
     double last = 0.0;

@@ -12,10 +12,10 @@
 // they are joints of the tree.
 #pragma once
 
+#include "algorithms.hpp"
 #include "free_aba.hpp"
 #include "plant.hpp"
 
-#include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/spatial/explog.hpp>
 
 namespace fjm {

@@ -13,20 +13,12 @@
 
 #pragma once
 
+#include "algorithms.hpp"
 #include "dynamic_feedback.hpp"
 #include "floating.hpp"
 #include "plant.hpp"
 
-#include <pinocchio/algorithm/frames.hpp>
-#include <pinocchio/algorithm/jacobian.hpp>
-#include <pinocchio/algorithm/kinematics.hpp>
-#include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/spatial.hpp>
-
-#include <pinocchio/algorithm/aba.hpp>
-#include <pinocchio/algorithm/crba.hpp>
-#include <pinocchio/algorithm/joint-configuration.hpp>
-#include <pinocchio/algorithm/rnea-derivatives.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -175,18 +167,18 @@ struct Loop {
             Vec& eeo) {
     if (out_kind == 0) {
       if (logged) {  // the frame position is only logged in joint space
-        pinocchio::forwardKinematics(kk_->model, kk_->data, q);
-        eeo = pinocchio::updateFramePlacement(kk_->model, kk_->data, kk_->fid).translation();
+        pin::forward_kinematics(kk_->model, kk_->data, q);
+        eeo = pin::frame_placement(kk_->model, kk_->data, kk_->fid).translation();
       }
       xo = q;
       xdo = dq;
       Jo.setIdentity();  // J_y = I (the baselines' inverse kinematics iterate with it)
       return;
     }
-    pinocchio::computeJointJacobians(kk_->model, kk_->data, q);
-    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(kk_->model, kk_->data, kk_->fid);
+    pin::joint_jacobians(kk_->model, kk_->data, q);
+    const pinocchio::SE3& oMf = pin::frame_placement(kk_->model, kk_->data, kk_->fid);
     J6.setZero();
-    pinocchio::getFrameJacobian(kk_->model, kk_->data, kk_->fid, pinocchio::LOCAL_WORLD_ALIGNED,
+    pin::frame_jacobian(kk_->model, kk_->data, kk_->fid, pinocchio::LOCAL_WORLD_ALIGNED,
                                 J6);
     eeo = oMf.translation();
     select(oMf, dq, xo, xdo, Jo);
@@ -233,18 +225,18 @@ struct Loop {
     auto& dd = kin->data;
     if (out_kind == 0) {
       if (logged) {
-        pinocchio::forwardKinematics(md, dd, qf_out);
-        ee = pinocchio::updateFramePlacement(md, dd, kin->fid).translation();
+        pin::forward_kinematics(md, dd, qf_out);
+        ee = pin::frame_placement(md, dd, kin->fid).translation();
       }
       x = q, xdot = dq;
       J.setIdentity();
       return;
     }
-    pinocchio::computeJointJacobians(md, dd, qf_out);
-    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(md, dd, kin->fid);
+    pin::joint_jacobians(md, dd, qf_out);
+    const pinocchio::SE3& oMf = pin::frame_placement(md, dd, kin->fid);
     ee = oMf.translation();
     Jf.setZero();
-    pinocchio::getFrameJacobian(md, dd, kin->fid, pinocchio::LOCAL_WORLD_ALIGNED, Jf);
+    pin::frame_jacobian(md, dd, kin->fid, pinocchio::LOCAL_WORLD_ALIGNED, Jf);
     // H_b and H_bq, the base rows of the generalised inertia in the base frame (as
     // Pinocchio's free flyer has them): the subtrees' composite inertias in the world
     // frame, moved to the base frame; the rows of a CRBA, without its other n x n block.
@@ -422,13 +414,13 @@ struct Loop {
       mc_tau = mc_u;
     else
       matTvec(mc_J, mc_u.data(), mc_tau.data());
-    if (gravity) mc_tau += pinocchio::computeGeneralizedGravity(kin->model, kin->data, q);
+    if (gravity) mc_tau += pin::gravity(kin->model, kin->data, q);
     auto& md = nom->model;
     auto& dd = nom->data;
-    pinocchio::crba(md, dd, q);
+    pin::crba(md, dd, q);
     Mat H = symmetric_mass(dd);
     H.diagonal() += mc_jm;
-    const Vec rhs = mc_tau - pinocchio::rnea(md, dd, q, dq, Vec::Zero(n));
+    const Vec rhs = mc_tau - pin::rnea(md, dd, q, dq, Vec::Zero(n));
     a = H.partialPivLu().solve(rhs);
     Ls = mc_tau - mc_jm.cwiseProduct(a);
   }
@@ -461,7 +453,7 @@ struct Loop {
       }
       const double s = j * h;
       dv = s * dq;
-      pinocchio::integrate(nom->model, q, dv, path);
+      pin::integrate(nom->model, q, dv, path);
       vel = dq + s * a0;
       xs = xm0 + s * dx;
       us = um0 + s * du;
@@ -481,7 +473,7 @@ struct Loop {
       }
       const double s = j * h;
       dv = s * (dq + (0.5 * s) * a0);
-      pinocchio::integrate(nom->model, q, dv, path);
+      pin::integrate(nom->model, q, dv, path);
       vel = dq + s * (a0 + (0.5 * s) * jerk);
       xs = xm0 + s * (dx + (0.5 * s) * ddx);
       us = um0 + s * (du + (0.5 * s) * ddu);
@@ -502,7 +494,7 @@ struct Loop {
   // GravityCompensation: tau += g(q) of the loop's link model (checked equal on the Python side).
   void add_gravity(const Vec& q) {
     if (!gravity) return;
-    const Vec& g = pinocchio::computeGeneralizedGravity(kin->model, kin->data, q);
+    const Vec& g = pin::gravity(kin->model, kin->data, q);
     for (int i = 0; i < n; ++i) tau[i] = tau[i] + g[i];
   }
 
@@ -545,7 +537,7 @@ struct Loop {
       Vec zero = Vec::Zero(n);
       eval(nom, qd, zero, false, xb, xdb, Jb, eeb);
       dqd = out_kind == 0 ? Vec(v_rm) : Vec(Jb.partialPivLu().solve(v_rm));
-      gq = pinocchio::computeGeneralizedGravity(nom->model, nom->data, qd);
+      gq = pin::gravity(nom->model, nom->data, qd);
       for (int i = 0; i < n; ++i) {
         const double qmd = qd[i] + gq[i] / pd_k[i];
         tau[i] = pd_kp[i] * (qmd - qm[i]) + pd_kd[i] * (dqd[i] - dqm[i]) + gq[i];
@@ -569,10 +561,10 @@ struct Loop {
     for (int i = 0; i < m; ++i)
       a_ref[i] = a_rm[i] + mb_kd * (v_rm[i] - xdot[i]) + mb_kp * (x_rm[i] - x[i]);
     const Vec v = out_kind == 0 ? Vec(a_ref - bias) : Vec(J.partialPivLu().solve(a_ref - bias));
-    pinocchio::crba(nom->model, nom->data, q);
+    pin::crba(nom->model, nom->data, q);
     Mat H = symmetric_mass(nom->data);
     H.diagonal() += jm;
-    const Vec nle = pinocchio::rnea(nom->model, nom->data, q, dq, Vec::Zero(n));
+    const Vec nle = pin::rnea(nom->model, nom->data, q, dq, Vec::Zero(n));
     Vec ts = H * v;
     for (int i = 0; i < n; ++i) tau[i] = (ts[i] + nle[i]) + kv[i] * (dq[i] - dqm[i]);
     return true;
@@ -593,7 +585,7 @@ struct Loop {
     auto& dd = nom->data;
     tp_qb = qm;
     for (int it = 0; it < tp_iter; ++it) {
-      const Vec& g = pinocchio::computeGeneralizedGravity(md, dd, tp_qb);
+      const Vec& g = pin::gravity(md, dd, tp_qb);
       for (int i = 0; i < n; ++i) tp_qb[i] = qm[i] - g[i] / tp_k[i];
     }
     Vec u(n);
@@ -601,7 +593,7 @@ struct Loop {
       Vec zero = Vec::Zero(n);
       eval(nom, tp_qb, zero, false, xb, xdb, Jb, eeb);
       tp_G.setZero(n, n);
-      pinocchio::computeGeneralizedGravityDerivatives(md, dd, tp_qb, tp_G);
+      pin::gravity_derivatives(md, dd, tp_qb, tp_G);
       Mat A = Mat::Identity(n, n);
       for (int i = 0; i < n; ++i) A.row(i) += tp_G.row(i) / tp_k[i];
       tp_P = A.partialPivLu().inverse();
@@ -609,7 +601,7 @@ struct Loop {
       Vec f = tp_Kx * (x_rm - xb);
       f.noalias() += tp_Dx * (v_rm - tp_Jb * dqm);
       u.noalias() = tp_Jb.transpose() * f;
-      u += pinocchio::computeGeneralizedGravity(md, dd, tp_qb);
+      u += pin::gravity(md, dd, tp_qb);
     } else {  // u = Kp (theta_d - theta) + Kd (dq_d - dtheta) + g(q-bar)
       if (!have_qd) qd = q;
       if (!ik(xm)) return false;
@@ -617,8 +609,8 @@ struct Loop {
       Vec zero = Vec::Zero(n);
       eval(nom, qd, zero, false, xb, xdb, Jb, eeb);
       dqd = out_kind == 0 ? Vec(v_rm) : Vec(Jb.partialPivLu().solve(v_rm));
-      const Vec gb = pinocchio::computeGeneralizedGravity(md, dd, tp_qb);
-      gq = pinocchio::computeGeneralizedGravity(md, dd, qd);
+      const Vec gb = pin::gravity(md, dd, tp_qb);
+      gq = pin::gravity(md, dd, qd);
       for (int i = 0; i < n; ++i) {
         const double thd = qd[i] + gq[i] / tp_k[i];
         u[i] = tp_kp[i] * (thd - qm[i]) + tp_kd[i] * (dqd[i] - dqm[i]) + gb[i];
@@ -653,8 +645,8 @@ struct Loop {
     Vec d3 = FA * d2;
     d3.noalias() += FB * ddu;
     const Vec tj = fl_k.cwiseProduct(qm - q);
-    const Vec ddq = pinocchio::aba(md, dd, q, dq, tj);
-    pinocchio::computeRNEADerivatives(md, dd, q, dq, ddq);
+    const Vec ddq = pin::aba(md, dd, q, dq, tj);
+    pin::rnea_derivatives(md, dd, q, dq, ddq);
     const Mat M = symmetric_mass(dd);
     const Vec h1 = dd.dtau_dq * dq + dd.dtau_dv * ddq;
     const Vec dddq = M.partialPivLu().solve(fl_k.cwiseProduct(dqm - dq) - h1);
@@ -662,10 +654,10 @@ struct Loop {
     for (int j = -2; j <= 2; ++j) {
       const double s = j * fl_step;
       const Vec dv = s * (dq + s * (ddq / 2.0 + s * dddq / 6.0));
-      pinocchio::integrate(md, q, dv, path);
+      pin::integrate(md, q, dv, path);
       vel = dq + s * (ddq + s * dddq / 2.0);
       acc = ddq + s * dddq;
-      h2 += kD2[j + 2] * pinocchio::rnea(md, dd, path, vel, acc);
+      h2 += kD2[j + 2] * pin::rnea(md, dd, path, vel, acc);
     }
     h2 /= fl_step * fl_step;
     // the output's x and its first three derivatives: in joint space q and the path's
@@ -681,7 +673,7 @@ struct Loop {
       for (int j = -2; j <= 2; ++j) {
         const double s = j * fl_step;
         const Vec dv = s * (dq + s * (ddq / 2.0 + s * dddq / 6.0));
-        pinocchio::integrate(md, q, dv, path);
+        pin::integrate(md, q, dv, path);
         vel = dq + s * (ddq + s * dddq / 2.0);
         eval(nom, path, vel, false, xb, xdb, Jb, eeb);
         x2 += kD1[j + 2] * xdb, x3 += kD2[j + 2] * xdb, drift += kD3[j + 2] * xdb;
@@ -756,12 +748,12 @@ struct Loop {
   void momentum(const Vec& q, const Vec& dq) {
     auto& md = mo_kin->model;
     auto& dd = mo_kin->data;
-    pinocchio::crba(md, dd, q);
+    pin::crba(md, dd, q);
     const Mat M = symmetric_mass(dd);
     const Vec p = M * dq;
-    const Mat C = pinocchio::computeCoriolisMatrix(md, dd, q, dq);
+    const Mat C = pin::coriolis_matrix(md, dd, q, dq);
     const Vec ctq = C.transpose() * dq;
-    const Vec g = pinocchio::computeGeneralizedGravity(md, dd, q);
+    const Vec g = pin::gravity(md, dd, q);
     fixed_plant->transmission(z.data(), mo_tj.data());
     const Vec beta = (mo_tj + ctq) - g;
     if (mo_calls == 0) {

@@ -11,8 +11,8 @@
 #pragma once
 
 #include <pinocchio/multibody.hpp>
-#include <pinocchio/algorithm/aba.hpp>
 
+#include "algorithms.hpp"
 #include "drive.hpp"
 
 #include <algorithm>
@@ -82,7 +82,7 @@ struct Plant : Stepper, Drive {
     if (!internal.empty()) stateful(L.data(), dq.data(), dqm.data(), z + 4 * n, out + 2 * n);
     link_torques(L.data(), dq.data(), dqm.data(), tl.data());
     if (coupling == 0) {
-      const Vec& ddq = pinocchio::aba(model, data, q, dq, tl, pinocchio::Convention::WORLD);
+      const Vec& ddq = pin::aba(model, data, q, dq, tl, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) {
         out[i] = ddq[i];
         out[n + i] = (tau[i] - L[i]) * inv_jm[i];
@@ -91,7 +91,7 @@ struct Plant : Stepper, Drive {
       for (int i = 0; i < n; ++i) b2[i] = tau[i] - L[i];
       matvec(SJ, b2.data(), rhs.data());
       for (int i = 0; i < n; ++i) rhs[i] = tl[i] - rhs[i];
-      const Vec& ddq = pinocchio::aba(model, data, q, dq, rhs, pinocchio::Convention::WORLD);
+      const Vec& ddq = pin::aba(model, data, q, dq, rhs, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) out[i] = ddq[i];
       for (int i = 0; i < n; ++i) {
         double s = 0.0;
@@ -107,7 +107,7 @@ struct Plant : Stepper, Drive {
         ta[li[i]] = tl[i];
         ta[ri[i]] = tau[i] - L[i];
       }
-      const Vec& a = pinocchio::aba(model, data, qa, va, ta, pinocchio::Convention::WORLD);
+      const Vec& a = pin::aba(model, data, qa, va, ta, pinocchio::Convention::WORLD);
       for (int i = 0; i < n; ++i) {
         out[i] = a[li[i]];
         out[n + i] = a[ri[i]];
