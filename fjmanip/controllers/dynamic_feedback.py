@@ -82,14 +82,13 @@ from ..robot.taylor import TaylorModel, derivative
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import DynamicFeedbackLaw
 from .differences import CommandRate, command_derivatives
-from .feedback_linearization import coupling_depth
+from .feedback_linearization import chain_gains, coupling_depth
 
 __all__ = [
     "CHORD_ITERATIONS",
     "NEWTON_TOLERANCE",
     "CoupledInverseDynamics",
     "DynamicFeedbackLinearization",
-    "chain_gains",
     "shifted_jet",
 ]
 
@@ -117,29 +116,6 @@ def shifted_jet(jet: NDArray[np.float64], s: float) -> NDArray[np.float64]:
         for j in range(k, L):
             out[k] += jet[j] * (math.comb(j, k) * s ** (j - k))
     return out
-
-
-def chain_gains(poles: ArrayLike) -> NDArray[np.float64]:
-    """k₀ … k_{N−1} of e⁽ᴺ⁾ + k_{N−1}e⁽ᴺ⁻¹⁾ + … + k₀e = 0 with the given N poles.
-
-    Parameters
-    ----------
-    poles : array_like
-        N ≥ 1 poles, 1/s, real and negative or in conjugate pairs with negative real parts.
-
-    Returns
-    -------
-    numpy.ndarray
-        [k₀, …, k_{N−1}], shape (N,).
-    """
-    p = np.asarray(poles, dtype=complex).ravel()
-    if p.size < 1 or not np.all(np.isfinite(p)) or np.any(p.real >= 0):
-        raise ParameterError("poles", np.asarray(poles).tolist(), "poles with negative real "
-                             "parts (conjugate pairs for complex ones)")  # fmt: skip
-    c = np.poly(p)
-    if np.abs(c.imag).max() > 1e-9 * np.abs(c).max():
-        raise ParameterError("poles", p.tolist(), "conjugate pairs for complex poles")
-    return np.asarray(c.real[:0:-1], dtype=float)
 
 
 class CoupledInverseDynamics:

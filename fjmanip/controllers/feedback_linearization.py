@@ -79,6 +79,7 @@ from .differences import CommandRate, central_difference, command_derivatives
 __all__ = [
     "JERK_STEP",
     "FeedbackLinearization",
+    "chain_gains",
     "coupling_depth",
     "jerk_level_terms",
     "output_jet",
@@ -121,8 +122,33 @@ def coupling_depth(plant: FlexibleJointPlant) -> int:
     return max(depth, default=0)
 
 
+def chain_gains(poles: ArrayLike) -> NDArray[np.float64]:
+    """k₀ … k_{N−1} of e⁽ᴺ⁾ + k_{N−1}e⁽ᴺ⁻¹⁾ + … + k₀e = 0 with the given N poles.
+
+    Parameters
+    ----------
+    poles : array_like
+        N ≥ 1 poles, 1/s, real and negative or in conjugate pairs with negative real parts.
+
+    Returns
+    -------
+    numpy.ndarray
+        [k₀, …, k_{N−1}], shape (N,).
+    """
+    p = np.asarray(poles, dtype=complex).ravel()
+    if p.size < 1 or not np.all(np.isfinite(p)) or np.any(p.real >= 0):
+        raise ParameterError("poles", np.asarray(poles).tolist(), "poles with negative real "
+                             "parts (conjugate pairs for complex ones)")  # fmt: skip
+    c = np.poly(p)
+    if np.abs(c.imag).max() > 1e-9 * np.abs(c).max():
+        raise ParameterError("poles", p.tolist(), "conjugate pairs for complex poles")
+    return np.asarray(c.real[:0:-1], dtype=float)
+
+
 def pole_gains(poles: ArrayLike) -> NDArray[np.float64]:
     """k₀, k₁, k₂, k₃ of e⁽⁴⁾ + k₃e⃛ + k₂ë + k₁ė + k₀e = 0 with the given four poles.
+
+    :func:`chain_gains` for exactly four poles.
 
     Parameters
     ----------
@@ -135,14 +161,10 @@ def pole_gains(poles: ArrayLike) -> NDArray[np.float64]:
     numpy.ndarray
         [k₀, k₁, k₂, k₃], shape (4,).
     """
-    p = np.asarray(poles, dtype=complex).ravel()
-    if p.shape != (4,) or not np.all(np.isfinite(p)) or np.any(p.real >= 0):
+    if np.asarray(poles).size != 4:
         raise ParameterError("poles", np.asarray(poles).tolist(), "four poles with negative "
                              "real parts (conjugate pairs for complex ones)")  # fmt: skip
-    c = np.poly(p)  # [1, k3, k2, k1, k0]
-    if np.abs(c.imag).max() > 1e-9 * np.abs(c).max():
-        raise ParameterError("poles", p.tolist(), "conjugate pairs for complex poles")
-    return np.asarray(c.real[:0:-1], dtype=float)
+    return chain_gains(poles)
 
 
 def jerk_level_terms(

@@ -11,12 +11,12 @@ from scipy.linalg import expm
 
 import fjmanip
 from fjmanip.controllers.base import LoopDimensions, Measurement
-from fjmanip.controllers.dynamic_feedback import (
-    DynamicFeedbackLinearization,
+from fjmanip.controllers.dynamic_feedback import DynamicFeedbackLinearization, shifted_jet
+from fjmanip.controllers.feedback_linearization import (
+    FeedbackLinearization,
     chain_gains,
-    shifted_jet,
+    coupling_depth,
 )
-from fjmanip.controllers.feedback_linearization import FeedbackLinearization, coupling_depth
 from fjmanip.errors import DimensionError, ModelCouplingWarning, ParameterError
 from fjmanip.loop import build_loop, run_loop
 from fjmanip.loop.trajectories import CallableTrajectory
@@ -59,14 +59,6 @@ def _random_jet(law, rng, scale=1.0):
 def _measurement(q, dq, qm, dqm, x_m, u_m):
     n = q.shape[0]
     return Measurement(0.0, q, dq, qm, dqm, q, dq, np.eye(n), q, x_m, u_m, x_m[:n], x_m[:n] - q)
-
-
-def test_chain_gains_are_the_characteristic_polynomial():
-    np.testing.assert_allclose(chain_gains([-2.0] * 6), [64, 192, 240, 160, 60, 12])
-    np.testing.assert_allclose(chain_gains([-1 + 2j, -1 - 2j]), [5.0, 2.0])
-    for bad in ([], [-1, 0.5], [-1 + 1j, -2 + 1j]):
-        with pytest.raises(ParameterError, match="poles"):
-            chain_gains(bad)
 
 
 @pytest.mark.parametrize("arm", ["paper, constant S", "paper, rotor bodies", "UR5, rotor bodies"])

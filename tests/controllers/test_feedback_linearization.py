@@ -12,6 +12,7 @@ from scipy.linalg import expm
 import fjmanip
 from fjmanip.controllers.feedback_linearization import (
     FeedbackLinearization,
+    chain_gains,
     coupling_depth,
     jerk_level_terms,
     output_jet,
@@ -42,6 +43,14 @@ def test_pole_gains_are_the_characteristic_polynomial():
     for bad in ([-1, -2, -3], [-1, -2, -3, 0.5], [-1 + 1j, -1 + 2j, -2, -3]):
         with pytest.raises(ParameterError, match="poles"):
             pole_gains(bad)
+
+
+def test_chain_gains_are_the_characteristic_polynomial():
+    np.testing.assert_allclose(chain_gains([-2.0] * 6), [64, 192, 240, 160, 60, 12])
+    np.testing.assert_allclose(chain_gains([-1 + 2j, -1 - 2j]), [5.0, 2.0])
+    for bad in ([], [-1, 0.5], [-1 + 1j, -2 + 1j]):
+        with pytest.raises(ParameterError, match="poles"):
+            chain_gains(bad)
 
 
 def test_jerk_level_terms_are_the_plants_own_derivatives():
