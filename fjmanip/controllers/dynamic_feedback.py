@@ -81,7 +81,7 @@ from ..plant.base import FlexibleJointPlant
 from ..robot.taylor import TaylorModel, derivative
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import DynamicFeedbackLaw
-from .differences import CommandRate, command_derivatives
+from .differences import CommandRate, reference_derivatives
 from .feedback_linearization import chain_gains, coupling_depth
 
 __all__ = [
@@ -341,13 +341,8 @@ class DynamicFeedbackLinearization(Controller):
         command_acceleration : numpy.ndarray, optional
             ẍ_rd, shape (n,), rad/s²; zero by default.
         """
-        im, n = self.ideal_model, self.plant.n
-        du, ddu = command_derivatives(u_m, command_acceleration)
-        rates, d = [x_m[n:]], np.asarray(im.A @ x_m + im.B @ u_m)
-        for k in range(self.order - 1):
-            rates.append(d[n:])
-            d = im.A @ d + (im.B @ du if k == 0 else im.B @ ddu if k == 1 else 0.0)
-        return np.array([x_m[:n], *rates])
+        im = self.ideal_model
+        return reference_derivatives(im.A, im.B, x_m, u_m, self.order, command_acceleration)
 
     def flat_map(
         self, jet: NDArray[np.float64]

@@ -74,7 +74,7 @@ from ..outputs.joint_space import JointSpaceOutput
 from ..plant.base import FlexibleJointPlant
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import FeedbackLinearizationLaw
-from .differences import CommandRate, central_difference, command_derivatives
+from .differences import CommandRate, central_difference, reference_derivatives
 
 __all__ = [
     "JERK_STEP",
@@ -372,12 +372,8 @@ class FeedbackLinearization(Controller):
         command_acceleration : numpy.ndarray, optional
             ẍ_rd, shape (n,), rad/s²; zero by default.
         """
-        im, n = self.ideal_model, self.plant.n
-        du, ddu = command_derivatives(u_m, command_acceleration)
-        d1 = im.A @ x_m + im.B @ u_m
-        d2 = im.A @ d1 + im.B @ du
-        d3 = im.A @ d2 + im.B @ ddu
-        return np.array([x_m[:n], x_m[n:], d1[n:], d2[n:], d3[n:]])
+        im = self.ideal_model
+        return reference_derivatives(im.A, im.B, x_m, u_m, 4, command_acceleration)
 
     def __call__(self, t: float, meas: Measurement) -> NDArray[np.float64]:
         """τ = J_m[q̈ + K⁻¹(M v + h₂)] + K(q_m − q)."""
