@@ -72,7 +72,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_vector
-from ..errors import ControllerError, DimensionError, ParameterError
+from ..errors import ControllerError, ParameterError
 from ..motor.coupling import rotor_body_model
 from ..outputs.base import Output
 from ..outputs.joint_space import JointSpaceOutput
@@ -82,7 +82,11 @@ from ..robot.taylor import TaylorModel, derivative
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import DynamicFeedbackLaw
 from .differences import CommandRate, reference_derivatives
-from .feedback_linearization import chain_gains, coupling_depth
+from .feedback_linearization import (
+    bandwidth_gains,
+    coupling_depth,
+)
+from .reference import require_square_loop
 
 __all__ = [
     "CHORD_ITERATIONS",
@@ -301,11 +305,8 @@ class DynamicFeedbackLinearization(Controller):
         sample_time : float, optional
             Control period, s.
         """
-        w = ideal_model.bandwidth if omega_c is None else float(omega_c)
-        if not w > 0:
-            raise ParameterError("omega_c", w, "a positive bandwidth, rad/s")
-        N = 2 * coupling_depth(plant) + 4
-        return cls(plant, output, ideal_model, chain_gains([-w] * N), sample_time)
+        gains = bandwidth_gains(ideal_model, omega_c, 2 * coupling_depth(plant) + 4)
+        return cls(plant, output, ideal_model, gains, sample_time)
 
     def reset(self, dims: LoopDimensions) -> None:
         """Check the loop's sizes; restart the compensator at ξ(0); forget ẋ_rd.
@@ -315,12 +316,7 @@ class DynamicFeedbackLinearization(Controller):
         dims : LoopDimensions
             The sizes of the run.
         """
-        if dims.m != dims.n or dims.n_m != 2 * dims.m or dims.p_m != 2 * dims.m:
-            raise DimensionError(
-                f"{self.name}: loop", f"m = n, n_m = p_m = 2m (n = {dims.n})",
-                f"m = {dims.m}, n_m = {dims.n_m}, p_m = {dims.p_m}",
-                "a square output and a second-order ideal model",
-            )  # fmt: skip
+        require_square_loop(dims, self.name)
         self._period = float(self.sample_time or dims.dt)
         self._command.reset(self._period)
         self._xi, self._u, self._jacobian = self.initial.copy(), None, None

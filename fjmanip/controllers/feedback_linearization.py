@@ -68,17 +68,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_vector
-from ..errors import DimensionError, ModelCouplingWarning, ParameterError
+from ..errors import ModelCouplingWarning, ParameterError
 from ..outputs.base import Output
 from ..outputs.joint_space import JointSpaceOutput
 from ..plant.base import FlexibleJointPlant
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import FeedbackLinearizationLaw
 from .differences import CommandRate, central_difference, reference_derivatives
+from .reference import require_square_loop
 
 __all__ = [
     "JERK_STEP",
     "FeedbackLinearization",
+    "bandwidth_gains",
     "chain_gains",
     "coupling_depth",
     "jerk_level_terms",
@@ -165,6 +167,24 @@ def pole_gains(poles: ArrayLike) -> NDArray[np.float64]:
         raise ParameterError("poles", np.asarray(poles).tolist(), "four poles with negative "
                              "real parts (conjugate pairs for complex ones)")  # fmt: skip
     return chain_gains(poles)
+
+
+def bandwidth_gains(ideal_model: Any, omega_c: float | None, count: int) -> NDArray[np.float64]:
+    """:func:`chain_gains` of ``count`` poles at −ω_c, ω_c the ideal model's bandwidth by default.
+
+    Parameters
+    ----------
+    ideal_model : IdealModel
+        Eq. (7); its ``bandwidth`` (rad/s) is the default ω_c.
+    omega_c : float or None
+        The error dynamics' bandwidth, rad/s.
+    count : int
+        The error dynamics' order.
+    """
+    w = ideal_model.bandwidth if omega_c is None else float(omega_c)
+    if not w > 0:
+        raise ParameterError("omega_c", w, "a positive bandwidth, rad/s")
+    return chain_gains([-w] * count)
 
 
 def jerk_level_terms(
@@ -336,10 +356,8 @@ class FeedbackLinearization(Controller):
         sample_time : float, optional
             Control period, s.
         """
-        w = ideal_model.bandwidth if omega_c is None else float(omega_c)
-        if not w > 0:
-            raise ParameterError("omega_c", w, "a positive bandwidth, rad/s")
-        return cls(plant, output, ideal_model, pole_gains([-w] * 4), sample_time)
+        return cls(plant, output, ideal_model, bandwidth_gains(ideal_model, omega_c, 4),
+                   sample_time)  # fmt: skip
 
     def reset(self, dims: LoopDimensions) -> None:
         """Check the loop's sizes (a square output, second-order ideal model); forget ẋ_rd.
@@ -349,12 +367,7 @@ class FeedbackLinearization(Controller):
         dims : LoopDimensions
             The sizes of the run.
         """
-        if dims.m != dims.n or dims.n_m != 2 * dims.m or dims.p_m != 2 * dims.m:
-            raise DimensionError(
-                f"{self.name}: loop", f"m = n, n_m = p_m = 2m (n = {dims.n})",
-                f"m = {dims.m}, n_m = {dims.n_m}, p_m = {dims.p_m}",
-                "a square output and a second-order ideal model",
-            )  # fmt: skip
+        require_square_loop(dims, self.name)
         self._command.reset(self.sample_time or dims.dt)
 
     def reference(

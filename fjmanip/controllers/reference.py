@@ -2,8 +2,8 @@
 
 The ideal model's state [x_rm; ẋ_rm] (eq. (7)) in the output's coordinates, turned into
 joint angles and rates by the output's inverse kinematics (damped least squares with the
-tolerances below, the same in both engines), and the check that the ideal model is
-second order.
+tolerances below, the same in both engines), and the checks that the ideal model is
+second order and the output square.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ __all__ = [
     "IK_TOLERANCE",
     "JointReference",
     "require_second_order",
+    "require_square_loop",
 ]
 
 #: The motor PD's inverse kinematics of the commanded path (both engines use these):
@@ -39,6 +40,24 @@ def require_second_order(dims: LoopDimensions, who: str) -> None:
             f"n_m = {dims.n_m}",
             "use a second-order ideal model (IdealModel.second_order)",
         )
+
+
+def require_square_loop(dims: LoopDimensions, who: str) -> None:
+    """Refuse a loop without a square output (m = n) and a second-order ideal model.
+
+    Parameters
+    ----------
+    dims : LoopDimensions
+        The sizes of the run.
+    who : str
+        The controller's name, for the message.
+    """
+    if dims.m != dims.n or dims.n_m != 2 * dims.m or dims.p_m != 2 * dims.m:
+        raise DimensionError(
+            f"{who}: loop", f"m = n, n_m = p_m = 2m (n = {dims.n})",
+            f"m = {dims.m}, n_m = {dims.n_m}, p_m = {dims.p_m}",
+            "a square output and a second-order ideal model",
+        )  # fmt: skip
 
 
 class JointReference:
