@@ -1,4 +1,5 @@
-"""The command's and the reference's derivatives (fjmanip.controllers.differences)."""
+"""The command's and the reference's derivatives (fjmanip.controllers.differences; the file name
+keeps clear of tests/observers/test_differences.py)."""
 
 from __future__ import annotations
 
