@@ -14,7 +14,6 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
-import shutil
 import subprocess
 import sys
 import sysconfig
@@ -39,6 +38,15 @@ print(json.dumps({"ok": ok, "log": lines}))
 """
 
 
+def _setup_module() -> Any:
+    """The project's ``setup.py`` as a module (``setup()`` itself only runs as __main__)."""
+    spec = importlib.util.spec_from_file_location("fjmanip_setup", ROOT / "setup.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def _build(jobs: int) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp:
         suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
@@ -61,10 +69,12 @@ def _build(jobs: int) -> dict[str, Any]:
 
 def run(repeat: int) -> dict[str, Any]:
     del repeat  # one build per row (see the module docstring)
+    setup = _setup_module()  # the install's own lookups of the build requirements
     missing = [name for name, found in (
-        ("cmake", shutil.which("cmake") or importlib.util.find_spec("cmake")),
-        ("nanobind", importlib.util.find_spec("nanobind")),
-        ("libpinocchio[build]", list(Path(sys.prefix).rglob("pinocchioConfig.cmake"))),
+        ("cmake", setup.cmake_executable()),
+        ("nanobind", setup.nanobind_cmake_dir()),
+        ("libpinocchio[build]", [p for p in setup.cmeel_prefixes()
+                                 if (Path(p) / "lib" / "cmake" / "pinocchio").is_dir()]),
     ) if not found]  # fmt: skip
     if missing:
         print(f"skipped: the build requirements {missing} are not installed here; "

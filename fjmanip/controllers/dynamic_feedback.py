@@ -82,10 +82,7 @@ from ..robot.taylor import TaylorModel, derivative
 from .base import Controller, LoopDimensions, Measurement
 from .compiled_law import DynamicFeedbackLaw
 from .differences import CommandRate, reference_derivatives
-from .feedback_linearization import (
-    bandwidth_gains,
-    coupling_depth,
-)
+from .feedback_linearization import bandwidth_gains, coupling_depth
 from .reference import require_square_loop
 
 __all__ = [
