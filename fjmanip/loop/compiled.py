@@ -28,9 +28,11 @@ dtype, contiguity and the shape those sizes give it (a wrong one is a
 spec (:mod:`fjmanip.controllers.compiled_law`), and the compiled objects keep every
 array they use alive.
 
-Anything else — a user's callable or controller, a user-defined model, off-nominal
-events, ``backend="numpy"`` — runs on the Python engine; :func:`compiled_unsupported_reason`
-says why, and ``run_loop(engine="auto")`` records it in ``metadata["engine_reason"]``.
+Off-nominal events run compiled too (:mod:`.compiled_events`: the measurement and actuator
+events in the loop, the plant events between chunks). Anything else — a user's callable or
+controller, a user-defined model, ``backend="numpy"`` — runs on the Python engine;
+:func:`compiled_unsupported_reason` says why, and ``run_loop(engine="auto")`` records it
+in ``metadata["engine_reason"]``.
 """
 
 from __future__ import annotations
@@ -72,6 +74,7 @@ from ..steppers.native import (
     native_unsupported_reason,
 )
 from .closed_loop import ClosedLoop
+from .compiled_events import events_unsupported_reason, install_events, plant_event_samples
 from .compiled_observer import (
     install_observer,
     observer_unsupported_reason,
@@ -80,6 +83,7 @@ from .compiled_observer import (
 )
 from .divergence import state_entry
 from .engine_base import Engine, Progress
+from .events import EventRunner
 from .limits import warn_on_joint_limits
 from .recorder import Recorder
 from .singularity import warn_on_singularities
@@ -117,8 +121,9 @@ def compiled_unsupported_reason(loop: ClosedLoop) -> str | None:
     """
     if native_module() is None:
         return "the compiled extension was not built with this installation"
-    if loop.events:
-        return "off-nominal events run on the Python engine"
+    reason = events_unsupported_reason(loop)
+    if reason is not None:
+        return reason
     if loop.backend == "numpy":
         return "backend='numpy' asks for the NumPy stepper"
     ctrl, stages = split_observed(loop.controller)
@@ -239,16 +244,16 @@ _BASES: dict[type[Base], tuple[Callable[[ClosedLoop], str | None], Callable[...,
 def _sensed_torques(loop: ClosedLoop, rec: Recorder, samples: int) -> None:
     """The joint-torque readings a torque-sensing law got, logged as the Python engine does.
 
-    Without measurement events (which run on the Python engine) the reading is the
-    transmission torque of the state at each control sample; logged rows that are not
-    control samples stay NaN.
+    Without measurement events (which run on the Python engine with such a law) the reading
+    is the transmission torque of the state at each control sample, by the plant in effect
+    there; logged rows that are not control samples stay NaN.
     """
     every, hold = loop.log_every, loop.controller_hold
     rows = -(-samples // every)
     sensed = np.full((rec.z.shape[0], loop.n), np.nan)
     at = [j for j in range(rows) if (j * every) % hold == 0]
     if at:
-        sensed[at] = loop.plant.transmission_torques(rec.z[at])
+        sensed[at] = rec.transmission_torques(np.asarray(at))  # the plant in effect at each
     rec.torque_measured = sensed
 
 
@@ -309,12 +314,12 @@ class CompiledEngine(Engine):
             law.correction.install(handle, lambda nominal: _kinematics(lib, loop, nominal))
         if stages:
             install_observer(handle, loop, stages, lambda link: _kinematics(lib, loop, link))
-        status, k, chunk = 0, 0, max(1, round(_CHUNK_S / loop.dt))
-        while k < N and status == 0:
-            k = min(N, k + chunk)
-            status = handle.advance(k)
-            if status == 0 and progress is not None:
-                progress(k * loop.dt, loop.duration)
+        runner = None
+        if loop.events:
+            install_events(handle, loop)
+            runner = EventRunner(loop.events, n, loop.dt, gear_ratio=plant.motor.gear_ratio)
+            meta["event_log"] = runner.log  # filled in place, partial results carry it
+        status = self._advance(handle, loop, rec, runner, progress)
         failure = handle.error if status == 2 else ""
         state = handle.state()
         law.restore(inner, state)
@@ -349,6 +354,40 @@ class CompiledEngine(Engine):
             raise SimulationDiverged(state["div_time"], quantity, state["div_value"], partial)
         warn_on_joint_limits(link, result)
         return result
+
+    @staticmethod
+    def _advance(
+        handle: Any,
+        loop: ClosedLoop,
+        rec: Recorder,
+        runner: EventRunner | None,
+        progress: Progress | None,
+    ) -> int:
+        """Run the loop in chunks, changing its plant where a plant event does.
+
+        Returns the compiled loop's status: 0 done, 1 diverged, 2 the law failed.
+        """
+        N, dt = loop.samples, loop.dt
+        chunk = max(1, round(_CHUNK_S / dt))
+        stops = iter(plant_event_samples(loop).tolist() if runner is not None else ())
+        stop, plant = next(stops, N), loop.plant
+        status, k, report = 0, 0, chunk
+        while k < N and status == 0:
+            if k == stop:  # the runner decides, as in the Python engine, from this sample on
+                assert runner is not None
+                new = runner.plant_at(k, k * dt, plant)
+                if new is not None:
+                    plant = new
+                    handle.set_plant(NativeStepper(new, dt, loop.substeps).handle)
+                    rec.plant_changed(k, new)
+                stop = next(stops, N)
+            k = min(N, report, stop)
+            status = handle.advance(k)
+            if k == report or k == N:
+                if status == 0 and progress is not None:
+                    progress(k * dt, loop.duration)
+                report = k + chunk
+        return status
 
     @staticmethod
     def _create(

@@ -99,20 +99,38 @@ class Recorder:
             self.torque_measured = np.full((self.z.shape[0], self._n), np.nan)
         self.torque_measured[k // self.log_every] = sensed
 
+    def transmission_torques(self, rows: NDArray[np.intp]) -> NDArray[np.float64]:
+        """The torque each transmission carries at logged ``rows``, by the plant in effect.
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            Logged row indices, increasing, shape (K,).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (K, n), N·m (the plant of each stretch of the run, see
+            :meth:`plant_changed`).
+        """
+        rows = np.asarray(rows, dtype=np.intp)
+        out = np.full((rows.size, self._n), np.nan)
+        starts = [-(-k0 // self.log_every) for k0, _ in self._plants] + [np.iinfo(np.intp).max]
+        for (_, p), r0, r1 in zip(self._plants, starts[:-1], starts[1:], strict=True):
+            pick = (rows >= r0) & (rows < r1)
+            if np.any(pick):
+                out[pick] = p.transmission_torques(self.z[rows[pick]])
+        return out
+
     def _drive_signals(self, k: int) -> dict[str, NDArray[np.float64]]:
         """The plant's named state parts, joint torque and motor side, first k rows."""
         if not self._plants:
             return {}
-        Z, every, n = self.z[:k], self.log_every, self._n
+        Z, n = self.z[:k], self._n
         plant = self._plants[0][1]
         out = {name: Z[:, part] for name, part in plant.state_parts.items()
                if name not in ("q", "qm", "dq", "dqm")}  # fmt: skip
-        torque = np.empty((k, n))
-        starts = [-(-k0 // every) for k0, _ in self._plants] + [k]
-        for (_, p), r0, r1 in zip(self._plants, starts[:-1], starts[1:], strict=True):
-            if r1 > r0:
-                torque[r0:r1] = p.transmission_torques(Z[r0:r1])
-        out["joint_torque"] = torque
+        out["joint_torque"] = self.transmission_torques(np.arange(k))
         ratio = plant.motor.gear_ratio
         if np.any(ratio != 1.0):  # what the motor side reads and is commanded in
             out["motor_angle"] = Z[:, n : 2 * n] * ratio

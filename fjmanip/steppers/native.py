@@ -67,7 +67,7 @@ __all__ = [
 ]
 
 _MODULE = "fjmanip.steppers._core"
-_ABI = 20
+_ABI = 21
 # the joint-type codes of make_joint() in plant.hpp: RX, RY, RZ, revolute unaligned,
 # PX, PY, PZ, prismatic unaligned, the order of link_model.SUPPORTED_JOINTS
 _JOINT_CODES = {name: code for code, name in enumerate(SUPPORTED_JOINTS)}

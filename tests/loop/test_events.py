@@ -28,8 +28,9 @@ def _run(events=(), ctrl="dsac", duration=0.4, **kw):
 
 @pytest.fixture(scope="module")
 def nominal():
-    """The run without events, on the engine that runs events (the Python one)."""
-    return _run(engine="python")
+    """The run without events, on the engine the runs with events take (the compiled one
+    where it is built; :mod:`test_compiled_events` checks the engines agree on each)."""
+    return _run()
 
 
 def _split(a, b, t_event):

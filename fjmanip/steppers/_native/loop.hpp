@@ -15,6 +15,7 @@
 
 #include "algorithms.hpp"
 #include "dynamic_feedback.hpp"
+#include "events.hpp"
 #include "floating.hpp"
 #include "plant.hpp"
 
@@ -150,6 +151,10 @@ struct Loop {
   double* MOLOG = nullptr;
   long mo_rows = 0;
   int mo_calls = 0;
+  // off-nominal events on the measurement and the actuator (events.hpp; set_events)
+  bool ev_on = false;
+  LoopEvents ev;
+  Vec zm;
   Vec kv;
   int gravity = 0;
   const double *U = nullptr, *XM = nullptr, *YM = nullptr;
@@ -794,6 +799,30 @@ struct Loop {
     return ok;
   }
 
+  // One control sample on what the sensors report under the measurement events: the law
+  // (behind its observer, if any) gets the measured state and the output of it, as
+  // PythonEngine does; the true state's output (logged) is kept.
+  bool measured_control(double t, int kk, bool logged) {
+    const Vec xs = x, xds = xdot, es = ee;
+    ev.measure(t, kk / hold, z.data(), zm);
+    qv = zm.segment(0, n), qmv = zm.segment(n, n), dqv = zm.segment(2 * n, n);
+    dqmv = zm.segment(3 * n, n);
+    if (motor_side)
+      eval(kin, qmv, dqmv, false, x, xdot, J, ee);
+    else
+      eval(kin, qv, dqv, false, x, xdot, J, ee);
+    const bool ok = obs_kind == 0 && !mo_on ? control(t, kk, qv, dqv, qmv, dqmv)
+                                            : observed_control(t, kk, logged);
+    x = xs, xdot = xds, ee = es;
+    return ok;
+  }
+
+  bool control_sample(double t, int kk, bool logged) {
+    if (ev_on && ev.measures) return measured_control(t, kk, logged);
+    return obs_kind == 0 && !mo_on ? control(t, kk, qv, dqv, qmv, dqmv)
+                                   : observed_control(t, kk, logged);
+  }
+
   // 0: reached k_end; 1: diverged (div_* set); 2: the law failed (ctrl_error).
   int advance(int k_end) {
     const int n4 = ns;
@@ -806,10 +835,12 @@ struct Loop {
         output(qmv, dqmv, logged);
       else
         output(qv, dqv, logged);
-      if (k % hold == 0 && !(obs_kind == 0 && !mo_on ? control(t, k, qv, dqv, qmv, dqmv)
-                                                     : observed_control(t, k, logged))) {
-        div_time = t, div_samples = k, div_kind = 4;  // the law failed at sample k
-        return 2;
+      if (k % hold == 0) {
+        if (!control_sample(t, k, logged)) {
+          div_time = t, div_samples = k, div_kind = 4;  // the law failed at sample k
+          return 2;
+        }
+        if (ev_on) ev.actuate(t, tau);
       }
       if (logged) {
         const long row = k / every;

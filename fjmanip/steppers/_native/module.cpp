@@ -35,7 +35,7 @@ using namespace fjm;
 
 namespace {
 
-constexpr int kAbi = 20;
+constexpr int kAbi = 21;
 
 using Array = nb::ndarray<nb::ro, nb::numpy, nb::device::cpu>;  // read
 using Out = nb::ndarray<nb::numpy, nb::device::cpu>;             // written by the core
@@ -61,7 +61,8 @@ const char* dtype_name() {
   return std::is_same<T, double>::value ? "float64" : "int32";
 }
 
-// The data of `a` after checking dtype T, C-contiguity and shape (-1: any size there).
+// The data of `a` after checking dtype T, C-contiguity (of a non-empty array) and shape
+// (-1: any size there).
 template <class T, class A>
 auto data_of(const A& a, const char* name, std::vector<long> shape) {
   std::vector<long> got(a.ndim());
@@ -76,8 +77,9 @@ auto data_of(const A& a, const char* name, std::vector<long> shape) {
   if (a.dtype() != nb::dtype<T>())
     throw ShapeError(name, shape_text(want) + " " + dtype_name<T>(),
                      shape_text(got) + " of another dtype");
-  long stride = 1;
-  for (size_t i = a.ndim(); i-- > 0;) {
+  long stride = 1, size = 1;
+  for (size_t i = 0; i < a.ndim(); ++i) size *= static_cast<long>(a.shape(i));
+  for (size_t i = a.ndim(); size > 0 && i-- > 0;) {  // an empty array has no layout to check
     if (a.shape(i) > 1 && a.stride(i) != stride)
       throw ShapeError(name, shape_text(want) + " C-contiguous", shape_text(got) + " strided");
     stride *= static_cast<long>(a.shape(i));
@@ -781,6 +783,89 @@ void set_momentum(LoopHandle& h, Kinematics model, const Array& gain, double per
   L.mo_calls = 0, L.mo_on = true;
 }
 
+// The off-nominal events on the measurement and the actuator (events.hpp), on a fixed base:
+// the noise rows (rows x 4n, drawn in Python) with each MeasurementNoise's first control
+// call and first row (int32, events), the EncoderQuantization times and resolutions, the
+// gear ratio (n), the MeasurementDelay and ComputationDelay times and delays (calls, int32)
+// and the TorqueSaturation times with their limits (events x n).
+void set_events(LoopHandle& h, const Array& noise, const Array& noise_start,
+                const Array& noise_row, const Array& quant_time, const Array& quant_resolution,
+                const Array& gear_ratio, const Array& reading_delay_time,
+                const Array& reading_delay, const Array& torque_delay_time,
+                const Array& torque_delay, const Array& saturation_time,
+                const Array& saturation_limit) {
+  Loop& L = *h.loop;
+  const int n = L.n;
+  if (L.floating != nullptr) throw std::invalid_argument("events run compiled on a fixed base");
+  if (noise.ndim() != 2 || noise_start.ndim() != 1 || quant_time.ndim() != 1 ||
+      reading_delay_time.ndim() != 1 || torque_delay_time.ndim() != 1 ||
+      saturation_time.ndim() != 1)
+    throw std::invalid_argument("set_events: noise is (rows, 4n), the times are 1-D");
+  const long rows = static_cast<long>(noise.shape(0)), ne = static_cast<long>(noise_start.shape(0));
+  const long nq = static_cast<long>(quant_time.shape(0));
+  const long nr = static_cast<long>(reading_delay_time.shape(0));
+  const long nt = static_cast<long>(torque_delay_time.shape(0));
+  const long ns = static_cast<long>(saturation_time.shape(0));
+  LoopEvents& E = L.ev;
+  E = LoopEvents();
+  E.n = n;
+  E.rows_ = h.in(noise, "noise", {rows, 4 * n});
+  const int* start = data_of<int>(noise_start, "noise_start", {ne});
+  const int* row = data_of<int>(noise_row, "noise_row", {ne});
+  const long calls = (L.N + L.hold - 1) / L.hold;
+  for (long i = 0; i < ne; ++i) {
+    if (start[i] < 0 || row[i] < 0 || row[i] + std::max(0L, calls - start[i]) > rows)
+      throw std::invalid_argument("noise event " + std::to_string(i) +
+                                  ": its rows run past the noise array");
+    E.noise.push_back({start[i], row[i]});
+  }
+  const double* qt = data_of<double>(quant_time, "quant_time", {nq});
+  const double* qr = data_of<double>(quant_resolution, "quant_resolution", {nq});
+  for (long i = 0; i < nq; ++i) {
+    if (!(qr[i] > 0.0)) throw std::invalid_argument("quant_resolution > 0");
+    E.quant.push_back({qt[i], qr[i]});
+  }
+  E.ratio = copy_vec(data_of<double>(gear_ratio, "gear_ratio", {n}), n);
+  const double* rt = data_of<double>(reading_delay_time, "reading_delay_time", {nr});
+  const int* rd = data_of<int>(reading_delay, "reading_delay", {nr});
+  for (long i = 0; i < nr; ++i) {
+    if (rd[i] < 1) throw std::invalid_argument("reading_delay >= 1");
+    E.reading_delay.push_back({rt[i], static_cast<double>(rd[i])});
+  }
+  const double* tt = data_of<double>(torque_delay_time, "torque_delay_time", {nt});
+  const int* td = data_of<int>(torque_delay, "torque_delay", {nt});
+  for (long i = 0; i < nt; ++i) {
+    if (td[i] < 1) throw std::invalid_argument("torque_delay >= 1");
+    E.torque_delay.push_back({tt[i], static_cast<double>(td[i])});
+  }
+  const double* st = data_of<double>(saturation_time, "saturation_time", {ns});
+  const double* sl = data_of<double>(saturation_limit, "saturation_limit", {ns, n});
+  for (long i = 0; i < ns; ++i) {
+    E.sat_time.push_back(st[i]);
+    E.sat_limit.push_back(copy_vec(sl + i * n, n));
+  }
+  E.measures = ne > 0 || nq > 0 || nr > 0;
+  L.zm.setZero(4 * n);
+  L.x_true.setZero(L.m), L.xdot_true.setZero(L.m), L.ee_true.setZero(3);
+  L.ev_on = true;
+}
+
+// The plant from the next sample on (a plant event: a payload, a stiffness change): the
+// same arm's joints and state, on a fixed base. The output's kinematics and the gravity
+// compensation stay the loop's (a payload changes neither the frames nor the law's model).
+void set_plant(LoopHandle& h, PlantHandle plant) {
+  Loop& L = *h.loop;
+  if (L.floating != nullptr || plant.fixed == nullptr)
+    throw std::invalid_argument("plant events run compiled on a fixed base");
+  if (plant.n != L.n || plant.stepper->state_size() != L.ns)
+    throw ShapeError("plant", std::to_string(L.n) + " joints, state " + std::to_string(L.ns),
+                     std::to_string(plant.n) + " joints, state " +
+                         std::to_string(plant.stepper->state_size()));
+  h.plant = plant;
+  L.plant = plant.stepper.get();
+  L.fixed_plant = plant.fixed;
+}
+
 void set_transform(LoopHandle& h, const Array& T) {
   Loop& L = *h.loop;
   if (L.law != 0) throw std::invalid_argument("the output transform is the adaptive law's");
@@ -1069,6 +1154,13 @@ NB_MODULE(_core, mod) {
            nb::arg("prior"), nb::arg("period"), nb::arg("hand_on"), nb::arg("diff_link"),
            nb::arg("diff_motor"), nb::arg("model_torque"), nb::arg("flow").none(),
            nb::arg("log"), nb::arg("torque_log").none())
+      .def("set_events", &set_events, nb::arg("noise"), nb::arg("noise_start"),
+           nb::arg("noise_row"), nb::arg("quant_time"), nb::arg("quant_resolution"),
+           nb::arg("gear_ratio"), nb::arg("reading_delay_time"), nb::arg("reading_delay"),
+           nb::arg("torque_delay_time"), nb::arg("torque_delay"), nb::arg("saturation_time"),
+           nb::arg("saturation_limit"))
+      .def("set_plant", &set_plant, nb::arg("plant"),
+           "The plant from the next sample on (a plant event), same joints and state size.")
       .def("advance", &advance, nb::arg("k_end"),
            "Run to sample k_end (exclusive), the GIL released: 0 reached, 1 diverged, 2 the "
            "law failed (see error).")
