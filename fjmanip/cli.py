@@ -123,10 +123,37 @@ def _run_designed(args: argparse.Namespace, say: Any) -> tuple[Any, float | None
 
 
 def _sensors(args: argparse.Namespace) -> Any:
-    """``--sensors``: the suite it names, or the whole state ("link") without it."""
+    """``--sensors`` and ``--observer-start``: the suite and its observer's first prediction.
+
+    Without ``--sensors``, the whole state (``"link"``).
+    """
+    import dataclasses
+
+    from .errors import ParameterError
     from .observers.suite import Sensors
 
-    return "link" if args.sensors is None else Sensors.parse(args.sensors, option="--sensors")
+    start = getattr(args, "observer_start", None)
+    if args.sensors is None:
+        if start is not None:
+            raise ParameterError(
+                "--observer-start", start,
+                "a --sensors suite with a state observer (e.g. --sensors motor-encoders): "
+                "without --sensors the controller reads the whole state",
+            )  # fmt: skip
+        return "link"
+    suite = Sensors.parse(args.sensors, option="--sensors")
+    if start is None:
+        return suite
+    try:
+        z = [float(v) for v in start.split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(
+            "--observer-start", start, "comma-separated numbers [q, θ, q̇, θ̇] (4n of them)"
+        ) from None
+    try:
+        return dataclasses.replace(suite, initial=z)
+    except ParameterError as exc:  # the rule broken, named by the option given
+        raise ParameterError("--observer-start", start, exc.requirement) from exc
 
 
 def _progress(args: argparse.Namespace) -> Any:
@@ -141,16 +168,22 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from concurrent.futures import ThreadPoolExecutor
 
     from .arm_run import EXIT_CODES
+    from .errors import ParameterError
     from .io import atomic_write_text, ensure_directory, to_jsonable
     from .result.figures import save_case_figures
 
     start = time.perf_counter()
     out = ensure_directory(Path(args.out))  # before simulating
     say = _log.info
-    if _paper_defaults(args):
-        res, diverged, summary = _run_paper_arm(args)
-    else:
-        res, diverged, summary = _run_designed(args, say)
+    try:
+        if _paper_defaults(args):
+            res, diverged, summary = _run_paper_arm(args)
+        else:
+            res, diverged, summary = _run_designed(args, say)
+    except ParameterError as exc:  # the observer's start checked against the arm: the option
+        if exc.name != "sensors.initial" or getattr(args, "observer_start", None) is None:
+            raise
+        raise ParameterError("--observer-start", args.observer_start, exc.requirement) from exc
     # the result is written while the figures are drawn
     with ThreadPoolExecutor(max_workers=1) as pool:
         saving = pool.submit(res.save, out / "result.npz")
@@ -624,6 +657,14 @@ def _add_simulate(sub: Any) -> None:
         "motor-encoders, torque-sensors, tachometers|differences|estimated and "
         "nicosia-tomei|kalman joined by '+', e.g. motor-encoders; the controller then "
         "gets only that, the rest from an observer",
+    )
+    p.add_argument(
+        "--observer-start",
+        default=None,
+        metavar="Z",
+        help="the state observer's first prediction [q, θ, q̇, θ̇] (4n numbers, commas; "
+        "write --observer-start=-0.9,... when it begins with a minus; needs --sensors with "
+        "an observer; default: the plant's start)",
     )
     p.add_argument("--out", default="fjmanip_run", help="output folder (default: %(default)s)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")

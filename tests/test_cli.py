@@ -446,3 +446,24 @@ def test_simulate_on_motor_encoders_says_what_the_controller_measured(tmp_path, 
     assert main(bad) == 2
     err = capsys.readouterr().err
     assert "'--sensors'" in err and "both encoders" in err
+
+
+def test_observer_start_sets_the_observers_first_prediction_and_names_its_option(tmp_path, capsys):
+    """``--observer-start``: the observer behind ``--sensors`` starts where it says; a start
+    of the wrong size, or without an observer, is refused naming the option."""
+    import fjmanip
+
+    z0 = fjmanip.paper.paper_initial_configuration()
+    start = ",".join(str(v) for v in [*z0, *z0, 0, 0, 0, 0])
+    base = ["simulate", "paper_two_link", "--duration", "0.2", "--quiet", "--no-figures"]
+    out = tmp_path / "run"
+    args = [*base, "--sensors", "motor-encoders", "--out", str(out)]
+    assert main([*args, f"--observer-start={start}"]) == 0  # "=": the start begins with "-"
+    res = fjmanip.SimulationResult.load(out / "result.npz")
+    assert res.metadata["sensors"]["observer_initial"] == pytest.approx([*z0, *z0, 0, 0, 0, 0])
+    for bad, why in (("0,0,0,0", "8 numbers"), ("a,b", "comma-separated numbers")):
+        assert main([*args, "--observer-start", bad]) == 2
+        err = capsys.readouterr().err
+        assert "'--observer-start'" in err and why in err
+    assert main([*base, "--out", str(out), f"--observer-start={start}"]) == 2
+    assert "--sensors" in capsys.readouterr().err
