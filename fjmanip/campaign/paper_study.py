@@ -15,6 +15,7 @@ import numpy as np
 from ..controllers.base import Controller
 from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
 from ..controllers.composite import DMSAC, DSAC
+from ..controllers.dynamic_feedback import DynamicFeedbackLinearization
 from ..controllers.feedback_linearization import FeedbackLinearization
 from ..controllers.manifold_correction import CorrectedComposite
 from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
@@ -165,6 +166,8 @@ class PaperStudy(Scenario):
             return CorrectedComposite(dmsac, nominal, out, ideal)
         if name == "feedback_linearization":  # g scales the error dynamics' bandwidth
             return FeedbackLinearization.design(nominal, out, ideal, g * ideal.bandwidth, dt)
+        if name == "dynamic_feedback_linearization":  # so does it here
+            return DynamicFeedbackLinearization.design(nominal, out, ideal, g * ideal.bandwidth, dt)
         if name == "torque_pbc":
             tp = TorqueFeedbackPBC.design(nominal, out, q0, ideal.bandwidth, sample_time=dt)
             return TorqueFeedbackPBC(nominal, out, tp.kp * g, tp.kd * g, tp.inertia_scale,

@@ -4,10 +4,10 @@
   50–2000 N·m/rad (11 values), × the controller's gain scale (0.5, 1, 2), for
   DSAC, DMSAC, the fixed-gain composite, joint-torque feedback with passivity-based
   control and with a Cartesian impedance, exact feedback linearisation (the scale on its
-  error bandwidth) and DMSAC with the integral-manifold correction, all designed on the
-  nominal plant;
+  error bandwidth), DMSAC with the integral-manifold correction and De Luca's dynamic
+  feedback (the scale on its error bandwidth too), all designed on the nominal plant;
 * ``paper-montecarlo``: ±30 % joint stiffness and ±20 % link mass and inertia (uniform,
-  seeded), the same seven controllers.
+  seeded), the same eight controllers.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from .space import ParameterSpace, Uniform
 __all__ = ["STUDIES", "montecarlo_table", "run_study", "stiffness_table"]
 
 _LAWS = ["dsac", "dmsac", "fixed_gain", "torque_pbc", "torque_impedance",
-         "feedback_linearization", "dmsac_manifold"]  # fmt: skip
+         "feedback_linearization", "dmsac_manifold", "dynamic_feedback_linearization"]  # fmt: skip
 #: The stiffness grid, N·m/rad (both joints), the paper's nominal 500 and soft 200 in it.
 _K = [50.0, 75.0, 100.0, 150.0, 200.0, 300.0, 500.0, 750.0, 1000.0, 1500.0, 2000.0]
 
