@@ -256,6 +256,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         duration=args.duration,
         figures=not args.no_figures,
         animate=args.animate,
+        check=not args.no_check,
     )
     print(compare_table(summary))
     print(f"wrote {args.out}/compare.json, compare.md ({summary['wall_time_s']:.1f} s)")
@@ -712,6 +713,12 @@ def _add_compare(sub: Any) -> None:
         "--duration", type=float, default=None, help="simulated time per run, s (default: 60)"
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
+        "--no-check",
+        action="store_true",
+        help="skip the rerun of each case from a start 1e-10 rad away that marks the rows "
+        "whose figures depend on rounding (half the time; the table then prints them all)",
+    )
     p.add_argument("--animate", action="store_true", help="also write an MP4 (or GIF) of every run")
     p.set_defaults(func=_cmd_compare)
 

@@ -261,6 +261,7 @@ def test_compare_command_writes_its_table_and_figures(tmp_path, capsys):
     ]  # fmt: skip
     sat = summary["rows"][2]
     assert max(sat["peak_torque_Nm"]) <= 30.0 + 1e-9  # the scenario's limit acted
+    assert all(r["reproducible"] and r["settled"] for r in summary["rows"])  # rerun, nudged
     assert (tmp_path / "compare_saturation.png").stat().st_size > 10_000
     assert (tmp_path / "compare.md").read_text().startswith("| scenario |")
     assert main(["compare", "--out", str(tmp_path), "--scenarios", "moon"]) == 2

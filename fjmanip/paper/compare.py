@@ -18,8 +18,12 @@ with the passivity-based motor PD at the ideal model's bandwidth (the torque-con
 arms' standard), and :class:`~fjmanip.controllers.TorqueFeedbackImpedance`, the same with
 that PD as a Cartesian impedance; :class:`~fjmanip.controllers.FeedbackLinearization`,
 the reduced model's exact linearisation on the output (x, y), four error poles at the
-ideal model's bandwidth; and :class:`~fjmanip.controllers.CorrectedComposite`, the
-paper's DMSAC with the integral-manifold correction. Scenarios (:data:`SCENARIOS`): the
+ideal model's bandwidth; :class:`~fjmanip.controllers.DynamicFeedbackLinearization`, De
+Luca's dynamic feedback with its error poles at the same bandwidth (on the nominal plant,
+whose rotors do not couple to the links, no compensator is needed: it is Spong's law with
+the torque taken half a control period ahead, the zero-order hold's mean); and
+:class:`~fjmanip.controllers.CorrectedComposite`, the paper's DMSAC with the
+integral-manifold correction. Scenarios (:data:`SCENARIOS`): the
 three plants of Sec. VI, the rigid limit, a payload captured at the end effector,
 stiffness degradation, torque saturation and measurement noise; and the drive made real:
 backlash, Stribeck and LuGre friction and hysteresis added to the nominal joints, and two
@@ -43,6 +47,7 @@ import numpy as np
 from ..analysis.metrics import polyline_metrics
 from ..controllers.base import Controller
 from ..controllers.baselines import FixedGainComposite, ModelBasedComposite, MotorPDGravity
+from ..controllers.dynamic_feedback import DynamicFeedbackLinearization
 from ..controllers.feedback_linearization import FeedbackLinearization
 from ..controllers.manifold_correction import CorrectedComposite
 from ..controllers.torque_feedback import TorqueFeedbackImpedance, TorqueFeedbackPBC
@@ -230,6 +235,7 @@ CONTROLLERS: tuple[str, ...] = (
     "torque_impedance",
     "feedback_linearization",
     "dmsac_manifold",
+    "dynamic_feedback_linearization",
 )
 
 
@@ -273,6 +279,9 @@ def design_controllers(duration: float | None = None) -> dict[str, Callable[[], 
         ),
         "dmsac_manifold": lambda: CorrectedComposite(
             paper_controller("dmsac"), nominal, out, ideal
+        ),
+        "dynamic_feedback_linearization": lambda: DynamicFeedbackLinearization.design(
+            nominal, out, ideal, sample_time=dt
         ),
     }
 
@@ -318,11 +327,18 @@ def parse_names(given: Sequence[str] | None, known: Sequence[str], what: str) ->
     return names
 
 
-def _run(scenario: Scenario, controller: Controller, duration: float) -> SimulationResult:
+#: The nudge, rad, on every link and motor angle of the start by which each run is rerun to
+#: check that its printed figures do not depend on rounding (which is ~1e-16 of them).
+NUDGE = 1e-10
+
+
+def _run(
+    scenario: Scenario, controller: Controller, duration: float, nudge: float = 0.0
+) -> SimulationResult:
     loop = build_loop(
         scenario.build_plant(), controller, output=paper_output(), trajectory=paper_trajectory(),
-        ideal_model=paper_ideal_model(), duration=duration, q0=paper_initial_configuration(),
-        events=scenario.events,
+        ideal_model=paper_ideal_model(), duration=duration,
+        q0=paper_initial_configuration() + nudge, events=scenario.events,
     )  # fmt: skip
     try:
         return run_loop(loop)
@@ -342,6 +358,7 @@ def _row(scenario: str, controller: str, r: SimulationResult, wall: float) -> di
         "max_error_m": m["max_error_m"],
         "peak_torque_Nm": m["peak_torque_Nm"],
         "peak_torque_after_1s_Nm": m["peak_torque_after_1s_Nm"],
+        "settled": bool(m["settled"]),
         "wall_time_s": wall,
     }
 
@@ -374,8 +391,14 @@ def run_compare(
     figures: bool = True,
     log: Callable[[str], None] | None = None,
     animate: bool = False,
+    check: bool = True,
 ) -> dict[str, Any]:
     """Run every controller on every scenario; write ``compare.json`` and figures.
+
+    Each run is run twice, the second time from a start :data:`NUDGE` rad away: a run
+    whose printed figures differ between the two (a chaotic stretch, then perhaps settled)
+    is marked ``reproducible: false``, and the table prints it without its figures, which
+    depend on the processor's rounding.
 
     Parameters
     ----------
@@ -393,6 +416,9 @@ def run_compare(
         Where progress lines go (the module's logger, at level INFO, by default).
     animate : bool, optional
         Also write ``compare_<scenario>_<controller>.mp4`` (or ``.gif``) of every run.
+    check : bool, optional
+        Rerun each from the nudged start (twice the time); without it no row says whether
+        its figures are reproducible, and the table prints them all.
     """
     log = _log.info if log is None else log
     names = parse_names(scenarios, list(SCENARIOS), "scenarios")
@@ -409,6 +435,9 @@ def run_compare(
             r = _run(SCENARIOS[sc], make[c](), T)
             runs[c] = r
             rows.append(_row(sc, c, r, time.perf_counter() - t0))
+            if check:  # the same figures from a start 1e-10 rad away, or not reproducible
+                again = _row(sc, c, _run(SCENARIOS[sc], make[c](), T, NUDGE), 0.0)
+                rows[-1]["reproducible"] = _cells(again) == _cells(rows[-1])
             status = "ok" if r.status == "ok" else f"diverged at {r.diverged_at:.2f} s"
             log(f"{sc} {c}: {status}, RMS path error {rows[-1]['rms_error_m']:.4f} m")
             if out is not None and animate:
@@ -450,6 +479,12 @@ def number_cell(v: Any, nd: int) -> str:
 def compare_table(summary: dict[str, Any]) -> str:
     """The comparison as a Markdown table, one row per (scenario, controller).
 
+    A run that neither diverged nor settled onto the square by the end (a bounded, possibly
+    chaotic oscillation: :func:`fjmanip.analysis.metrics.settled`, the ``settled`` field)
+    is shown as such, and a run whose figures a start :data:`NUDGE` rad away changes (the
+    ``reproducible`` field) as "not reproducible", both without their errors and torques:
+    their digits depend on the processor's rounding (``compare.json`` keeps them).
+
     Parameters
     ----------
     summary : dict
@@ -461,15 +496,25 @@ def compare_table(summary: dict[str, Any]) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for r in summary["rows"]:
-        if r["status"] == "ok":
-            cells = [
-                "ok",
-                number_cell(r["overshoot_m"], 3),
-                f"{r['rms_error_m']:.3f}",
-                number_cell(r["peak_torque_Nm"], 1),
-                number_cell(r["peak_torque_after_1s_Nm"], 1),
-            ]
+        if r["status"] == "ok" and not r.get("settled", True):
+            cells = ["does not settle", "—", "—", "—", "—"]
+        elif not r.get("reproducible", True):
+            what = "ok" if r["status"] == "ok" else "diverged"
+            cells = [f"{what}, not reproducible", "—", "—", "—", "—"]
         else:
-            cells = [f"diverged at {r['diverged_at_s']:.2f} s", "—", "—", "—", "—"]
+            cells = _cells(r)
         rows.append(f"| {r['scenario']} | {r['controller']} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
+
+
+def _cells(r: dict[str, Any]) -> list[str]:
+    """A row's printed figures: status, overshoots, RMS error, peak torques."""
+    if r["status"] != "ok":
+        return [f"diverged at {r['diverged_at_s']:.2f} s", "—", "—", "—", "—"]
+    return [
+        "ok",
+        number_cell(r["overshoot_m"], 3),
+        f"{r['rms_error_m']:.3f}",
+        number_cell(r["peak_torque_Nm"], 1),
+        number_cell(r["peak_torque_after_1s_Nm"], 1),
+    ]

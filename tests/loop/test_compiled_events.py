@@ -140,7 +140,9 @@ def test_the_other_built_in_laws_under_plant_and_actuator_events(law):
         assert np.nanmax(np.abs(ja - jb)) <= 1e-9 * np.nanmax(np.abs(ja))
 
 
-@pytest.mark.parametrize("law", ["feedback_linearization", "motor_pd", "model_based"])
+@pytest.mark.parametrize(
+    "law", ["feedback_linearization", "dynamic_feedback_linearization", "motor_pd", "model_based"]
+)
 def test_laws_that_read_no_torque_under_measurement_events(law):
     events = [MeasurementNoise(std_q=1e-5, std_dq=1e-4, seed=5), EncoderQuantization(1e-5)]
     make = design_controllers(duration=1.0)[law]
@@ -174,7 +176,8 @@ def test_a_geared_drive_with_internal_states_under_quantisation_and_noise():
 
 def test_observers_behind_measurement_events():
     sensors = fjmanip.observers.Sensors.parse("motor-encoders")
-    events = [MeasurementNoise(std_q=1e-5, seed=11), EncoderQuantization(resolution=1e-4)]
+    events = [MeasurementNoise(std_q=1e-5, seed=11), EncoderQuantization(resolution=1e-4),
+              TorqueSaturation(limit=60.0), ComputationDelay(time=0.2)]  # fmt: skip
 
     def make():
         return sensors.wrap(paper_controller("dsac"), SCENARIOS["nominal"].build_plant(),
