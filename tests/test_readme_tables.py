@@ -15,7 +15,8 @@ from generated_tables import BATTERY_TABLES, BLOCKS, GEN, differing_pages
 from fjmanip.paper.compare import CONTROLLERS, SCENARIOS, compare_table, run_compare
 
 #: Tables checked in parts, one test a part, so that the workers share them out: the
-#: robustness comparison, one scenario's rows a part (the whole took as long as the rest).
+#: robustness comparison, one row (a scenario and a controller, each case run twice) a part
+#: (the whole takes longer than the rest; by scenario, one worker was left with the last).
 SPLIT_TABLES = ("compare",)
 
 
@@ -63,11 +64,14 @@ def test_the_comparison_blocks_have_one_row_per_scenario_and_controller_in_table
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("controller", CONTROLLERS)
 @pytest.mark.parametrize("scenario", list(SCENARIOS))
-def test_the_comparison_is_regenerated_exactly_one_scenario_at_a_time(scenario):
-    """``docs/tables.py``'s ``compare`` table, the rows of one scenario (the same runs)."""
-    fresh = _rows(compare_table(run_compare(None, scenarios=[scenario], log=lambda _: None)))
+def test_the_comparison_is_regenerated_exactly_one_row_at_a_time(scenario, controller):
+    """``docs/tables.py``'s ``compare`` table, one row (the same runs: a row's runs do not
+    depend on the others')."""
+    summary = run_compare(None, scenarios=[scenario], controllers=[controller], log=lambda _: None)
+    fresh = _rows(compare_table(summary))
     for page, name, text in BLOCKS:
         if name == "compare":
-            mine = [row for row in _rows(text) if row[0] == scenario]
-            assert mine == fresh, f"{page.name}: the {scenario!r} rows differ from the code's"
+            mine = [row for row in _rows(text) if row[:2] == [scenario, controller]]
+            assert mine == fresh, f"{page.name}: the ({scenario}, {controller}) row differs"
