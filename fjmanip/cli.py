@@ -150,10 +150,7 @@ def _sensors(args: argparse.Namespace) -> Any:
         raise ParameterError(
             "--observer-start", start, "comma-separated numbers [q, θ, q̇, θ̇] (4n of them)"
         ) from None
-    try:
-        return dataclasses.replace(suite, initial=z)
-    except ParameterError as exc:  # the rule broken, named by the option given
-        raise ParameterError("--observer-start", start, exc.requirement) from exc
+    return dataclasses.replace(suite, initial=z)  # a bad z: _cmd_simulate names the option
 
 
 def _progress(args: argparse.Namespace) -> Any:
@@ -180,7 +177,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             res, diverged, summary = _run_paper_arm(args)
         else:
             res, diverged, summary = _run_designed(args, say)
-    except ParameterError as exc:  # the observer's start checked against the arm: the option
+    except ParameterError as exc:  # the observer's start checked (Sensors, wrap): the option
         if exc.name != "sensors.initial" or getattr(args, "observer_start", None) is None:
             raise
         raise ParameterError("--observer-start", args.observer_start, exc.requirement) from exc
