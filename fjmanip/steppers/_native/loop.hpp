@@ -799,11 +799,18 @@ struct Loop {
     return ok;
   }
 
-  // One control sample on what the sensors report under the measurement events: the law
-  // (behind its observer, if any) gets the measured state and the output of it, as
-  // PythonEngine does; the true state's output (logged) is kept.
-  bool measured_control(double t, int kk, bool logged) {
-    const Vec xs = x, xds = xdot, es = ee;
+  // The law at a control sample on qv, qmv, dqv, dqmv and the output x, xdot, J of them,
+  // behind its observer if it has one.
+  bool law_sample(double t, int kk, bool logged) {
+    return obs_kind == 0 && !mo_on ? control(t, kk, qv, dqv, qmv, dqmv)
+                                   : observed_control(t, kk, logged);
+  }
+
+  // One control sample. Under measurement events the law gets what the sensors report and
+  // the output of it, as PythonEngine does, and the true state's output (logged) is kept.
+  bool control_sample(double t, int kk, bool logged) {
+    if (!(ev_on && ev.measures)) return law_sample(t, kk, logged);
+    const Vec xs = x, xds = xdot, es = ee;  // locals: observed_control uses x_true itself
     ev.measure(t, kk / hold, z.data(), zm);
     qv = zm.segment(0, n), qmv = zm.segment(n, n), dqv = zm.segment(2 * n, n);
     dqmv = zm.segment(3 * n, n);
@@ -811,16 +818,9 @@ struct Loop {
       eval(kin, qmv, dqmv, false, x, xdot, J, ee);
     else
       eval(kin, qv, dqv, false, x, xdot, J, ee);
-    const bool ok = obs_kind == 0 && !mo_on ? control(t, kk, qv, dqv, qmv, dqmv)
-                                            : observed_control(t, kk, logged);
+    const bool ok = law_sample(t, kk, logged);
     x = xs, xdot = xds, ee = es;
     return ok;
-  }
-
-  bool control_sample(double t, int kk, bool logged) {
-    if (ev_on && ev.measures) return measured_control(t, kk, logged);
-    return obs_kind == 0 && !mo_on ? control(t, kk, qv, dqv, qmv, dqmv)
-                                   : observed_control(t, kk, logged);
   }
 
   // 0: reached k_end; 1: diverged (div_* set); 2: the law failed (ctrl_error).

@@ -846,7 +846,6 @@ void set_events(LoopHandle& h, const Array& noise, const Array& noise_start,
   }
   E.measures = ne > 0 || nq > 0 || nr > 0;
   L.zm.setZero(4 * n);
-  L.x_true.setZero(L.m), L.xdot_true.setZero(L.m), L.ee_true.setZero(3);
   L.ev_on = true;
 }
 
