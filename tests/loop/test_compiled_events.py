@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from engine_agreement import same_run
 
 import fjmanip
 from fjmanip.loop import build_loop, run_loop
@@ -49,15 +50,10 @@ def _both(make):
 
 
 def _same(a, b, tol=1e-12, tol_torque=1e-9):
-    """States and outputs to ``tol``; torques to ``tol_torque`` of their scale (the
-    adaptive law's high gains amplify rounding there), the event logs equal."""
-    assert len(a) == len(b) and a.status == b.status
-    for key in ("q", "qm", "dq", "dqm", "x", "xdot", "y", "e_y"):
-        assert np.abs(a.signal(key) - b.signal(key)).max() <= tol, key
-    scale = max(1.0, np.abs(a.tau).max())
-    assert np.abs(a.tau - b.tau).max() <= tol_torque * scale
-    log_a, log_b = a.metadata.get("event_log"), b.metadata.get("event_log")
-    assert log_a == log_b
+    """The same run on both engines (:func:`engine_agreement.same_run`), with the same
+    events and event log."""
+    same_run(a, b, tol, tol_torque)
+    assert a.metadata.get("event_log") == b.metadata.get("event_log")
     assert a.metadata["events"] == b.metadata["events"]
 
 
