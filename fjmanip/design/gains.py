@@ -51,7 +51,7 @@ from ..loop.ideal_model import IdealModel
 from ..loop.trajectories import Trajectory
 from ..outputs.base import Output
 from ..plant.base import FlexibleJointPlant
-from ..plant.linearization import fastest_mode
+from ..plant.linearization import fastest_mode, fastest_oscillation
 from .decoupled import DecoupledOutput, MappedTrajectory, decoupling, mobility_spread
 
 __all__ = [
@@ -534,11 +534,13 @@ def slow_loop(
     )
     z0 = np.concatenate([qv, rest["qm"], np.zeros(2 * plant.n)])
     fastest = fastest_mode(plant, z0)
+    resonance = fastest_oscillation(plant, z0)
     flags = [] if fast_flag is None else [fast_flag]
-    if fastest > nyquist:
+    if resonance > nyquist:
         flags.append(
-            f"the plant's fastest mode, {fastest:.4g} rad/s, is beyond pi/dt = {nyquist:.4g} "
-            "rad/s: the control loop cannot act on it (the integration sub-steps resolve it)"
+            f"the plant's fastest resonance, {resonance:.4g} rad/s, is beyond pi/dt = "
+            f"{nyquist:.4g} rad/s: the control loop cannot act on it (the integration "
+            "sub-steps resolve it)"
         )
     if omega_m / omega_f > 0.5:
         flags.append(
@@ -567,6 +569,7 @@ def slow_loop(
         "boundary_layer_damping": float(np.min(-lam_bl.real / np.abs(lam_bl))),
         "boundary_layer_slowest_rad_s": omega_f,
         "fastest_mode_rad_s": fastest,
+        "fastest_oscillation_rad_s": resonance,
         "nyquist_rad_s": nyquist,
         "sampled_radius": bl.sampled_spectral_radius,
         **frozen,

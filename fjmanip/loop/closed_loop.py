@@ -35,7 +35,7 @@ from ..observers.suite import Sensors
 from ..outputs.base import Output
 from ..outputs.kinematics import inverse_kinematics
 from ..plant.base import FlexibleJointPlant
-from ..plant.linearization import fastest_mode
+from ..plant.linearization import fastest_mode, fastest_oscillation
 from ..steppers.native import native_ideal_states
 from ..versions import versions
 from .events import Event
@@ -208,7 +208,9 @@ def auto_substeps(
     """RK4 steps per sample from the plant's fastest linearised mode at the start.
 
     substeps = max(1, ⌈|λ|max dt / AUTO_STEP_LIMIT⌉). Warns (:class:`SamplingWarning`)
-    when the mode is beyond π/dt, the fastest the control rate can represent.
+    when a lightly damped mode (:func:`~fjmanip.plant.linearization.fastest_oscillation`:
+    a resonance, not a friction's or damper's fast decay) is beyond π/dt, the fastest the
+    control rate can represent.
 
     Parameters
     ----------
@@ -222,15 +224,17 @@ def auto_substeps(
     lam = fastest_mode(plant, z0)
     n = max(1, int(np.ceil(lam * dt / AUTO_STEP_LIMIT)))
     nyquist = np.pi / dt
+    osc = fastest_oscillation(plant, z0)
     info = {
         "rule": f"max(1, ceil(|lambda|max dt / {AUTO_STEP_LIMIT})) at the initial state",
         "fastest_mode_rad_s": lam,
+        "fastest_oscillation_rad_s": osc,
         "nyquist_rad_s": nyquist,
         "h_times_lambda": lam * dt / n,
     }
-    if lam > nyquist:
+    if osc > nyquist:
         warnings.warn(
-            f"the plant's fastest mode, {lam:.4g} rad/s, is beyond pi/dt = {nyquist:.4g} "
+            f"the plant's fastest resonance, {osc:.4g} rad/s, is beyond pi/dt = {nyquist:.4g} "
             f"rad/s, the fastest the {1 / dt:g} Hz control loop can represent: the "
             f"controller cannot act on it ({n} RK4 steps per sample integrate it); raise "
             "the control rate, or soften the springs or add rotor inertia",

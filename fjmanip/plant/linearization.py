@@ -18,7 +18,12 @@ from ..errors import ParameterError
 from ..motor.stateful import AUTO_SPEED, driving_rate
 from .base import FlexibleJointPlant
 
-__all__ = ["fastest_mode", "internal_rate", "linearize"]
+__all__ = ["LIGHT_DAMPING", "fastest_mode", "fastest_oscillation", "internal_rate", "linearize"]
+
+#: A mode is one a control loop has to act on when its damping ratio is below this (or it
+#: grows): a resonance. A faster, better damped mode (a friction's slope at rest, a
+#: damper's) decays by itself, whatever the control rate.
+LIGHT_DAMPING = 0.5
 
 
 def linearize(
@@ -97,6 +102,23 @@ def linearize(
     return A, B
 
 
+def _contact(plant: FlexibleJointPlant, z: ArrayLike) -> ArrayLike:
+    """The state z with each backlash gap closed (fastest_mode's Notes)."""
+    b = np.asarray(plant.motor.backlash, float)
+    if np.any(b > 0):
+        n = plant.n
+        zc = np.array(z, dtype=float)
+        defl = zc[n : 2 * n] - zc[:n]
+        zc[n : 2 * n] += 2.0 * b * np.where(defl < 0.0, -1.0, 1.0)
+        return zc
+    return z
+
+
+def _eigenvalues(plant: FlexibleJointPlant, z: ArrayLike) -> NDArray[np.complex128]:
+    A, _ = linearize(plant, _contact(plant, z), internal=True)
+    return np.asarray(np.linalg.eigvals(A), complex)
+
+
 def fastest_mode(plant: FlexibleJointPlant, z: ArrayLike) -> float:
     """Max |λ(A)| of the unforced plant linearised at z, rad/s.
 
@@ -118,19 +140,30 @@ def fastest_mode(plant: FlexibleJointPlant, z: ArrayLike) -> float:
     the gap's zero) sets the mode — the one the step size has to resolve when the
     flanks meet.
     """
-    b = np.asarray(plant.motor.backlash, float)
-    if np.any(b > 0):
-        n = plant.n
-        zc = np.array(z, dtype=float)
-        defl = zc[n : 2 * n] - zc[:n]
-        zc[n : 2 * n] += 2.0 * b * np.where(defl < 0.0, -1.0, 1.0)
-        z = zc
-    A, _ = linearize(plant, z, internal=True)
-    lam = float(np.abs(np.linalg.eigvals(A)).max())
+    lam = float(np.abs(_eigenvalues(plant, z)).max())
     if plant.internal_size:  # the state equations' own rates, stiffer with speed
         zv = plant.check_state(z) if np.shape(z) != (4 * plant.n,) else np.asarray(z, float)
         lam = max(lam, internal_rate(plant, zv))
     return lam
+
+
+def fastest_oscillation(plant: FlexibleJointPlant, z: ArrayLike) -> float:
+    """Max |λ(A)| over the modes with damping ratio below :data:`LIGHT_DAMPING`, rad/s.
+
+    The modes a control loop must be fast enough for (resonances, growing modes); 0 when
+    every mode is better damped. Linearised as :func:`fastest_mode` is (gaps closed).
+
+    Parameters
+    ----------
+    plant : FlexibleJointPlant
+        The plant.
+    z : array_like
+        The state, shape (4n,).
+    """
+    lam = _eigenvalues(plant, z)
+    mag = np.abs(lam)
+    light = (lam.real >= 0.0) | (-lam.real < LIGHT_DAMPING * np.maximum(mag, 1e-300))
+    return float(mag[light].max()) if np.any(light) else 0.0
 
 
 def internal_rate(plant: FlexibleJointPlant, z: NDArray[np.float64]) -> float:

@@ -43,6 +43,25 @@ def test_auto_substeps_keep_the_xarm7_plant_stable_at_1khz(xarm7):
     assert r.status == "ok" and np.abs(r.qm - r.q).max() < 0.05  # bounded oscillation
 
 
+def test_a_steep_friction_at_rest_is_resolved_without_a_resonance_warning(recwarn):
+    """A friction's slope at rest (F_c / v_ε) is a fast decay: sub-steps, no warning."""
+    from fjmanip.plant.linearization import fastest_mode, fastest_oscillation
+
+    motor = fjmanip.paper.paper_motor_layer("nominal").replace(
+        friction=fjmanip.motor.CoulombViscousFriction(2.0, 2.0, 0.1, 0.1, 1e-5)
+    )
+    plant = fjmanip.FlexibleJointPlant(fjmanip.paper.paper_robot(), motor)
+    q0 = paper_initial_configuration()
+    z0 = np.concatenate([q0, q0, np.zeros(4)])
+    assert fastest_mode(plant, z0) > 10 * np.pi / 1e-3  # the slope: 2e5 N m s/rad
+    assert fastest_oscillation(plant, z0) < np.pi / 1e-3  # the springs' modes
+    r = fjmanip.simulate("paper_two_link", paper_controller("dsac"), plant=plant,
+                         duration=0.2, q0=q0)  # fmt: skip
+    assert r.status == "ok" and r.metadata["substeps"] > 10
+    assert r.metadata["substeps_rule"]["h_times_lambda"] <= 1.0
+    assert not [w for w in recwarn if issubclass(w.category, SamplingWarning)]
+
+
 def test_the_paper_cases_keep_one_substep(recwarn):
     for plant in ("nominal", "soft", "nonlinear"):
         r = fjmanip.simulate("paper_two_link", paper_controller("dsac"), plant=plant,

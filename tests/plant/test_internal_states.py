@@ -113,10 +113,14 @@ def test_auto_substeps_resolve_the_bristles(tmp_path):
     stiff = soft.replace(friction=LuGreFriction(5e4, 50.0, 0.01, 0.3, 0.5, 0.02))
     z = np.zeros(5)
     n_soft, _ = auto_substeps(_one_joint(tmp_path, soft), z[:4], 1e-3)
-    with pytest.warns(fjmanip.errors.SamplingWarning, match="fastest mode"):
+    import warnings
+
+    with warnings.catch_warnings():  # the bristles' rate is a decay, not a resonance:
+        warnings.simplefilter("error", fjmanip.errors.SamplingWarning)  # no control-rate warning
         n_stiff, info = auto_substeps(_one_joint(tmp_path, stiff), z, 1e-3)
     assert n_stiff > 10 * n_soft  # the bristle rate σ0 |v| / g at 1 rad/s is 1e5 1/s
     assert info["h_times_lambda"] <= 1.0
+    assert info["fastest_oscillation_rad_s"] < info["nyquist_rad_s"] < info["fastest_mode_rad_s"]
 
 
 def test_a_run_logs_saves_and_loads_the_internal_states_on_both_engines(tmp_path):
