@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from ..errors import ParameterError
 from ..io import atomic_write_text, ensure_directory, to_jsonable
 from ..motor.cards import load_motor_layer
 from ..plant.representative import representative_motor_layer
@@ -93,6 +94,7 @@ def run_identify(
     horizon: float = 1.0,
     figures: bool = True,
     motor_side: bool = False,
+    gravity: bool = False,
     log: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Identify, report, and (when identified) write the card and the figures.
@@ -122,6 +124,10 @@ def run_identify(
     motor_side : bool, optional
         The logs' qm and tau columns are the motor's own (motor radians, motor torque):
         turned link-side with ``gear_ratio`` first.
+    gravity : bool, optional
+        The logs were taken under standard gravity (``--gravity``). Without it, a log that
+        records its gravity (an fjmanip result) is fitted with that gravity, and logs that
+        disagree are refused.
     log : callable, optional
         Where progress lines go (the module's logger, at level INFO, by default).
 
@@ -132,18 +138,32 @@ def run_identify(
         ``validation``.
     """
     log = _log.info if log is None else log
-    link = load_robot(robot)
 
     def read(path: str) -> Any:
         lg = read_drive_log(path)
         return lg.to_link_side(gear_ratio) if motor_side else lg
 
     data = [read(p) for p in logs]
+    recorded = {tuple(float(x) for x in lg.gravity) for lg in data if lg.gravity is not None}
+    if len(recorded) > 1:
+        raise ParameterError("logs", sorted(recorded), "logs taken under one gravity (their "
+                             "results' metadata differ): identify them apart")  # fmt: skip
+    if gravity:
+        link = load_robot(robot, gravity=True)
+        where = "--gravity"
+    elif recorded and any(recorded.copy().pop()):
+        vector = recorded.pop()
+        link = load_robot(robot, gravity=vector)
+        where = "the logs' own metadata"
+    else:
+        link = load_robot(robot)
+        where = "off"
     log(f"identifying {', '.join(('rotor_inertia', 'stiffness', *model))} of {link.name} "
         f"from {len(data)} log(s) ...")  # fmt: skip
     fit = identify(data, link, tuple(model), cutoff=cutoff, v_eps=v_eps)
     directory = ensure_directory(out)
     report = fit.report()
+    report["gravity_source"] = where
     files = []
     if fit.identified:
         files.append(str(write_card(fit, directory / "card.toml", name, gear_ratio)))

@@ -28,7 +28,7 @@ named in the report, with why, and not returned as numbers.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -50,8 +50,10 @@ from .regression import (
 )
 from .signals import filtered_signals
 
-__all__ = ["ELEMENTS", "Identification", "identify"]
+__all__ = ["ELEMENTS", "GRAVITY_CORRELATION", "Identification", "gravity_warnings", "identify"]
 
+#: |correlation| of the link residual with g(q) that warns of gravity left out.
+GRAVITY_CORRELATION = 0.5
 #: The drive elements ``identify`` can fit, besides rotor inertia and stiffness (always).
 ELEMENTS = ("damping", "friction", "motor_friction", "backlash")
 
@@ -86,6 +88,10 @@ class Identification:
     sources: list[str]
     #: The links' inertial parameters, with ``link_inertia`` (else None).
     links: JointFit | None = None
+    #: What the fit found suspicious but not fatal (e.g. a residual that follows g(q)).
+    warnings: list[str] = field(default_factory=list)
+    #: The gravity vector of the link model fitted with, (3,), m/s².
+    gravity: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
     @property
     def identified(self) -> bool:
@@ -153,6 +159,8 @@ class Identification:
         return {
             "links": links,
             "identified": self.identified,
+            "gravity": self.gravity,
+            "warnings": self.warnings,
             "elements": list(self.elements),
             "cutoff_hz": self.cutoff,
             "friction_v_eps": self.v_eps,
@@ -232,7 +240,8 @@ def identify(
     rows = zip(cat["q"], cat["dq"], cat["ddq"], strict=True)
     link_torque = np.array([pin.rnea(model, data, q, dq, ddq) for q, dq, ddq in rows])
 
-    fits = []
+    fits: list[JointFit] = []
+    linear_fits: list[JointFit] = []
     inflation = max(1.0, 1.0 / (2.0 * cutoff * min(lg.dt for lg in logs)))
     if "stribeck_exponent" in elements and not {"stribeck", "motor_stribeck"} & set(elements):
         raise ParameterError("elements", list(elements), "stribeck or motor_stribeck with "
@@ -254,13 +263,50 @@ def identify(
     for i, joint in enumerate(joints):
         sensor = None if tauj is None else tauj[:, i]
         fit = _fit_joint(i, joint, cat, link_torque[:, i], sensor, linear, v_eps, inflation)
+        linear_fits.append(fit)
         if nonlinear:
             fit = _fit_nonlinear(i, fit, parts, cat, link_torque[:, i], sensor,
                                  tuple(elements), v_eps, inflation)  # fmt: skip
         fits.append(fit)
     samples = int(cat["q"].shape[0])
     sources = [lg.source for lg in logs]
-    return Identification(fits, tuple(elements), float(cutoff), float(v_eps), samples, sources)
+    out = Identification(fits, tuple(elements), float(cutoff), float(v_eps), samples, sources)
+    out.gravity = [float(x) for x in link.gravity]
+    out.warnings = gravity_warnings(link, cat["q"], linear_fits)
+    return out
+
+
+def gravity_warnings(
+    link: LinkModel, q: NDArray[np.float64], fits: Sequence[JointFit]
+) -> list[str]:
+    """Joints whose link-equation residual follows g(q) in a fit made without gravity.
+
+    A log taken under gravity and fitted without it leaves g(q) in the link equation's
+    residual (|ρ| > :data:`GRAVITY_CORRELATION` with a gravity-on copy of the arm's g_i(q)).
+
+    Parameters
+    ----------
+    link : LinkModel
+        The arm as fitted.
+    q : numpy.ndarray
+        The filtered angles the fit used, (K', n).
+    fits : sequence of JointFit
+        The linear fits (their ``link_residual``).
+    """
+    if np.any(link.gravity != 0.0):
+        return []
+    on = LinkModel(link.model, link.end_effector, True, link.name)
+    g = np.array([on.gravity_torque(x) for x in q])
+    out = []
+    for i, fit in enumerate(fits):
+        r = fit.link_residual
+        if r is None or np.std(r) == 0 or np.std(g[:, i]) == 0:
+            continue
+        rho = float(np.corrcoef(r, g[:, i])[0, 1])
+        if abs(rho) > GRAVITY_CORRELATION:
+            out.append(f"{fit.joint}: the link equation's residual follows g(q) (correlation "
+                       f"{rho:.2f}): the logs look taken under gravity; add --gravity")  # fmt: skip
+    return out
 
 
 def _fit_joint(
@@ -296,7 +342,9 @@ def _fit_joint(
     groups = ["motor", "link", "sensor"][: len(rows)]
     rms = {g: float(np.sqrt(np.mean((rr @ theta - y) ** 2)))
            for g, rr, y in zip(groups, rows, rhs, strict=True)}  # fmt: skip
-    return judge(joint, names, theta.tolist(), jac, r, rms, inflation)
+    fit = judge(joint, names, theta.tolist(), jac, r, rms, inflation)
+    fit.link_residual = rows[1] @ theta - rhs[1]
+    return fit
 
 
 def _fit_nonlinear(

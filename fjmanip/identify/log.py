@@ -52,6 +52,8 @@ class DriveLog:
         Joint-torque sensor readings, (K, n), N·m, when the arm has them.
     source : str
         Where it came from.
+    gravity : numpy.ndarray or None
+        The gravity it was taken under, (3,), m/s², when the log records it.
     """
 
     t: NDArray[np.float64]
@@ -61,6 +63,9 @@ class DriveLog:
     tau: NDArray[np.float64]
     tauj: NDArray[np.float64] | None = None
     source: str = ""
+    #: The gravity vector the log was taken under (m/s², (3,)), when the log says so (an
+    #: fjmanip result's metadata); ``None`` when it does not.
+    gravity: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         where = self.source or "drive log"
@@ -128,7 +133,7 @@ class DriveLog:
         if not np.all(np.isfinite(ratio) & (ratio > 0)):
             raise ParameterError("gear_ratio", ratio.tolist(), "finite and > 0 (--gear-ratio)")
         return DriveLog(self.t, self.joints, self.q, self.qm / ratio, self.tau * ratio,
-                        self.tauj, self.source)  # fmt: skip
+                        self.tauj, self.source, self.gravity)  # fmt: skip
 
     def select(self, joints: list[str]) -> DriveLog:
         """The log reordered to ``joints`` (names of the arm, every one in the log).
@@ -152,7 +157,8 @@ class DriveLog:
             )  # fmt: skip
         idx = [self.joints.index(j) for j in joints]
         return DriveLog(self.t, tuple(joints), self.q[:, idx], self.qm[:, idx], self.tau[:, idx],
-                        None if self.tauj is None else self.tauj[:, idx], self.source)  # fmt: skip
+                        None if self.tauj is None else self.tauj[:, idx], self.source,
+                        self.gravity)  # fmt: skip
 
 
 def read_drive_log(path: str | Path) -> DriveLog:
@@ -176,8 +182,10 @@ def read_drive_log(path: str | Path) -> DriveLog:
     if p.suffix == ".npz":
         res = SimulationResult.load(p)
         tauj = res.signals.get("joint_torque_measured")
+        g = res.metadata.get("plant", {}).get("gravity")
         return DriveLog(res.t, tuple(res.joint_names), res.signal("q"), res.signal("qm"),
-                        res.signal("tau"), tauj, str(p))  # fmt: skip
+                        res.signal("tau"), tauj, str(p),
+                        None if g is None else np.asarray(g, float))  # fmt: skip
     with p.open(newline="") as fh:
         rows = list(csv.reader(fh))
     if len(rows) < 2:

@@ -69,6 +69,8 @@ class JointFit:
     why: dict[str, str] = field(default_factory=dict)
     #: Every estimate, the unidentified ones too (a start for a refit; not a result).
     raw: dict[str, float] = field(default_factory=dict)
+    #: The link equation's residual of the linear fit, (K',), N·m (for the gravity check).
+    link_residual: NDArray[np.float64] | None = field(default=None, repr=False)
 
 
 System = tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]
