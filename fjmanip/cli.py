@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from .arm_laws import ARM_LAWS
-from .errors import FjmanipError
+from .errors import FjmanipError, ParameterError
 
 __all__ = ["build_parser", "main"]
 
@@ -417,19 +417,74 @@ def _cmd_excite(args: argparse.Namespace) -> int:
     return 0 if info["within_limits"] else 3
 
 
+#: The models ``identify --friction --model`` takes (``FRICTION_FIT_MODELS``'s keys, named
+#: here so that the parser is built without importing the identification; a test checks).
+FRICTION_MODEL_NAMES = ("coulomb_viscous", "stribeck", "lugre", "dahl")
+#: Options of one identification mode only, with their defaults: the other refuses them.
+_DRIVE_ONLY = {"gear_ratio": 1.0, "motor_side": False}
+_FRICTION_ONLY = {"column": None, "harmonics": 0, "position_period": None, "load": False,
+                  "encoder_resolution": 0.0, "motor": None}  # fmt: skip
+
+
+def _refuse_other_mode(args: argparse.Namespace, options: dict[str, Any], mode: str) -> None:
+    for key, default in options.items():
+        if getattr(args, key) != default:
+            raise ParameterError(f"--{key.replace('_', '-')}", getattr(args, key),
+                                 f"left out: it has no effect {mode}")  # fmt: skip
+
+
+def _cmd_identify_friction(args: argparse.Namespace) -> int:
+    from .identify.friction import run_identify_friction
+
+    _refuse_other_mode(args, _DRIVE_ONLY, "with --friction (link-side friction only)")
+    models = [m for m in args.model.split(",")] if args.model else list(FRICTION_MODEL_NAMES)
+    report = run_identify_friction(
+        args.logs, args.out, models=models, robot=args.robot, gravity=args.gravity,
+        motor=args.motor, validate_logs=args.validate or (), cutoff=args.cutoff,
+        v_eps=args.v_eps, encoder_resolution=args.encoder_resolution,
+        harmonics=args.harmonics, position_period=args.position_period, load=args.load,
+        columns=args.column, name=args.name, figures=not args.no_figures,
+    )  # fmt: skip
+    for j in report["joints"]:
+        for m, e in j["models"].items():
+            val = e["validation_rms"]
+            held = f", validation {', '.join(f'{v:.4g}' for v in val.values())} N·m" if val else ""
+            mark = " (card)" if m == j["card_model"] else ""
+            print(f"{j['joint']} {m}{mark}: rms {e['rms']:.4g} N·m{held}")
+        for flag, why in j["flags"].items():
+            print(f"fjmanip: {j['joint']} {j['card_model']}: {flag}: {why}", file=sys.stderr)
+    if report["card_note"]:
+        print(f"fjmanip: {report['card_note']}", file=sys.stderr)
+    print(f"wrote {', '.join(report['files'])}")
+    return 0 if report["status"] == "identified" else 3
+
+
 def _cmd_identify(args: argparse.Namespace) -> int:
+    if args.friction:
+        return _cmd_identify_friction(args)
     from .identify.command import run_identify
 
-    model = [m for m in args.model.split(",") if m] if args.model else []
+    _refuse_other_mode(args, _FRICTION_ONLY, "without --friction (the drive identification)")
+    if args.robot is None:
+        raise ParameterError("--robot", None, "given: the drive identification needs the "
+                             "arm's link dynamics (--robot ROBOT)")  # fmt: skip
+    if args.validate and len(args.validate) > 1:
+        raise ParameterError("--validate", args.validate, "one held-out log without --friction")
+    model = [m for m in args.model.split(",") if m] if args.model is not None else [
+        "damping", "friction", "motor_friction"]  # fmt: skip
     report = run_identify(args.logs, args.robot, args.out, model=model,
-                          validate_log=args.validate, cutoff=args.cutoff, v_eps=args.v_eps,
-                          gear_ratio=args.gear_ratio, name=args.name,
+                          validate_log=args.validate[0] if args.validate else None,
+                          cutoff=20.0 if args.cutoff is None else args.cutoff,
+                          v_eps=1e-3 if args.v_eps is None else args.v_eps,
+                          gear_ratio=args.gear_ratio, name=args.name, gravity=args.gravity,
                           figures=not args.no_figures, motor_side=args.motor_side)  # fmt: skip
     for j in report["joints"]:
         est = ", ".join(f"{k} {v:.4g}" for k, v in j["estimates"].items() if v is not None)
         print(f"{j['joint']}: {est}; condition number {j['condition_number']:.3g}")
         for k, why in j["unidentifiable"].items():
             print(f"fjmanip: not identified: {j['joint']}.{k}: {why}", file=sys.stderr)
+    for warning in report.get("warnings", []):
+        print(f"fjmanip: {warning}", file=sys.stderr)
     if "validation" in report:
         v = report["validation"]
         errs = ", ".join(f"{e:.3g}" for e in v["link_rms_error_rad"])
@@ -855,28 +910,47 @@ def _add_identify(sub: Any) -> None:
     p.set_defaults(func=_cmd_excite)
     p = sub.add_parser(
         "identify",
-        help="fit a drive's stiffness, damping, friction, backlash and rotor inertia to logs",
+        help="fit a drive (stiffness, damping, friction, backlash, rotor inertia), or with "
+        "--friction a joint's friction from torque-sensor logs",
         description="Fit each joint's drive to logs (CSV: t, q_J, qm_J, tau_J[, tauj_J] per "
         "joint J, link-side SI units; or fjmanip results .npz), with the link dynamics "
         "from the URDF. Writes DIR/report.json and, when every parameter is identified, "
         "DIR/card.toml (use it as --motor) and DIR/identify.png. Exit 3 when the logs do "
-        "not identify a parameter (the report names it and why).",
+        "not identify a parameter (the report names it and why). With --friction: fit "
+        "link-side friction models to joint-torque-sensor logs (CSV or .csv.gz: t, q_J, "
+        "optional dq_J, and tauf_J, the friction torque, or tauj_J, the raw reading, with "
+        "--robot); jittered stamps are used as logged and gaps split the log; writes "
+        "DIR/report.json, DIR/card.toml (with --robot) and DIR/friction.png; exit 3 when "
+        "the card's model is flagged (stick-slip, coloured residual, a parameter at its "
+        "bound or undetermined, gravity left out).",
     )
     p.add_argument("logs", nargs="+", metavar="LOG", help="logs to fit to")
-    p.add_argument("--robot", required=True, help="a URDF path, or a robot name")
+    p.add_argument("--robot", default=None,
+                   help="a URDF path, or a robot name (required without --friction)")  # fmt: skip
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--friction", action="store_true",
+                   help="identify link-side friction from joint-torque-sensor logs")  # fmt: skip
     p.add_argument(
-        "--model", default="damping,friction,motor_friction", metavar="ELEMENT[,ELEMENT...]",
+        "--model", default=None, metavar="ELEMENT[,ELEMENT...]",
         help="besides rotor inertia and stiffness: damping, friction (link side), "
         "motor_friction, backlash, stribeck, motor_stribeck, stribeck_exponent, lugre, "
         "motor_lugre, three_slope, hysteresis, link_inertia (the links' inertial "
-        "parameters, with linear elements) (default: %(default)s)",
+        "parameters, with linear elements) (default: damping,friction,motor_friction); "
+        f"with --friction: models among {', '.join(FRICTION_MODEL_NAMES)} (default: all)",
     )  # fmt: skip
-    p.add_argument("--validate", default=None, metavar="LOG", help="a held-out log to check on")
-    p.add_argument("--cutoff", type=float, default=20.0,
-                   help="derivative filter cut-off, Hz (default: %(default)s)")  # fmt: skip
-    p.add_argument("--v-eps", type=float, default=1e-3,
-                   help="friction sign regularisation, rad/s (default: %(default)s)")  # fmt: skip
+    p.add_argument("--validate", default=None, action="extend", nargs="+", metavar="LOG",
+                   help="held-out logs to check on (one without --friction)")  # fmt: skip
+    p.add_argument("--cutoff", type=float, default=None,
+                   help="derivative filter cut-off, Hz (default: 20; with --friction 20 or a "
+                   "fifth of the sample rate, the lower)")  # fmt: skip
+    p.add_argument("--v-eps", type=float, default=None,
+                   help="friction sign regularisation, rad/s (default: 1e-3; with --friction "
+                   "from the rate signal's noise)")  # fmt: skip
+    p.add_argument(
+        "--gravity",
+        action="store_true",
+        help="the logs were taken under gravity: the rigid-body model includes g(q)",
+    )
     p.add_argument(
         "--gear-ratio", type=float, default=1.0,
         help="N: written in the card, and with --motor-side used to read the logs",
@@ -884,8 +958,26 @@ def _add_identify(sub: Any) -> None:
     p.add_argument("--motor-side", action="store_true",
                    help="the logs' qm_ and tau_ columns are the motor's own (motor radians, "
                    "motor torque), turned link-side with --gear-ratio")  # fmt: skip
+    p.add_argument("--column", action="append", default=None, metavar="NAME=HEADER",
+                   help="--friction: read the file's HEADER as NAME (t, q_J, dq_J, tauf_J, "
+                   "tauj_J); repeat for each")  # fmt: skip
+    p.add_argument("--harmonics", type=int, default=0,
+                   help="--friction: order of a Fourier series in q fitted beside the model "
+                   "(cogging, ripple, the rigid model's residual) (default: 0)")  # fmt: skip
+    p.add_argument("--position-period", type=float, default=None,
+                   help="--friction: the harmonics' base period, rad (default: twice the "
+                   "logged span of q)")  # fmt: skip
+    p.add_argument("--load", action="store_true",
+                   help="--friction: fit a Coulomb level growing with |tau_J| (needs --robot "
+                   "and every joint's q)")  # fmt: skip
+    p.add_argument("--encoder-resolution", type=float, default=0.0,
+                   help="--friction: one encoder count, rad: the least v_eps is one count per "
+                   "sample period (default: unknown)")  # fmt: skip
+    p.add_argument("--motor", default=None, metavar="FILE.toml|CARD",
+                   help="--friction: the card's rotor and spring (default: the representative "
+                   "drive of --robot)")  # fmt: skip
     p.add_argument("--name", default="identified", help="the card's name")
-    p.add_argument("--no-figures", action="store_true", help="skip identify.png")
+    p.add_argument("--no-figures", action="store_true", help="skip the figure")
     p.set_defaults(func=_cmd_identify)
 
 
