@@ -21,8 +21,9 @@ def gravity_run(tmp_path_factory):
     urdf = d / "vertical.urdf"
     urdf.write_text(text.replace('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="0.0 1.0 0.0"/>'))
     x = d / "x.csv"
-    assert main(["excite", str(urdf), "--motor", "quanser_rotflex", "--out", str(x), "--period",
-                 "5", "--harmonics", "3", "--amplitude", "0.6", "--rate-limit", "3"]) == 0  # fmt: skip
+    excite = ["excite", str(urdf), "--motor", "quanser_rotflex", "--out", str(x), "--period",
+              "5", "--harmonics", "3", "--amplitude", "0.6", "--rate-limit", "3"]  # fmt: skip
+    assert main(excite) == 0
     run = d / "run"
     main(["simulate", str(urdf), "--motor", "quanser_rotflex", "--trajectory", str(x),
           "--gravity", "--out", str(run), "--quiet", "--no-figures"])  # fmt: skip
