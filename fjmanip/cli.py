@@ -423,7 +423,7 @@ FRICTION_MODEL_NAMES = ("coulomb_viscous", "stribeck", "lugre", "dahl")
 #: Options of one identification mode only, with their defaults: the other refuses them.
 _DRIVE_ONLY = {"gear_ratio": 1.0, "motor_side": False}
 _FRICTION_ONLY = {"column": None, "harmonics": 0, "position_period": None, "load": False,
-                  "encoder_resolution": 0.0, "motor": None}  # fmt: skip
+                  "motor": None}  # fmt: skip
 
 
 def _refuse_other_mode(args: argparse.Namespace, options: dict[str, Any], mode: str) -> None:
@@ -475,7 +475,7 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     report = run_identify(args.logs, args.robot, args.out, model=model,
                           validate_log=args.validate[0] if args.validate else None,
                           cutoff=20.0 if args.cutoff is None else args.cutoff,
-                          v_eps=1e-3 if args.v_eps is None else args.v_eps,
+                          v_eps=args.v_eps, encoder_resolution=args.encoder_resolution,
                           gear_ratio=args.gear_ratio, name=args.name, gravity=args.gravity,
                           figures=not args.no_figures, motor_side=args.motor_side)  # fmt: skip
     for j in report["joints"]:
@@ -944,8 +944,8 @@ def _add_identify(sub: Any) -> None:
                    help="derivative filter cut-off, Hz (default: 20; with --friction 20 or a "
                    "fifth of the sample rate, the lower)")  # fmt: skip
     p.add_argument("--v-eps", type=float, default=None,
-                   help="friction sign regularisation, rad/s (default: 1e-3; with --friction "
-                   "from the rate signal's noise)")  # fmt: skip
+                   help="friction sign regularisation, rad/s (default: from the data, three "
+                   "times the rate signal's noise)")  # fmt: skip
     p.add_argument(
         "--gravity",
         action="store_true",
@@ -958,9 +958,9 @@ def _add_identify(sub: Any) -> None:
     p.add_argument("--motor-side", action="store_true",
                    help="the logs' qm_ and tau_ columns are the motor's own (motor radians, "
                    "motor torque), turned link-side with --gear-ratio")  # fmt: skip
-    p.add_argument("--column", action="append", default=None, metavar="NAME=HEADER",
+    p.add_argument("--column", action="extend", nargs="+", default=None, metavar="NAME=HEADER",
                    help="--friction: read the file's HEADER as NAME (t, q_J, dq_J, tauf_J, "
-                   "tauj_J); repeat for each")  # fmt: skip
+                   "tauj_J); several after one --column, or --column repeated")  # fmt: skip
     p.add_argument("--harmonics", type=int, default=0,
                    help="--friction: order of a Fourier series in q fitted beside the model "
                    "(cogging, ripple, the rigid model's residual) (default: 0)")  # fmt: skip
@@ -971,8 +971,8 @@ def _add_identify(sub: Any) -> None:
                    help="--friction: fit a Coulomb level growing with |tau_J| (needs --robot "
                    "and every joint's q)")  # fmt: skip
     p.add_argument("--encoder-resolution", type=float, default=0.0,
-                   help="--friction: one encoder count, rad: the least v_eps is one count per "
-                   "sample period (default: unknown)")  # fmt: skip
+                   help="one link encoder count, rad: the least quantisation v_eps is taken "
+                   "from (default: read from the data alone)")  # fmt: skip
     p.add_argument("--motor", default=None, metavar="FILE.toml|CARD",
                    help="--friction: the card's rotor and spring (default: the representative "
                    "drive of --robot)")  # fmt: skip

@@ -18,6 +18,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..errors import ParameterError
 from ..io import atomic_write_text, ensure_directory, to_jsonable
 from ..motor.cards import load_motor_layer
@@ -28,7 +30,7 @@ from .fit import identify
 from .log import read_drive_log
 from .validate import validate, write_card
 
-__all__ = ["run_excite", "run_identify"]
+__all__ = ["drive_v_eps", "run_excite", "run_identify"]
 
 _log = logging.getLogger(__name__)
 
@@ -88,7 +90,8 @@ def run_identify(
     model: Sequence[str] = ("damping", "friction", "motor_friction"),
     validate_log: str | None = None,
     cutoff: float = 20.0,
-    v_eps: float = 1e-3,
+    v_eps: float | None = None,
+    encoder_resolution: float = 0.0,
     gear_ratio: float = 1.0,
     name: str = "identified",
     horizon: float = 1.0,
@@ -111,8 +114,14 @@ def run_identify(
         The elements fitted besides rotor inertia and stiffness (:data:`ELEMENTS`).
     validate_log : str, optional
         A held-out log.
-    cutoff, v_eps : float, optional
+    cutoff : float, optional
         :func:`~fjmanip.identify.identify`'s.
+    v_eps : float, optional
+        The friction's sign regularisation, rad/s; by default from the data
+        (:func:`drive_v_eps`).
+    encoder_resolution : float, optional
+        One encoder count, rad (link side; the motor's behind the gear), the least
+        quantisation :func:`drive_v_eps` assumes (0: read from the data alone).
     gear_ratio : float, optional
         N, for the card's motor-side readings.
     name : str, optional
@@ -160,22 +169,60 @@ def run_identify(
         where = "off"
     log(f"identifying {', '.join(('rotor_inertia', 'stiffness', *model))} of {link.name} "
         f"from {len(data)} log(s) ...")  # fmt: skip
+    source = "--v-eps"
+    if v_eps is not None and not (np.isfinite(v_eps) and v_eps > 0):
+        raise ParameterError("--v-eps", v_eps, "finite and > 0, rad/s, or left out (from the data)")
+    if not (np.isfinite(encoder_resolution) and encoder_resolution >= 0):
+        raise ParameterError("--encoder-resolution", encoder_resolution, "finite and >= 0, rad")
+    if v_eps is None:
+        v_eps, source = drive_v_eps(data, cutoff, encoder_resolution), "the data"
     fit = identify(data, link, tuple(model), cutoff=cutoff, v_eps=v_eps)
     directory = ensure_directory(out)
     report = fit.report()
     report["gravity_source"] = where
-    files = []
+    report["friction_v_eps_source"] = source
+    card, png = directory / "card.toml", directory / "identify.png"
+    if fit.identified and validate_log is not None:
+        report["validation"] = validate(fit, read(validate_log), link, horizon=horizon)
+    files = [str(directory / "report.json")]
     if fit.identified:
-        files.append(str(write_card(fit, directory / "card.toml", name, gear_ratio)))
-        if validate_log is not None:
-            report["validation"] = validate(fit, read(validate_log), link, horizon=horizon)
+        files += [str(card), *([str(png)] if figures else [])]
+    report["files"] = files
+    # the report first: a card never stands without the report that explains it
+    atomic_write_text(directory / "report.json", json.dumps(to_jsonable(report), indent=2))
+    if fit.identified:
+        write_card(fit, card, name, gear_ratio)
         if figures:
             from ..result.figures import save_figure
             from .figures import identification_figure
 
-            png = directory / "identify.png"
             save_figure(identification_figure(fit, data, link), png)
-            files.append(str(png))
-    report["files"] = [*files, str(directory / "report.json")]
-    atomic_write_text(directory / "report.json", json.dumps(to_jsonable(report), indent=2))
     return report
+
+
+def drive_v_eps(logs: Sequence[Any], cutoff: float, encoder_resolution: float = 0.0) -> float:
+    """The friction's sign regularisation from drive logs, rad/s.
+
+    Three standard deviations of the filtered rate's noise
+    (:func:`fjmanip.identify.friction.rates.data_v_eps` on the angles), the largest over
+    the logs, the joints and the two sides (link angle, and motor angle link-side): the
+    sign should not switch on noise, on either side. Never below 1e-6 rad/s.
+
+    Parameters
+    ----------
+    logs : sequence of DriveLog
+        The logs, link-side.
+    cutoff : float
+        The derivative filter's cut-off, Hz.
+    encoder_resolution : float, optional
+        One encoder count, rad (0: unknown).
+    """
+    from .friction.rates import data_v_eps
+
+    out = 1e-6
+    for lg in logs:
+        for x in (lg.q, lg.qm):
+            for j in range(x.shape[1]):
+                out = max(out, data_v_eps([(lg.t, x[:, j])], cutoff, encoder_resolution,
+                                          logged=False))  # fmt: skip
+    return out

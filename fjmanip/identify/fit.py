@@ -15,7 +15,11 @@ backlash is linear in the parameters: a weighted linear least squares gives them
 group of equations weighted by the inverse of its residual's spread, from a first
 unweighted pass), with standard errors from σ² (AᵀWA)⁻¹ — σ² inflated by 1/(2 f_c Δt), since
 residuals low-passed at f_c are correlated over about 1/(2 f_c): K samples hold only
-2 f_c K Δt independent ones — and the condition number of the column-scaled regressor.
+2 f_c K Δt independent ones — plus, in quadrature, a systematic part: the derivative
+filter biases every estimate (the rates and accelerations it gives are not the true
+ones), and no σ² shows that, so the fit is repeated at half and at twice the cut-off and
+each estimate's largest change is added; and the condition number of the column-scaled
+regressor.
 With backlash (or any element of :mod:`fjmanip.identify.nonlinear`), the bounded
 ``scipy.optimize.least_squares`` there refines all of a joint's parameters and b from
 that fit, with the covariance at the optimum. Parameters the
@@ -50,7 +54,14 @@ from .regression import (
 )
 from .signals import filtered_signals
 
-__all__ = ["ELEMENTS", "GRAVITY_CORRELATION", "Identification", "gravity_warnings", "identify"]
+__all__ = [
+    "ELEMENTS",
+    "GRAVITY_CORRELATION",
+    "SYSTEMATIC_CUTOFFS",
+    "Identification",
+    "gravity_warnings",
+    "identify",
+]
 
 #: |correlation| of the link residual with g(q) that warns of gravity left out.
 GRAVITY_CORRELATION = 0.5
@@ -92,6 +103,8 @@ class Identification:
     warnings: list[str] = field(default_factory=list)
     #: The gravity vector of the link model fitted with, (3,), m/s².
     gravity: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    #: The other cut-offs refitted at for the systematic errors, Hz.
+    systematic_cutoffs: list[float] = field(default_factory=list)
 
     @property
     def identified(self) -> bool:
@@ -163,6 +176,7 @@ class Identification:
             "warnings": self.warnings,
             "elements": list(self.elements),
             "cutoff_hz": self.cutoff,
+            "systematic_cutoffs_hz": self.systematic_cutoffs,
             "friction_v_eps": self.v_eps,
             "samples": self.samples,
             "logs": self.sources,
@@ -171,6 +185,8 @@ class Identification:
                     "joint": j.joint,
                     "estimates": j.values,
                     "standard_errors": j.stderr,
+                    "statistical_errors": j.statistical,
+                    "systematic_errors": j.systematic,
                     "condition_number": j.condition_number,
                     "rank": j.rank,
                     "unidentifiable": j.why,
@@ -189,6 +205,7 @@ def identify(
     *,
     cutoff: float = 20.0,
     v_eps: float = DEFAULT_V_EPS,
+    systematic: bool = True,
 ) -> Identification:
     """Fit the drive of every joint to the logs (module docstring).
 
@@ -205,6 +222,11 @@ def identify(
         The derivative filter's cut-off, Hz (:mod:`fjmanip.identify.signals`).
     v_eps : float, optional
         The friction models' regularisation velocity, rad/s (fixed, not fitted).
+    systematic : bool, optional
+        Refit at :data:`SYSTEMATIC_CUTOFFS` times the cut-off (those below the logs'
+        Nyquist frequency) and add the largest change of each estimate to its standard
+        error, in quadrature: the derivative filter's bias, which σ² (AᵀWA)⁻¹ does not
+        hold (``JointFit.systematic``, ``JointFit.statistical``).
 
     Raises
     ------
@@ -273,7 +295,31 @@ def identify(
     out = Identification(fits, tuple(elements), float(cutoff), float(v_eps), samples, sources)
     out.gravity = [float(x) for x in link.gravity]
     out.warnings = gravity_warnings(link, cat["q"], linear_fits)
+    if systematic:
+        nyquist = 0.5 / max(lg.dt for lg in logs)
+        others = [f * cutoff for f in SYSTEMATIC_CUTOFFS if f * cutoff < 0.9 * nyquist]
+        refits = [identify(logs, link, elements, cutoff=c, v_eps=v_eps, systematic=False)
+                  for c in others]  # fmt: skip
+        out.systematic_cutoffs = others
+        for i, fit in enumerate(fits):
+            _add_systematic(fit, [r.joints[i] for r in refits])
     return out
+
+
+#: The cut-offs, as multiples of the fit's, whose refits give the systematic error.
+SYSTEMATIC_CUTOFFS = (0.5, 2.0)
+
+
+def _add_systematic(fit: JointFit, refits: Sequence[JointFit]) -> None:
+    """Each estimate's largest change over the refits, added to its error in quadrature."""
+    for name, value in fit.raw.items():
+        moved = [abs(r.raw[name] - value) for r in refits if name in r.raw]
+        sys_err = max(moved, default=0.0)
+        fit.systematic[name] = sys_err
+        stat = fit.stderr.get(name)
+        fit.statistical[name] = stat
+        if stat is not None:
+            fit.stderr[name] = float(np.hypot(stat, sys_err))
 
 
 def gravity_warnings(

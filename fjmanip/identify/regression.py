@@ -71,6 +71,10 @@ class JointFit:
     raw: dict[str, float] = field(default_factory=dict)
     #: The link equation's residual of the linear fit, (K',), N·m (for the gravity check).
     link_residual: NDArray[np.float64] | None = field(default=None, repr=False)
+    #: The standard errors before the systematic part was added (the data's noise alone).
+    statistical: dict[str, float | None] = field(default_factory=dict)
+    #: The systematic part: each estimate's largest change at other filter cut-offs.
+    systematic: dict[str, float] = field(default_factory=dict)
 
 
 System = tuple[list[NDArray[np.float64]], list[NDArray[np.float64]]]

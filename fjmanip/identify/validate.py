@@ -1,14 +1,18 @@
 """Check an identified drive against a log it was not fitted to, and write it as a card.
 
 :func:`validate` replays the log's motor torque on the identified plant, open loop, over
-windows of ``horizon`` seconds, each started from the log's own state at its beginning
-(the filtered angles and rates; internal states relaxed): the link motion it predicts,
-against the one logged. An open-loop flexible arm integrates every torque error twice, so a
-whole log's replay would measure drift, not the model; a window of a second or two sees
-the dynamics (the resonance, the friction, the rotor) the fit is about. It also reports how
-well the identified model's inverse dynamics predict the logged motor torque, sample by
-sample (no integration). :func:`card_text` writes the fit as an actuator card (TOML) that
-``--motor`` and :func:`fjmanip.motor.load_motor_layer` read.
+windows of ``horizon`` seconds, each started from the log's own state at its beginning:
+the link motion it predicts, against the one logged. That state is the measured one, not
+the filtered one (a low-passed rate at a window's start is wrong by more than a 10 %
+parameter error shows): from the logged angles and the filtered rates, the window's first
+:data:`LEAD` seconds fix it by Gauss–Newton on the logged link and motor angles there
+(every state entry but the relaxed internal ones), so that what the rest of the window
+shows is the model, not its start. An open-loop flexible arm integrates every torque error
+twice, so a whole log's replay would measure drift, not the model; a window of a second or
+two sees the dynamics (the resonance, the friction, the rotor) the fit is about. It also
+reports how well the identified model's inverse dynamics predict the logged motor torque,
+sample by sample (no integration). :func:`card_text` writes the fit as an actuator card
+(TOML) that ``--motor`` and :func:`fjmanip.motor.load_motor_layer` read.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import ParameterError
 from ..io import atomic_write_text
@@ -31,7 +36,10 @@ from .fit import Identification
 from .log import DriveLog
 from .signals import filtered_signals
 
-__all__ = ["card_text", "validate", "write_card"]
+__all__ = ["LEAD", "card_text", "validate", "write_card"]
+
+#: The stretch at a window's start whose logged angles fix its initial state, s.
+LEAD = 0.05
 
 
 def validate(
@@ -75,8 +83,12 @@ def validate(
     first = int(np.searchsorted(lg.t, f.t[0]))
     stepper = make_stepper(plant, dt, substeps, "auto")
     err, spread = [], []
+    lead = max(4, min(steps // 2, round(LEAD / dt)))
     for w0 in range(0, f.t.size - steps, steps):
-        z = plant.initial_state(f.q[w0], f.dq[w0], f.qm[w0], f.dqm[w0])
+        k0 = first + w0
+        z = plant.initial_state(lg.q[k0], f.dq[w0], lg.qm[k0], f.dqm[w0])
+        z = _measured_start(plant, stepper, z, lg.tau[k0 : k0 + lead],
+                            lg.q[k0 : k0 + lead], lg.qm[k0 : k0 + lead])  # fmt: skip
         pred = [z[: plant.n]]
         for k in range(w0, w0 + steps - 1):
             z = stepper.step(z, lg.tau[first + k])
@@ -102,6 +114,47 @@ def validate(
         "torque_rms_Nm": np.sqrt(np.mean(f.tau**2, axis=0)).tolist(),
         "log": log.source,
     }
+
+
+def _rollout(stepper: Any, z: NDArray[np.float64], tau: NDArray[np.float64], n: int
+             ) -> NDArray[np.float64]:  # fmt: skip
+    """The link and motor angles over len(tau) samples from z, (len(tau), 2n)."""
+    out = [z[: 2 * n]]
+    for u in tau[:-1]:
+        z = stepper.step(z, u)
+        out.append(z[: 2 * n])
+    return np.asarray(out)
+
+
+def _measured_start(
+    plant: FlexibleJointPlant,
+    stepper: Any,
+    z: NDArray[np.float64],
+    tau: NDArray[np.float64],
+    q: NDArray[np.float64],
+    qm: NDArray[np.float64],
+    iterations: int = 3,
+) -> NDArray[np.float64]:
+    """The state at a window's start that the logged angles of its lead-in say (module doc)."""
+    n = plant.n
+    target = np.hstack([q, qm])
+    z = np.array(z, float)
+    for _ in range(iterations):
+        base = _rollout(stepper, z, tau, n)
+        r = (base - target).ravel()
+        cols = []
+        for i in range(4 * n):
+            h = 1e-6 * max(1.0, abs(z[i]))
+            zp = z.copy()
+            zp[i] += h
+            cols.append((_rollout(stepper, zp, tau, n) - base).ravel() / h)
+        step = np.linalg.lstsq(np.column_stack(cols), -r, rcond=None)[0]
+        if not np.all(np.isfinite(step)):
+            break
+        z[: 4 * n] += step
+        if np.max(np.abs(step)) < 1e-12:
+            break
+    return z
 
 
 def card_text(fit: Identification, name: str, gear_ratio: Any = 1.0) -> str:

@@ -47,6 +47,32 @@ def test_a_single_joint_is_recovered_within_the_stated_tolerances(fitted):
         assert abs(j.values[k] - v) < 4 * j.stderr[k], k
 
 
+def test_the_truth_lies_within_three_standard_errors_at_1khz(fitted):
+    """The error bars hold the derivative filter's bias (refits at other cut-offs)."""
+    j = fitted.joints[0]
+    assert fitted.systematic_cutoffs == [5.0, 20.0]
+    for k, v in TRUE.items():
+        assert abs(j.values[k] - v) <= 3.0 * j.stderr[k], (k, j.values[k], j.stderr[k])
+        assert j.stderr[k] >= j.statistical[k] and j.systematic[k] > 0.0, k
+    # and the bars stay useful: stiffness and rotor inertia to better than 2 %
+    for k in ("stiffness", "rotor_inertia"):
+        assert j.stderr[k] < 0.02 * TRUE[k], k
+
+
+def test_a_stiff_spring_biased_by_the_filter_is_still_within_three_errors(rotflex, truth, rich):
+    """k = 37.5 N·m/rad at 1 kHz, cut-off 10 Hz: the filter's bias is most of the error bar."""
+    from fjmanip.motor import LinearStiffness
+
+    stiff = truth.replace(stiffness=LinearStiffness([37.5]))
+    log = measured(run(rotflex, stiff, rich, 20.0), seed=1)
+    j = identify([log], rotflex, ELEMENTS, cutoff=10.0, v_eps=V_EPS).joints[0]
+    for k, v in (("stiffness", 37.5), ("rotor_inertia", 0.0021)):
+        assert abs(j.values[k] - v) <= 3.0 * j.stderr[k], (k, j.values[k], j.stderr[k])
+        assert j.systematic[k] > j.statistical[k]
+    # the noise's error bar alone would put the truth many of them away
+    assert abs(j.values["stiffness"] - 37.5) > 3.0 * j.statistical["stiffness"]
+
+
 def test_the_fit_is_exact_on_a_clean_log(rotflex, truth, rich):
     """Without counts and noise the method itself leaves no bias (to 0.1 %)."""
     from fjmanip.identify import log_from_result
@@ -65,6 +91,23 @@ def test_a_held_out_excitation_is_predicted(fitted, rotflex, truth):
     # link itself moves by tenths of a radian; the inverse model predicts the torque
     assert v["link_rms_error_rad"][0] < 0.01 * v["link_rms_motion_rad"][0]
     assert v["torque_rms_error_Nm"][0] < 0.05 * v["torque_rms_Nm"][0]
+
+
+def test_validation_ranks_the_truth_above_a_perturbed_drive(fitted, rotflex, truth):
+    """Windows start from the measured state: the model, not the start, sets the error."""
+    import copy
+
+    other = FourierExcitation(np.zeros(1), np.array([[0.7, 0.4]]), np.array([[-0.5, 0.3]]), 4.0)
+    log = measured(run(rotflex, truth, other, 12.0), seed=2)
+
+    def with_values(scale):
+        fit = copy.deepcopy(fitted)
+        fit.joints[0].values.update({k: scale * v for k, v in TRUE.items()})
+        return validate(fit, log, rotflex, horizon=1.0)["link_rms_error_rad"][0]
+
+    exact, perturbed = with_values(1.0), with_values(1.1)
+    print(f"link RMS error: truth {exact:.3g} rad, 10 % perturbed {perturbed:.3g} rad")
+    assert perturbed > 2.0 * exact
 
 
 def test_a_poor_excitation_is_flagged_not_reported(rotflex, truth):

@@ -32,17 +32,19 @@ def gravity_run(tmp_path_factory):
     log = write_drive_log(log_from_result(res, encoder_resolution=2 * np.pi / 4096,
                                           torque_noise=1e-3, gear_ratio=70, seed=1),
                           d / "log.csv")  # fmt: skip
-    return str(urdf), run / "result.npz", log
+    return str(urdf), run / "result.npz", log, x
 
 
-def _identify(args, out):
-    return main(["identify", *map(str, args), "--model", "", "--cutoff", "10", "--out", str(out)])
+def _identify(args, out, model=""):
+    return main(
+        ["identify", *map(str, args), "--model", model, "--cutoff", "10", "--out", str(out)]
+    )
 
 
 def test_a_log_under_gravity_fitted_without_it_is_flagged_naming_the_option(
     gravity_run, tmp_path, capsys
 ):
-    urdf, _, log = gravity_run
+    urdf, _, log, _ = gravity_run
     rc = _identify([log, "--robot", urdf, "--gear-ratio", "70"], tmp_path / "off")
     err = capsys.readouterr().err
     assert rc == 3 and "add --gravity" in err
@@ -51,7 +53,7 @@ def test_a_log_under_gravity_fitted_without_it_is_flagged_naming_the_option(
 
 
 def test_gravity_from_the_command_line_identifies_the_drive(gravity_run, tmp_path, capsys):
-    urdf, _, log = gravity_run
+    urdf, _, log, _ = gravity_run
     rc = _identify([log, "--robot", urdf, "--gear-ratio", "70", "--gravity"], tmp_path / "on")
     assert rc == 0, capsys.readouterr().err
     card = fjmanip.load_motor_layer(tmp_path / "on" / "card.toml")
@@ -60,9 +62,47 @@ def test_gravity_from_the_command_line_identifies_the_drive(gravity_run, tmp_pat
 
 
 def test_gravity_is_read_back_from_a_results_metadata(gravity_run, tmp_path, capsys):
-    urdf, result, _ = gravity_run
+    urdf, result, _, _ = gravity_run
     assert _identify([result, "--robot", urdf], tmp_path / "npz") == 0, capsys.readouterr().err
     report = json.loads((tmp_path / "npz" / "report.json").read_text())
     assert report["gravity_source"] == "the logs' own metadata"
     card = fjmanip.load_motor_layer(tmp_path / "npz" / "card.toml")
     assert float(card.stiffness.k[0]) == pytest.approx(1.61, rel=0.02)
+
+
+def test_the_identified_card_simulates_at_the_default_settings(gravity_run, tmp_path, capsys):
+    """Its v_ε comes from the data (the encoders' noise through the filter), not 1e-3.
+
+    The drive: the Quanser card with link- and motor-side Coulomb–viscous friction, run
+    under a motor-side PD (an identification experiment's controller) on the excitation.
+    """
+    urdf, _, _, x = gravity_run
+    from fjmanip.motor.cards import card_text
+
+    d = tmp_path
+    card = d / "with_friction.toml"  # the Quanser card with friction on both sides
+    card.write_text(card_text("quanser_rotflex") + "\n[friction]\nmodel = \"coulomb_viscous\"\n"
+                    "coulomb_pos = 0.004\ncoulomb_neg = 0.005\nviscous_pos = 0.01\n"
+                    "viscous_neg = 0.012\nv_eps = 0.05\n\n[motor_friction]\n"
+                    "model = \"coulomb_viscous\"\ncoulomb_pos = 0.006\ncoulomb_neg = 0.006\n"
+                    "viscous_pos = 0.004\nviscous_neg = 0.004\nv_eps = 0.05\n")  # fmt: skip
+    lab = d / "lab"
+    main(["simulate", urdf, "--motor", str(card), "--trajectory", str(x), "--gravity",
+          "--controller", "motor_pd", "--out", str(lab), "--quiet", "--no-figures"])  # fmt: skip
+    res = fjmanip.SimulationResult.load(lab / "result.npz")
+    log = write_drive_log(log_from_result(res, encoder_resolution=2 * np.pi / 4096,
+                                          torque_noise=1e-3, gear_ratio=70, seed=3),
+                          d / "lab.csv")  # fmt: skip
+    rc = _identify(
+        [log, "--robot", urdf, "--gear-ratio", "70", "--gravity"],
+        tmp_path / "id",
+        model="friction,motor_friction",
+    )
+    assert rc == 0, capsys.readouterr().err
+    report = json.loads((tmp_path / "id" / "report.json").read_text())
+    assert report["friction_v_eps_source"] == "the data" and report["friction_v_eps"] > 1e-3
+    run = tmp_path / "run"
+    rc = main(["simulate", urdf, "--motor", str(tmp_path / "id" / "card.toml"), "--gravity",
+               "--duration", "2", "--no-figures", "--quiet", "--out", str(run)])  # fmt: skip
+    summary = json.loads((run / "summary.json").read_text())
+    assert rc in (0, 3) and summary["simulation_status"] == "ok", capsys.readouterr().err

@@ -124,3 +124,19 @@ def test_a_friction_log_without_the_arm_is_fitted_but_writes_no_card(tmp_path, c
     assert rc == 0 and "no card" in captured.err
     assert (out / "report.json").exists() and (out / "friction.png").exists()
     assert not (out / "card.toml").exists()
+
+
+def test_a_log_with_its_own_headers_is_read_with_column(tmp_path, capsys):
+    rng = np.random.default_rng(9)
+    t = stamps(1000.0, 8.0, rng)
+    q, v = motion(t)
+    tau = stribeck_torque(v) + rng.normal(0, NOISE, t.size)
+    log = write_log(tmp_path / "own.csv", t, {"angle": quantised(q), "torque": tau})
+    out = tmp_path / "o"
+    rc = main(["identify", str(log), "--friction", "--model", "stribeck", "--column", "t=t",
+               "q_j1=angle", "tauf_j1=torque", "--out", str(out), "--no-figures"])  # fmt: skip
+    assert rc == 0, capsys.readouterr().err
+    report = json.loads((out / "report.json").read_text())
+    assert report["joints"][0]["joint"] == "j1"
+    p = report["joints"][0]["models"]["stribeck"]["parameters"]
+    assert p["coulomb"] == pytest.approx(STRIBECK["coulomb"], rel=0.05)
