@@ -15,10 +15,13 @@ not part of the installed package: it is how the project's own pages are made.
 from __future__ import annotations
 
 import argparse
+import functools
 import re
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from fjmanip.analysis.stability import boundary_layer
 from fjmanip.arm_laws import ARM_LAWS
@@ -51,6 +54,12 @@ __all__ = [
     "identify_table",
     "leaky_table",
     "main",
+    "real_friction_claims",
+    "real_friction_dir",
+    "real_friction_file_rms",
+    "real_friction_reports",
+    "real_friction_speeds",
+    "real_friction_table",
     "tables",
     "write",
 ]
@@ -58,7 +67,8 @@ __all__ = [
 ROOT = Path(__file__).resolve().parents[1]
 #: The pages that carry generated tables: the README and every Markdown page of the docs.
 PAGES: tuple[Path, ...] = (ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")))
-_BLOCK = re.compile(r"(<!-- table: (\S+) -->\n)(.*?)(\n<!-- /table -->)", re.S)
+#: A block: its opening marker, its text (none of it a marker; empty in a new page), its end.
+_BLOCK = re.compile(r"(<!-- table: (\S+) -->\n)((?:(?!<!-- ).)*?)(\n?<!-- /table -->)", re.S)
 
 
 def blocks(pages: Sequence[Path] = PAGES) -> list[tuple[Path, str, str]]:
@@ -71,7 +81,9 @@ def write(fresh: dict[str, str], pages: Sequence[Path] = PAGES) -> list[Path]:
     changed = []
     for page in pages:
         old = page.read_text()
-        new = _BLOCK.sub(lambda m: m.group(1) + fresh.get(m.group(2), m.group(3)) + m.group(4), old)
+        new = _BLOCK.sub(
+            lambda m: m.group(1) + fresh.get(m.group(2), m.group(3)) + "\n<!-- /table -->", old
+        )
         if new != old:
             page.write_text(new)
             changed.append(page)
@@ -343,7 +355,220 @@ TABLES: dict[str, Callable[[float | None], str]] = {
         free_floating_sweep(CONTROLLER_FACTORS, duration=d, controllers=FLOATING_CONTROLLERS)
     ),
     "identify": lambda d: identify_table(quanser_loop()),
+    "real-friction": lambda d: real_friction_table(real_friction_reports(figures=True)),
+    "real-friction-claims": lambda d: real_friction_claims(real_friction_reports(figures=True)),
+    "real-friction-speeds": lambda d: real_friction_speeds(real_friction_reports(figures=True)),
 }
+
+#: The shared real logs (``shared/data/real-friction`` beside the project, or
+#: ``$FJMANIP_REAL_FRICTION``): file stem → (joint column, the group it is validated in).
+REAL_FRICTION_LOGS = {
+    "franka_joint2_slow": ("q2", "franka"),
+    "franka_joint2_middle": ("q2", "franka"),
+    "franka_joint2_high": ("q2", "franka"),
+    "fairino_S": ("q3", "fairino joint 3"),
+    "fairino_zhixian": ("q3", "fairino joint 3"),
+    "fairino_luoxuan": ("q2", "fairino joint 2"),
+    "fairino_yuanhu": ("q1", "fairino joint 1"),
+}
+#: The published classical fits of each log (RMS, N·m; None: diverged), from the data's
+#: README (the NNFM paper's repository): CV, Dahl, Stribeck, LuGre.
+REAL_FRICTION_PUBLISHED = {
+    "franka_joint2_slow": (0.206, 0.215, 0.199, 0.265),
+    "franka_joint2_middle": (0.357, 0.366, 0.350, 0.356),
+    "franka_joint2_high": (0.326, 0.351, 0.353, None),
+    "fairino_S": (1.97, 47.3, 1.92, 11.3),
+    "fairino_luoxuan": (6.06, 14.4, 6.06, 14.0),
+    "fairino_yuanhu": (5.66, 8.62, 5.71, 8.78),
+    "fairino_zhixian": (1.96, 11.9, 1.92, 5.49),
+}
+
+
+def real_friction_dir() -> Path:
+    """Where the shared real friction logs are (they are not part of the project)."""
+    import os
+
+    env = os.environ.get("FJMANIP_REAL_FRICTION")
+    return Path(env) if env else ROOT.parent / "shared" / "data" / "real-friction"
+
+
+def real_friction_file_rms(stem: str) -> dict[str, float | None]:
+    """RMS of the log file's own model columns (the authors' fits) against its friction, N·m.
+
+    Parameters
+    ----------
+    stem : str
+        A key of :data:`REAL_FRICTION_LOGS`.
+
+    Returns
+    -------
+    dict
+        CV, Dahl, Stribeck, LuGre → RMS (None where the column is missing or not finite).
+    """
+    import csv
+    import gzip
+
+    col = REAL_FRICTION_LOGS[stem][0]
+    with gzip.open(real_friction_dir() / f"{stem}.csv.gz", "rt") as fh:
+        rows = list(csv.reader(fh))
+    head = [h.strip() for h in rows[0]]
+    body = [r for r in rows[1:] if r]
+    y = np.array([float(r[head.index(f"{col}_tau_J_compensate")]) for r in body])
+    out: dict[str, float | None] = {}
+    for name in ("CV", "Dahl", "Stribeck", "LuGre"):
+        try:
+            x = np.array([float(r[head.index(name)]) for r in body])
+        except (ValueError, IndexError):
+            out[name] = None
+            continue
+        with np.errstate(over="ignore"):
+            rms = float(np.sqrt(np.mean((x - y) ** 2))) if np.all(np.isfinite(x)) else np.inf
+        out[name] = rms if np.isfinite(rms) else None  # a fit that diverged
+    return out
+
+
+@functools.cache
+def real_friction_reports(figures: bool = False) -> dict[str, dict[str, Any]]:
+    """``fjmanip identify --friction`` on each shared real log, validated on its group's others.
+
+    Run once per process (the three real-friction tables read the same runs).
+
+    Parameters
+    ----------
+    figures : bool, optional
+        Copy each log's figure to ``benchmarks/results/friction/<log>.png`` (the docs').
+
+    Returns
+    -------
+    dict
+        File stem → the report (:func:`fjmanip.identify.friction.run_identify_friction`).
+    """
+    import shutil
+    import tempfile
+
+    from fjmanip.identify.friction import run_identify_friction
+
+    where = real_friction_dir()
+    out = {}
+    for stem, (col, group) in REAL_FRICTION_LOGS.items():
+        others = [s for s, (_, g) in REAL_FRICTION_LOGS.items() if g == group and s != stem]
+        columns = ["t=time", f"q_joint={col}", f"dq_joint=d{col}",
+                   f"tauf_joint={col}_tau_J_compensate"]  # fmt: skip
+        with tempfile.TemporaryDirectory() as tmp:
+            out[stem] = run_identify_friction(
+                [where / f"{stem}.csv.gz"], tmp, columns=columns, figures=figures,
+                validate_logs=[where / f"{s}.csv.gz" for s in others],
+            )  # fmt: skip
+            if figures:
+                folder = ROOT / "benchmarks" / "results" / "friction"
+                folder.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(Path(tmp) / "friction.png", folder / f"{stem}.png")
+    return out
+
+
+def _mean(d: dict[str, float]) -> float:
+    return float(np.mean(list(d.values())))
+
+
+def real_friction_claims(reports: dict[str, dict[str, Any]] | None = None) -> str:
+    """Per log: the best physical fit against the best classical one, and the cross-checks.
+
+    Parameters
+    ----------
+    reports : dict, optional
+        :func:`real_friction_reports`'s (run when not given).
+    """
+    reports = real_friction_reports() if reports is None else reports
+    out = [
+        "| log | best fit here (N·m) | best published | best of the file's columns | "
+        "card model | its validation, re-zeroed | plain LS of that class, as fitted / "
+        "re-zeroed |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for stem, report in reports.items():
+        joint = report["joints"][0]
+        models = joint["models"]
+        best = min(models, key=lambda m: models[m]["rms"])
+        pub = min(x for x in REAL_FRICTION_PUBLISHED[stem] if x is not None)
+        own = min(x for x in real_friction_file_rms(stem).values() if x is not None)
+        card = models[joint["card_model"]]
+        if card["validation_rms"]:
+            val = f"{_mean(card['validation_rms']):.3f}"
+            plain = (
+                f"{_mean(card['plain_validation_rms']):.3f} / "
+                f"{_mean(card['plain_validation_rms_rezeroed']):.3f}"
+            )
+        else:
+            val = plain = "—"
+        out.append(
+            f"| {stem} | {models[best]['rms']:.3f} ({best}) | {pub:.3g} | {own:.3g} | "
+            f"{joint['card_model']} | {val} | {plain} |"
+        )
+    return "\n".join(out)
+
+
+def real_friction_speeds(reports: dict[str, dict[str, Any]] | None = None) -> str:
+    """The Franka joint's Coulomb–viscous fit at each speed: how its friction moves.
+
+    Parameters
+    ----------
+    reports : dict, optional
+        :func:`real_friction_reports`'s (run when not given).
+    """
+    reports = real_friction_reports() if reports is None else reports
+    names = ("coulomb_pos", "coulomb_neg", "viscous_pos", "viscous_neg", "offset")
+    out = [
+        "| log | " + " | ".join(f"{n} ± σ" for n in names) + " |",
+        "|---|" + "---|" * len(names),
+    ]
+    for stem, report in reports.items():
+        if not stem.startswith("franka"):
+            continue
+        fit = report["joints"][0]["models"]["coulomb_viscous"]
+        p, se = fit["parameters"], fit["standard_errors"]
+        out.append(f"| {stem} | " + " | ".join(f"{p[n]:.3f} ± {se[n]:.3f}" for n in names) + " |")
+    return "\n".join(out)
+
+
+def real_friction_table(reports: dict[str, dict[str, Any]] | None = None) -> str:
+    """Each model's fit and cross-validation RMS on the shared real logs (N·m).
+
+    Parameters
+    ----------
+    reports : dict, optional
+        :func:`real_friction_reports`'s (run when not given).
+    """
+    reports = real_friction_reports() if reports is None else reports
+    names = ("coulomb_viscous", "dahl", "stribeck", "lugre")
+    out = [
+        "| log | model | fit RMS | published fit | the file's model column | plain LS fit | "
+        "validation RMS, re-zeroed (plain LS as fitted / re-zeroed) | offset (N·m) | flags |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for stem, report in reports.items():
+        models = report["joints"][0]["models"]
+        own = real_friction_file_rms(stem)
+        for name, pub, col in zip(
+            names, REAL_FRICTION_PUBLISHED[stem], ("CV", "Dahl", "Stribeck", "LuGre"), strict=True
+        ):
+            mine = own[col]
+            e = models[name]
+            val = (
+                "; ".join(
+                    f"{k.split('.')[0]} {v:.3f} ({e['plain_validation_rms'][k]:.3f} / "
+                    f"{e['plain_validation_rms_rezeroed'][k]:.3f})"
+                    for k, v in e["validation_rms"].items()
+                )
+                or "—"
+            )
+            mark = " (card)" if name == report["joints"][0]["card_model"] else ""
+            out.append(
+                f"| {stem} | {name}{mark} | {e['rms']:.3f} | "
+                f"{'diverged' if pub is None else f'{pub:.3g}'} | "
+                f"{'diverged' if mine is None else f'{mine:.3g}'} | {e['plain_rms']:.3f} | {val} | "
+                f"{e['parameters']['offset']:+.3f} | {', '.join(e['flags']) or '—'} |"
+            )
+    return "\n".join(out)
 
 
 def identify_table(rows: Sequence[dict[str, Any]]) -> str:

@@ -27,6 +27,9 @@ BLOCKS = GEN.blocks()
 
 #: The tables made from :func:`fjmanip.arm_run.run_battery` rows: checked with the battery.
 BATTERY_TABLES = ("any-arm", "other-arms", "larger-robots", "any-arm-laws")
+#: The tables of measured data that is not part of the project (``shared/data``): checked
+#: by ``tests/identify/friction/test_real_logs.py`` against the claims, where the data are.
+DATA_TABLES = ("real-friction", "real-friction-claims", "real-friction-speeds")
 
 
 def mask(name: str, table: str) -> str:

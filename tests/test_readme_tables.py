@@ -10,7 +10,7 @@ generator is ``docs/tables.py`` (not part of the package).
 from __future__ import annotations
 
 import pytest
-from generated_tables import BATTERY_TABLES, BLOCKS, GEN, differing_pages
+from generated_tables import BATTERY_TABLES, BLOCKS, DATA_TABLES, GEN, differing_pages
 
 from fjmanip.paper.compare import CONTROLLERS, SCENARIOS, compare_table, run_compare
 
@@ -42,10 +42,19 @@ def test_write_replaces_only_the_named_blocks(tmp_path):
     expected = "a\n<!-- table: x -->\n| new |\n<!-- /table -->\nb\n"
     assert page.read_text() == expected + "<!-- table: y -->\nkeep\n<!-- /table -->\n"
     assert GEN.write({"x": "| new |"}, [page]) == []  # nothing changed the second time
+    fresh = tmp_path / "new.md"  # a new page's empty blocks: each filled, none swallowed
+    fresh.write_text(
+        "<!-- table: x -->\n<!-- /table -->\ntext\n<!-- table: y -->\n<!-- /table -->\n"
+    )
+    GEN.write({"x": "| x |", "y": "| y |"}, [fresh])
+    assert fresh.read_text() == ("<!-- table: x -->\n| x |\n<!-- /table -->\ntext\n"
+                                 "<!-- table: y -->\n| y |\n<!-- /table -->\n")  # fmt: skip
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [n for n in GEN.TABLES if n not in BATTERY_TABLES + SPLIT_TABLES])
+@pytest.mark.parametrize(
+    "name", [n for n in GEN.TABLES if n not in BATTERY_TABLES + SPLIT_TABLES + DATA_TABLES]
+)
 def test_generated_tables_are_regenerated_exactly(name):
     """One test a table, so that the workers share them out (batteries: test_arm_run.py)."""
     fresh = GEN.TABLES[name](None)
