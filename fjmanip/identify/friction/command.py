@@ -101,7 +101,7 @@ def run_identify_friction(
     harmonics: int = 0,
     position_period: float | None = None,
     load: bool = False,
-    columns: Sequence[str] | None = None,
+    columns: list[str] | None = None,
     name: str = "identified friction",
     figures: bool = True,
 ) -> dict[str, Any]:
@@ -335,13 +335,13 @@ def run_identify_friction(
         report["card_model"] = common
         if len(joints) > 1:
             for j, i in zip(joints, index, strict=True):
-                f, m = best[j]
+                f, fm = best[j]
                 cards.append(
                     (
                         directory / f"card_{j}.toml",
                         friction_card_text(
                             [j],
-                            [m.table(f.parameters)],
+                            [fm.table(f.parameters)],
                             base,
                             [i],
                             name=f"{name} ({j})",

@@ -270,7 +270,7 @@ def _project(
 
 def residual_statistics(
     r: NDArray[np.float64], segs: Sequence[SegmentData]
-) -> tuple[int, dict[str, float]]:
+) -> tuple[int, dict[str, Any]]:
     """The block length (samples) for the error bars and the residual's statistics.
 
     Parameters

@@ -410,9 +410,9 @@ def read_friction_log(
     return FrictionLog(
         data[:, 0],
         tuple(joints),
-        cols("q_"),
+        data[:, [wanted.index("q_" + j) for j in joints]],
         cols("dq_"),
-        cols("tauf_"),  # type: ignore[arg-type]
+        cols("tauf_"),
         cols("tauj_"),
         str(p),
     )
