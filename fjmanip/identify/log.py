@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import DimensionError, NonFiniteInputError, ParameterError
 from ..io import atomic_write_text
 from ..result.result import SimulationResult
+from .text import MAX_ROWS, count_rows, open_text
 
 __all__ = ["DriveLog", "log_from_result", "read_drive_log", "write_drive_log"]
 
@@ -161,18 +162,22 @@ class DriveLog:
                         self.gravity)  # fmt: skip
 
 
-def read_drive_log(path: str | Path) -> DriveLog:
+def read_drive_log(path: str | Path, *, max_rows: int = MAX_ROWS) -> DriveLog:
     """Read a drive log: a CSV (module docstring) or an fjmanip result (``.npz``).
 
     Parameters
     ----------
     path : str or pathlib.Path
         The file.
+    max_rows : int, optional
+        The most data rows of a CSV log, checked before it is parsed
+        (:mod:`fjmanip.identify.text`).
 
     Raises
     ------
     ParameterError
-        For a missing file or column, a non-numeric cell, uneven or non-increasing times.
+        For a missing file or column, a non-numeric cell, uneven or non-increasing times,
+        bytes that are not UTF-8, or more rows than ``max_rows``.
     NonFiniteInputError
         For a NaN or infinite sample (the message names the column and the time).
     """
@@ -186,11 +191,16 @@ def read_drive_log(path: str | Path) -> DriveLog:
         return DriveLog(res.t, tuple(res.joint_names), res.signal("q"), res.signal("qm"),
                         res.signal("tau"), tauj, str(p),
                         None if g is None else np.asarray(g, float))  # fmt: skip
-    with p.open(newline="") as fh:
-        rows = list(csv.reader(fh))
-    if len(rows) < 2:
+    count = count_rows(p, max_rows)
+    if count > max_rows + 1:
+        raise ParameterError("log", f"{p}: more than {max_rows} rows",
+                             f"at most {max_rows} rows (decimate the log, or split it into "
+                             "several logs)")  # fmt: skip
+    reader = csv.reader(open_text(p))
+    header = next(reader, None)
+    if header is None:
         raise ParameterError("log", str(p), "a header row and samples")
-    head = [h.strip() for h in rows[0]]
+    head = [h.strip() for h in header]
     if not head or head[0] != "t":
         raise ParameterError(f"{p}: header", head[:3], "'t' first, then q_, qm_, tau_ columns")
     joints = [h[2:] for h in head if h.startswith("q_")]
@@ -203,12 +213,21 @@ def read_drive_log(path: str | Path) -> DriveLog:
                 f"{p}: columns", [prefix + j for j in missing], "present for every joint"
             )
     has_tauj = any(h.startswith("tauj_") for h in head)
-    try:
-        data = np.array([[float(c) for c in r] for r in rows[1:] if r], float)
-    except ValueError as exc:
-        raise ParameterError(f"{p}: samples", str(exc), "numbers in every cell") from None
-    if data.ndim != 2 or data.shape[1] != len(head):
-        raise ParameterError(f"{p}: rows", data.shape, f"{len(head)} cells in every row")
+    data = np.empty((count, len(head)), float)  # filled row by row: no list of lists
+    k = 0
+    for line, row in enumerate(reader, start=2):
+        if not row:
+            continue
+        if len(row) != len(head):
+            raise ParameterError(f"{p}: row {line}", len(row), f"{len(head)} cells, as the header")
+        try:
+            data[k] = [float(c) for c in row]
+        except ValueError as exc:
+            raise ParameterError(f"{p}: row {line}", str(exc), "numbers in every cell") from None
+        k += 1
+    data = data[:k]
+    if k < 1:
+        raise ParameterError("log", str(p), "a header row and samples")
 
     def cols(prefix: str) -> NDArray[np.float64]:
         return data[:, [head.index(prefix + j) for j in joints]]

@@ -82,3 +82,27 @@ def test_a_motor_side_log_is_turned_link_side():
     assert np.allclose(back.qm, log.qm, rtol=1e-15) and np.allclose(back.tau, log.tau, rtol=1e-15)
     with pytest.raises(ParameterError, match="--gear-ratio"):
         motor.to_link_side(0.0)
+
+
+def test_a_drive_log_over_the_row_limit_is_refused_before_it_is_parsed(tmp_path):
+    """A 10⁷-row log would take gigabytes to parse: its size is read from the bytes first."""
+    from fjmanip.errors import ParameterError
+    from fjmanip.identify import read_drive_log
+
+    path = tmp_path / "big.csv"
+    rows = "\n".join(f"{k * 1e-3:.3f},0,0,0" for k in range(300))
+    path.write_text("t,q_j1,qm_j1,tau_j1\n" + rows + "\n")
+    with pytest.raises(ParameterError, match=r"more than 100 rows") as err:
+        read_drive_log(path, max_rows=100)
+    assert "big.csv" in str(err.value) and "decimate" in str(err.value)
+    assert read_drive_log(path).t.size == 300
+
+
+def test_a_drive_log_that_is_not_utf8_is_refused_naming_the_file(tmp_path):
+    from fjmanip.errors import ParameterError
+    from fjmanip.identify import read_drive_log
+
+    path = tmp_path / "bytes.csv"
+    path.write_bytes(b"t,q_j1,qm_j1,tau_j1\n0,0,0,\xff\n")
+    with pytest.raises(ParameterError, match=r"bytes\.csv.*byte"):
+        read_drive_log(path)

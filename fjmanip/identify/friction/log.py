@@ -36,10 +36,8 @@ more samples than that gains nothing a decimated log would not give.
 from __future__ import annotations
 
 import csv
-import gzip
-import io
 import itertools
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -47,6 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...errors import DimensionError, NonFiniteInputError, ParameterError
+from ..text import MAX_ROWS, count_rows, open_text
 
 __all__ = [
     "GAP_FACTOR",
@@ -59,8 +58,6 @@ __all__ = [
 
 #: A gap longer than this many median periods splits a log into segments.
 GAP_FACTOR = 5.0
-#: The most rows a friction log may hold (refused before parsing beyond it).
-MAX_ROWS = 2_000_000
 #: Fewest samples a segment needs to be used (shorter ones are dropped, and said).
 MIN_SEGMENT = 20
 
@@ -267,41 +264,6 @@ def parse_columns(spec: Mapping[str, str] | list[str] | None) -> dict[str, str]:
     return out
 
 
-def _open_text(p: Path) -> Iterator[str]:
-    opener = gzip.open if p.suffix == ".gz" else open
-    try:
-        with opener(p, "rb") as raw:
-            data = raw.read()
-    except gzip.BadGzipFile:
-        raise ParameterError("log", str(p), "a gzip file (its name ends in .gz)") from None
-    except OSError as exc:
-        raise ParameterError("log", str(p), f"a readable file ({exc.strerror or exc})") from None
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ParameterError(
-            "log", f"{p} (byte {exc.start})", "UTF-8 or ASCII text: a CSV of numbers"
-        ) from None
-    return iter(io.StringIO(text, newline=""))
-
-
-def _count_rows(p: Path, limit: int) -> int:
-    """Lines in the file, counting no further than ``limit + 1`` (cheap: bytes only)."""
-    opener = gzip.open if p.suffix == ".gz" else open
-    count = 0
-    try:
-        with opener(p, "rb") as fh:
-            while chunk := fh.read(1 << 20):
-                count += chunk.count(b"\n")
-                if count > limit + 1:
-                    break
-    except gzip.BadGzipFile:
-        raise ParameterError("log", str(p), "a gzip file (its name ends in .gz)") from None
-    except OSError as exc:
-        raise ParameterError("log", str(p), f"a readable file ({exc.strerror or exc})") from None
-    return count
-
-
 def read_friction_log(
     path: str | Path,
     *,
@@ -331,7 +293,7 @@ def read_friction_log(
     p = Path(path)
     if not p.is_file():
         raise ParameterError("log", str(p), "an existing CSV file (.csv or .csv.gz)")
-    rows = _count_rows(p, max_rows)
+    rows = count_rows(p, max_rows)
     if rows > max_rows + 1:
         raise ParameterError(
             "log",
@@ -339,7 +301,7 @@ def read_friction_log(
             f"at most {max_rows} rows (decimate the log, or split it into several logs)",
         )
     rename = parse_columns(columns)
-    reader = csv.reader(_open_text(p))
+    reader = csv.reader(open_text(p))
     try:
         header = next(reader)
     except StopIteration:
