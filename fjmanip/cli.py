@@ -459,6 +459,24 @@ def _cmd_identify_friction(args: argparse.Namespace) -> int:
     return 0 if report["status"] == "identified" else 3
 
 
+def _cmd_frf(args: argparse.Namespace) -> int:
+    from .identify.frf import run_frf
+
+    report = run_frf(args.log, args.robot, args.out, motor=args.motor, segment=args.segment,
+                     gear_ratio=args.gear_ratio, motor_side=args.motor_side,
+                     cutoff=args.cutoff, figures=not args.no_figures)  # fmt: skip
+    if report["model_note"]:
+        print(f"fjmanip: {report['model_note']}", file=sys.stderr)
+    for j in report["joints"]:
+        data = j["resonance_data_hz"]
+        model = j.get("resonance_model_hz")
+        seen = "none in the coherent band" if data is None else f"{data:.4g} Hz"
+        print(f"{j['joint']}: resonance {seen} (model "
+              f"{'-' if model is None else f'{model:.4g} Hz'})")  # fmt: skip
+    print(f"wrote {', '.join(report['files'])}")
+    return 0 if all(j["resonance_data_hz"] is not None for j in report["joints"]) else 3
+
+
 def _cmd_identify(args: argparse.Namespace) -> int:
     if args.friction:
         return _cmd_identify_friction(args)
@@ -979,6 +997,42 @@ def _add_identify(sub: Any) -> None:
     p.add_argument("--name", default="identified", help="the card's name")
     p.add_argument("--no-figures", action="store_true", help="skip the figure")
     p.set_defaults(func=_cmd_identify)
+    p = sub.add_parser(
+        "frf",
+        help="a drive log's measured frequency response against the identified model's",
+        description="The non-parametric frequency response of each joint (H1 estimate, "
+        "Welch averaging) from the motor torque to the link and the motor angle, with its "
+        "coherence, beside the model's (--motor, or the rotor inertia, stiffness and "
+        "damping identified from the same log), and the resonance in each. Writes "
+        "DIR/report.json, DIR/frf.csv and DIR/frf.png (a Bode figure).",
+    )
+    p.add_argument("log", metavar="LOG", help="a drive log (CSV as for identify, or .npz)")
+    p.add_argument("--robot", required=True, help="a URDF path, or a robot name")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--motor", default=None, metavar="FILE.toml|CARD",
+                   help="the model's drive (default: identified from the log)")  # fmt: skip
+    p.add_argument(
+        "--segment",
+        type=float,
+        default=4.0,
+        help="Welch segment, s: the resolution is 1/segment (default: %(default)s)",
+    )
+    p.add_argument(
+        "--cutoff",
+        type=float,
+        default=20.0,
+        help="the identification's filter cut-off, Hz (default: %(default)s)",
+    )
+    p.add_argument(
+        "--gear-ratio", type=float, default=1.0, help="with --motor-side, N (default: %(default)s)"
+    )
+    p.add_argument(
+        "--motor-side",
+        action="store_true",
+        help="the log's qm and tau are the motor's own readings",
+    )
+    p.add_argument("--no-figures", action="store_true", help="skip frf.png")
+    p.set_defaults(func=_cmd_frf)
 
 
 def build_parser() -> argparse.ArgumentParser:
