@@ -503,6 +503,8 @@ def _cmd_identify(args: argparse.Namespace) -> int:
             print(f"fjmanip: not identified: {j['joint']}.{k}: {why}", file=sys.stderr)
     for warning in report.get("warnings", []):
         print(f"fjmanip: {warning}", file=sys.stderr)
+    for flag, why in report.get("flags", {}).items():
+        print(f"fjmanip: flagged: {flag}: {why}", file=sys.stderr)
     if "validation" in report:
         v = report["validation"]
         errs = ", ".join(f"{e:.3g}" for e in v["link_rms_error_rad"])

@@ -57,10 +57,14 @@ from .signals import filtered_signals
 __all__ = [
     "ELEMENTS",
     "GRAVITY_CORRELATION",
+    "MIN_BLOCKS",
+    "STUCK_FRACTION",
+    "STUCK_LEVEL",
     "SYSTEMATIC_CUTOFFS",
     "Identification",
     "gravity_warnings",
     "identify",
+    "residual_flags",
 ]
 
 #: |correlation| of the link residual with g(q) that warns of gravity left out.
@@ -105,6 +109,8 @@ class Identification:
     gravity: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     #: The other cut-offs refitted at for the systematic errors, Hz.
     systematic_cutoffs: list[float] = field(default_factory=list)
+    #: What the residual says the model cannot explain (:func:`residual_flags`).
+    flags: dict[str, str] = field(default_factory=dict)
 
     @property
     def identified(self) -> bool:
@@ -113,7 +119,7 @@ class Identification:
         (The links' π, with ``link_inertia``, is reported apart: most of its single
         entries are never identifiable, only their base combinations.)
         """
-        return all(not j.unidentifiable for j in self.joints)
+        return all(not j.unidentifiable for j in self.joints) and not self.flags
 
     def unidentified(self) -> list[str]:
         """``joint.parameter`` for every parameter the data did not identify."""
@@ -174,6 +180,7 @@ class Identification:
             "identified": self.identified,
             "gravity": self.gravity,
             "warnings": self.warnings,
+            "flags": self.flags,
             "elements": list(self.elements),
             "cutoff_hz": self.cutoff,
             "systematic_cutoffs_hz": self.systematic_cutoffs,
@@ -295,6 +302,7 @@ def identify(
     out = Identification(fits, tuple(elements), float(cutoff), float(v_eps), samples, sources)
     out.gravity = [float(x) for x in link.gravity]
     out.warnings = gravity_warnings(link, cat["q"], linear_fits)
+    out.flags = residual_flags(linear_fits, fits, cat["dq"], [p.t for p in parts], v_eps)
     if systematic:
         nyquist = 0.5 / max(lg.dt for lg in logs)
         others = [f * cutoff for f in SYSTEMATIC_CUTOFFS if f * cutoff < 0.9 * nyquist]
@@ -308,6 +316,77 @@ def identify(
 
 #: The cut-offs, as multiples of the fit's, whose refits give the systematic error.
 SYSTEMATIC_CUTOFFS = (0.5, 2.0)
+#: Fewest independent blocks of the link residual for trustworthy error bars.
+MIN_BLOCKS = 10
+#: Fraction of samples at rest above which a fit is checked for stick-slip.
+STUCK_FRACTION = 0.05
+#: A stuck joint's unexplained torque is of its break-away level's size: at least this share
+#: of the fitted Coulomb level (a slow joint's noise-sized residual is no stick-slip).
+STUCK_LEVEL = 0.25
+
+
+def residual_flags(
+    linear: Sequence[JointFit],
+    fits: Sequence[JointFit],
+    dq: NDArray[np.float64],
+    stamps: Sequence[NDArray[np.float64]],
+    v_eps: float,
+) -> dict[str, str]:
+    """What the link residual says the model cannot explain: stick-slip, a coloured residual.
+
+    ``stick_slip``: a joint at rest (|q̇| < 2 v_ε) on more than :data:`STUCK_FRACTION` of
+    the samples, with a residual there more than twice the moving samples' and more than
+    :data:`STUCK_LEVEL` of the fitted Coulomb level (a stuck joint
+    holds any torque below break-away; the Coulomb–viscous model cannot say which): its
+    link friction levels are marked not identified. ``coloured``: fewer than
+    :data:`MIN_BLOCKS` independent blocks of residual (blocks of five integrated correlation
+    times): the error bars cannot be trusted. Either makes the fit unidentified (exit 3).
+
+    Parameters
+    ----------
+    linear : sequence of JointFit
+        The linear fits (their ``link_residual``).
+    fits : sequence of JointFit
+        The final fits, marked in place.
+    dq : numpy.ndarray
+        The filtered link rates the fit used, (K', n).
+    stamps : sequence of numpy.ndarray
+        Each log's stamps after the filter's edges (their lengths split the residual).
+    v_eps : float
+        The friction's regularisation, rad/s.
+    """
+    from .friction.fit import residual_statistics
+    from .friction.models import SegmentData
+
+    segs = [SegmentData(t, t, t, t) for t in stamps]
+    flags: dict[str, str] = {}
+    for i, (lin, fit) in enumerate(zip(linear, fits, strict=True)):
+        r = lin.link_residual
+        if r is None or r.size != dq.shape[0] or np.std(r) == 0.0:
+            continue
+        _, stats = residual_statistics(r, segs)
+        if stats["blocks"] < MIN_BLOCKS:
+            flags[f"{fit.joint}.coloured"] = (
+                f"the link residual stays correlated for {stats['correlation_time_s']:.3g} s: "
+                f"only {stats['blocks']} independent blocks, too few for an error bar"
+            )
+        rest = np.abs(dq[:, i]) < 2.0 * v_eps
+        if np.mean(rest) > STUCK_FRACTION and np.any(~rest):
+            r_rest = float(np.sqrt(np.mean(r[rest] ** 2)))
+            r_move = float(np.sqrt(np.mean(r[~rest] ** 2)))
+            coulomb = [abs(v) for k, v in lin.values.items() if "coulomb" in k and
+                       k.startswith("link_") and v is not None]  # fmt: skip
+            level = float(np.mean(coulomb)) if coulomb else 0.0
+            if r_rest > 2.0 * r_move and r_rest > STUCK_LEVEL * level:
+                why = (f"stick-slip: {100 * np.mean(rest):.0f} % of the samples at rest with a "
+                       f"link residual of {r_rest:.3g} N·m there against {r_move:.3g} N·m "
+                       "moving; the Coulomb-viscous levels cannot hold a stuck joint")  # fmt: skip
+                flags[f"{fit.joint}.stick_slip"] = why
+                for name in [k for k in fit.values if k.startswith("link_")]:
+                    if name not in fit.why:
+                        fit.why[name] = why
+                        fit.unidentifiable.append(name)
+    return flags
 
 
 def _add_systematic(fit: JointFit, refits: Sequence[JointFit]) -> None:

@@ -182,3 +182,36 @@ def test_a_misspelt_element_is_refused_with_the_option_and_a_suggestion(rotflex,
     log = measured(run(rotflex, truth, rich, 2.0), seed=1)
     with pytest.raises(ParameterError, match=r"--model\); did you mean damping\?"):
         identify([log], rotflex, ("dampng",))
+
+
+def _joint_fit(residual):
+    from fjmanip.identify.regression import JointFit
+
+    values = {"stiffness": 1.0, "link_coulomb_pos": 0.01, "link_coulomb_neg": 0.01}
+    return JointFit("j1", dict(values), {k: 0.001 for k in values}, 1.0, 3, link_residual=residual)
+
+
+def test_stick_slip_in_the_link_residual_marks_the_link_friction_not_identified():
+    from fjmanip.identify.fit import residual_flags
+
+    rng = np.random.default_rng(0)
+    t = np.arange(20000) * 1e-3
+    dq = np.where(np.sin(0.5 * t) > 0.3, 0.5, 0.0)[:, None]  # long dwells at rest
+    r = rng.normal(0, 1e-3, t.size) + np.where(dq[:, 0] == 0, 0.01, 0.0) * np.sign(
+        np.sin(0.25 * t)
+    )  # a stuck joint holds a torque the model does not see
+    fit = _joint_fit(r)
+    flags = residual_flags([fit], [fit], dq, [t], 1e-3)
+    assert "j1.stick_slip" in flags
+    assert set(fit.unidentifiable) == {"link_coulomb_pos", "link_coulomb_neg"}
+    clean = _joint_fit(rng.normal(0, 1e-3, t.size))
+    assert residual_flags([clean], [clean], dq, [t], 1e-3) == {}
+
+
+def test_a_coloured_link_residual_is_flagged():
+    from fjmanip.identify.fit import residual_flags
+
+    t = np.arange(20000) * 1e-3
+    drift = _joint_fit(np.sin(2 * np.pi * t / 15.0))  # a slow unmodelled torque
+    flags = residual_flags([drift], [drift], np.ones((t.size, 1)), [t], 1e-3)
+    assert "j1.coloured" in flags
