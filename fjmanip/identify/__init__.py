@@ -11,7 +11,7 @@ stages.
 
 from .excitation import FourierExcitation, design_excitation, write_excitation
 from .fit import ELEMENTS, Identification, JointFit, identify
-from .log import DriveLog, log_from_result, read_drive_log, write_drive_log
+from .log import DriveLog, log_from_result, read_drive_log, read_drive_logs, write_drive_log
 from .validate import card_text, validate, write_card
 
 __all__ = [
@@ -25,6 +25,7 @@ __all__ = [
     "identify",
     "log_from_result",
     "read_drive_log",
+    "read_drive_logs",
     "validate",
     "write_card",
     "write_drive_log",

@@ -27,7 +27,7 @@ from ..plant.representative import representative_motor_layer
 from ..robot.loading import load_robot
 from .excitation import design_excitation, write_excitation
 from .fit import identify
-from .log import read_drive_log
+from .log import read_drive_logs
 from .validate import validate, write_card
 
 __all__ = ["drive_v_eps", "run_excite", "run_identify"]
@@ -148,11 +148,10 @@ def run_identify(
     """
     log = _log.info if log is None else log
 
-    def read(path: str) -> Any:
-        lg = read_drive_log(path)
-        return lg.to_link_side(gear_ratio) if motor_side else lg
+    def read(path: str) -> list[Any]:  # a real logger's stamps: split at gaps, resampled
+        return [lg.to_link_side(gear_ratio) if motor_side else lg for lg in read_drive_logs(path)]
 
-    data = [read(p) for p in logs]
+    data = [piece for p in logs for piece in read(p)]
     recorded = {tuple(float(x) for x in lg.gravity) for lg in data if lg.gravity is not None}
     if len(recorded) > 1:
         raise ParameterError("logs", sorted(recorded), "logs taken under one gravity (their "
@@ -183,7 +182,8 @@ def run_identify(
     report["friction_v_eps_source"] = source
     card, png = directory / "card.toml", directory / "identify.png"
     if fit.identified and validate_log is not None:
-        report["validation"] = validate(fit, read(validate_log), link, horizon=horizon)
+        held = max(read(validate_log), key=lambda lg: lg.t.size)  # its longest piece
+        report["validation"] = validate(fit, held, link, horizon=horizon)
     files = [str(directory / "report.json")]
     if fit.identified:
         files += [str(card), *([str(png)] if figures else [])]

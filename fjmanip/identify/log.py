@@ -19,6 +19,7 @@ encoders and the torques, seeded.
 from __future__ import annotations
 
 import csv
+import itertools
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,16 @@ from ..io import atomic_write_text
 from ..result.result import SimulationResult
 from .text import MAX_ROWS, count_rows, open_text
 
-__all__ = ["DriveLog", "log_from_result", "read_drive_log", "write_drive_log"]
+__all__ = [
+    "GAP_FACTOR",
+    "MIN_PIECE",
+    "DriveLog",
+    "even_pieces",
+    "log_from_result",
+    "read_drive_log",
+    "read_drive_logs",
+    "write_drive_log",
+]
 
 #: Relative spread allowed in the sample period before a log counts as unevenly sampled.
 EVEN_TOLERANCE = 1e-6
@@ -103,7 +113,8 @@ class DriveLog:
         if np.ptp(dt) > EVEN_TOLERANCE * np.mean(dt) + 1e-12:
             raise ParameterError(
                 f"{where}: t", f"periods from {dt.min():.6g} to {dt.max():.6g} s",
-                "evenly spaced samples (resample the log to one period first)",
+                "evenly spaced samples (fjmanip identify resamples a real logger's stamps: "
+                "read_drive_log(path, resample=True))",
             )  # fmt: skip
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "joints", tuple(self.joints))
@@ -191,6 +202,13 @@ def read_drive_log(path: str | Path, *, max_rows: int = MAX_ROWS) -> DriveLog:
         return DriveLog(res.t, tuple(res.joint_names), res.signal("q"), res.signal("qm"),
                         res.signal("tau"), tauj, str(p),
                         None if g is None else np.asarray(g, float))  # fmt: skip
+    return _read_csv(p, max_rows, None)
+
+
+def _read_csv(p: Path, max_rows: int, resample_to: list[DriveLog] | None) -> DriveLog:
+    """A CSV drive log; with ``resample_to``, its even pieces appended there (first returned)."""
+    if not p.is_file():
+        raise ParameterError("log", str(p), "an existing CSV or .npz file")
     count = count_rows(p, max_rows)
     if count > max_rows + 1:
         raise ParameterError("log", f"{p}: more than {max_rows} rows",
@@ -233,7 +251,113 @@ def read_drive_log(path: str | Path, *, max_rows: int = MAX_ROWS) -> DriveLog:
         return data[:, [head.index(prefix + j) for j in joints]]
 
     tauj = cols("tauj_") if has_tauj else None
-    return DriveLog(data[:, 0], tuple(joints), cols("q_"), cols("qm_"), cols("tau_"), tauj, str(p))
+    columns = (cols("q_"), cols("qm_"), cols("tau_"), tauj)
+    if resample_to is not None:
+        resample_to.extend(even_pieces(data[:, 0], tuple(joints), *columns, source=str(p)))
+        return resample_to[0]
+    return DriveLog(data[:, 0], tuple(joints), *columns, str(p))
+
+
+def read_drive_logs(path: str | Path, *, max_rows: int = MAX_ROWS) -> list[DriveLog]:
+    """Read a drive log as a real logger writes it: split at gaps, jitter resampled.
+
+    :func:`read_drive_log`'s file formats; a CSV's stamps may jitter and miss samples
+    (:func:`even_pieces`); an fjmanip result is one log.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    max_rows : int, optional
+        As :func:`read_drive_log`'s.
+
+    Returns
+    -------
+    list of DriveLog
+        The evenly sampled pieces, in order.
+    """
+    if Path(path).suffix == ".npz":
+        return [read_drive_log(path)]
+    pieces: list[DriveLog] = []
+    _read_csv(Path(path), max_rows, pieces)
+    return pieces
+
+
+#: A step longer than this many median periods is a gap: the log is split there.
+GAP_FACTOR = 5.0
+#: Fewest samples a piece of a split log needs to be kept.
+MIN_PIECE = 100
+
+
+def _interp(
+    grid: NDArray[np.float64], t: NDArray[np.float64], x: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    return np.column_stack([np.interp(grid, t, x[:, j]) for j in range(x.shape[1])])
+
+
+def even_pieces(
+    t: NDArray[np.float64],
+    joints: tuple[str, ...],
+    q: NDArray[np.float64],
+    qm: NDArray[np.float64],
+    tau: NDArray[np.float64],
+    tauj: NDArray[np.float64] | None = None,
+    *,
+    source: str = "",
+) -> list[DriveLog]:
+    """A real logger's samples as evenly sampled drive logs: split at gaps, then resampled.
+
+    The drive fit's filter needs even samples. A step longer than :data:`GAP_FACTOR` median
+    periods splits the log (nothing is interpolated across a gap; a piece shorter than
+    :data:`MIN_PIECE` samples is dropped); each piece whose stamps jitter is interpolated
+    linearly onto a grid at its median period from its first stamp (the angles are smooth
+    at that scale; a torque held between samples is approximated by its interpolant).
+    Stamps must increase strictly.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Stamps, (K,), s.
+    joints : tuple of str
+        The joints.
+    q, qm, tau : numpy.ndarray
+        (K, n) each, link side.
+    tauj : numpy.ndarray, optional
+        (K, n).
+    source : str, optional
+        The file; each piece is ``source#k``.
+
+    Returns
+    -------
+    list of DriveLog
+        One per piece, in order.
+    """
+    t = np.asarray(t, float)
+    step = np.diff(t)
+    if t.size < 2 or np.any(step <= 0) or not np.all(np.isfinite(t)):
+        DriveLog(t, joints, q, qm, tau, tauj, source)  # raises, naming the row
+    period = float(np.median(step))
+    cuts = np.flatnonzero(step > GAP_FACTOR * period) + 1
+    edges = [0, *cuts.tolist(), t.size]
+    out = []
+    for k, (a, b) in enumerate(itertools.pairwise(edges)):
+        if b - a < MIN_PIECE:
+            continue
+        tp = t[a:b]
+        h = float(np.median(np.diff(tp)))
+        name = source if len(edges) == 2 else f"{source}#{k}"
+        cols = [x[a:b] if x is not None else None for x in (q, qm, tau, tauj)]
+        if np.ptp(np.diff(tp)) > EVEN_TOLERANCE * h + 1e-12:
+            grid = tp[0] + h * np.arange(int(np.floor((tp[-1] - tp[0]) / h)) + 1)
+            cols = [None if x is None else _interp(grid, tp, x) for x in cols]
+            tp = grid
+        out.append(DriveLog(tp, joints, cols[0], cols[1], cols[2], cols[3], name))  # type: ignore[arg-type]
+    if not out:
+        raise ParameterError(
+            f"{source}: t", f"no gap-free stretch of {MIN_PIECE} samples",
+            "a log with stretches of at least that many samples between its gaps",
+        )  # fmt: skip
+    return out
 
 
 def write_drive_log(log: DriveLog, path: str | Path) -> Path:

@@ -106,3 +106,33 @@ def test_a_drive_log_that_is_not_utf8_is_refused_naming_the_file(tmp_path):
     path.write_bytes(b"t,q_j1,qm_j1,tau_j1\n0,0,0,\xff\n")
     with pytest.raises(ParameterError, match=r"bytes\.csv.*byte"):
         read_drive_log(path)
+
+
+def test_a_real_loggers_stamps_are_split_at_gaps_and_resampled(rotflex, truth, rich, tmp_path):
+    """Jitter of ±0.3 ms, 1 % of the samples missing, a 0.5 s gap: identified as two pieces."""
+    from conftest import V_EPS, measured, run
+
+    from fjmanip.identify import identify, read_drive_logs
+
+    log = measured(run(rotflex, truth, rich, 20.0), seed=1)
+    rng = np.random.default_rng(2)
+    stamps = log.t + rng.uniform(-3e-4, 3e-4, log.t.size)
+    stamps[0], stamps[-1] = log.t[0], log.t[-1]
+    keep = (rng.random(log.t.size) > 0.01) & ~((log.t > 9.0) & (log.t < 9.5))
+
+    def at(x):  # the signals at the jittered stamps (the run's 1 kHz samples, interpolated)
+        return np.column_stack([np.interp(stamps[keep], log.t, x[:, j]) for j in range(x.shape[1])])
+
+    real = tmp_path / "real.csv"
+    header = "t,q_joint1,qm_joint1,tau_joint1"
+    body = np.column_stack([stamps[keep], at(log.q), at(log.qm), at(log.tau)])
+    np.savetxt(real, body, delimiter=",", header=header, comments="", fmt="%.10g")
+    with pytest.raises(ParameterError, match="resample"):
+        read_drive_log(real)
+    pieces = read_drive_logs(real)
+    assert len(pieces) == 2 and pieces[0].source.endswith("#0")
+    fit = identify(pieces, rotflex, ("damping", "friction", "motor_friction"), cutoff=10.0,
+                   v_eps=V_EPS)  # fmt: skip
+    j = fit.joints[0]
+    assert abs(j.values["stiffness"] - 1.61) < 0.02 * 1.61
+    assert abs(j.values["rotor_inertia"] - 0.0021) < 0.02 * 0.0021
