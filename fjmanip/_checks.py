@@ -33,8 +33,33 @@ def readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:
     return a
 
 
+def _refuse_bool_or_complex(name: str, value: Any) -> None:
+    """A boolean or a complex number is not a physical value: refuse it by name.
+
+    ``np.array(..., dtype=float)`` would read ``True`` as 1 and drop an imaginary part.
+    """
+    if isinstance(value, np.ndarray):
+        kind = value.dtype.kind
+        bad = kind in "bc" or (kind == "O" and any(isinstance(x, (bool, np.bool_, complex,
+                                                                   np.complexfloating))
+                                                    for x in value.ravel()[:100000]))  # fmt: skip
+    elif isinstance(value, (list, tuple)):
+        stack, bad = [value], False
+        while stack and not bad:
+            item = stack.pop()
+            if isinstance(item, (list, tuple)):
+                stack.extend(item)
+            else:
+                bad = isinstance(item, (bool, np.bool_, complex, np.complexfloating))
+    else:
+        bad = isinstance(value, (bool, np.bool_, complex, np.complexfloating))
+    if bad:
+        raise ParameterError(name, value, "real numbers (not booleans or complex numbers)")
+
+
 def as_finite(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    """Convert ``value`` to a float array and reject NaN/inf."""
+    """Convert ``value`` to a float array and reject NaN/inf, booleans and complex numbers."""
+    _refuse_bool_or_complex(name, value)
     try:
         a = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -29,6 +29,10 @@ TOML = {
     "rotor string": ('[motor]\nrotor_inertia=["a"]\n', "motor.rotor_inertia"),
     "booleans": (M2 + "[stiffness]\nk=[true,true]\n", "stiffness.k.*not true/false"),
     "boolean rotor": ("[motor]\nrotor_inertia=[true,1.0]\n", "rotor_inertia.*not true/false"),
+    "string boolean": (
+        M2 + 'coupling="constant"\nrotor_on_link_inertia="false"\n[stiffness]\nk=[5.0,5.0]\n',
+        "motor.rotor_on_link_inertia.*true or false",
+    ),
     "cubic key": (
         '[motor]\nrotor_inertia=[1.0]\n[stiffness]\nmodel="cubic_soft_windup"\n'
         "a1=1\na2=5\nk_sw=1\nasw=3\n",
@@ -324,3 +328,34 @@ def test_a_massless_link_with_inertia_welded_to_a_massive_one_loads(tmp_path):
         '<joint name="weld" type="fixed"><parent link="arm"/><child link="foot"/></joint></robot>'
     )
     assert fjmanip.load_robot(urdf).model.nv == 1
+
+
+@pytest.mark.parametrize(
+    "k",
+    [[500 + 300j, 600.0], [True, True], np.array([1.0, 2.0]) + 0j, np.array([True, False])],
+    ids=["complex", "booleans", "complex array", "boolean array"],
+)
+def test_a_complex_or_boolean_parameter_is_refused_not_converted(k):
+    """np.array(..., dtype=float) would drop the imaginary part and read True as 1."""
+    with pytest.raises(errors.ParameterError, match="not booleans or complex"):
+        fjmanip.LinearStiffness(k)
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [(["--cycles", "0"], "--cycles"), (["--cycles", "100000000"], "--cycles.*at most"),
+     (["--period", "nan"], "--period")],
+    ids=["no cycle", "too many cycles", "nan period"],
+)  # fmt: skip
+def test_excite_refuses_an_impossible_length_before_any_design(tmp_path, capsys, args, match):
+    from fjmanip.cli import main
+
+    rc = main(["excite", "paper_two_link", "--out", str(tmp_path / "x.csv"), *args])
+    assert rc == 2 and re.search(match, capsys.readouterr().err)
+
+
+def test_excite_into_a_missing_folder_is_refused_before_the_design(tmp_path, capsys):
+    from fjmanip.cli import main
+
+    rc = main(["excite", "paper_two_link", "--out", str(tmp_path / "nowhere" / "x.csv")])
+    assert rc == 2 and "--out" in capsys.readouterr().err

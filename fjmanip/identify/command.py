@@ -34,6 +34,9 @@ __all__ = ["drive_v_eps", "run_excite", "run_identify"]
 
 _log = logging.getLogger(__name__)
 
+#: The most waypoints ``fjmanip excite`` writes (10 ms apart: 10⁷ is 28 hours).
+MAX_EXCITATION_ROWS = 1e7
+
 
 def run_excite(
     robot: str,
@@ -68,6 +71,22 @@ def run_excite(
     log : callable, optional
         Where progress lines go (the module's logger, at level INFO, by default).
     """
+    if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 1:
+        raise ParameterError("--cycles", cycles, "a whole number of periods, 1 or more")
+    if not (np.isfinite(period) and period > 0):
+        raise ParameterError("--period", period, "finite and > 0, s")
+    rows = cycles * period / 0.01
+    if rows > MAX_EXCITATION_ROWS:
+        most = int(MAX_EXCITATION_ROWS * 0.01 / period)
+        raise ParameterError("--cycles", cycles, f"at most {most} periods of {period:g} s: "
+                             f"{rows:.3g} waypoints at 10 ms would exceed "
+                             f"{MAX_EXCITATION_ROWS:.0e}")  # fmt: skip
+    import os
+
+    folder = Path(out).resolve().parent
+    if not (folder.is_dir() and os.access(folder, os.W_OK)):  # before the design, not after
+        raise ParameterError("--out", str(out), f"a file in an existing, writable folder "
+                             f"({folder} is not)")  # fmt: skip
     log = _log.info if log is None else log
     link = load_robot(robot)
     prior = load_motor_layer(motor, n=link.n) if motor else representative_motor_layer(link)

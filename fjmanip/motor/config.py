@@ -89,6 +89,15 @@ def _check_keys(source: str, table: str, keys: Any, known: tuple[str, ...]) -> N
             raise MotorConfigError(source, where, key, known_text, unknown=True)
 
 
+def _boolean(source: str, table: Mapping[str, Any], key: str) -> bool:
+    """A TOML boolean entry: ``true`` or ``false`` only (``"false"`` is a string, not false)."""
+    value = table.get(key, False)
+    if not isinstance(value, bool):
+        raise MotorConfigError(source, f"motor.{key}", value, "true or false (a TOML boolean, "
+                               "unquoted)")  # fmt: skip
+    return value
+
+
 def _has_bool(value: Any) -> bool:
     """Whether a TOML value holds a boolean anywhere (``true`` is not the number 1)."""
     if isinstance(value, bool):
@@ -223,7 +232,7 @@ def motor_layer_from_dict(
             friction_cls.from_table(fr, n),
             coupling=motor.get("coupling", "none"),
             motor_friction=motor_friction,
-            rotor_on_link_inertia=bool(motor.get("rotor_on_link_inertia", False)),
+            rotor_on_link_inertia=_boolean(source, motor, "rotor_on_link_inertia"),
             source=source,
             hysteresis=hysteresis,
             gear_ratio=ratio,

@@ -124,6 +124,20 @@ def _layout_problem(header: Any, signals: dict[str, NDArray[Any]]) -> str | None
         widths = {k: signals[k].shape[1] for k in group if k in signals}
         if len(set(widths.values())) > 1:
             return f"signals of one width differ: {widths}"
+    if not np.all(np.isfinite(t)):
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        return f"signal/t is not finite at sample {k}"
+    step = np.diff(t)
+    if np.any(step <= 0):
+        k = int(np.flatnonzero(step <= 0)[0])
+        return f"signal/t does not increase at sample {k + 1} ({t[k + 1]:.9g} s after {t[k]:.9g} s)"
+    if header["status"] == "ok":  # a partial result may end on the value that diverged
+        for name, a in signals.items():
+            bad = ~np.isfinite(a)
+            if np.any(bad):
+                k = int(np.argwhere(bad)[0][0])
+                return (f"signal/{name} is not finite at t = {t[k]:.6g} s, in a run whose status "
+                        "is ok")  # fmt: skip
     return None
 
 

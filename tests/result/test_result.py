@@ -189,10 +189,15 @@ def test_missing_optional_dependency_says_how_to_install(run, monkeypatch):
     assert isinstance(ei.value, ImportError) and ei.value.extra == "data"
 
 
-def _rewritten(tmp_path, run, *, header=None, signals=None):
+def _rewritten(tmp_path, run, *, header=None, signals=None, nan_q=False, shuffle_t=False):
     """The run saved with its header or signals changed, as another tool might write it."""
     arrays = {f"signal/{k}": v for k, v in run.signals.items()}
     arrays.update({f"signal/{k}": v for k, v in (signals or {}).items()})
+    if nan_q:
+        arrays["signal/q"] = arrays["signal/q"].copy()
+        arrays["signal/q"][10, 0] = np.nan
+    if shuffle_t:
+        arrays["signal/t"] = arrays["signal/t"].copy()[::-1]
     head = {"format": 2, "status": run.status, "diverged_at": run.diverged_at,
             "metadata": json.loads(json.dumps(run.metadata, default=str))}  # fmt: skip
     head.update(header or {})
@@ -212,8 +217,21 @@ def _rewritten(tmp_path, run, *, header=None, signals=None):
         ({"signals": {"tau": np.zeros((50, 3))}}, "signals of one width differ"),
         ({"signals": {"ee_position": np.zeros((50, 2))}}, "ee_position has width 2"),
         ({"signals": {"x": np.array([["a", "b"]] * 50)}}, "dtype <U1"),
+        ({"nan_q": True}, r"signal/q is not finite at t = .*status is ok"),
+        ({"shuffle_t": True}, "signal/t does not increase at sample"),
     ],
-    ids=["format", "metadata", "status", "diverged_at", "length", "width", "fixed", "dtype"],
+    ids=[
+        "format",
+        "metadata",
+        "status",
+        "diverged_at",
+        "length",
+        "width",
+        "fixed",
+        "dtype",
+        "nan",
+        "time order",
+    ],
 )
 def test_a_result_file_with_a_wrong_layout_is_refused_on_load(tmp_path, run, change, match):
     with pytest.raises(ResultFileError, match=match) as ei:
