@@ -170,11 +170,17 @@ class Sensors:
         if len(rates) > 1 or len(estimator) > 1:
             raise ParameterError(option, text, "at most one source of rates and one estimator")
         try:
-            return cls(link="link-encoders" in words, motor="motor-encoders" in words,
-                       torque="torque-sensors" in words, rates=rates[0] if rates else None,
-                       estimator=estimator[0] if estimator else "nicosia-tomei")  # fmt: skip
+            suite = cls(link="link-encoders" in words, motor="motor-encoders" in words,
+                        torque="torque-sensors" in words, rates=rates[0] if rates else None,
+                        estimator=estimator[0] if estimator else "nicosia-tomei")  # fmt: skip
         except ParameterError as exc:  # the rule broken, named by the option given
             raise ParameterError(option, text, exc.requirement) from exc
+        if estimator and not suite.needs_observer:  # a word that would do nothing
+            raise ParameterError(
+                option, text, f"without {estimator[0]}: with {suite.rates} for the rates no state "
+                "observer runs (name an estimator only where the rates are 'estimated')",
+            )  # fmt: skip
+        return suite
 
     def spec(self) -> str:
         """The suite as :meth:`parse` reads it."""

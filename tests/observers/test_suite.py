@@ -177,3 +177,12 @@ def test_a_torque_law_without_torque_sensors_gets_the_models_torque_of_what_it_s
         z = np.concatenate((seen.q, seen.qm, seen.dq, seen.dqm))
         assert np.allclose(seen.tau_j, plant.transmission_torques(z), rtol=1e-12, atol=1e-12)
     assert "model_torque.tau_j" in r.controller_log
+
+
+@pytest.mark.parametrize(
+    "text", ["link-encoders+motor-encoders+tachometers+kalman",
+             "link-encoders+motor-encoders+differences+nicosia-tomei"],
+)  # fmt: skip
+def test_an_estimator_where_no_observer_runs_is_refused_not_ignored(text):
+    with pytest.raises(ParameterError, match=r"--sensors.*no state observer runs"):
+        Sensors.parse(text, "--sensors")
