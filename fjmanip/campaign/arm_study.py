@@ -89,6 +89,17 @@ class ArmStudy(Scenario):
         self.runs: dict[str, ArmRun] = {}
         self._designs: dict[str, ArmRun] = {}
 
+    def joint_count(self) -> int:
+        """The arm's joints (its URDF loaded once, to check per-joint indices)."""
+        from ..robot.loading import load_robot
+
+        if getattr(self, "_joints", None) is None:
+            a = self.arm
+            self._joints = load_robot(self.robot, end_effector=a.get("end_effector"),
+                                      actuated_joints=a.get("keep"), lock=a.get("lock", ()),
+                                      chain=a.get("chain")).n  # fmt: skip
+        return int(self._joints)
+
     def prepare(self, space: ParameterSpace | None = None) -> ArmStudy:
         """Design each law the runs need, once, on the nominal plant.
 

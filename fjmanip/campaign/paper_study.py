@@ -86,6 +86,10 @@ class PaperStudy(Scenario):
 
     parameters = _PARAMETERS
 
+    def joint_count(self) -> int:
+        """The paper's arm: two joints."""
+        return 2
+
     def __init__(
         self,
         plant: str = "nominal",

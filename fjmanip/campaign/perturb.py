@@ -17,7 +17,19 @@ from numpy.typing import NDArray
 from ..motor.layer import MotorLayer
 from ..robot.link_model import LinkModel
 
-__all__ = ["per_joint", "perturbed_motor", "scaled_gains", "scaled_link", "varies"]
+__all__ = ["PER_JOINT", "per_joint", "perturbed_motor", "scaled_gains", "scaled_link", "varies"]
+
+
+#: The parameters that may also be set for one joint, ``name[i]``.
+PER_JOINT = (
+    "stiffness",
+    "stiffness_scale",
+    "rotor_inertia_scale",
+    "damping",
+    "backlash",
+    "friction_scale",
+    "motor_friction_scale",
+)
 
 
 def varies(point: Mapping[str, Any], name: str) -> bool:

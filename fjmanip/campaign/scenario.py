@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import ParameterError, UnknownNameError
 from ..loop.closed_loop import ClosedLoop
+from .perturb import PER_JOINT
 from .space import Distribution, LogUniform, Normal, ParameterSpace, Uniform
 
 __all__ = ["CallableScenario", "Parameter", "Scenario"]
@@ -116,6 +117,10 @@ class Scenario:
         """
         return self
 
+    def joint_count(self) -> int | None:
+        """The arm's number of joints, for checking per-joint indices (None: unknown)."""
+        return None
+
     def check(self, space: ParameterSpace) -> None:
         """Refuse unknown parameter names and impossible ranges, before anything runs.
 
@@ -124,11 +129,25 @@ class Scenario:
         space : ParameterSpace
             The campaign's space.
         """
+        import re
+
         known = tuple(self.parameters)
+        joints = self.joint_count()
         for name in space.names:
             base = name.split("[")[0]
             if name not in self.parameters and base not in self.parameters:
                 raise UnknownNameError("campaign parameter", name, known)
+            if name in self.parameters:
+                continue
+            m = re.fullmatch(r"(\w+)\[(\d+)\]", name)
+            if m is None:
+                raise ParameterError("--vary", name, f"{base}[i] with i a joint index 0, 1, ...")
+            if base not in PER_JOINT:
+                raise ParameterError("--vary", name, f"{base} without an index: one value for "
+                                     f"the run (per joint: {', '.join(PER_JOINT)})")  # fmt: skip
+            if joints is not None and int(m.group(2)) >= joints:
+                raise ParameterError("--vary", name, f"an index from 0 to {joints - 1}: the arm "
+                                     f"has {joints} joints")  # fmt: skip
         for name, values in space.grid.items():
             p = self.parameters.get(name) or self.parameters[name.split("[")[0]]
             for v in values:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import re
 
 import numpy as np
 import pytest
@@ -234,3 +235,21 @@ def test_the_command_takes_every_baseline(tmp_path, capsys):
     out = capsys.readouterr().out
     assert f"{2 * len(ARM_LAWS)} runs computed, 0 already done, 0 failed" in out
     assert all(f"| {law} |" in out for law in ARM_LAWS), out
+
+
+@pytest.mark.parametrize(
+    ("spec", "says"),
+    [("stiffness_scale[9]=0.5", "from 0 to 5: the arm has 6 joints"),
+     ("stiffness_scale[6]=0.5", "from 0 to 5"),
+     ("stiffness_scale[-1]=0.5", r"stiffness_scale\[i\] with i a joint index"),
+     ("stiffness_scale[x]=0.5", r"stiffness_scale\[i\] with i a joint index"),
+     ("payload_mass[2]=1", "payload_mass without an index")],
+    ids=["past the arm", "one past", "negative", "not a number", "not per joint"],
+)  # fmt: skip
+def test_a_per_joint_index_is_checked_against_the_arm_before_any_run(tmp_path, capsys, spec, says):
+    from fjmanip.cli import main
+
+    rc = main(["campaign", "ur3", "--vary", spec, "--out", str(tmp_path / "c"), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--vary" in err and re.search(says, err), err
+    assert not (tmp_path / "c" / "table.csv").exists()
