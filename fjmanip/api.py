@@ -229,6 +229,7 @@ def simulate(
     DimensionError, WorkspaceError, ParameterError
         On inconsistent or missing inputs, before anything is simulated.
     """
+    _check_times(dt, duration)
     if isinstance(robot, ClosedLoop):
         return run_loop(robot, engine, profile=profile, progress=progress)
     if controller is None:
@@ -248,6 +249,18 @@ def simulate(
                 "left out with designed gains (they are the design's); give motor=... for "
                 "the plant's data, or build the loop yourself (fjmanip.build_loop)",
             )  # fmt: skip
+        dropped = [name for name, value, default in (
+            ("dq0", dq0, None), ("qm0", qm0, None), ("dqm0", dqm0, None), ("x_m0", x_m0, None),
+            ("log_every", log_every, 1), ("divergence_limit", divergence_limit, 1e6),
+            ("preset", preset, "auto"),
+        ) if not (value is default or (default is not None and value == default))]  # fmt: skip
+        if dropped:
+            raise ParameterError(
+                ", ".join(dropped), None,
+                f"left out with designed gains ({controller!r}): the design sets the start at "
+                "rest at q0 and its own run settings; build the loop yourself "
+                "(fjmanip.build_loop) to set them",
+            )  # fmt: skip
         return _designed(robot, controller, output=output, trajectory=trajectory,
                          duration=duration, dt=dt, q0=q0, base=base, gravity=gravity,
                          motor=motor, log=log, engine=engine, profile=profile,
@@ -255,6 +268,12 @@ def simulate(
                          sensors=sensors)  # fmt: skip
     if isinstance(output, str):
         raise ParameterError("output", output, "an Output (strings go with designed gains)")
+    if motor is not None or (gravity is not False and not _no_gravity(gravity)):
+        raise ParameterError(
+            "motor" if motor is not None else "gravity", motor if motor is not None else gravity,
+            "left out with a controller of your own: they build the designed laws' plant; "
+            "give plant=FlexibleJointPlant(load_robot(robot, gravity=...), load_motor_layer(...))",
+        )  # fmt: skip
     fjp, source = _resolve_plant(robot, plant)
     spacecraft = parse_base(base, fjp.link)
     if spacecraft is not None and not fjp.base.free:
@@ -330,6 +349,30 @@ def _attach_summary(result: SimulationResult, link: LinkModel) -> SimulationResu
         "duration_s": result.metadata.get("duration"), "checks": {"flags": why},
     }  # fmt: skip
     return result
+
+
+def _no_gravity(gravity: Any) -> bool:
+    """Whether a gravity option (a flag or a vector) means none."""
+    if isinstance(gravity, bool):
+        return not gravity
+    try:
+        return bool(np.all(np.asarray(gravity, float) == 0.0))
+    except (TypeError, ValueError):
+        return False
+
+
+def _check_times(dt: Any, duration: Any) -> None:
+    """The sample period and the duration: finite positive seconds, one sample or more."""
+    for name, value in (("dt", dt), ("duration", duration)):
+        if value is None and name == "duration":
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+            raise ParameterError(name, value, "a number of seconds (--" + name + ")")
+        if not (np.isfinite(value) and value > 0):
+            raise ParameterError(name, value, f"finite and > 0, s (--{name})")
+    if duration is not None and duration < dt:
+        raise ParameterError("duration", duration, f"at least one sample, dt = {dt:g} s "
+                             "(--duration, --dt)")  # fmt: skip
 
 
 def _designed(robot: Any, law: str, *, log: Callable[[str], None] | None, engine: str,

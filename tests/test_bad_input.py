@@ -359,3 +359,32 @@ def test_excite_into_a_missing_folder_is_refused_before_the_design(tmp_path, cap
 
     rc = main(["excite", "paper_two_link", "--out", str(tmp_path / "nowhere" / "x.csv")])
     assert rc == 2 and "--out" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("controller", "options", "named"),
+    [("dmsac", {"log_every": 10}, "log_every"),
+     ("dmsac", {"divergence_limit": 1e-9}, "divergence_limit"),
+     ("dsac", {"dq0": [0.1, 0.0]}, "dq0"), ("dsac", {"qm0": [0.1, 0.0]}, "qm0"),
+     ("dsac", {"x_m0": [0.0] * 4}, "x_m0"), ("dsac", {"preset": "paper"}, "preset"),
+     (paper_controller("dsac"), {"gravity": True}, "gravity"),
+     (paper_controller("dsac"), {"motor": "/nonexistent/motor.toml"}, "motor")],
+    ids=["log_every", "divergence_limit", "dq0", "qm0", "x_m0", "preset", "gravity", "motor"],
+)  # fmt: skip
+def test_an_option_the_path_cannot_use_is_refused_by_name(controller, options, named):
+    """They were dropped without a word: 500 samples and ok with log_every=10."""
+    with pytest.raises(errors.ParameterError, match=rf"parameter '{named}'.*left out"):
+        fjmanip.simulate("paper_two_link", controller, duration=0.5, **options)
+
+
+@pytest.mark.parametrize(
+    ("options", "match"),
+    [({"dt": "fast"}, "'dt' = 'fast'.*a number of seconds"),
+     ({"duration": float("nan")}, "'duration' = nan.*finite and > 0"),
+     ({"duration": 0.0}, "'duration' = 0.0"), ({"duration": float("inf")}, "'duration' = inf"),
+     ({"dt": float("nan")}, "'dt' = nan"), ({"dt": 2.0, "duration": 1.0}, "at least one sample")],
+    ids=["dt string", "duration nan", "duration 0", "duration inf", "dt nan", "dt > duration"],
+)  # fmt: skip
+def test_impossible_times_are_refused_naming_dt_or_duration(options, match):
+    with pytest.raises(errors.ParameterError, match=match):
+        fjmanip.simulate("paper_two_link", "dsac", **options)
