@@ -134,11 +134,15 @@ class CampaignResult:
         path : str or pathlib.Path
             The file to write.
         """
-        optional_import("pyarrow", "data")
+        pa = optional_import("pyarrow", "data")
+        import pyarrow.parquet as pq  # type: ignore[import-untyped]
+
         target = Path(path)
         frame = self.to_pandas()
         frame.attrs = {}  # the description is campaign.json's and the store's
-        atomic_write_bytes(target, lambda fh: frame.to_parquet(fh, index=False))
+        schema = pa.schema([(c, _arrow_type(pa, c, frame[c])) for c in self.columns])
+        table = pa.Table.from_pandas(frame, schema=schema, preserve_index=False)
+        atomic_write_bytes(target, lambda fh: pq.write_table(table, fh))
         return target
 
     def __repr__(self) -> str:
@@ -336,6 +340,27 @@ def campaign_status(folder: str | Path) -> CampaignStatus:
         counts, finished = store.counts(), len(store)
     return CampaignStatus(folder, int(meta["runs"]), finished, counts, problems,
                           _writer(folder), meta)  # fmt: skip
+
+
+def _arrow_type(pa: Any, name: str, values: Any) -> Any:
+    """A column's Arrow type, fixed by its name, not by the data it happens to hold.
+
+    The store's types (:func:`~fjmanip.campaign.store.column_type`): integers, text, and
+    numbers (float64, also for a column of nulls, e.g. ``diverged_at_s`` when nothing
+    diverged); a parameter column is text when its values are names, else float64. Two
+    campaigns' exports therefore concatenate.
+    """
+    from .store import column_type
+
+    kind = column_type(name)
+    if kind == "INTEGER":
+        return pa.int64()
+    if kind == "TEXT":
+        return pa.string()
+    present = [v for v in values if v is not None and v == v]
+    if present and all(isinstance(v, str) for v in present):
+        return pa.string()
+    return pa.float64()
 
 
 def export_table(folder: str | Path, path: str | Path | None = None) -> Path:

@@ -81,6 +81,24 @@ def test_a_folder_result_reads_its_rows_from_the_store(tmp_path):
     assert (tmp_path / "t.csv").read_text() == (tmp_path / "table.csv").read_text()
 
 
+def test_the_parquet_schema_is_fixed_so_two_campaigns_concatenate(tmp_path):
+    """A column of nulls (nothing diverged) is float64 as when something did."""
+    pa = pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    study = PaperStudy(duration=0.5).prepare()
+    calm = campaign(study, ParameterSpace(grid={"gain_scale": [1.0]}), tmp_path / "a",
+                    progress=False)  # fmt: skip
+    wild = campaign(study, ParameterSpace(grid={"gain_scale": [30.0]}), tmp_path / "b",
+                    progress=False)  # fmt: skip
+    a = pq.read_table(calm.to_parquet(tmp_path / "a.parquet"))
+    b = pq.read_table(wild.to_parquet(tmp_path / "b.parquet"))
+    assert a.schema.field("diverged_at_s").type == pa.float64()
+    assert a.schema.equals(b.schema)
+    both = pa.concat_tables([a, b])
+    assert both.num_rows == 2 and both.column("diverged_at_s").null_count == 1
+
+
 def test_status_gives_progress_and_failures_and_exits_1_on_a_failed_run(tmp_path, capsys):
     study = PaperStudy(duration=0.5).prepare()
     space = ParameterSpace(grid={"gain_scale": [1.0, 30.0]})
