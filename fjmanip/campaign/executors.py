@@ -17,6 +17,8 @@ from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any
 
+import numpy as np
+
 from .._optional import optional_import
 from ..errors import ClusterError, ParameterError
 from .point import failed_row, raised_row, run_point
@@ -29,6 +31,7 @@ __all__ = [
     "iter_dask",
     "iter_local",
     "run_batch",
+    "run_seed",
 ]
 
 Task = tuple[int, dict[str, Any]]
@@ -67,14 +70,14 @@ def iter_local(
                         more = False
                         break
                     i, point = task
-                    job = pool.submit(run_point, scenario, point, i, seed0 + i, keep)
+                    job = pool.submit(run_point, scenario, point, i, run_seed(seed0, i), keep)
                     pending[job] = task
                 if not pending:
                     break
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for f in done:
                     i, point = pending.pop(f)
-                    row = _row_of(f, point, i, seed0 + i)
+                    row = _row_of(f, point, i, run_seed(seed0, i))
                     if row is None:  # the pool broke: every run in flight is a suspect
                         suspects.append((i, point))
                     else:
@@ -82,11 +85,12 @@ def iter_local(
             if suspects:
                 suspects += list(pending.values())
         for i, point in sorted(suspects, key=lambda s: s[0]):  # alone, to find the culprit
+            seed = run_seed(seed0, i)
             with _pool(1) as alone:
-                row = _row_of(alone.submit(run_point, scenario, point, i, seed0 + i, keep),
-                              point, i, seed0 + i)  # fmt: skip
+                row = _row_of(alone.submit(run_point, scenario, point, i, seed, keep),
+                              point, i, seed)  # fmt: skip
             yield row if row is not None else failed_row(
-                point, i, seed0 + i, "its worker process died while running it (killed, or "
+                point, i, seed, "its worker process died while running it (killed, or "
                 "crashed in native code); the other runs went on",
             )  # fmt: skip
 
@@ -202,7 +206,7 @@ def run_batch(
     batch : list of (int, dict)
         The runs: (run id, point).
     seed0 : int
-        The campaign's seed (run i's seed is ``seed0 + i``).
+        The campaign's seed (run i's seed: :func:`run_seed`).
     keep : str or None
         A folder for full results.
     """
@@ -214,10 +218,28 @@ def _run_one(
     scenario: Any, i: int, point: dict[str, Any], seed0: int, keep: str | None
 ) -> dict[str, Any]:
     """Run ``i``'s row where it runs (inline, a Dask task); its failed row if it raises."""
+    seed = run_seed(seed0, i)
     try:
-        return run_point(scenario, point, i, seed0 + i, keep)
+        return run_point(scenario, point, i, seed, keep)
     except Exception as exc:  # the run's own failure, not the campaign's
-        return raised_row(point, i, seed0 + i, exc)
+        return raised_row(point, i, seed, exc)
+
+
+def run_seed(seed0: int, i: int) -> int:
+    """Run i's seed: the i-th child of ``numpy.random.SeedSequence(seed0)``, as 32 bits.
+
+    Independent streams per run and per campaign seed (``seed0 + i`` made run i of seed 8
+    reuse the noise of run i + 1 of seed 7); the same campaign seed gives the same seeds.
+
+    Parameters
+    ----------
+    seed0 : int
+        The campaign's seed.
+    i : int
+        The run's number.
+    """
+    child = np.random.SeedSequence(int(seed0), spawn_key=(int(i),))
+    return int(child.generate_state(1, np.uint32)[0])
 
 
 def iter_dask(
@@ -278,7 +300,7 @@ def iter_dask(
             except Exception as exc:  # the task raised in the worker: its runs failed
                 if _cluster_failure(exc, comm=False):
                     raise  # the cluster's own failure (a lost scheduler), not the runs'
-                rows = [raised_row(p, i, seed0 + i, exc) for i, p in batch]
+                rows = [raised_row(p, i, run_seed(seed0, i), exc) for i, p in batch]
             walls = [r["wall_time_s"] for r in rows if r.get("wall_time_s")]
             if walls:  # the next batches take about batch_s each
                 size = int(min(DASK_BATCH_MAX, max(1, batch_s * len(walls) / sum(walls))))

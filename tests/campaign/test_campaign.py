@@ -316,3 +316,17 @@ def test_the_papers_plant_takes_the_per_joint_scales_its_check_accepts():
     )
     with pytest.raises(ParameterError, match="tanh friction"):
         PaperStudy()._plant({"friction_scale[1]": 2.0})  # the nominal plant has none
+
+
+def test_per_run_seeds_are_independent_streams_of_the_campaign_seed():
+    """SeedSequence(seed).spawn: run i of seed 8 no longer shares run i + 1 of seed 7's noise."""
+    import numpy as np
+
+    from fjmanip.campaign.executors import run_seed
+
+    seeds = {(s, i): run_seed(s, i) for s in (7, 8) for i in range(50)}
+    assert len(set(seeds.values())) == len(seeds)  # no two runs share a stream
+    assert all(seeds[(8, i)] != seeds[(7, i + 1)] for i in range(49))
+    child = np.random.SeedSequence(8).spawn(3)[2]
+    assert run_seed(8, 2) == int(child.generate_state(1, np.uint32)[0])  # the spawned child
+    assert run_seed(8, 2) == run_seed(8, 2)  # reproducible
