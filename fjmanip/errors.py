@@ -20,6 +20,7 @@ __all__ = [
     "FjmanipError",
     "FjmanipWarning",
     "FrameNotFoundError",
+    "InertiaWarning",
     "JointLimitWarning",
     "JointNotFoundError",
     "MemoryLimitError",
@@ -563,6 +564,23 @@ class SingularityWarning(FjmanipWarning):
 
 class JointLimitWarning(FjmanipWarning):
     """A run left a joint's position limits (read from the URDF)."""
+
+
+class InertiaWarning(FjmanipWarning):
+    """A URDF link's inertia no rigid body can have but loads (a triangle inequality broken).
+
+    Attributes
+    ----------
+    link : str
+        The link.
+    moments : tuple of float
+        Its principal moments, kg·m², ascending.
+    """
+
+    def __init__(self, message: str, link: str = "", moments: tuple[float, ...] = ()) -> None:
+        self.link = link
+        self.moments = moments
+        super().__init__(message)
 
 
 class SamplingWarning(FjmanipWarning):

@@ -388,3 +388,20 @@ def test_an_option_the_path_cannot_use_is_refused_by_name(controller, options, n
 def test_impossible_times_are_refused_naming_dt_or_duration(options, match):
     with pytest.raises(errors.ParameterError, match=match):
         fjmanip.simulate("paper_two_link", "dsac", **options)
+
+
+def test_an_inertia_that_breaks_the_triangle_inequality_loads_with_a_warning(tmp_path):
+    """Real robots' URDFs carry them (the PR2's, Romeo's): named, not refused."""
+    urdf = tmp_path / "cad.urdf"
+    urdf.write_text(
+        '<robot name="cad"><link name="base"/><link name="forearm"><inertial>'
+        '<mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.05" ixy="0" ixz="0" iyz="0"/>'
+        '</inertial></link><joint name="j1" type="revolute"><parent link="base"/>'
+        '<child link="forearm"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    with pytest.warns(errors.InertiaWarning, match="'forearm'.*triangle inequality") as rec:
+        link = fjmanip.load_robot(urdf)
+    assert link.model.nv == 1
+    (w,) = [r.message for r in rec if isinstance(r.message, errors.InertiaWarning)]
+    assert w.link == "forearm" and w.moments == pytest.approx((0.01, 0.01, 0.05))

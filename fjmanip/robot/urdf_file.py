@@ -45,6 +45,8 @@ _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 #: :data:`_PSD_FLOOR`) is not positive semi-definite: CAD exports leave rounding-level
 #: negatives on small links (iCub's, TIAGo's antennas), which pass.
 _PSD_TOLERANCE, _PSD_FLOOR = 1e-6, 1e-6  # -, kg·m²
+#: Relative slack on the triangle inequality of the principal moments (CAD rounding).
+_TRIANGLE_TOLERANCE = 1e-3
 #: The first read of a URDF (bytes); each next read is as long as all before it.
 _FIRST_READ = 2**20
 
@@ -133,8 +135,9 @@ def _check_inertial(path: Path, link: str, inertial: dict[str, dict[str, str]]) 
 
     Pinocchio's URDF reader (urdfdom) replaces a value it cannot read (``inf``) by zero
     and goes on, and a negative mass would only show later as a singular M(q); this
-    reads the numbers as written. Triangle-inequality violations are left alone: CAD
-    exports of arms in wide use (the PR2's, Romeo's) carry them.
+    reads the numbers as written. A triangle-inequality violation is loaded (CAD exports
+    of arms in wide use, the PR2's and Romeo's, carry them) with an
+    :class:`~fjmanip.errors.InertiaWarning` naming the link.
 
     Parameters
     ----------
@@ -168,6 +171,22 @@ def _check_inertial(path: Path, link: str, inertial: dict[str, dict[str, str]]) 
             f"moment ({eig[0]:.3g} kg·m²): not a body's; check the signs of ixy, ixz, iyz "
             "(URDF gives the inertia tensor's entries, not the products of inertia)",
         )  # fmt: skip
+    if eig[0] + eig[1] < eig[2] * (1.0 - _TRIANGLE_TOLERANCE) - _PSD_FLOOR:
+        import warnings
+
+        from ..errors import InertiaWarning
+
+        warnings.warn(
+            InertiaWarning(
+                f"{path.name}: {where}: its principal moments {eig[0]:.4g}, {eig[1]:.4g}, "
+                f"{eig[2]:.4g} kg·m² break the triangle inequality (the two smaller sum "
+                "below the largest): no rigid body has them; loaded as given (CAD exports "
+                "carry such values), but check the link's <inertia>",
+                link,
+                tuple(float(x) for x in eig),
+            ),
+            stacklevel=2,
+        )
 
 
 def _negative_moment(eig: np.ndarray) -> bool:
