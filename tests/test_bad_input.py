@@ -405,3 +405,25 @@ def test_an_inertia_that_breaks_the_triangle_inequality_loads_with_a_warning(tmp
     assert link.model.nv == 1
     (w,) = [r.message for r in rec if isinstance(r.message, errors.InertiaWarning)]
     assert w.link == "forearm" and w.moments == pytest.approx((0.01, 0.01, 0.05))
+
+
+@pytest.mark.parametrize(
+    ("inertial", "joint_parent", "says"),
+    [('iyy="abc"', "base", "not a number"), ('iyy="1"', "nothere", "parent link .nothere.")],
+    ids=["bad number", "missing link"],
+)
+def test_urdf_problems_are_one_line_without_the_parsers_own_output(
+    tmp_path, capfd, inertial, joint_parent, says
+):
+    """urdfdom's C++ lines (on the process's stderr) never reach the user beside ours."""
+    urdf = tmp_path / "bad.urdf"
+    urdf.write_text(
+        '<robot name="bad"><link name="base"/><link name="arm"><inertial><mass value="1"/>'
+        f'<inertia ixx="1" {inertial} izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        f'<joint name="j1" type="revolute"><parent link="{joint_parent}"/><child link="arm"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    with pytest.raises(errors.RobotLoadError, match=says):
+        fjmanip.load_robot(urdf)
+    captured = capfd.readouterr()
+    assert "urdfdom" not in captured.err and "link.cpp" not in captured.err

@@ -8,6 +8,7 @@ bodies Pinocchio built are checked too (:func:`check_bodies`).
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
@@ -30,14 +31,68 @@ def load_urdf(path: Path) -> tuple[pin.Model, dict[str, str]]:
     """
     if not path.is_file():
         raise RobotLoadError(str(path), "no such file")
-    try:
-        model = pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError) as exc:
-        scan_urdf(path)  # the clearer reason, where the XML itself is broken
-        raise RobotLoadError(str(path), f"Pinocchio could not build a model ({exc})") from exc
-    mimics = scan_urdf(path)
+    mimics = scan_urdf(path)  # first: what it refuses never reaches urdfdom's own printing
+    failed: Exception | None = None
+    with _captured_stderr() as said:
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as exc:
+            failed = exc
+    if failed is not None:  # the parser's lines, read once it has let go of stderr
+        lines = [x.strip() for x in said.text().splitlines() if x.strip()]
+        parser = f"; the URDF parser said: {' '.join(lines[:4])}" if lines else ""
+        raise RobotLoadError(
+            str(path), f"Pinocchio could not build a model ({failed}){parser}"
+        ) from failed
+    if said.text().strip():  # the parser's own notes on a file it did read: passed on
+        import warnings
+
+        warnings.warn(f"{path.name}: the URDF parser said: {said.text().strip()[:500]}",
+                      stacklevel=2)  # fmt: skip
     check_bodies(model, path)
     return model, mimics
+
+
+class _Captured:
+    """What a native library wrote to file descriptor 2 while captured."""
+
+    def __init__(self) -> None:
+        self._text = ""
+
+    def text(self) -> str:
+        return self._text
+
+
+@contextlib.contextmanager
+def _captured_stderr() -> Iterator[_Captured]:
+    """Capture what native code (urdfdom's C++) prints to stderr, at the descriptor level.
+
+    urdfdom reports a file it cannot read on the process's stderr before it raises; the
+    user should get one clear line, naming the file, with what the parser said inside it.
+    """
+    import os
+    import sys
+    import tempfile
+
+    out = _Captured()
+    fd = 2  # native code writes to the descriptor, whatever sys.stderr is (pytest, Jupyter)
+    try:
+        os.fstat(fd)
+    except OSError:  # no descriptor 2 at all: nothing to capture
+        yield out
+        return
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        sys.stderr.flush()
+    saved = os.dup(fd)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), fd)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
+            tmp.seek(0)
+            out._text = tmp.read().decode("utf-8", "replace")
 
 
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
