@@ -382,8 +382,14 @@ def _cmd_robots(args: argparse.Namespace) -> int:
     print("bundled:", ", ".join(bundled_robot_names()))
     print("with a bundled motor layer:", ", ".join(arm_names()))
     print("example-robot-data (name: joints; serial chains of 3 joints or more, as --chain):")
-    for name, path in example_robot_catalog().items():
-        print(f"  {name}: {_chain_line(path)}")
+    import warnings
+
+    from .errors import InertiaWarning
+
+    with warnings.catch_warnings():  # a listing, not a load for use: `robots ROBOT` warns
+        warnings.simplefilter("ignore", InertiaWarning)
+        for name, path in example_robot_catalog().items():
+            print(f"  {name}: {_chain_line(path)}")
     print("'fjmanip robots ROBOT' lists one robot's chains with their joints")
     return 0
 
