@@ -70,10 +70,28 @@ class FjmanipError(Exception):
         cls.__init__ = keeping  # type: ignore[method-assign,assignment]
 
     def __reduce__(self) -> tuple[Any, ...]:
-        """Pickle as the constructor's arguments and the instance's attributes."""
+        """Pickle as the constructor's arguments and the instance's attributes.
+
+        A value that does not pickle (a lambda, an open file) travels as its repr, so the
+        error still reaches the parent process with its message.
+        """
         args, kwargs = self.__dict__.get("_made_with", (self.args, {}))
         state = {k: v for k, v in self.__dict__.items() if k != "_made_with"}
+        args = tuple(_picklable(a) for a in args)
+        kwargs = {k: _picklable(v) for k, v in kwargs.items()}
+        state = {k: _picklable(v) for k, v in state.items()}
         return (_remake, (type(self), args, kwargs, state))
+
+
+def _picklable(value: Any) -> Any:
+    """The value, or its repr where it does not pickle."""
+    import pickle
+
+    try:
+        pickle.dumps(value)
+    except Exception:  # any failure to pickle: the repr carries the message's content
+        return repr(value)
+    return value
 
 
 def _remake(

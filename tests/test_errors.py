@@ -56,3 +56,15 @@ def test_an_error_raised_in_a_worker_process_arrives_as_itself():
         with pytest.raises(E.DimensionError, match="m = 6") as info:
             pool.submit(_raise_in_worker).result()
     assert info.value.expected == "m = 6"
+
+
+def test_an_error_whose_value_does_not_pickle_still_pickles_with_its_message():
+    """A lambda as the offending value (a user's callable) no longer breaks a worker's error."""
+    import pickle
+
+    from fjmanip.errors import ParameterError
+
+    err = ParameterError("trajectory", lambda t: t, "a Trajectory")
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is ParameterError and back.name == "trajectory"
+    assert "<lambda>" in str(back) and back.requirement == "a Trajectory"
