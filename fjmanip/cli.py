@@ -162,15 +162,25 @@ def _progress(args: argparse.Namespace) -> Any:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import time
+
+    from .io import ensure_directory, folder_lock
+
+    start = time.perf_counter()
+    out = ensure_directory(Path(args.out))  # before simulating
+    # one run a folder at a time: a second on it is refused at once, with the first's pid
+    with folder_lock(out, ".simulate.lock", "simulation"):
+        return _simulate_into(args, out, start)
+
+
+def _simulate_into(args: argparse.Namespace, out: Path, start: float) -> int:
+    import time
     from concurrent.futures import ThreadPoolExecutor
 
     from .arm_run import EXIT_CODES
     from .errors import ParameterError
-    from .io import atomic_write_text, ensure_directory, to_jsonable
+    from .io import atomic_write_text, to_jsonable
     from .result.figures import save_case_figures
 
-    start = time.perf_counter()
-    out = ensure_directory(Path(args.out))  # before simulating
     say = _log.info
     try:
         if _paper_defaults(args):

@@ -6,9 +6,10 @@ the target, so a crash never leaves a half-written file (POSIX ``rename`` is ato
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
@@ -21,6 +22,7 @@ __all__ = [
     "atomic_write_stream",
     "atomic_write_text",
     "ensure_directory",
+    "folder_lock",
     "to_jsonable",
 ]
 
@@ -163,3 +165,49 @@ def to_jsonable(obj: Any) -> Any:
     if isinstance(obj, float) and not np.isfinite(obj):
         return None
     return obj
+
+
+@contextlib.contextmanager
+def folder_lock(folder: Path, name: str, what: str, option: str = "--out") -> Iterator[None]:
+    """Hold ``folder`` for one writer: a second one on it is refused at once while it runs.
+
+    An advisory ``flock`` on ``folder/name`` (with the holder's process id in it), which
+    the kernel releases when the holder exits, however it exits (SIGKILL included), so a
+    folder is never left locked by a dead process.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The output folder.
+    name : str
+        The lock file's name (``.campaign.lock``, ``.simulate.lock``).
+    what : str
+        The kind of writer, for the message (``"campaign"``, ``"simulation"``).
+    option : str, optional
+        The option that names the folder.
+
+    Raises
+    ------
+    OutputPathError
+        If another process holds it (the message gives its process id).
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no lock
+        yield
+        return
+    fd = os.open(folder / name, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            raise OutputPathError(
+                str(folder), f"another {what} (process {holder}) is writing to it; wait for "
+                f"it to finish, or give another folder ({option})",
+            ) from None  # fmt: skip
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        yield
+    finally:
+        os.close(fd)  # releases the lock

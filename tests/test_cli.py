@@ -468,3 +468,21 @@ def test_observer_start_sets_the_observers_first_prediction_and_names_its_option
         assert "'--observer-start'" in err and why in err
     assert main([*base, "--out", str(out), f"--observer-start={start}"]) == 2
     assert "--sensors" in capsys.readouterr().err
+
+
+def test_a_second_simulation_on_a_busy_folder_is_refused_at_once(tmp_path, capsys):
+    """Two runs on one --out mixed their files; the second is refused, naming the first."""
+    import os
+
+    from fjmanip.io import folder_lock
+
+    out = tmp_path / "run"
+    out.mkdir()
+    with folder_lock(out, ".simulate.lock", "simulation"):  # a run in progress
+        rc = main(["simulate", "paper_two_link", "--duration", "0.5", "--no-figures",
+                   "--out", str(out), "--quiet"])  # fmt: skip
+        err = capsys.readouterr().err
+    assert rc == 2 and f"process {os.getpid()}" in err and "--out" in err
+    assert not (out / "result.npz").exists()
+    assert main(["simulate", "paper_two_link", "--duration", "0.5", "--no-figures", "--out",
+                 str(out), "--quiet"]) == 0  # free again  # fmt: skip

@@ -27,6 +27,7 @@ import numpy as np
 from .._optional import optional_import
 from ..errors import MemoryLimitError, OutputPathError, ParameterError
 from ..io import atomic_write_bytes, atomic_write_text, ensure_directory, to_jsonable
+from ..io import folder_lock as _folder_lock
 from ..loop.closed_loop import memory_budget
 from ..versions import versions
 from .executors import Task, iter_dask, iter_local
@@ -423,11 +424,7 @@ def _lock_holder(fd: int) -> str:
 
 @contextlib.contextmanager
 def folder_lock(folder: Path) -> Iterator[None]:
-    """Hold ``folder`` for one campaign: a second one on it is refused while this one runs.
-
-    An advisory ``flock`` on ``folder/.campaign.lock`` (with the holder's process id in
-    it), which the kernel releases when the holder exits, however it exits (SIGKILL
-    included), so a folder is never left locked by a dead campaign.
+    """Hold ``folder`` for one campaign (:func:`fjmanip.io.folder_lock` on ``.campaign.lock``).
 
     Parameters
     ----------
@@ -439,26 +436,8 @@ def folder_lock(folder: Path) -> Iterator[None]:
     OutputPathError
         If another process holds it (the message gives its process id).
     """
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - not POSIX: no lock, as before
+    with _folder_lock(folder, _LOCK, "campaign"):
         yield
-        return
-    fd = os.open(folder / _LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = _lock_holder(fd) or "unknown"
-            raise OutputPathError(
-                str(folder), f"another campaign (process {holder}) is writing to it; wait for "
-                "it to finish, or give another folder (--out)",
-            ) from None  # fmt: skip
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, str(os.getpid()).encode(), 0)
-        yield
-    finally:
-        os.close(fd)  # releases the lock
 
 
 def _open_folder(
