@@ -29,6 +29,14 @@ TOML = {
     "rotor string": ('[motor]\nrotor_inertia=["a"]\n', "motor.rotor_inertia"),
     "booleans": (M2 + "[stiffness]\nk=[true,true]\n", "stiffness.k.*not true/false"),
     "boolean rotor": ("[motor]\nrotor_inertia=[true,1.0]\n", "rotor_inertia.*not true/false"),
+    "friction as a value": ('friction = "viscous"\n' + M2, r"\[friction\].*a table"),
+    "list as a table": ("motor_friction = [1, 2]\n" + M2, r"\[motor_friction\].*a table"),
+    "stiffness as a number": ("stiffness = 5\n" + M2, r"\[stiffness\].*a table"),
+    "joints as a number": (M2 + "joints = 5\n[stiffness]\nk=5.0\n", "motor.joints.*joint names"),
+    "tanh gamma string": (
+        M2 + '[stiffness]\nk=5.0\n[friction]\nmodel="tanh"\ngamma="abc"\n',
+        "friction.gamma.*number",
+    ),
     "string boolean": (
         M2 + 'coupling="constant"\nrotor_on_link_inertia="false"\n[stiffness]\nk=[5.0,5.0]\n',
         "motor.rotor_on_link_inertia.*true or false",
@@ -427,3 +435,18 @@ def test_urdf_problems_are_one_line_without_the_parsers_own_output(
         fjmanip.load_robot(urdf)
     captured = capfd.readouterr()
     assert "urdfdom" not in captured.err and "link.cpp" not in captured.err
+
+
+def test_a_motor_file_that_is_not_utf8_is_refused_naming_the_file(tmp_path):
+    p = tmp_path / "bytes.toml"
+    p.write_bytes(M2.encode() + b"[stiffness]\nk=5.0\n# \xff\n")
+    with pytest.raises(errors.MotorConfigError, match=r"UTF-8") as ei:
+        fjmanip.load_motor_layer(p)
+    assert str(p) in str(ei.value)
+
+
+def test_a_stiffness_that_overflows_the_design_is_named_not_a_linalg_error(tmp_path):
+    p = tmp_path / "huge.toml"
+    p.write_text(M2 + "[stiffness]\nk=1e300\n")
+    with pytest.raises(errors.ParameterError, match=r"'stiffness'.*finite in float64.*--motor"):
+        fjmanip.simulate("paper_two_link", "dsac", motor=str(p), duration=0.5)

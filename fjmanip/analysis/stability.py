@@ -211,7 +211,20 @@ def boundary_layer(
     A[n:, :n] = -kt @ (jm_inv + M_inv)
     B = np.vstack([np.zeros((n, n)), kt @ jm_inv])  # τ_f enters η̈ = k_t δ̈ through J_m⁻¹
     K = np.hstack([np.zeros((n, n)), -np.diag(kvv) @ np.linalg.inv(kt)])  # τ_f = −K_v δ̇
-    lam = np.asarray(np.linalg.eigvals(A + B @ K), complex)
+    closed = A + B @ K
+
+    def overflow(m: NDArray[np.float64]) -> None:  # k / J overflowed: name the data
+        if not np.all(np.isfinite(m)):
+            rates = np.diag(kt) * (np.diag(jm_inv) + np.diag(M_inv))
+            raise ParameterError(
+                "stiffness", np.diag(kt).tolist(), "a value whose mode k (1/J_m + 1/M) and "
+                f"its sampled transition stay finite in float64 (here k/J reaches "
+                f"{np.max(np.abs(rates)):.3g} 1/s²): check the motor file's [stiffness] and "
+                "[motor] rotor_inertia (--motor)",
+            )  # fmt: skip
+
+    overflow(closed)
+    lam = np.asarray(np.linalg.eigvals(closed), complex)
     radius = None
     if dt is not None:
         if not (np.isfinite(dt) and dt > 0):
@@ -220,6 +233,7 @@ def boundary_layer(
         aug[: 2 * n, : 2 * n], aug[: 2 * n, 2 * n :] = A, B
         E = scipy.linalg.expm(aug * dt)
         Phi, Gam = E[: 2 * n, : 2 * n], E[: 2 * n, 2 * n :]
+        overflow(Phi + Gam @ K)
         radius = float(np.max(np.abs(np.linalg.eigvals(Phi + Gam @ K))))
     return BoundaryLayerReport(
         lam, float(omega_slow / np.min(np.abs(lam))), None if dt is None else float(dt), radius

@@ -112,7 +112,7 @@ def _check_numbers(source: str, table: str, d: Mapping[str, Any], keys: Any, n: 
             raise MotorConfigError(
                 source, f"{table}.{key}", d[key], "numbers, not true/false"
             )  # fmt: skip
-        if key not in d or key == "gamma":
+        if key not in d:
             continue
         try:
             v = np.asarray(d[key], dtype=float)
@@ -120,6 +120,8 @@ def _check_numbers(source: str, table: str, d: Mapping[str, Any], keys: Any, n: 
             raise MotorConfigError(
                 source, f"{table}.{key}", d[key], "a number or a list of numbers"
             ) from None
+        if key == "gamma":  # its shape (6 x n) is the model's to check
+            continue
         if v.ndim > 1 or (v.ndim == 1 and v.shape[0] != n):
             raise MotorConfigError(
                 source, f"{table}.{key}", d[key],
@@ -155,6 +157,11 @@ def motor_layer_from_dict(
         On an unknown ``model`` name (the message names the source and the key).
     """
     _check_keys(source, "", cfg, _TABLES)
+    for table in _TABLES:  # a table written as a plain value: named, not an AttributeError
+        if table in cfg and not isinstance(cfg[table], Mapping):
+            raise MotorConfigError(source, f"[{table}]", cfg[table],
+                                   f"a table ([{table}] with its entries below it), not a "
+                                   "plain value")  # fmt: skip
     motor = cfg.get("motor")
     if not isinstance(motor, Mapping) or "rotor_inertia" not in motor:
         raise MotorConfigError(source, "motor.rotor_inertia", None, "given in a [motor] table")
@@ -291,7 +298,14 @@ def load_motor_layer_file(path: str | Path) -> MotorLayer:
     if not p.is_file():
         raise RobotLoadError(str(p), "no such motor-parameter file")
     try:
-        cfg = tomllib.loads(p.read_text())
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise MotorConfigError(str(p), "(file)", f"byte {exc.start}", "UTF-8 text (TOML)") from None
+    except OSError as exc:
+        raise MotorConfigError(str(p), "(file)", str(p), f"a readable file "
+                               f"({exc.strerror or exc})") from None  # fmt: skip
+    try:
+        cfg = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise MotorConfigError(str(p), "(file)", "TOML", f"valid TOML ({exc})") from exc
     return motor_layer_from_dict(cfg, source=str(p))

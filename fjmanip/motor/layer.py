@@ -265,7 +265,7 @@ def _joint_names(joints: Sequence[str] | None, n: int) -> tuple[str, ...] | None
     """``joints`` checked: n distinct non-empty names, or None."""
     if joints is None:
         return None
-    if isinstance(joints, str) or not all(isinstance(j, str) and j for j in joints):
+    if not isinstance(joints, list | tuple) or not all(isinstance(j, str) and j for j in joints):
         raise ParameterError("joints", joints, "a list of joint names (strings)")
     names = tuple(joints)
     if len(names) != n or len(set(names)) != n:
