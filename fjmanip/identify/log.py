@@ -231,6 +231,10 @@ def _read_csv(p: Path, max_rows: int, resample_to: list[DriveLog] | None) -> Dri
                 f"{p}: columns", [prefix + j for j in missing], "present for every joint"
             )
     has_tauj = any(h.startswith("tauj_") for h in head)
+    lacking = [f"tauj_{j}" for j in joints if f"tauj_{j}" not in head]
+    if has_tauj and lacking:  # a sensor column for some joints only: named, not a KeyError
+        raise ParameterError(f"{p}: columns", lacking, "present for every joint, or for none "
+                             "(tauj_...)")  # fmt: skip
     data = np.empty((count, len(head)), float)  # filled row by row: no list of lists
     k = 0
     for line, row in enumerate(reader, start=2):

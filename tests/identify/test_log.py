@@ -136,3 +136,11 @@ def test_a_real_loggers_stamps_are_split_at_gaps_and_resampled(rotflex, truth, r
     j = fit.joints[0]
     assert abs(j.values["stiffness"] - 1.61) < 0.02 * 1.61
     assert abs(j.values["rotor_inertia"] - 0.0021) < 0.02 * 0.0021
+
+
+def test_a_torque_sensor_column_for_one_joint_only_is_refused_naming_the_others(tmp_path):
+    path = tmp_path / "partial.csv"
+    rows = "\n".join(f"{k * 1e-3:.3f},0,0,0,0,0,0,0" for k in range(20))
+    path.write_text("t,q_a,qm_a,tau_a,tauj_a,q_b,qm_b,tau_b\n" + rows + "\n")
+    with pytest.raises(ParameterError, match=r"tauj_b.*every joint, or for none"):
+        read_drive_log(path)
