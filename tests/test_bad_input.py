@@ -450,3 +450,15 @@ def test_a_stiffness_that_overflows_the_design_is_named_not_a_linalg_error(tmp_p
     p.write_text(M2 + "[stiffness]\nk=1e300\n")
     with pytest.raises(errors.ParameterError, match=r"'stiffness'.*finite in float64.*--motor"):
         fjmanip.simulate("paper_two_link", "dsac", motor=str(p), duration=0.5)
+
+
+def test_a_scalar_rotor_inertia_beside_per_joint_entries_is_put_on_each_joint(tmp_path):
+    """A valid file was refused as '1 entries': the lists say how many joints there are."""
+    p = tmp_path / "scalar.toml"
+    p.write_text("[motor]\nrotor_inertia = 0.5\n[stiffness]\nk = [500.0, 600.0]\n")
+    layer = fjmanip.load_motor_layer(p)
+    assert list(layer.rotor_inertia) == [0.5, 0.5] and list(layer.stiffness.k) == [500.0, 600.0]
+    p.write_text("[motor]\nrotor_inertia = 0.5\n[stiffness]\nk = [5.0, 6.0]\n[friction]\n"
+                 'model = "viscous"\nb = [1.0, 2.0, 3.0]\n')  # fmt: skip
+    with pytest.raises(errors.MotorConfigError, match=r"\[2, 3\].*one length"):  # they disagree
+        fjmanip.load_motor_layer(p)

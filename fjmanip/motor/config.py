@@ -178,6 +178,18 @@ def motor_layer_from_dict(
         ) from None
     if jm.ndim != 1:
         raise MotorConfigError(source, "motor.rotor_inertia", motor["rotor_inertia"], "a list")
+    if np.ndim(motor["rotor_inertia"]) == 0:  # a scalar: as many joints as the lists say
+        lengths = {len(v) for t in _TABLES for d in [cfg.get(t)] if isinstance(d, Mapping)
+                   for k, v in d.items() if isinstance(v, list) and k not in ("gamma", "series")
+                   and not (t == "motor" and k == "joints")}  # fmt: skip
+        if isinstance(motor.get("joints"), list):
+            lengths.add(len(motor["joints"]))
+        if len(lengths) == 1:
+            jm = np.full(lengths.pop(), float(jm[0]))
+        elif len(lengths) > 1:
+            raise MotorConfigError(source, "per-joint entries", sorted(lengths),
+                                   "lists of one length, one entry per joint (with a "
+                                   "scalar motor.rotor_inertia they set the joints)")  # fmt: skip
     n = jm.shape[0]
     _check_numbers(source, "motor", motor, (*_DRIVE_KEYS, "gear_ratio"), n)
     side = motor.get("side", "link")
