@@ -171,6 +171,8 @@ def run_identify(
         return [lg.to_link_side(gear_ratio) if motor_side else lg for lg in read_drive_logs(path)]
 
     data = [piece for p in logs for piece in read(p)]
+    # the held-out log read now, before the fit: a bad file is refused before any work
+    held_pieces = read(validate_log) if validate_log is not None else []
     recorded = {tuple(float(x) for x in lg.gravity) for lg in data if lg.gravity is not None}
     if len(recorded) > 1:
         raise ParameterError("logs", sorted(recorded), "logs taken under one gravity (their "
@@ -201,7 +203,7 @@ def run_identify(
     report["friction_v_eps_source"] = source
     card, png = directory / "card.toml", directory / "identify.png"
     if fit.identified and validate_log is not None:
-        held = max(read(validate_log), key=lambda lg: lg.t.size)  # its longest piece
+        held = max(held_pieces, key=lambda lg: lg.t.size)  # its longest piece
         report["validation"] = validate(fit, held, link, horizon=horizon)
     files = [str(directory / "report.json")]
     if fit.identified:

@@ -106,3 +106,13 @@ def test_the_identified_card_simulates_at_the_default_settings(gravity_run, tmp_
                "--duration", "2", "--no-figures", "--quiet", "--out", str(run)])  # fmt: skip
     summary = json.loads((run / "summary.json").read_text())
     assert rc in (0, 3) and summary["simulation_status"] == "ok", capsys.readouterr().err
+
+
+def test_a_bad_validate_log_is_refused_before_the_fit(gravity_run, tmp_path, capsys):
+    """Read up front, not only once the fit identified the drive."""
+    urdf, _, log, _ = gravity_run
+    bad = tmp_path / "bad.csv"
+    bad.write_bytes(b"t,q_joint1,qm_joint1,tau_joint1\n0,0,0,\xff\n")
+    rc = _identify([log, "--robot", urdf, "--validate", bad], tmp_path / "o")
+    assert rc == 2 and "bad.csv" in capsys.readouterr().err
+    assert not (tmp_path / "o" / "report.json").exists()
