@@ -232,6 +232,13 @@ def campaign(
     if scheduler and executor != "dask":
         raise ParameterError("scheduler", scheduler, "used with executor='dask'")
     scenario.check(space)
+    if out is not None and Path(out).is_dir():  # a busy folder refused before any design
+        holder = _writer(Path(out))
+        if holder is not None:
+            raise OutputPathError(
+                str(out), f"another campaign (process {holder if holder > 0 else 'unknown'}) "
+                "is writing to it; wait for it to finish, or give another folder (--out)",
+            )  # fmt: skip
     scenario = scenario.prepare(space)
     first = next(space.iter_points())
     probe = scenario.build(first, space.seed)  # sizes for the columns; nothing runs

@@ -330,3 +330,20 @@ def test_per_run_seeds_are_independent_streams_of_the_campaign_seed():
     child = np.random.SeedSequence(8).spawn(3)[2]
     assert run_seed(8, 2) == int(child.generate_state(1, np.uint32)[0])  # the spawned child
     assert run_seed(8, 2) == run_seed(8, 2)  # reproducible
+
+
+def test_a_busy_folder_is_refused_before_the_scenario_is_designed(tmp_path):
+    """The second campaign was refused only after its design (20 s on an arm)."""
+    from fjmanip.campaign.runner import folder_lock
+    from fjmanip.errors import OutputPathError
+
+    class Designing(PaperStudy):
+        def prepare(self, space=None):
+            raise AssertionError("designed before the folder was checked")
+
+    out = tmp_path / "c"
+    out.mkdir()
+    with folder_lock(out):
+        with pytest.raises(OutputPathError, match=rf"another campaign \(process {os.getpid()}\)"):
+            campaign(Designing(duration=0.5), ParameterSpace(grid={"stiffness": [500.0]}), out,
+                     progress=False)  # fmt: skip
