@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,6 +38,7 @@ __all__ = [
     "MIN_PIECE",
     "DriveLog",
     "even_pieces",
+    "joint_column",
     "log_from_result",
     "read_drive_log",
     "read_drive_logs",
@@ -83,24 +85,10 @@ class DriveLog:
         t = np.asarray(self.t, float)
         if t.ndim != 1 or t.size < 10:
             raise DimensionError(f"{where}: t", ("K >= 10",), t.shape, "ten samples or more")
-        n = len(self.joints)
         for name in ("q", "qm", "tau", "tauj"):
             a = getattr(self, name)
-            if a is None:
-                continue
-            a = np.asarray(a, float)
-            if a.shape != (t.size, n):
-                raise DimensionError(
-                    f"{where}: {name}", (t.size, n), a.shape, "one column per joint"
-                )
-            bad = ~np.isfinite(a)
-            if np.any(bad):
-                k, j = np.argwhere(bad)[0]
-                raise NonFiniteInputError(
-                    f"{where}: column {name}_{self.joints[j]} (first at sample {k}, "
-                    f"t = {t[k]:.6g} s)", [int(k)],
-                )  # fmt: skip
-            object.__setattr__(self, name, a)
+            if a is not None:
+                object.__setattr__(self, name, joint_column(where, name, a, t, self.joints))
         if not np.all(np.isfinite(t)):
             raise NonFiniteInputError(f"{where}: t", np.flatnonzero(~np.isfinite(t)).tolist())
         dt = np.diff(t)
@@ -114,7 +102,7 @@ class DriveLog:
             raise ParameterError(
                 f"{where}: t", f"periods from {dt.min():.6g} to {dt.max():.6g} s",
                 "evenly spaced samples (fjmanip identify resamples a real logger's stamps: "
-                "read_drive_log(path, resample=True))",
+                "read_drive_logs(path))",
             )  # fmt: skip
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "joints", tuple(self.joints))
@@ -173,6 +161,55 @@ class DriveLog:
                         self.gravity)  # fmt: skip
 
 
+def joint_column(
+    where: str,
+    name: str,
+    a: ArrayLike,
+    t: NDArray[np.float64],
+    joints: Sequence[str],
+    *,
+    vector_ok: bool = False,
+) -> NDArray[np.float64]:
+    """A log's signal checked: one finite column per joint, a row per stamp.
+
+    Parameters
+    ----------
+    where : str
+        The log, for messages.
+    name : str
+        The signal (its columns are ``<name>_<joint>``).
+    a : array_like
+        Its samples, (K, n); with ``vector_ok`` a one-joint log may give (K,).
+    t : numpy.ndarray
+        The stamps, (K,), s.
+    joints : sequence of str
+        The joints, n.
+    vector_ok : bool, optional
+        Accept (K,) for a one-joint log.
+
+    Raises
+    ------
+    DimensionError
+        For another shape.
+    NonFiniteInputError
+        For a NaN or infinite sample (the message names the column and the time).
+    """
+    n = len(joints)
+    out = np.asarray(a, float)
+    if vector_ok and out.ndim == 1 and n == 1:
+        out = out[:, None]
+    if out.shape != (t.size, n):
+        raise DimensionError(f"{where}: {name}", (t.size, n), out.shape, "one column per joint")
+    bad = ~np.isfinite(out)
+    if np.any(bad):
+        k, j = np.argwhere(bad)[0]
+        raise NonFiniteInputError(
+            f"{where}: column {name}_{joints[j]} (first at sample {k}, t = {t[k]:.6g} s)",
+            [int(k)],
+        )
+    return out
+
+
 def read_drive_log(path: str | Path, *, max_rows: int = MAX_ROWS) -> DriveLog:
     """Read a drive log: a CSV (module docstring) or an fjmanip result (``.npz``).
 
@@ -202,13 +239,18 @@ def read_drive_log(path: str | Path, *, max_rows: int = MAX_ROWS) -> DriveLog:
         return DriveLog(res.t, tuple(res.joint_names), res.signal("q"), res.signal("qm"),
                         res.signal("tau"), tauj, str(p),
                         None if g is None else np.asarray(g, float))  # fmt: skip
-    return _read_csv(p, max_rows, None)
+    return DriveLog(*_read_csv(p, max_rows), source=str(p))
 
 
-def _read_csv(p: Path, max_rows: int, resample_to: list[DriveLog] | None) -> DriveLog:
-    """A CSV drive log; with ``resample_to``, its even pieces appended there (first returned)."""
-    if not p.is_file():
-        raise ParameterError("log", str(p), "an existing CSV or .npz file")
+#: A CSV drive log's columns as read: t, the joints, q, qm, tau and tauj (or None).
+_Columns = tuple[
+    NDArray[np.float64], tuple[str, ...], NDArray[np.float64], NDArray[np.float64],
+    NDArray[np.float64], NDArray[np.float64] | None,
+]  # fmt: skip
+
+
+def _read_csv(p: Path, max_rows: int) -> _Columns:
+    """A CSV drive log's columns: t, the joints, q, qm, tau, tauj (None without sensors)."""
     count = count_rows(p, max_rows)
     if count > max_rows + 1:
         raise ParameterError("log", f"{p}: more than {max_rows} rows",
@@ -255,11 +297,7 @@ def _read_csv(p: Path, max_rows: int, resample_to: list[DriveLog] | None) -> Dri
         return data[:, [head.index(prefix + j) for j in joints]]
 
     tauj = cols("tauj_") if has_tauj else None
-    columns = (cols("q_"), cols("qm_"), cols("tau_"), tauj)
-    if resample_to is not None:
-        resample_to.extend(even_pieces(data[:, 0], tuple(joints), *columns, source=str(p)))
-        return resample_to[0]
-    return DriveLog(data[:, 0], tuple(joints), *columns, str(p))
+    return data[:, 0], tuple(joints), cols("q_"), cols("qm_"), cols("tau_"), tauj
 
 
 def read_drive_logs(path: str | Path, *, max_rows: int = MAX_ROWS) -> list[DriveLog]:
@@ -282,9 +320,10 @@ def read_drive_logs(path: str | Path, *, max_rows: int = MAX_ROWS) -> list[Drive
     """
     if Path(path).suffix == ".npz":
         return [read_drive_log(path)]
-    pieces: list[DriveLog] = []
-    _read_csv(Path(path), max_rows, pieces)
-    return pieces
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterError("log", str(p), "an existing CSV or .npz file")
+    return even_pieces(*_read_csv(p, max_rows), source=str(p))
 
 
 #: A step longer than this many median periods is a gap: the log is split there.

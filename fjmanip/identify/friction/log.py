@@ -45,6 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...errors import DimensionError, NonFiniteInputError, ParameterError
+from ..log import joint_column
 from ..text import MAX_ROWS, count_rows, open_text
 
 __all__ = [
@@ -137,24 +138,9 @@ class FrictionLog:
             raise ParameterError(f"{where}: joints", [], "one joint or more")
         for name in ("q", "dq", "tauf", "tauj"):
             a = getattr(self, name)
-            if a is None:
-                continue
-            a = np.asarray(a, float)
-            if a.ndim == 1 and n == 1:
-                a = a[:, None]
-            if a.shape != (t.size, n):
-                raise DimensionError(
-                    f"{where}: {name}", (t.size, n), a.shape, "one column per joint"
-                )
-            bad = ~np.isfinite(a)
-            if np.any(bad):
-                k, j = np.argwhere(bad)[0]
-                raise NonFiniteInputError(
-                    f"{where}: column {name}_{self.joints[j]} (first at sample {k}, "
-                    f"t = {t[k]:.6g} s)",
-                    [int(k)],
-                )
-            object.__setattr__(self, name, a)
+            if a is not None:
+                column = joint_column(where, name, a, t, self.joints, vector_ok=True)
+                object.__setattr__(self, name, column)
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "joints", tuple(self.joints))
 
