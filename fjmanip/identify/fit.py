@@ -356,15 +356,13 @@ def residual_flags(
         The friction's regularisation, rad/s.
     """
     from .friction.fit import residual_statistics
-    from .friction.models import SegmentData
 
-    segs = [SegmentData(t, t, t, t) for t in stamps]
     flags: dict[str, str] = {}
     for i, (lin, fit) in enumerate(zip(linear, fits, strict=True)):
         r = lin.link_residual
         if r is None or r.size != dq.shape[0] or np.std(r) == 0.0:
             continue
-        _, stats = residual_statistics(r, segs)
+        _, stats = residual_statistics(r, stamps)
         if stats["blocks"] < MIN_BLOCKS:
             flags[f"{fit.joint}.coloured"] = (
                 f"the link residual stays correlated for {stats['correlation_time_s']:.3g} s: "

@@ -42,7 +42,7 @@ from ..errors import ParameterError
 from ..io import atomic_write_text, ensure_directory, to_jsonable
 from ..motor.layer import MotorLayer
 from ..plant.base import FlexibleJointPlant
-from ..plant.linearization import linearize
+from ..plant.linearization import lightly_damped, linearize
 from ..robot.link_model import LinkModel
 from .log import DriveLog
 
@@ -115,7 +115,8 @@ def model_response(
     to_q, to_qm : numpy.ndarray
         (F, n) each: joint i's torque to its own link and motor angle, rad/(N·m).
     modes : numpy.ndarray
-        The lightly damped eigenfrequencies (damping ratio < 0.5), Hz, ascending.
+        The lightly damped eigenfrequencies
+        (:func:`~fjmanip.plant.linearization.lightly_damped`), Hz, ascending.
     """
     n = link.n
     linear = motor.replace(friction=None, motor_friction=None, hysteresis=None,
@@ -130,9 +131,10 @@ def model_response(
         g = np.linalg.solve(2j * np.pi * fk * eye - A, B)  # (4n, n)
         to_q[k] = np.diag(g[:n])
         to_qm[k] = np.diag(g[n : 2 * n])
-    lam = np.linalg.eigvals(A)
+    lam = np.asarray(np.linalg.eigvals(A), complex)
     mag = np.abs(lam)
-    light = (lam.imag > 1e-6 * max(mag.max(), 1.0)) & (-lam.real < 0.5 * mag)  # no rigid mode
+    # one of each conjugate pair, the rigid body's zero modes left out
+    light = lightly_damped(lam) & (lam.imag > 1e-6 * max(mag.max(), 1.0))
     return to_q, to_qm, np.sort(mag[light] / (2 * np.pi))
 
 

@@ -18,7 +18,14 @@ from ..errors import ParameterError
 from ..motor.stateful import AUTO_SPEED, driving_rate
 from .base import FlexibleJointPlant
 
-__all__ = ["LIGHT_DAMPING", "fastest_mode", "fastest_oscillation", "internal_rate", "linearize"]
+__all__ = [
+    "LIGHT_DAMPING",
+    "fastest_mode",
+    "fastest_oscillation",
+    "internal_rate",
+    "lightly_damped",
+    "linearize",
+]
 
 #: A mode is one a control loop has to act on when its damping ratio is below this (or it
 #: grows): a resonance. A faster, better damped mode (a friction's slope at rest, a
@@ -161,9 +168,22 @@ def fastest_oscillation(plant: FlexibleJointPlant, z: ArrayLike) -> float:
         The state, shape (4n,).
     """
     lam = _eigenvalues(plant, z)
+    light = lightly_damped(lam)
+    return float(np.abs(lam)[light].max()) if np.any(light) else 0.0
+
+
+def lightly_damped(lam: NDArray[np.complex128]) -> NDArray[np.bool_]:
+    """Which eigenvalues are modes a loop must act on: damping ratio below :data:`LIGHT_DAMPING`.
+
+    Growing and undamped modes included (−Re λ < ζ |λ|).
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Eigenvalues, complex, any shape.
+    """
     mag = np.abs(lam)
-    light = (lam.real >= 0.0) | (-lam.real < LIGHT_DAMPING * np.maximum(mag, 1e-300))
-    return float(mag[light].max()) if np.any(light) else 0.0
+    return np.asarray((lam.real >= 0.0) | (-lam.real < LIGHT_DAMPING * np.maximum(mag, 1e-300)))
 
 
 def internal_rate(plant: FlexibleJointPlant, z: NDArray[np.float64]) -> float:

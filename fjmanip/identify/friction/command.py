@@ -71,6 +71,11 @@ def _check_models(models: Sequence[str]) -> list[str]:
     return out
 
 
+def _score(fit: ModelFit) -> float:
+    """What ranks the models for the card: mean validation RMS, else the fit's RMS, N·m."""
+    return float(np.mean(list(fit.validation_rms.values()))) if fit.validation_rms else fit.rms
+
+
 def _left_out(fit: ModelFit) -> list[str]:
     p = fit.parameters
     out = [f"sensor offset {p['offset']:.4g} N m"]
@@ -256,11 +261,7 @@ def run_identify_friction(
                 f", validation {np.mean(held_rms):.4g} N m" if held_rms else "",
             )
 
-        def score(fm: tuple[ModelFit, FrictionFitModel]) -> float:
-            f = fm[0]
-            return float(np.mean(list(f.validation_rms.values()))) if f.validation_rms else f.rms
-
-        choice = min(fits, key=lambda m: score(fits[m]))
+        choice = min(fits, key=lambda m: _score(fits[m][0]))
         best[j] = fits[choice]
         everything[j] = fits
         entry["card_model"] = choice
@@ -299,21 +300,11 @@ def run_identify_friction(
         base = load_motor_layer(motor, n=link.n) if motor else representative_motor_layer(link)
         base_name = f"from {motor}" if motor else f"the representative drive of {link.name}"
         index = [list(link.joint_names).index(j) for j in joints]
+        # one model for every joint: the least sum of each joint's score over its best's
         common = min(
             names,
             key=lambda m: sum(
-                (
-                    float(np.mean(list(everything[j][m][0].validation_rms.values())))
-                    if held
-                    else everything[j][m][0].rms
-                )
-                / max(
-                    float(np.mean(list(best[j][0].validation_rms.values())))
-                    if held
-                    else best[j][0].rms,
-                    1e-300,
-                )
-                for j in joints
+                _score(everything[j][m][0]) / max(_score(best[j][0]), 1e-300) for j in joints
             ),
         )
         one = [everything[j][common] for j in joints]

@@ -269,7 +269,7 @@ def _project(
 
 
 def residual_statistics(
-    r: NDArray[np.float64], segs: Sequence[SegmentData]
+    r: NDArray[np.float64], stamps: Sequence[NDArray[np.float64]]
 ) -> tuple[int, dict[str, Any]]:
     """The block length (samples) for the error bars and the residual's statistics.
 
@@ -277,13 +277,13 @@ def residual_statistics(
     ----------
     r : numpy.ndarray
         Residual over the segments, (ΣK,).
-    segs : sequence of SegmentData
-        The segments (their lengths and stamps).
+    stamps : sequence of numpy.ndarray
+        Each gap-free stretch's stamps, s (the residual is split by their lengths).
     """
     rho_sum, lag1, pieces, start = [], [], [], 0
-    for s in segs:
-        x = r[start : start + s.t.size] - np.mean(r[start : start + s.t.size])
-        start += s.t.size
+    for t in stamps:
+        x = r[start : start + t.size] - np.mean(r[start : start + t.size])
+        start += t.size
         n = x.size
         var = float(x @ x)
         if n < 8 or var == 0.0:
@@ -297,9 +297,9 @@ def residual_statistics(
         lag1.append(float(acf[1]))
         pieces.append(n)
     tau = float(np.average(rho_sum, weights=pieces)) if pieces else 1.0
-    period = float(np.median(np.concatenate([np.diff(s.t) for s in segs])))
+    period = float(np.median(np.concatenate([np.diff(t) for t in stamps])))
     block = max(1, int(np.ceil(5.0 * tau)))
-    blocks = int(sum(s.t.size // block for s in segs))
+    blocks = int(sum(t.size // block for t in stamps))
     return block, {
         "lag1_autocorrelation": float(np.average(lag1, weights=pieces)) if pieces else 0.0,
         "correlation_time_s": 0.5 * tau * period,
@@ -436,7 +436,7 @@ def fit_segments(
     theta, c, r, at = _search(model, extras, segs, y)
     names = [*model.nonlinear, *model.levels, *extras.names()]
     values = np.concatenate([theta, c])
-    block, stats = residual_statistics(r, segs)
+    block, stats = residual_statistics(r, [s.t for s in segs])
     jac = _jacobian(model, extras, segs, theta, c)
     cov = _covariance(jac, r, segs, block)
     stat = np.sqrt(np.maximum(np.diag(cov), 0.0))
