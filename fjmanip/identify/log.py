@@ -38,6 +38,7 @@ __all__ = [
     "MIN_PIECE",
     "DriveLog",
     "even_pieces",
+    "gap_edges",
     "joint_column",
     "log_from_result",
     "read_drive_log",
@@ -328,6 +329,19 @@ def read_drive_logs(path: str | Path, *, max_rows: int = MAX_ROWS) -> list[Drive
 
 #: A step longer than this many median periods is a gap: the log is split there.
 GAP_FACTOR = 5.0
+
+
+def gap_edges(t: NDArray[np.float64]) -> list[int]:
+    """The indices that split stamps at their gaps: [0, ..., K] (module constant GAP_FACTOR).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Strictly increasing stamps, (K,), s.
+    """
+    step = np.diff(t)
+    cuts = np.flatnonzero(step > GAP_FACTOR * float(np.median(step))) + 1
+    return [0, *cuts.tolist(), t.size]
 #: Fewest samples a piece of a split log needs to be kept.
 MIN_PIECE = 100
 
@@ -379,9 +393,7 @@ def even_pieces(
     step = np.diff(t)
     if t.size < 2 or np.any(step <= 0) or not np.all(np.isfinite(t)):
         DriveLog(t, joints, q, qm, tau, tauj, source)  # raises, naming the row
-    period = float(np.median(step))
-    cuts = np.flatnonzero(step > GAP_FACTOR * period) + 1
-    edges = [0, *cuts.tolist(), t.size]
+    edges = gap_edges(t)
     out = []
     for k, (a, b) in enumerate(itertools.pairwise(edges)):
         if b - a < MIN_PIECE:

@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...errors import DimensionError, NonFiniteInputError, ParameterError
-from ..log import joint_column
+from ..log import GAP_FACTOR, gap_edges, joint_column
 from ..text import MAX_ROWS, count_rows, open_text
 
 __all__ = [
@@ -57,8 +57,6 @@ __all__ = [
     "read_friction_log",
 ]
 
-#: A gap longer than this many median periods splits a log into segments.
-GAP_FACTOR = 5.0
 #: Fewest samples a segment needs to be used (shorter ones are dropped, and said).
 MIN_SEGMENT = 20
 
@@ -164,9 +162,7 @@ class FrictionLog:
 
         Segments shorter than :data:`MIN_SEGMENT` samples are left out.
         """
-        step = np.diff(self.t)
-        cuts = np.flatnonzero(step > GAP_FACTOR * self.period) + 1
-        edges = [0, *cuts.tolist(), self.t.size]
+        edges = gap_edges(self.t)
         return [Segment(a, b) for a, b in itertools.pairwise(edges) if b - a >= MIN_SEGMENT]
 
     def timing(self) -> dict[str, float | int]:
