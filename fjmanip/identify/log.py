@@ -342,6 +342,8 @@ def gap_edges(t: NDArray[np.float64]) -> list[int]:
     step = np.diff(t)
     cuts = np.flatnonzero(step > GAP_FACTOR * float(np.median(step))) + 1
     return [0, *cuts.tolist(), t.size]
+
+
 #: Fewest samples a piece of a split log needs to be kept.
 MIN_PIECE = 100
 
